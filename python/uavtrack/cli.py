@@ -1,0 +1,191 @@
+"""Command-line interface: ``uavtrack info`` and ``uavtrack run``.
+
+Each subcommand is a :class:`Command` in :data:`COMMANDS` (help text, an argument builder and a
+handler returning the exit status); add a subcommand by adding an entry. Configuration errors
+are printed as ``uavtrack: error: ...`` and exit with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import TextIO
+
+from uavtrack.config import DEFAULT_PRESET, PRESETS, Config, ConfigError, resolve
+
+__all__ = ["COMMANDS", "Command", "build_parser", "main", "print_config"]
+
+PROG = "uavtrack"
+DEFAULT_SAMPLES = 2000
+"""Default number of Monte Carlo episodes of ``uavtrack run``."""
+
+
+@dataclass(frozen=True)
+class Command:
+    """One subcommand: its help line, argument builder and handler (returns the exit status)."""
+
+    help: str
+    add_arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+
+# ------------------------------------------------------------------------------------------------
+# Shared pieces
+
+
+def add_config_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the mutually exclusive ``--preset NAME`` / ``--config FILE`` options."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument(
+        "--preset", metavar="NAME",
+        help=f"a bundled preset: {', '.join(PRESETS)} (default: {DEFAULT_PRESET})",
+    )
+    group.add_argument(
+        "--config", metavar="FILE",
+        help='a TOML config file (complete, or `preset = "NAME"` plus overrides)',
+    )
+
+
+def load_from_args(args: argparse.Namespace) -> Config:
+    """The Config named by ``--preset`` / ``--config`` (the default preset if neither)."""
+    try:
+        return resolve(preset=args.preset, config=args.config)
+    except OSError as exc:
+        raise ConfigError(f"{args.config}: {exc}") from exc
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.10g}"
+
+
+_AXIS_LABELS = (
+    ("ζ1", "position ahead", "X"),
+    ("ζ2", "position left", "X"),
+    ("ζ3", "heading", "Ψ"),
+    ("ζ4", "roll", "C"),
+    ("ζ5", "target speed", "W"),
+)
+
+
+def axes_table(config: Config) -> str:
+    """A text table of the five grid axes in ζ order (display units)."""
+    header = ("ζ", "name", "set", "count", "first", "last", "step", "unit", "periodic")
+    rows = [header]
+    for (zeta, name, symbol), ax in zip(_AXIS_LABELS, config.axes(), strict=True):
+        rows.append((zeta, name, symbol, str(ax.count), _fmt(ax.start), _fmt(ax.stop),
+                     _fmt(ax.step), ax.unit, "yes" if ax.periodic else "no"))
+    right = {3, 4, 5, 6}
+    widths = [max(len(r[i]) for r in rows) for i in range(len(header))]
+    lines = []
+    for r in rows:
+        cells = [c.rjust(w) if i in right else c.ljust(w)
+                 for i, (c, w) in enumerate(zip(r, widths, strict=True))]
+        lines.append("  ".join(cells).rstrip())
+    return "\n".join(lines)
+
+
+def print_config(config: Config, out: TextIO) -> None:
+    """Print the resolved config as TOML, the grid axes, the state count and the digest."""
+    out.write(f"# resolved config (source: {config.source})\n")
+    out.write(config.to_toml())
+    out.write("\n")
+    out.write(axes_table(config) + "\n")
+    out.write(f"states: {config.n_states:,}\n")
+    out.write(f"digest: {config.digest()}\n")
+
+
+def _int_in(lo: int, hi: int | None, what: str) -> Callable[[str], int]:
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected an integer {what}") from None
+        if value < lo or (hi is not None and value >= hi):
+            raise argparse.ArgumentTypeError(f"{text!r}: expected an integer {what}")
+        return value
+
+    return parse
+
+
+# ------------------------------------------------------------------------------------------------
+# Subcommands
+
+
+def _info_arguments(parser: argparse.ArgumentParser) -> None:
+    add_config_arguments(parser)
+
+
+def _info(args: argparse.Namespace) -> int:
+    print_config(load_from_args(args), sys.stdout)
+    return 0
+
+
+def _run_arguments(parser: argparse.ArgumentParser) -> None:
+    add_config_arguments(parser)
+    parser.add_argument(
+        "--samples", metavar="N", type=_int_in(1, None, ">= 1"), default=DEFAULT_SAMPLES,
+        help=f"number of simulated episodes (default: {DEFAULT_SAMPLES})",
+    )
+    parser.add_argument(
+        "--seed", metavar="S", type=_int_in(0, 2**64, "with 0 <= S < 2**64"), default=None,
+        help="random seed (default: the config's seed)",
+    )
+
+
+def _run(args: argparse.Namespace) -> int:
+    config = load_from_args(args)
+    print_config(config, sys.stdout)
+    sys.stdout.flush()
+    from uavtrack.job import run_main_job
+
+    seed = config.seed if args.seed is None else args.seed
+    run_main_job(config, samples=args.samples, seed=seed, out=sys.stdout)
+    return 0
+
+
+COMMANDS: dict[str, Command] = {
+    "info": Command(
+        "print the resolved configuration, its grid and its digest", _info_arguments, _info
+    ),
+    "run": Command("run the main job on the resolved configuration", _run_arguments, _run),
+}
+"""The subcommands, in the order ``--help`` lists them."""
+
+
+# ------------------------------------------------------------------------------------------------
+# Entry point
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with one sub-parser per entry of :data:`COMMANDS`."""
+    parser = argparse.ArgumentParser(
+        prog=PROG,
+        description="Optimal roll-command policies for vision-based UAV target tracking "
+        "(Quintero & Hespanha).",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name, cmd in COMMANDS.items():
+        p = sub.add_parser(name, help=cmd.help, description=cmd.help)
+        cmd.add_arguments(p)
+        p.set_defaults(handler=cmd.run)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the CLI on ``argv`` (default: ``sys.argv[1:]``) and return the exit status."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse has printed usage and the error (or --help)
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+    try:
+        return int(args.handler(args))
+    except ConfigError as exc:
+        print(f"{PROG}: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,854 @@
+"""Run configuration: TOML presets and user files, validated into frozen dataclasses.
+
+A configuration holds every parameter of the paper's two models (Tables 1–6, PAPER_NOTES.md):
+the UAV, the roll-response library of the stochastic model (our Section 3.2 reconstruction), the
+target, the cost, the camera, the state grid and the solver. Files are TOML; a user file may start
+from a preset with ``preset = "NAME"`` and override any field. Angles are written in degrees in
+the files (``*_deg`` names) and exposed in radians through properties; everything else is SI.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import importlib.resources
+import itertools
+import json
+import math
+import re
+import tomllib
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+__all__ = [
+    "DEFAULT_PRESET",
+    "PRESETS",
+    "Axis",
+    "CameraConfig",
+    "Config",
+    "ConfigError",
+    "CostConfig",
+    "GridConfig",
+    "RollResponseConfig",
+    "SolverConfig",
+    "TargetConfig",
+    "UavConfig",
+    "load_config",
+    "load_preset",
+    "resolve",
+    "toml_dumps",
+]
+
+PRESETS: tuple[str, ...] = ("paper-game", "paper-stochastic", "quick-game", "quick-stochastic")
+"""Names of the bundled presets (files ``presets/NAME.toml``)."""
+
+DEFAULT_PRESET: str = "quick-stochastic"
+"""The preset used when neither a preset nor a config file is given."""
+
+MODELS: tuple[str, ...] = ("stochastic", "game")
+"""Accepted values of ``model``."""
+
+ROLL_SOURCES: tuple[str, ...] = ("generated", "csv")
+"""Accepted values of ``uav.roll_response.source``."""
+
+_REL_TOL = 1e-9
+_MAX_DT = 0.02  # s, the finest-step bound of the Section 3.2 reconstruction
+
+
+class ConfigError(ValueError):
+    """An invalid, missing or unreadable configuration; the message names source and key."""
+
+    def __init__(self, message: str, *, source: str | None = None, key: str | None = None):
+        super().__init__(message)
+        self.source = source
+        self.key = key
+
+
+# ------------------------------------------------------------------------------------------------
+# Dataclasses
+
+
+@dataclass(frozen=True)
+class Axis:
+    """A uniform grid axis: ``count`` values ``start + k·step`` in ``unit``."""
+
+    name: str
+    start: float
+    step: float
+    count: int
+    periodic: bool
+    unit: str
+
+    @property
+    def stop(self) -> float:
+        """The last value, in ``unit``."""
+        return self.start + (self.count - 1) * self.step
+
+    def values(self) -> np.ndarray:
+        """All grid values, in ``unit``."""
+        return self.start + np.arange(self.count, dtype=np.float64) * self.step
+
+    def to_dict(self) -> dict[str, float]:
+        """The TOML table form ``{start, stop, step}``."""
+        return {"start": self.start, "stop": self.stop, "step": self.step}
+
+
+@dataclass(frozen=True)
+class UavConfig:
+    """UAV kinematics (Tables 2 and 5): speeds m/s, gravity m/s², roll rate 1/s, altitude m."""
+
+    airspeed: float
+    airspeed_std: float
+    gravity: float
+    roll_rate: float
+    altitude: float
+    roll_commands_deg: tuple[float, ...]
+    roll_step_deg: float
+
+    @property
+    def roll_commands(self) -> np.ndarray:
+        """The roll command set C, rad."""
+        return np.radians(np.asarray(self.roll_commands_deg, dtype=np.float64))
+
+    @property
+    def roll_step(self) -> float:
+        """The roll step Δ, rad."""
+        return math.radians(self.roll_step_deg)
+
+
+@dataclass(frozen=True)
+class RollResponseConfig:
+    """Roll-response library of the stochastic UAV (Section 3.2 reconstruction); times in s."""
+
+    source: str
+    csv_path: str
+    library_size: int
+    natural_frequency: tuple[float, float]
+    damping: tuple[float, float]
+    dead_time: tuple[float, float]
+    noise_std_deg: float
+    noise_tau: float
+    dt: float
+
+    @property
+    def noise_std(self) -> float:
+        """Roll noise standard deviation, rad."""
+        return math.radians(self.noise_std_deg)
+
+    @property
+    def csv_file(self) -> Path | None:
+        """The measured roll-response CSV (absolute) when ``source = "csv"``, else None."""
+        return Path(self.csv_path) if self.source == "csv" else None
+
+
+@dataclass(frozen=True)
+class TargetConfig:
+    """Target motion (Tables 2 and 4): m/s, m/s², deg/s (game) and rad/s (stochastic), m."""
+
+    max_speed: float
+    max_accel: float
+    max_turn_rate_deg: float
+    accel_std: float
+    turn_rate_peak_std: float
+    turn_rate_final_std: float
+    window_nu1: float
+    window_nu2: float
+    min_turn_radius: float
+
+    @property
+    def max_turn_rate(self) -> float:
+        """The game target's maximum turn rate ω̄, rad/s."""
+        return math.radians(self.max_turn_rate_deg)
+
+
+@dataclass(frozen=True)
+class CostConfig:
+    """Cost weights and references of eqs (11)–(12), Table 1; angles in deg."""
+
+    azimuth_lo_deg: float
+    azimuth_hi_deg: float
+    lambda1: float
+    lambda2: float
+    lambda3: float
+    elevation_ref_deg: float
+
+    @property
+    def azimuth_lo(self) -> float:
+        """Lower end ϑ̲ of the zero-cost azimuth band, rad."""
+        return math.radians(self.azimuth_lo_deg)
+
+    @property
+    def azimuth_hi(self) -> float:
+        """Upper end ϑ̄ of the zero-cost azimuth band, rad."""
+        return math.radians(self.azimuth_hi_deg)
+
+    @property
+    def elevation_ref(self) -> float:
+        """Reference elevation of g2, rad."""
+        return math.radians(self.elevation_ref_deg)
+
+
+@dataclass(frozen=True)
+class CameraConfig:
+    """Gimbal pan limits and azimuth field of regard (Section 4.1), deg."""
+
+    pan_limits_deg: tuple[float, float]
+    field_of_regard_deg: tuple[float, float]
+
+    @property
+    def pan_limits(self) -> tuple[float, float]:
+        """Pan limits (θ_ℓ, θ_u), rad."""
+        return (math.radians(self.pan_limits_deg[0]), math.radians(self.pan_limits_deg[1]))
+
+    @property
+    def field_of_regard(self) -> tuple[float, float]:
+        """Azimuth field of regard (ϑ_ℓ, ϑ_u), rad."""
+        lo, hi = self.field_of_regard_deg
+        return (math.radians(lo), math.radians(hi))
+
+
+@dataclass(frozen=True)
+class GridConfig:
+    """State-grid axes X (m), Ψ (deg, periodic) and W (m/s); the roll axis is C."""
+
+    position: Axis
+    heading: Axis
+    speed: Axis
+
+
+@dataclass(frozen=True)
+class SolverConfig:
+    """Dynamic programming: horizon K (steps), hold period T (s), samples N_p per pair."""
+
+    horizon: int
+    period: float
+    samples: int
+
+
+@dataclass(frozen=True)
+class Config:
+    """A complete, validated configuration (``source`` is excluded from equality and digest)."""
+
+    name: str
+    description: str
+    model: str
+    seed: int
+    uav: UavConfig
+    roll_response: RollResponseConfig
+    target: TargetConfig
+    cost: CostConfig
+    camera: CameraConfig
+    grid: GridConfig
+    solver: SolverConfig
+    source: str = field(default="<dict>", compare=False)
+
+    # -- grid ------------------------------------------------------------------------------------
+
+    def axes(self) -> list[Axis]:
+        """The five state axes in ζ order, in display units (m, m, deg, deg, m/s)."""
+        pos, c = self.grid.position, self.uav.roll_commands_deg
+        step = (c[-1] - c[0]) / (len(c) - 1) if len(c) > 1 else self.uav.roll_step_deg
+        return [
+            dataclasses.replace(pos, name="zeta1"),
+            dataclasses.replace(pos, name="zeta2"),
+            dataclasses.replace(self.grid.heading, name="zeta3"),
+            Axis("zeta4", float(c[0]), float(step), len(c), False, "deg"),
+            dataclasses.replace(self.grid.speed, name="zeta5"),
+        ]
+
+    def axes_si(self) -> list[tuple[float, float, int, bool]]:
+        """The five axes as ``(start, step, count, periodic)`` in SI units (m, rad, rad, m/s)."""
+        out = []
+        for ax in self.axes():
+            scale = math.pi / 180.0 if ax.unit == "deg" else 1.0
+            out.append((ax.start * scale, ax.step * scale, ax.count, ax.periodic))
+        return out
+
+    @property
+    def n_states(self) -> int:
+        """Number of grid states N_s = |X|²·|Ψ|·|C|·|W|."""
+        return math.prod(ax.count for ax in self.axes())
+
+    # -- serialisation ---------------------------------------------------------------------------
+
+    def to_dict(self) -> dict[str, Any]:
+        """A plain, TOML-shaped dict (axes as ``{start, stop, step}`` tables)."""
+        uav = dataclasses.asdict(self.uav)
+        uav["roll_commands_deg"] = list(self.uav.roll_commands_deg)
+        rr = dataclasses.asdict(self.roll_response)
+        for k in ("natural_frequency", "damping", "dead_time"):
+            rr[k] = list(rr[k])
+        uav["roll_response"] = rr
+        camera = {k: list(v) for k, v in dataclasses.asdict(self.camera).items()}
+        return {
+            "name": self.name,
+            "description": self.description,
+            "model": self.model,
+            "seed": self.seed,
+            "uav": uav,
+            "target": dataclasses.asdict(self.target),
+            "cost": dataclasses.asdict(self.cost),
+            "camera": camera,
+            "grid": {
+                "position": self.grid.position.to_dict(),
+                "heading": self.grid.heading.to_dict(),
+                "speed": self.grid.speed.to_dict(),
+            },
+            "solver": dataclasses.asdict(self.solver),
+        }
+
+    def to_toml(self) -> str:
+        """The configuration as a complete TOML document (loads back to an equal Config)."""
+        return toml_dumps(self.to_dict(), inline=_INLINE_TABLES)
+
+    def digest(self) -> str:
+        """SHA-256 hex digest of the canonical JSON of :meth:`to_dict`."""
+        text = json.dumps(
+            self.to_dict(), sort_keys=True, separators=(",", ":"), ensure_ascii=True,
+            allow_nan=False,
+        )
+        return hashlib.sha256(text.encode("ascii")).hexdigest()
+
+    def with_overrides(self, overrides: Mapping[str, Any]) -> Config:
+        """A new Config: ``overrides`` deep-merged over this one, then validated.
+
+        ``overrides`` is TOML-shaped; as on the Config itself, the roll-response table may also
+        be given at top level as ``roll_response`` (merged into ``uav.roll_response``).
+        """
+        over = dict(overrides)
+        alias = over.pop("roll_response", None)
+        merged = _deep_merge(self.to_dict(), over)
+        if alias is not None and isinstance(merged.get("uav"), Mapping):
+            merged["uav"] = _deep_merge(merged["uav"], {"roll_response": alias}, "uav.")
+        return _build(merged, f"<{self.name} + overrides>", Path.cwd())
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], source: str = "<dict>") -> Config:
+        """Validate a complete TOML-shaped dict (or one with ``preset = NAME``) into a Config."""
+        return _from_mapping(data, source, Path.cwd())
+
+
+_INLINE_TABLES = frozenset({"grid.position", "grid.heading", "grid.speed"})
+_AXIS_PATHS = _INLINE_TABLES
+
+
+# ------------------------------------------------------------------------------------------------
+# Loading
+
+
+def load_preset(name: str) -> Config:
+    """The bundled preset ``name`` (one of :data:`PRESETS`)."""
+    if not isinstance(name, str) or name not in PRESETS:
+        raise ConfigError(
+            f"unknown preset {name!r}; available presets: {', '.join(PRESETS)}", key="preset"
+        )
+    return _load_preset_cached(name)
+
+
+@cache
+def _load_preset_cached(name: str) -> Config:
+    res = importlib.resources.files("uavtrack") / "presets" / f"{name}.toml"
+    source = f"preset {name}"
+    try:
+        text = res.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"{source}: cannot read {res}: {exc}", source=source) from exc
+    data = _parse_toml(text, source)
+    if "preset" in data:
+        raise ConfigError(f"{source}: a preset file must be complete", source=source)
+    return _build(data, source, Path(str(res)).parent)
+
+
+def load_config(path: str | Path) -> Config:
+    """Load a user TOML file (complete, or ``preset = "NAME"`` plus overrides)."""
+    p = Path(path)
+    source = str(path)
+    try:
+        raw = p.read_bytes()
+    except FileNotFoundError as exc:
+        raise ConfigError(f"{source}: no such config file", source=source) from exc
+    except OSError as exc:
+        reason = exc.strerror or str(exc)
+        raise ConfigError(f"{source}: cannot read config file: {reason}", source=source) from exc
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ConfigError(f"{source}: not UTF-8 text: {exc}", source=source) from exc
+    data = _parse_toml(text, source)
+    return _from_mapping(data, source, p.resolve().parent)
+
+
+def resolve(preset: str | None = None, config: str | Path | None = None) -> Config:
+    """The Config named by a preset or a config file (not both); the default preset if neither."""
+    if preset is not None and config is not None:
+        raise ConfigError(
+            f"give either a preset ({preset!r}) or a config file ({str(config)!r}), not both"
+        )
+    if config is not None:
+        return load_config(config)
+    return load_preset(DEFAULT_PRESET if preset is None else preset)
+
+
+def _parse_toml(text: str, source: str) -> dict[str, Any]:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError(f"{source}: TOML syntax error: {exc}", source=source) from exc
+
+
+def _from_mapping(data: Mapping[str, Any], source: str, base_dir: Path) -> Config:
+    """Apply ``preset = NAME`` (if present) and validate."""
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{source}: expected a table at top level", source=source)
+    if "preset" not in data:
+        return _build(data, source, base_dir)
+    name = data["preset"]
+    if not isinstance(name, str) or name not in PRESETS:
+        raise ConfigError(
+            f"{source}: preset = {name!r}: expected one of {', '.join(PRESETS)}",
+            source=source, key="preset",
+        )
+    rest = {k: v for k, v in data.items() if k != "preset"}
+    return _build(_deep_merge(load_preset(name).to_dict(), rest), source, base_dir)
+
+
+def _deep_merge(base: Mapping[str, Any], over: Mapping[str, Any], prefix: str = "") -> dict:
+    """``over`` merged into a copy of ``base``: tables recurse, anything else (and axes) replace."""
+    out: dict[str, Any] = dict(base)
+    for key, value in over.items():
+        path = f"{prefix}{key}"
+        old = out.get(key)
+        if isinstance(value, Mapping) and isinstance(old, Mapping) and path not in _AXIS_PATHS:
+            out[key] = _deep_merge(old, value, path + ".")
+        else:
+            out[key] = value
+    return out
+
+
+# ------------------------------------------------------------------------------------------------
+# Validation
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+class _Table:
+    """One TOML table being validated: typed getters that raise ConfigError naming the key."""
+
+    def __init__(self, data: Any, source: str, path: str, keys: Sequence[str]):
+        self.source, self.path = source, path
+        if not isinstance(data, Mapping):
+            what = f"a table [{path}]" if path else "a table at top level"
+            raise ConfigError(
+                f"{source}: {path or '<top>'} = {data!r}: expected {what}", source=source, key=path
+            )
+        where = f"in [{path}]" if path else "at top level"
+        for k in data:
+            if k not in keys:
+                key = self.key(k)
+                raise ConfigError(
+                    f"{source}: unknown key {key!r}; accepted keys {where}: {', '.join(keys)}",
+                    source=source, key=key,
+                )
+        self.data = data
+
+    def key(self, k: str) -> str:
+        """The dotted key of field ``k``."""
+        return f"{self.path}.{k}" if self.path else k
+
+    def fail(self, k: str, value: Any, expected: str, why: str = "") -> ConfigError:
+        """A ConfigError for field ``k`` holding ``value``."""
+        return _error(self.source, self.key(k), value, expected, why)
+
+    def get(self, k: str, expected: str) -> Any:
+        """The raw value of field ``k``; a missing field is an error."""
+        if k not in self.data:
+            key = self.key(k)
+            raise ConfigError(
+                f"{self.source}: missing key {key!r} (expected {expected}); a config file without "
+                f'`preset = "NAME"` must set every field',
+                source=self.source, key=key,
+            )
+        return self.data[k]
+
+    def number(self, k: str, expected: str, ok: Callable[[float], bool]) -> float:
+        """A finite float (an int is accepted) satisfying ``ok``."""
+        v = self.get(k, expected)
+        if not _is_number(v) or not math.isfinite(v) or not ok(float(v)):
+            raise self.fail(k, v, expected)
+        return float(v)
+
+    def integer(self, k: str, expected: str, ok: Callable[[int], bool]) -> int:
+        """An int (never a bool or a float) satisfying ``ok``."""
+        v = self.get(k, expected)
+        if not isinstance(v, int) or isinstance(v, bool) or not ok(v):
+            raise self.fail(k, v, expected)
+        return v
+
+    def string(self, k: str, expected: str, ok: Callable[[str], bool]) -> str:
+        """A str satisfying ``ok``."""
+        v = self.get(k, expected)
+        if not isinstance(v, str) or not ok(v):
+            raise self.fail(k, v, expected)
+        return v
+
+    def numbers(self, k: str, expected: str, length: int | None = None) -> tuple[float, ...]:
+        """A list of finite numbers (of ``length`` items if given)."""
+        v = self.get(k, expected)
+        if (
+            not isinstance(v, list)
+            or not all(_is_number(x) and math.isfinite(x) for x in v)
+            or (length is not None and len(v) != length)
+        ):
+            raise self.fail(k, v, expected)
+        return tuple(float(x) for x in v)
+
+    def interval(
+        self, k: str, expected: str, ok: Callable[[float, float], bool]
+    ) -> tuple[float, float]:
+        """A ``[lo, hi]`` pair of finite numbers satisfying ``ok(lo, hi)``."""
+        lo, hi = self.numbers(k, expected, 2)
+        if not ok(lo, hi):
+            raise self.fail(k, self.data[k], expected)
+        return (lo, hi)
+
+
+def _error(source: str, key: str, value: Any, expected: str, why: str = "") -> ConfigError:
+    reason = f"{why}; expected {expected}" if why else f"expected {expected}"
+    return ConfigError(f"{source}: {key} = {value!r}: {reason}", source=source, key=key)
+
+
+def _fields(cls: type) -> tuple[str, ...]:
+    return tuple(f.name for f in dataclasses.fields(cls))
+
+
+_TOP_KEYS = ("name", "description", "model", "seed", "uav", "target", "cost", "camera", "grid",
+             "solver")
+_UAV_KEYS = (*_fields(UavConfig), "roll_response")
+_AXIS_KEYS = ("start", "stop", "step")
+
+
+def _close(a: float, b: float) -> bool:
+    return abs(a - b) <= _REL_TOL * max(abs(a), abs(b), 1e-300)
+
+
+def _near_int(x: float) -> bool:
+    return abs(x - round(x)) <= _REL_TOL * max(1.0, abs(x))
+
+
+def _uniform_step(values: Sequence[float]) -> float | None:
+    """The common spacing of strictly increasing, uniformly spaced values, else None."""
+    if len(values) < 2:
+        return None
+    step = (values[-1] - values[0]) / (len(values) - 1)
+    diffs = [b - a for a, b in itertools.pairwise(values)]
+    if step <= 0 or any(d <= 0 or abs(d - step) > _REL_TOL * step for d in diffs):
+        return None
+    return step
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.10g}"
+
+
+def _axis(
+    t: _Table, k: str, unit: str, *, periodic: bool = False, min_count: int = 1
+) -> tuple[Axis, Any]:
+    """Grid axis ``k`` of table ``t`` (table or list form) and the raw value, for messages."""
+    form = (
+        f"a table {{start, stop, step}} (step > 0, stop >= start, (stop - start)/step an "
+        f"integer) or a non-empty, strictly increasing, uniformly spaced list of numbers ({unit})"
+    )
+    raw = t.get(k, form)
+    if isinstance(raw, Mapping):
+        sub = _Table(raw, t.source, t.key(k), _AXIS_KEYS)
+        start = sub.number("start", f"a finite number ({unit})", lambda x: True)
+        stop = sub.number("stop", f"a finite number >= start = {_fmt(start)} ({unit})",
+                          lambda x: x >= start)
+        step = sub.number("step", f"a finite number > 0 ({unit})", lambda x: x > 0)
+        n = (stop - start) / step
+        if not _near_int(n):
+            raise t.fail(k, raw, f"a step that divides stop - start exactly ({unit})",
+                         f"(stop - start)/step = {_fmt(n)} is not an integer")
+        count = round(n) + 1
+    elif isinstance(raw, list):
+        if not raw:
+            raise t.fail(k, raw, form, "empty axis")
+        bad = [i for i, x in enumerate(raw) if not (_is_number(x) and math.isfinite(x))]
+        if bad:
+            raise t.fail(k, raw, form, f"item {bad[0]} ({raw[bad[0]]!r}) is not a finite number")
+        vals = [float(x) for x in raw]
+        start, count = vals[0], len(vals)
+        if count == 1:
+            step = 360.0 if periodic else 1.0
+        else:
+            got = _uniform_step(vals)
+            if got is None:
+                raise t.fail(k, raw, form, "not strictly increasing and uniformly spaced")
+            step = got
+    else:
+        raise t.fail(k, raw, form)
+    if count < min_count:
+        raise t.fail(k, raw, f"at least {min_count} grid points", f"{count} grid point(s)")
+    return Axis(k, start, step, count, periodic, unit), raw
+
+
+def _build(data: Mapping[str, Any], source: str, base_dir: Path) -> Config:
+    """Validate a complete TOML-shaped mapping into a Config (first error raised)."""
+    top = _Table(data, source, "", _TOP_KEYS)
+    name = top.string("name", "a non-empty string", lambda s: bool(s.strip()))
+    description = top.string("description", "a string", lambda s: True)
+    model = top.string("model", "one of " + ", ".join(map(repr, MODELS)), lambda s: s in MODELS)
+    seed = top.integer("seed", "an integer with 0 <= seed < 2**64", lambda x: 0 <= x < 2**64)
+
+    # [uav]
+    u = _Table(top.get("uav", "a table [uav]"), source, "uav", _UAV_KEYS)
+    airspeed = u.number("airspeed", "a finite number > 0 (m/s)", lambda x: x > 0)
+    airspeed_std = u.number("airspeed_std", "a finite number >= 0 (m/s)", lambda x: x >= 0)
+    gravity = u.number("gravity", "a finite number > 0 (m/s²)", lambda x: x > 0)
+    roll_rate = u.number("roll_rate", "a finite number > 0 (1/s)", lambda x: x > 0)
+    altitude = u.number("altitude", "a finite number > 0 (m)", lambda x: x > 0)
+    c_form = (
+        "a strictly increasing, uniformly spaced list of at least 2 roll commands in (-90, 90) "
+        "deg that contains 0"
+    )
+    commands = u.numbers("roll_commands_deg", c_form)
+    c_raw = u.data["roll_commands_deg"]
+    if len(commands) < 2:
+        raise u.fail("roll_commands_deg", c_raw, c_form, "fewer than 2 commands")
+    c_step = _uniform_step(commands)
+    if c_step is None:
+        raise u.fail("roll_commands_deg", c_raw, c_form,
+                     "not strictly increasing and uniformly spaced")
+    if not all(-90 < x < 90 for x in commands):
+        raise u.fail("roll_commands_deg", c_raw, c_form, "a command outside (-90, 90) deg")
+    if 0.0 not in commands:
+        raise u.fail("roll_commands_deg", c_raw, c_form, "C does not contain 0")
+    roll_step = u.number("roll_step_deg", "a finite number > 0 (deg)", lambda x: x > 0)
+    if not _close(roll_step, c_step):
+        raise u.fail(
+            "roll_step_deg", u.data["roll_step_deg"],
+            f"the spacing of uav.roll_commands_deg, {_fmt(c_step)} deg",
+            "the roll step Δ does not fit the roll set C",
+        )
+    uav = UavConfig(airspeed, airspeed_std, gravity, roll_rate, altitude, commands, roll_step)
+
+    # [uav.roll_response]
+    r = _Table(u.get("roll_response", "a table [uav.roll_response]"), source,
+               "uav.roll_response", _fields(RollResponseConfig))
+    rsource = r.string("source", "one of " + ", ".join(map(repr, ROLL_SOURCES)),
+                       lambda s: s in ROLL_SOURCES)
+    csv_expected = (
+        "a non-empty path to an existing roll-response CSV file when source = 'csv' (a relative "
+        "path is resolved against the config file's folder)"
+    )
+    csv_path = r.string("csv_path", "a string (" + csv_expected + ")", lambda s: True)
+    if rsource == "csv":
+        if not csv_path.strip():
+            raise r.fail("csv_path", csv_path, csv_expected, "empty path with source = 'csv'")
+        file = Path(csv_path).expanduser()
+        if not file.is_absolute():
+            file = base_dir / file
+        file = file.resolve()
+        if not file.is_file():
+            raise r.fail("csv_path", csv_path, csv_expected, f"no such file {str(file)!r}")
+        csv_path = str(file)
+    library_size = r.integer("library_size", "an integer >= 1", lambda x: x >= 1)
+    nat = r.interval("natural_frequency", "[lo, hi] with 0 < lo <= hi (rad/s)",
+                     lambda lo, hi: 0 < lo <= hi)
+    damping = r.interval("damping", "[lo, hi] with 0 < lo <= hi", lambda lo, hi: 0 < lo <= hi)
+    dead_time = r.interval("dead_time", "[lo, hi] with 0 <= lo <= hi < solver.period (s)",
+                           lambda lo, hi: 0 <= lo <= hi)
+    noise_std = r.number("noise_std_deg", "a finite number >= 0 (deg)", lambda x: x >= 0)
+    noise_tau = r.number("noise_tau", "a finite number > 0 (s)", lambda x: x > 0)
+    dt = r.number("dt", f"a finite number with 0 < dt <= {_MAX_DT} and solver.period/dt an "
+                  "integer (s)", lambda x: 0 < x <= _MAX_DT)
+    roll_response = RollResponseConfig(rsource, csv_path, library_size, nat, damping, dead_time,
+                                       noise_std, noise_tau, dt)
+
+    # [target]
+    g = _Table(top.get("target", "a table [target]"), source, "target", _fields(TargetConfig))
+    max_speed = g.number("max_speed", "a finite number > 0 (m/s)", lambda x: x > 0)
+    max_accel = g.number("max_accel", "a finite number > 0 (m/s²)", lambda x: x > 0)
+    max_turn = g.number("max_turn_rate_deg", "a finite number > 0 (deg/s)", lambda x: x > 0)
+    accel_std = g.number("accel_std", "a finite number >= 0 (m/s²)", lambda x: x >= 0)
+    peak = g.number("turn_rate_peak_std", "a finite number >= 0 (rad/s)", lambda x: x >= 0)
+    final = g.number("turn_rate_final_std",
+                     f"a finite number in [0, turn_rate_peak_std] = [0, {_fmt(peak)}] (rad/s)",
+                     lambda x: 0 <= x <= peak)
+    nu1 = g.number("window_nu1", "a finite number with 0 < window_nu1 < window_nu2 < 1",
+                   lambda x: 0 < x < 1)
+    nu2 = g.number("window_nu2", f"a finite number with 0 < window_nu1 < window_nu2 < 1, i.e. "
+                   f"in ({_fmt(nu1)}, 1)", lambda x: nu1 < x < 1)
+    radius = g.number("min_turn_radius", "a finite number > 0 (m)", lambda x: x > 0)
+    target = TargetConfig(max_speed, max_accel, max_turn, accel_std, peak, final, nu1, nu2,
+                          radius)
+
+    # [cost]
+    c = _Table(top.get("cost", "a table [cost]"), source, "cost", _fields(CostConfig))
+    az_lo = c.number("azimuth_lo_deg", "a finite number in [-180, 180] (deg)",
+                     lambda x: -180 <= x <= 180)
+    az_hi = c.number("azimuth_hi_deg",
+                     f"a finite number in [azimuth_lo_deg, 180] = [{_fmt(az_lo)}, 180] (deg)",
+                     lambda x: az_lo <= x <= 180)
+    lam = [c.number(f"lambda{i}", "a finite number >= 0", lambda x: x >= 0) for i in (1, 2, 3)]
+    el_ref = c.number("elevation_ref_deg", "a finite number in [0, 90] (deg)",
+                      lambda x: 0 <= x <= 90)
+    cost = CostConfig(az_lo, az_hi, lam[0], lam[1], lam[2], el_ref)
+
+    # [camera]
+    m = _Table(top.get("camera", "a table [camera]"), source, "camera", _fields(CameraConfig))
+    pan = m.interval("pan_limits_deg", "[lo, hi] with -180 <= lo < hi <= 180 (deg)",
+                     lambda lo, hi: -180 <= lo < hi <= 180)
+    fov = m.interval(
+        "field_of_regard_deg",
+        f"[lo, hi] with -180 <= lo < hi <= 180 (deg) that contains the pan limits "
+        f"[{_fmt(pan[0])}, {_fmt(pan[1])}]",
+        lambda lo, hi: -180 <= lo <= pan[0] and pan[1] <= hi <= 180 and lo < hi,
+    )
+    camera = CameraConfig(pan, fov)
+
+    # [grid]
+    gr = _Table(top.get("grid", "a table [grid]"), source, "grid", _fields(GridConfig))
+    position, _ = _axis(gr, "position", "m")
+    heading, h_raw = _axis(gr, "heading", "deg", periodic=True, min_count=2)
+    h_form = "a heading axis with values in [0, 360) and count·step = 360 deg (the whole circle)"
+    if heading.start < 0 or heading.stop >= 360:
+        raise gr.fail("heading", h_raw, h_form,
+                      f"values from {_fmt(heading.start)} to {_fmt(heading.stop)} deg")
+    if not _close(heading.count * heading.step, 360.0):
+        raise gr.fail("heading", h_raw, h_form,
+                      f"count·step = {heading.count} × {_fmt(heading.step)} = "
+                      f"{_fmt(heading.count * heading.step)} deg does not cover the circle")
+    speed, s_raw = _axis(gr, "speed", "m/s")
+    if speed.start < 0:
+        raise gr.fail("speed", s_raw, "a speed axis with start >= 0 (m/s)")
+    grid = GridConfig(position, heading, speed)
+
+    # [solver]
+    s = _Table(top.get("solver", "a table [solver]"), source, "solver", _fields(SolverConfig))
+    horizon = s.integer("horizon", "an integer >= 1", lambda x: x >= 1)
+    period = s.number("period", "a finite number > 0 (s)", lambda x: x > 0)
+    samples = s.integer("samples", "an integer >= 1", lambda x: x >= 1)
+    solver = SolverConfig(horizon, period, samples)
+
+    # Checks across tables.
+    if not dead_time[1] < period:
+        raise r.fail("dead_time", r.data["dead_time"],
+                     f"[lo, hi] with 0 <= lo <= hi < solver.period = {_fmt(period)} (s)")
+    if not _near_int(period / dt):
+        raise r.fail("dt", r.data["dt"],
+                     f"a step that divides solver.period = {_fmt(period)} s, with 0 < dt <= "
+                     f"{_MAX_DT} (s)", f"period/dt = {_fmt(period / dt)} is not an integer")
+    if model == "game":
+        if not max_speed < airspeed:
+            raise g.fail("max_speed", g.data["max_speed"],
+                         f"a finite number < uav.airspeed = {_fmt(airspeed)} (m/s)",
+                         "target max speed not below the airspeed")
+        a_t = max_accel * period
+        n_w = max_speed / a_t
+        if not _near_int(n_w) or round(n_w) < 1:
+            raise g.fail("max_speed", g.data["max_speed"],
+                         f"a multiple of āT = {_fmt(a_t)} m/s (eq. 5: the game's speed set "
+                         "W = {0, āT, 2āT, …, v̄} must be invariant under the target's actions)",
+                         f"v̄/(āT) = {_fmt(n_w)} is not a positive integer")
+        if not (speed.start == 0 and _close(speed.step, a_t) and speed.count == round(n_w) + 1):
+            raise gr.fail(
+                "speed", s_raw,
+                f"exactly W = {{0, āT, 2āT, …, v̄}} = {{start = 0, stop = {_fmt(max_speed)}, "
+                f"step = {_fmt(a_t)}}} m/s with ā = target.max_accel, T = solver.period, "
+                "v̄ = target.max_speed (eq. 5: W must be invariant under the target's "
+                "accelerations)",
+                "the game model's speed axis is not W",
+            )
+    if not speed.stop < airspeed:
+        raise gr.fail("speed", s_raw, f"a largest value < uav.airspeed = {_fmt(airspeed)} m/s",
+                      f"top speed {_fmt(speed.stop)} m/s: target max speed not below the "
+                      "airspeed")
+    if model == "stochastic" and not speed.stop <= max_speed * (1 + _REL_TOL):
+        raise gr.fail("speed", s_raw,
+                      f"a largest value <= target.max_speed = {_fmt(max_speed)} m/s",
+                      f"top speed {_fmt(speed.stop)} m/s is above the target's max speed")
+
+    return Config(name, description, model, seed, uav, roll_response, target, cost, camera,
+                  grid, solver, source)
+
+
+# ------------------------------------------------------------------------------------------------
+# A small TOML writer
+
+
+_BARE_KEY = re.compile(r"^[A-Za-z0-9_-]+$")
+
+
+def _toml_key(key: str) -> str:
+    return key if _BARE_KEY.match(key) else _toml_str(key)
+
+
+def _toml_str(s: str) -> str:
+    out = ['"']
+    for ch in s:
+        if ch == '"':
+            out.append('\\"')
+        elif ch == "\\":
+            out.append("\\\\")
+        elif ch == "\n":
+            out.append("\\n")
+        elif ch == "\t":
+            out.append("\\t")
+        elif ord(ch) < 0x20 or ord(ch) == 0x7F:
+            out.append(f"\\u{ord(ch):04x}")
+        else:
+            out.append(ch)
+    out.append('"')
+    return "".join(out)
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, int):
+        return str(v)
+    if isinstance(v, float):
+        if math.isnan(v):
+            return "nan"
+        if math.isinf(v):
+            return "inf" if v > 0 else "-inf"
+        return repr(v)
+    if isinstance(v, str):
+        return _toml_str(v)
+    if isinstance(v, list | tuple):
+        return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+    if isinstance(v, Mapping):
+        if not v:
+            return "{}"
+        return "{ " + ", ".join(f"{_toml_key(k)} = {_toml_value(x)}" for k, x in v.items()) + " }"
+    raise TypeError(f"cannot write {type(v).__name__} as TOML")
+
+
+def toml_dumps(data: Mapping[str, Any], inline: frozenset[str] = frozenset()) -> str:
+    """A TOML document for ``data``; sub-tables whose dotted paths are in ``inline`` stay inline."""
+    lines: list[str] = []
+
+    def emit(table: Mapping[str, Any], path: tuple[str, ...]) -> None:
+        subs = []
+        for k, v in table.items():
+            p = (*path, k)
+            if isinstance(v, Mapping) and ".".join(p) not in inline:
+                subs.append((v, p))
+            else:
+                lines.append(f"{_toml_key(k)} = {_toml_value(v)}")
+        for v, p in subs:
+            if lines:
+                lines.append("")
+            lines.append("[" + ".".join(_toml_key(x) for x in p) + "]")
+            emit(v, p)
+
+    emit(data, ())
+    return "\n".join(lines) + "\n"

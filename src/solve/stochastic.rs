@@ -1,0 +1,450 @@
+//! The stochastic optimal control problem (Section 3.4): backward value iteration, eq. (27) with
+//! the quantization q of eq. (19):
+//!
+//! V_K = g,  V_k(ζ) = g(ζ) + min_{r ∈ U(φ)} (1/N_p) Σ_i V_{k+1}(q(ζ'_i)),  μ_k = the arg-min.
+//!
+//! Sampling. For stage k, every (roll index, command) pair gets a pool of N_p UAV transitions
+//! (Section 3.2) and every speed index a pool of N_p target transitions (Section 3.3), each from
+//! its own seeded stream. The (slice, command) item (ζ3, ζ4, ζ5, r) pairs UAV sample i with target
+//! sample π(i), π a permutation drawn from the item's own stream, and applies the same sampled
+//! transition to every position of the slice: ζ'₁₂ = R(−Δψ_g)(ζ₁₂ + R(ζ3)·d_a − d_g) with the
+//! next (ζ3', ζ4', ζ5') common to the whole slice. The samples of an item are ordered by their
+//! next slice (stable), so that consecutive gathers read the same slice of V_{k+1}.
+//!
+//! Summation. Per state, the sum over samples runs in that order, in f32 within blocks of
+//! [`SAMPLE_BLOCK`] samples, each block added into an f64 total; the expectation is the total
+//! over N_p. Q = g + expectation in f64; V_k is stored as f32.
+//!
+//! Ties. Commands are tried in the order: keep the current roll, then by increasing roll
+//! command; a later command replaces the incumbent only if its Q is strictly smaller.
+
+use crate::grid::Grid;
+use crate::model::roll::RollLibrary;
+use crate::model::target::{self, StochasticTargetParams, TargetSample};
+use crate::model::uav::{self, StochasticUavParams, UavSample};
+use crate::model::CostParams;
+use crate::parallel::map_indices;
+use crate::rng::rng_for;
+use crate::solve::kernel::{accumulate, SimdPath, SliceShape, Warp};
+use crate::{Error, Result};
+use rand::Rng;
+use rayon::prelude::*;
+
+/// Stream id of the per-stage UAV sample pools.
+pub const STREAM_POOL_UAV: u64 = 0x504f_4f4c_5541; // "POOLUA"
+/// Stream id of the per-stage target sample pools.
+pub const STREAM_POOL_TARGET: u64 = 0x504f_4f4c_5447; // "POOLTG"
+/// Stream id of the per-item pairing permutations.
+pub const STREAM_PAIRING: u64 = 0x5041_4952; // "PAIR"
+/// Samples summed in f32 before each f64 flush.
+pub const SAMPLE_BLOCK: usize = 64;
+/// Rows of a slice processed together (keeps the accumulators in L1).
+const ROW_BLOCK: usize = 8;
+
+/// Everything that defines a stochastic solve.
+#[derive(Debug, Clone)]
+pub struct StochasticProblem {
+    /// The grid Z: axes ζ1, ζ2 (m), ζ3 (rad, periodic), ζ4 (rad, the roll set C), ζ5 (m/s).
+    pub grid: Grid,
+    /// The cost g (eqs 11–12).
+    pub cost: CostParams,
+    /// The stochastic UAV (Table 5).
+    pub uav: StochasticUavParams,
+    /// The stochastic target (Table 4).
+    pub target: StochasticTargetParams,
+    /// The roll-response library Φ(φ0, r); its roll set must be the grid's ζ4 axis.
+    pub library: RollLibrary,
+    /// The roll step Δ (rad).
+    pub roll_step: f64,
+    /// The hold period T (s).
+    pub period: f64,
+    /// Samples per (state, action) N_p.
+    pub samples: usize,
+    /// The seed of every random stream.
+    pub seed: u64,
+}
+
+/// One sample of an item, ready for the kernel.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ItemSample {
+    /// Flat index of the next (ζ3', ζ4', ζ5') slice.
+    pub next_slice: u32,
+    /// The rigid motion in grid units.
+    pub warp: Warp,
+}
+
+/// The sample pools of one stage.
+#[derive(Debug, Clone)]
+pub struct StagePools {
+    /// [roll index · |C| + command index] → N_p UAV samples (empty where r ∉ U(φ)).
+    pub uav: Vec<Vec<UavSample>>,
+    /// [speed index] → N_p target samples.
+    pub target: Vec<Vec<TargetSample>>,
+}
+
+/// Work done by one stage.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct StageStats {
+    /// Sample lookups (state × action × sample).
+    pub lookups: u64,
+    /// (slice, action) items.
+    pub items: u64,
+}
+
+impl StochasticProblem {
+    /// Checks the problem's consistency (the config layer has checked each value).
+    pub fn check(&self) -> Result<()> {
+        let ax = &self.grid.axes;
+        if !ax[2].periodic || ax[0].periodic || ax[1].periodic || ax[3].periodic || ax[4].periodic {
+            return Err(Error::invalid(
+                "grid",
+                "periodic flags",
+                "only the heading axis ζ3 periodic",
+            ));
+        }
+        let c = self.library.commands();
+        let same = c.len() == ax[3].count
+            && c.iter()
+                .enumerate()
+                .all(|(k, v)| (v - ax[3].value(k)).abs() < 1e-9);
+        if !same {
+            return Err(Error::invalid(
+                "roll library",
+                format!("{c:?}"),
+                "the roll set C of the grid's ζ4 axis",
+            ));
+        }
+        if self.samples == 0 || self.samples > u32::MAX as usize {
+            return Err(Error::invalid(
+                "samples",
+                self.samples,
+                "an integer in [1, 2^32)",
+            ));
+        }
+        if self.n_slices() > u32::MAX as usize {
+            return Err(Error::invalid(
+                "grid",
+                self.n_slices(),
+                "fewer than 2^32 slices",
+            ));
+        }
+        Ok(())
+    }
+
+    /// States per (ζ1, ζ2) slice.
+    pub fn slice_len(&self) -> usize {
+        self.grid.axes[0].count * self.grid.axes[1].count
+    }
+
+    /// Number of (ζ3, ζ4, ζ5) slices.
+    pub fn n_slices(&self) -> usize {
+        self.grid.axes[2..].iter().map(|a| a.count).product()
+    }
+
+    fn slice_of(&self, i3: usize, i4: usize, i5: usize) -> usize {
+        let ax = &self.grid.axes;
+        (i5 * ax[3].count + i4) * ax[2].count + i3
+    }
+
+    fn unslice(&self, s: usize) -> (usize, usize, usize) {
+        let ax = &self.grid.axes;
+        (
+            s % ax[2].count,
+            (s / ax[2].count) % ax[3].count,
+            s / (ax[2].count * ax[3].count),
+        )
+    }
+
+    /// Command indices of U(C[i4]) (eq. 3) in tie-breaking order: keep the current roll first,
+    /// then by increasing command.
+    pub fn actions(&self, i4: usize) -> Vec<usize> {
+        let c = self.library.commands();
+        let mut a: Vec<usize> = (0..c.len())
+            .filter(|&j| (c[j] - c[i4]).abs() <= self.roll_step + 1e-9)
+            .collect();
+        a.sort_by_key(|&j| (j != i4, j));
+        a
+    }
+
+    /// g(ζ) at every grid point, as f32 (V_K, eq. 25).
+    pub fn costs(&self) -> Vec<f32> {
+        map_indices(self.grid.len(), |f| {
+            self.cost.cost(&self.grid.point(self.grid.unflat(f))) as f32
+        })
+    }
+
+    /// The sample pools of stage `stage`.
+    pub fn pools(&self, stage: usize) -> Result<StagePools> {
+        let n = self.library.commands().len();
+        let np = self.samples;
+        let uav = (0..n * n)
+            .map(|pair| {
+                let (i4, j) = (pair / n, pair % n);
+                if self.library.entry(i4, j).is_err() {
+                    return Ok(Vec::new());
+                }
+                map_indices(np, |i| {
+                    let path = [STREAM_POOL_UAV, stage as u64, i4 as u64, j as u64, i as u64];
+                    uav::sample_transition(
+                        &self.library,
+                        i4,
+                        j,
+                        &self.uav,
+                        &mut rng_for(self.seed, &path),
+                    )
+                })
+                .into_iter()
+                .collect::<Result<Vec<_>>>()
+            })
+            .collect::<Result<Vec<_>>>()?;
+        let speeds = &self.grid.axes[4];
+        let target = (0..speeds.count)
+            .map(|i5| {
+                let v = speeds.value(i5);
+                map_indices(np, |i| {
+                    let path = [STREAM_POOL_TARGET, stage as u64, i5 as u64, i as u64];
+                    target::sample_transition(
+                        v,
+                        &self.target,
+                        self.period,
+                        &mut rng_for(self.seed, &path),
+                    )
+                })
+            })
+            .collect();
+        Ok(StagePools { uav, target })
+    }
+
+    /// The ordered samples of item (stage, ζ3 index, ζ4 index, ζ5 index, command index).
+    pub fn item_samples(
+        &self,
+        pools: &StagePools,
+        stage: usize,
+        idx: [usize; 3],
+        command: usize,
+    ) -> Vec<ItemSample> {
+        let [i3, i4, i5] = idx;
+        let ax = &self.grid.axes;
+        let n = self.library.commands().len();
+        let uav = &pools.uav[i4 * n + command];
+        let tgt = &pools.target[i5];
+        let np = self.samples;
+        // π: a Fisher–Yates permutation from the item's own stream.
+        let mut perm: Vec<u32> = (0..np as u32).collect();
+        let path = [
+            STREAM_PAIRING,
+            stage as u64,
+            i3 as u64,
+            i4 as u64,
+            i5 as u64,
+            command as u64,
+        ];
+        let mut rng = rng_for(self.seed, &path);
+        for i in (1..np).rev() {
+            perm.swap(i, rng.random_range(0..=i));
+        }
+        let zeta3 = ax[2].value(i3);
+        let (s3, c3) = zeta3.sin_cos();
+        let (x01, h1, x02, h2) = (ax[0].start, ax[0].step, ax[1].start, ax[1].step);
+        let mut out: Vec<ItemSample> = (0..np)
+            .map(|i| {
+                let (u, g) = (&uav[i], &tgt[perm[i] as usize]);
+                // c = R(ζ3)·d_a − d_g (m), in the target's frame at the start of the hold.
+                let c1 = c3 * u.dx - s3 * u.dy - g.dx;
+                let c2 = s3 * u.dx + c3 * u.dy - g.dy;
+                let (st, ct) = g.dpsi.sin_cos();
+                let warp = Warp {
+                    a11: ct as f32,
+                    a12: (st * h2 / h1) as f32,
+                    b1: ((ct * (x01 + c1) + st * (x02 + c2) - x01) / h1 + 0.5) as f32,
+                    a21: (-st * h1 / h2) as f32,
+                    a22: ct as f32,
+                    b2: ((-st * (x01 + c1) + ct * (x02 + c2) - x02) / h2 + 0.5) as f32,
+                };
+                let next = self.slice_of(
+                    ax[2].quantize(zeta3 + u.dpsi - g.dpsi),
+                    ax[3].quantize(u.roll_end),
+                    ax[4].quantize(g.v_next),
+                );
+                ItemSample {
+                    next_slice: next as u32,
+                    warp,
+                }
+            })
+            .collect();
+        out.sort_by_key(|s| s.next_slice);
+        out
+    }
+
+    /// One backward stage of eq. (27): from V_{k+1} (`v_next`) and g (`costs`) to V_k (`v_out`)
+    /// and μ_k (`mu_out`, command indices into C). Parallel over slices; each slice's result is
+    /// independent of the others, so the output does not depend on the thread count.
+    pub fn solve_stage(
+        &self,
+        stage: usize,
+        costs: &[f32],
+        v_next: &[f32],
+        v_out: &mut [f32],
+        mu_out: &mut [u8],
+        path: SimdPath,
+    ) -> Result<StageStats> {
+        self.check()?;
+        let n = self.grid.len();
+        for (name, len) in [
+            ("costs", costs.len()),
+            ("v_next", v_next.len()),
+            ("v_out", v_out.len()),
+            ("mu_out", mu_out.len()),
+        ] {
+            if len != n {
+                return Err(Error::Shape(format!(
+                    "{name}: {len} values; the grid has {n}"
+                )));
+            }
+        }
+        let pools = self.pools(stage)?;
+        let (n1, n2) = (self.grid.axes[0].count, self.grid.axes[1].count);
+        let shape = SliceShape::new(n1, n2);
+        let p = self.slice_len();
+        let inv_np = 1.0 / self.samples as f64;
+        let items: u64 = v_out
+            .par_chunks_mut(p)
+            .zip(mu_out.par_chunks_mut(p))
+            .enumerate()
+            .map(|(s, (vo, mo))| {
+                let (i3, i4, i5) = self.unslice(s);
+                let g = &costs[s * p..(s + 1) * p];
+                let mut best = vec![f64::INFINITY; p];
+                let mut acc32 = vec![0.0f32; shape.stride * n2];
+                let mut acc64 = vec![0.0f64; p];
+                let actions = self.actions(i4);
+                for &cmd in &actions {
+                    acc64.fill(0.0);
+                    let samples = self.item_samples(&pools, stage, [i3, i4, i5], cmd);
+                    for block in samples.chunks(SAMPLE_BLOCK) {
+                        for r0 in (0..n2).step_by(ROW_BLOCK) {
+                            let rows = r0..(r0 + ROW_BLOCK).min(n2);
+                            acc32[rows.start * shape.stride..rows.end * shape.stride].fill(0.0);
+                            for smp in block {
+                                let ns = smp.next_slice as usize;
+                                let src = &v_next[ns * p..(ns + 1) * p];
+                                accumulate(path, &smp.warp, src, &mut acc32, shape, rows.clone());
+                            }
+                            for j2 in rows {
+                                let a = &acc32[j2 * shape.stride..j2 * shape.stride + n1];
+                                for (t, &x) in acc64[j2 * n1..(j2 + 1) * n1].iter_mut().zip(a) {
+                                    *t += x as f64;
+                                }
+                            }
+                        }
+                    }
+                    for j in 0..p {
+                        let q = g[j] as f64 + acc64[j] * inv_np;
+                        if q < best[j] {
+                            best[j] = q;
+                            mo[j] = cmd as u8;
+                        }
+                    }
+                }
+                for (o, b) in vo.iter_mut().zip(&best) {
+                    *o = *b as f32;
+                }
+                actions.len() as u64
+            })
+            .sum();
+        Ok(StageStats {
+            lookups: items * (self.samples * p) as u64,
+            items,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Axis;
+    use crate::model::roll::RollModel;
+
+    pub(crate) fn tiny(samples: usize) -> StochasticProblem {
+        let c: Vec<f64> = [-30.0f64, -15.0, 0.0, 15.0, 30.0]
+            .iter()
+            .map(|d| d.to_radians())
+            .collect();
+        let delta = 15f64.to_radians();
+        let model = RollModel {
+            natural_frequency: (2.5, 4.0),
+            damping: (0.55, 1.0),
+            dead_time: (0.0, 0.15),
+            noise_std: 0.5f64.to_radians(),
+            noise_tau: 0.3,
+            library_size: 10,
+            dt: 0.01,
+        };
+        let library = RollLibrary::generate(&model, &c, delta, 2.0, 3).unwrap();
+        let pos = Axis::new("x", -120.0, 20.0, 13, false).unwrap();
+        StochasticProblem {
+            grid: Grid {
+                axes: [
+                    pos,
+                    pos,
+                    Axis::new("psi", 0.0, 60f64.to_radians(), 6, true).unwrap(),
+                    Axis::new("phi", c[0], delta, 5, false).unwrap(),
+                    Axis::new("v", 0.0, 6.0, 3, false).unwrap(),
+                ],
+            },
+            cost: CostParams::paper(),
+            uav: StochasticUavParams {
+                airspeed_mean: 18.0,
+                airspeed_std: 0.8,
+                gravity: 9.81,
+            },
+            target: StochasticTargetParams {
+                accel_std: 0.5,
+                max_speed: 18.0,
+                sigma_bar: 0.5,
+                sigma_f: 0.1,
+                nu1: 0.125,
+                nu2: 0.5,
+                min_turn_radius: 7.0,
+            },
+            library,
+            roll_step: delta,
+            period: 2.0,
+            samples,
+            seed: 1,
+        }
+    }
+
+    fn solve(p: &StochasticProblem, path: SimdPath, threads: usize) -> (Vec<f32>, Vec<u8>) {
+        crate::parallel::with_threads(Some(threads), || {
+            let g = p.costs();
+            let mut v = g.clone();
+            let mut out = vec![0.0; v.len()];
+            let mut mu = vec![0u8; v.len()];
+            for k in (0..3).rev() {
+                p.solve_stage(k, &g, &v, &mut out, &mut mu, path).unwrap();
+                std::mem::swap(&mut v, &mut out);
+            }
+            (v, mu)
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn paths_and_thread_counts_agree_bit_for_bit() {
+        let p = tiny(70);
+        let (v, mu) = solve(&p, SimdPath::Scalar, 1);
+        let (v2, mu2) = solve(&p, SimdPath::detect(), 2);
+        assert_eq!(v, v2);
+        assert_eq!(mu, mu2);
+        assert!(v.iter().all(|x| x.is_finite() && *x >= 0.0));
+    }
+
+    #[test]
+    fn actions_prefer_keeping_the_roll() {
+        let p = tiny(1);
+        assert_eq!(p.actions(0), vec![0, 1]);
+        assert_eq!(p.actions(2), vec![2, 1, 3]);
+        assert_eq!(p.actions(4), vec![4, 3]);
+    }
+}
