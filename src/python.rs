@@ -6,6 +6,7 @@ use crate::grid::{Axis, Grid};
 use crate::model::{batch, roll, target, uav};
 use crate::model::{CostParams, RollLibrary, RollModel, StochasticTargetParams};
 use crate::parallel::with_threads;
+use crate::solve::{SimdPath, StochasticProblem};
 use crate::Error;
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
@@ -424,20 +425,7 @@ fn quantize<'py>(
     axes: Vec<(f64, f64, usize, bool)>,
 ) -> PyResult<Quantized<'py>> {
     let z = rows::<5>("zeta", &zeta)?;
-    if axes.len() != 5 {
-        return Err(PyValueError::new_err(format!(
-            "axes: {} axes; expected 5 (zeta1..zeta5)",
-            axes.len()
-        )));
-    }
-    let names = ["zeta1", "zeta2", "zeta3", "zeta4", "zeta5"];
-    let mut checked = Vec::with_capacity(5);
-    for (name, &(start, step, count, periodic)) in names.iter().zip(&axes) {
-        checked.push(Axis::new(name, start, step, count, periodic).map_err(to_py)?);
-    }
-    let grid = Grid {
-        axes: checked.try_into().expect("five axes"),
-    };
+    let grid = grid_of(axes)?;
     let (idx, outside): (Vec<[i64; 5]>, Vec<bool>) = py.detach(|| {
         z.iter()
             .map(|row| {
@@ -456,6 +444,206 @@ fn quantize<'py>(
     ))
 }
 
+fn dict_f64(d: &Bound<'_, PyDict>, what: &str, k: &str) -> PyResult<f64> {
+    d.get_item(k)?
+        .ok_or_else(|| PyValueError::new_err(format!("missing {what} parameter '{k}'")))?
+        .extract()
+}
+
+fn grid_of(axes: Vec<(f64, f64, usize, bool)>) -> PyResult<Grid> {
+    if axes.len() != 5 {
+        return Err(PyValueError::new_err(format!(
+            "axes: {} axes; expected 5 (zeta1..zeta5)",
+            axes.len()
+        )));
+    }
+    let names = ["zeta1", "zeta2", "zeta3", "zeta4", "zeta5"];
+    let mut checked = Vec::with_capacity(5);
+    for (name, &(start, step, count, periodic)) in names.iter().zip(&axes) {
+        checked.push(Axis::new(name, start, step, count, periodic).map_err(to_py)?);
+    }
+    Ok(Grid {
+        axes: checked.try_into().expect("five axes"),
+    })
+}
+
+/// The stochastic value iteration of eqs (25)–(27), one stage per call (Python drives the loop).
+#[pyclass(name = "StochasticSolver", module = "uavtrack._core", frozen)]
+struct PyStochasticSolver {
+    inner: StochasticProblem,
+}
+
+#[pymethods]
+impl PyStochasticSolver {
+    /// A solver for grid `axes` (five (start, step, count, periodic) tuples in SI units), the cost
+    /// parameters `cost`, the stochastic UAV `uav` and target `target` parameters, and `library`.
+    #[new]
+    #[pyo3(signature = (axes, *, cost, uav, target, library, roll_step, period, samples, seed))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        axes: Vec<(f64, f64, usize, bool)>,
+        cost: &Bound<'_, PyDict>,
+        uav: &Bound<'_, PyDict>,
+        target: &Bound<'_, PyDict>,
+        library: &PyRollLibrary,
+        roll_step: f64,
+        period: f64,
+        samples: usize,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let c = |k: &str| dict_f64(cost, "cost", k);
+        let u = |k: &str| dict_f64(uav, "uav", k);
+        let inner = StochasticProblem {
+            grid: grid_of(axes)?,
+            cost: CostParams {
+                azimuth_lo: c("azimuth_lo")?,
+                azimuth_hi: c("azimuth_hi")?,
+                lambda1: c("lambda1")?,
+                lambda2: c("lambda2")?,
+                lambda3: c("lambda3")?,
+                elevation_ref: c("elevation_ref")?,
+                altitude: c("altitude")?,
+            },
+            uav: uav::StochasticUavParams {
+                airspeed_mean: u("airspeed_mean")?,
+                airspeed_std: u("airspeed_std")?,
+                gravity: u("gravity")?,
+            },
+            target: stochastic_target(target)?,
+            library: library.inner.clone(),
+            roll_step,
+            period,
+            samples,
+            seed,
+        };
+        inner.check().map_err(to_py)?;
+        Ok(PyStochasticSolver { inner })
+    }
+
+    /// Number of states N_s.
+    #[getter]
+    fn n_states(&self) -> usize {
+        self.inner.grid.len()
+    }
+
+    /// g at every grid point (f32, flat order with ζ1 fastest): V_K.
+    fn costs<'py>(
+        &self,
+        py: Python<'py>,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let p = &self.inner;
+        let g = py
+            .detach(|| with_threads(threads, || p.costs()))
+            .map_err(to_py)?;
+        Ok(Array1::from_vec(g).into_pyarray(py))
+    }
+
+    /// Command indices of U(C[roll_index]) in tie-breaking order.
+    fn actions(&self, roll_index: usize) -> PyResult<Vec<usize>> {
+        if roll_index >= self.inner.grid.axes[3].count {
+            return Err(PyValueError::new_err(format!(
+                "roll_index = {roll_index}: expected an index below {}",
+                self.inner.grid.axes[3].count
+            )));
+        }
+        Ok(self.inner.actions(roll_index))
+    }
+
+    /// One stage: (V_k f32, μ_k command indices u8, stats) from V_{k+1} and g.
+    #[pyo3(signature = (stage, costs, v_next, *, simd="auto", threads=None))]
+    fn stage<'py>(
+        &self,
+        py: Python<'py>,
+        stage: usize,
+        costs: PyReadonlyArray1<f32>,
+        v_next: PyReadonlyArray1<f32>,
+        simd: &str,
+        threads: Option<usize>,
+    ) -> PyResult<(
+        Bound<'py, PyArray1<f32>>,
+        Bound<'py, PyArray1<u8>>,
+        Bound<'py, PyDict>,
+    )> {
+        let path = SimdPath::from_name(simd).map_err(to_py)?;
+        let (g, v) = (costs.as_slice()?, v_next.as_slice()?);
+        let n = self.inner.grid.len();
+        let mut v_out = vec![0.0f32; n];
+        let mut mu = vec![0u8; n];
+        let p = &self.inner;
+        let stats = py
+            .detach(|| {
+                with_threads(threads, || {
+                    p.solve_stage(stage, g, v, &mut v_out, &mut mu, path)
+                })
+            })
+            .map_err(to_py)?
+            .map_err(to_py)?;
+        let d = PyDict::new(py);
+        d.set_item("lookups", stats.lookups)?;
+        d.set_item("items", stats.items)?;
+        d.set_item("simd", path.name())?;
+        Ok((
+            Array1::from_vec(v_out).into_pyarray(py),
+            Array1::from_vec(mu).into_pyarray(py),
+            d,
+        ))
+    }
+
+    /// The ordered samples of one item, exactly as the stage uses them: (next slice indices
+    /// (n,) u32, warps (n, 6) f32 columns a11, a12, b1, a21, a22, b2).
+    fn item_samples<'py>(
+        &self,
+        py: Python<'py>,
+        stage: usize,
+        i3: usize,
+        i4: usize,
+        i5: usize,
+        command: usize,
+    ) -> PyResult<(Bound<'py, PyArray1<u32>>, Bound<'py, PyArray2<f32>>)> {
+        let ax = &self.inner.grid.axes;
+        if i3 >= ax[2].count || i4 >= ax[3].count || i5 >= ax[4].count {
+            return Err(PyValueError::new_err(format!(
+                "slice ({i3}, {i4}, {i5}): expected indices below ({}, {}, {})",
+                ax[2].count, ax[3].count, ax[4].count
+            )));
+        }
+        if !self.inner.actions(i4).contains(&command) {
+            return Err(PyValueError::new_err(format!(
+                "command = {command}: expected one of U = {:?}",
+                self.inner.actions(i4)
+            )));
+        }
+        let p = &self.inner;
+        let samples = py
+            .detach(|| {
+                p.pools(stage)
+                    .map(|pools| p.item_samples(&pools, stage, [i3, i4, i5], command))
+            })
+            .map_err(to_py)?;
+        let next: Vec<u32> = samples.iter().map(|s| s.next_slice).collect();
+        let flat: Vec<f32> = samples
+            .iter()
+            .flat_map(|s| {
+                let w = s.warp;
+                [w.a11, w.a12, w.b1, w.a21, w.a22, w.b2]
+            })
+            .collect();
+        Ok((
+            Array1::from_vec(next).into_pyarray(py),
+            Array2::from_shape_vec((samples.len(), 6), flat)
+                .expect("six columns")
+                .into_pyarray(py),
+        ))
+    }
+}
+
+/// Names of the kernel paths this CPU supports, best first.
+#[pyfunction]
+fn simd_paths() -> Vec<&'static str> {
+    SimdPath::available_names()
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", crate::VERSION)?;
@@ -472,5 +660,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sample_target, m)?)?;
     m.add_function(wrap_pyfunction!(quantize, m)?)?;
     m.add_class::<PyRollLibrary>()?;
+    m.add_class::<PyStochasticSolver>()?;
+    m.add_function(wrap_pyfunction!(simd_paths, m)?)?;
+    m.add("SAMPLE_BLOCK", crate::solve::stochastic::SAMPLE_BLOCK)?;
     Ok(())
 }

@@ -13,6 +13,8 @@ from uavtrack.config import (
     load_config,
     load_preset,
 )
+from uavtrack.policy import Policy, PolicyFileError, load_policy
+from uavtrack.solver import solve
 
 __version__: str = _core.__version__
 
@@ -20,7 +22,11 @@ __all__ = [
     "PRESETS",
     "Config",
     "ConfigError",
+    "Policy",
+    "PolicyFileError",
     "__version__",
     "load_config",
+    "load_policy",
     "load_preset",
+    "solve",
 ]

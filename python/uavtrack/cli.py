@@ -1,4 +1,4 @@
-"""Command-line interface: ``uavtrack info`` and ``uavtrack run``.
+"""Command-line interface: ``uavtrack info``, ``run`` and ``solve``.
 
 Each subcommand is a :class:`Command` in :data:`COMMANDS` (help text, an argument builder and a
 handler returning the exit status); add a subcommand by adding an entry. Configuration errors
@@ -11,6 +11,7 @@ import argparse
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TextIO
 
 from uavtrack.config import DEFAULT_PRESET, PRESETS, Config, ConfigError, resolve
@@ -19,7 +20,7 @@ __all__ = ["COMMANDS", "Command", "build_parser", "main", "print_config"]
 
 PROG = "uavtrack"
 DEFAULT_SAMPLES = 2000
-"""Default number of Monte Carlo episodes of ``uavtrack run``."""
+"""Default number of model samples per summary row of ``uavtrack run``."""
 
 
 @dataclass(frozen=True)
@@ -126,7 +127,7 @@ def _run_arguments(parser: argparse.ArgumentParser) -> None:
     add_config_arguments(parser)
     parser.add_argument(
         "--samples", metavar="N", type=_int_in(1, None, ">= 1"), default=DEFAULT_SAMPLES,
-        help=f"number of simulated episodes (default: {DEFAULT_SAMPLES})",
+        help=f"model samples drawn per summary row (default: {DEFAULT_SAMPLES})",
     )
     parser.add_argument(
         "--seed", metavar="S", type=_int_in(0, 2**64, "with 0 <= S < 2**64"), default=None,
@@ -145,11 +146,59 @@ def _run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _solve_arguments(parser: argparse.ArgumentParser) -> None:
+    add_config_arguments(parser)
+    parser.add_argument("-o", "--output", metavar="FILE", required=True,
+                        help="where to write the policy (.npz, written atomically)")
+    parser.add_argument(
+        "--seed", metavar="S", type=_int_in(0, 2**64, "with 0 <= S < 2**64"), default=None,
+        help="random seed of the sampling (default: the config's seed)",
+    )
+    parser.add_argument("--threads", metavar="N", type=_int_in(1, 4096, "with 1 <= N <= 4096"),
+                        default=None, help="worker threads (default: all cores)")
+    parser.add_argument("--simd", choices=["auto", "avx512", "avx2", "scalar"], default=None,
+                        help="force the kernel path (default: $UAVTRACK_SIMD or auto)")
+    parser.add_argument("--all-stages", action="store_true",
+                        help="keep μ_k and V_k of every stage, not only stage 0")
+    parser.add_argument("--no-progress", action="store_true", help="no progress display")
+
+
+def _solve(args: argparse.Namespace) -> int:
+    from uavtrack.solver import solve
+
+    config = load_from_args(args)
+    out = Path(args.output)
+    if out.is_dir():
+        raise ConfigError(f"--output {out}: is a directory; expected a file path")
+    if not out.parent.exists():
+        raise ConfigError(f"--output {out}: folder {out.parent} does not exist")
+    print(f"solving {config.name} ({config.model} model, {config.n_states:,} states, "
+          f"K = {config.solver.horizon}, N_p = {config.solver.samples}, "
+          f"seed {config.seed if args.seed is None else args.seed})", flush=True)
+    try:
+        policy = solve(config, seed=args.seed, progress=not args.no_progress,
+                       threads=args.threads, simd=args.simd, all_stages=args.all_stages)
+    except NotImplementedError as exc:
+        raise ConfigError(str(exc)) from None
+    policy.save(out)
+    r = policy.report
+    assert r is not None
+    print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")
+    print(f"wall time {r.wall_seconds:.1f} s, {r.lookups:.3e} state-samples, "
+          f"{r.lookups_per_second:.3e} state-samples/s, peak RSS {r.peak_rss_mb:.0f} MB, "
+          f"SIMD path {r.simd}")
+    shares = ", ".join(f"{c:+.0f}°: {100 * f:.1f} %" for c, f in policy.command_shares().items())
+    print(f"μ_0 command shares: {shares}")
+    return 0
+
+
 COMMANDS: dict[str, Command] = {
     "info": Command(
         "print the resolved configuration, its grid and its digest", _info_arguments, _info
     ),
     "run": Command("run the main job on the resolved configuration", _run_arguments, _run),
+    "solve": Command("solve the configuration's dynamic program and save the policy",
+                     _solve_arguments, _solve),
 }
 """The subcommands, in the order ``--help`` lists them."""
 
@@ -182,7 +231,7 @@ def main(argv: list[str] | None = None) -> int:
         return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
     try:
         return int(args.handler(args))
-    except ConfigError as exc:
+    except (ConfigError, ValueError, OSError) as exc:
         print(f"{PROG}: error: {exc}", file=sys.stderr)
         return 2
 
