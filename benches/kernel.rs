@@ -17,16 +17,15 @@ fn main() {
     // Small rotations and shifts, as the paper's samples produce; next slices in sorted order.
     let mut samples: Vec<(usize, Warp)> = (0..1000)
         .map(|_| {
-            let th: f32 = rng.random_range(-0.6..0.6);
+            let th: f64 = rng.random_range(-0.6..0.6);
             let (s, c) = th.sin_cos();
-            let w = Warp {
-                a11: c,
-                a12: s,
-                b1: rng.random_range(-12.0..12.0),
-                a21: -s,
-                a22: c,
-                b2: rng.random_range(-12.0..12.0),
-            };
+            // A rotation about the slice's centre plus a shift of up to 12 steps.
+            let (m, d) = (
+                63.0,
+                [rng.random_range(-12.0..12.0), rng.random_range(-12.0..12.0)],
+            );
+            let b = [m - c * m - s * m + d[0], m + s * m - c * m + d[1]];
+            let w = Warp::from_affine([[c, s], [-s, c]], b);
             (rng.random_range(0..slices), w)
         })
         .collect();

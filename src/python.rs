@@ -590,8 +590,10 @@ impl PyStochasticSolver {
         ))
     }
 
-    /// The ordered samples of one item, exactly as the stage uses them: (next slice indices
-    /// (n,) u32, warps (n, 6) f32 columns a11, a12, b1, a21, a22, b2).
+    /// The ordered samples of one item, exactly as the stage uses them. Returns a dict of
+    /// (n,) arrays: `next_slice` (u32), `warp` ((n, 6) i32: a11, a12, b1, a21, a22, b2 in
+    /// fixed point), and the raw transitions behind each warp: `uav_dx`, `uav_dy`, `uav_dpsi`,
+    /// `uav_roll_end`, `target_dx`, `target_dy`, `target_dpsi`, `target_v_next`.
     fn item_samples<'py>(
         &self,
         py: Python<'py>,
@@ -600,7 +602,7 @@ impl PyStochasticSolver {
         i4: usize,
         i5: usize,
         command: usize,
-    ) -> PyResult<(Bound<'py, PyArray1<u32>>, Bound<'py, PyArray2<f32>>)> {
+    ) -> PyResult<Bound<'py, PyDict>> {
         let ax = &self.inner.grid.axes;
         if i3 >= ax[2].count || i4 >= ax[3].count || i5 >= ax[4].count {
             return Err(PyValueError::new_err(format!(
@@ -615,26 +617,50 @@ impl PyStochasticSolver {
             )));
         }
         let p = &self.inner;
-        let samples = py
+        let (pools, samples) = py
             .detach(|| {
-                p.pools(stage)
-                    .map(|pools| p.item_samples(&pools, stage, [i3, i4, i5], command))
+                p.pools(stage).map(|pools| {
+                    let s = p.item_samples(&pools, stage, [i3, i4, i5], command);
+                    (pools, s)
+                })
             })
             .map_err(to_py)?;
+        let n = self.inner.library.commands().len();
+        let uav = &pools.uav[i4 * n + command];
+        let tgt = &pools.target[i5];
+        let d = PyDict::new(py);
         let next: Vec<u32> = samples.iter().map(|s| s.next_slice).collect();
-        let flat: Vec<f32> = samples
+        d.set_item("next_slice", Array1::from_vec(next).into_pyarray(py))?;
+        let flat: Vec<i32> = samples
             .iter()
             .flat_map(|s| {
                 let w = s.warp;
                 [w.a11, w.a12, w.b1, w.a21, w.a22, w.b2]
             })
             .collect();
-        Ok((
-            Array1::from_vec(next).into_pyarray(py),
-            Array2::from_shape_vec((samples.len(), 6), flat)
-                .expect("six columns")
-                .into_pyarray(py),
-        ))
+        let warps = Array2::from_shape_vec((samples.len(), 6), flat).expect("six columns");
+        d.set_item("warp", warps.into_pyarray(py))?;
+        let ucol = |f: fn(&uav::UavSample) -> f64| {
+            samples
+                .iter()
+                .map(|s| f(&uav[s.uav as usize]))
+                .collect::<Vec<_>>()
+        };
+        let tcol = |f: fn(&target::TargetSample) -> f64| {
+            samples
+                .iter()
+                .map(|s| f(&tgt[s.target as usize]))
+                .collect::<Vec<_>>()
+        };
+        d.set_item("uav_dx", array1(py, ucol(|u| u.dx)))?;
+        d.set_item("uav_dy", array1(py, ucol(|u| u.dy)))?;
+        d.set_item("uav_dpsi", array1(py, ucol(|u| u.dpsi)))?;
+        d.set_item("uav_roll_end", array1(py, ucol(|u| u.roll_end)))?;
+        d.set_item("target_dx", array1(py, tcol(|t| t.dx)))?;
+        d.set_item("target_dy", array1(py, tcol(|t| t.dy)))?;
+        d.set_item("target_dpsi", array1(py, tcol(|t| t.dpsi)))?;
+        d.set_item("target_v_next", array1(py, tcol(|t| t.v_next)))?;
+        Ok(d)
     }
 }
 
@@ -663,5 +689,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyStochasticSolver>()?;
     m.add_function(wrap_pyfunction!(simd_paths, m)?)?;
     m.add("SAMPLE_BLOCK", crate::solve::stochastic::SAMPLE_BLOCK)?;
+    m.add("WARP_FRAC_BITS", crate::solve::kernel::FRAC_BITS)?;
     Ok(())
 }

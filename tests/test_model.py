@@ -64,6 +64,14 @@ def test_azimuth_wraps_to_minus_pi_pi() -> None:
     assert np.allclose(model.line_of_sight(z2, 170.0)[0], az, atol=1e-9)
 
 
+def test_target_straight_below_has_azimuth_left() -> None:
+    # At the nadir the azimuth is undefined; the convention is −90° (no azimuth penalty).
+    az, el, rho = model.line_of_sight([[0.0, 0.0, 1.0, 0.0, 5.0], [-0.0, 0.0, 0.0, 0.0, 5.0]],
+                                      170.0)
+    assert np.all(az == -np.pi / 2) and np.allclose(el, np.pi / 2) and np.all(rho == 0)
+    assert np.all(model.cost_terms([[0.0, 0.0, 2.0, 0.0, 0.0]], GAME)["g1"] == 0.0)
+
+
 def test_relative_heading_wraps_to_zero_two_pi() -> None:
     uav = np.array([[0.0, 0.0, -0.25, 0.0], [0.0, 0.0, 7.0, 0.0], [0.0, 0.0, 1.0, 0.0]])
     tgt = np.array([[0.0, 0.0, 0.25, 3.0], [0.0, 0.0, 0.0, 3.0], [0.0, 0.0, 1.0, 3.0]])

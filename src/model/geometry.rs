@@ -40,6 +40,9 @@ pub struct LineOfSight {
     pub rho: f64,
 }
 
+/// Relative size of the body-plane component below which the target counts as straight down.
+pub const NADIR_TOLERANCE: f64 = 1e-12;
+
 /// Line of sight for state ζ at altitude `altitude` (m) above the target (PAPER_NOTES.md frames).
 ///
 /// With d = p_g − p_a = −(ζ1, ζ2) in the target frame and the UAV heading ζ3 in that frame:
@@ -53,8 +56,16 @@ pub fn line_of_sight(zeta: &[f64; 5], altitude: f64) -> LineOfSight {
     // Level (forward, right, down) → rolled body axes: a passive rotation by φ about x.
     let body = Rotation3::from_axis_angle(&Vector3::x_axis(), -zeta[3])
         * Vector3::new(forward, right, altitude);
+    // Directly below the UAV's body z axis the azimuth is undefined (any pan sees the target);
+    // we take −π/2, straight left, rather than whatever the signs of two zeros give.
+    let planar = body.x.hypot(body.y);
+    let azimuth = if planar <= NADIR_TOLERANCE * altitude.abs().max(1.0) {
+        -std::f64::consts::FRAC_PI_2
+    } else {
+        wrap_pi(body.y.atan2(body.x))
+    };
     LineOfSight {
-        azimuth: wrap_pi(body.y.atan2(body.x)),
+        azimuth,
         elevation: body.z.atan2(body.x.hypot(body.y)),
         rho: zeta[0].hypot(zeta[1]),
     }

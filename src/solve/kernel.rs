@@ -1,39 +1,76 @@
 //! The hot loop of the stochastic solve: for one Monte Carlo sample, warp every position of a
 //! (ζ1, ζ2) slice by the sample's rigid motion, round to the nearest grid point (eq. 19, with the
-//! edges clamped), gather V_{k+1} there and accumulate (see ../shared DESIGN: "why the
-//! stochastic solve can be fast").
+//! edges clamped), gather V_{k+1} there and accumulate (DESIGN.md: "why the stochastic solve can
+//! be fast").
 //!
-//! All paths compute, lane by lane and in this order, in f32:
+//! The warp is applied in fixed point, [`FRAC_BITS`] fractional bits of a grid step, so every
+//! path computes exactly the same indices whatever its lane count or operation order:
 //!
 //! ```text
-//! r1 = a12·j2 + b1,  r2 = a22·j2 + b2                 (per row j2)
-//! t1 = min(max(floor(a11·j1 + r1), 0), n1 − 1)
-//! t2 = min(max(floor(a21·j1 + r2), 0), n2 − 1)
-//! acc[j2·stride + j1] += src[(t2·n1 + t1) as usize]
+//! u1 = a11·j1 + a12·j2 + b1,   t1 = clamp(u1 >> FRAC_BITS, 0, n1 − 1)     (exact i32)
+//! u2 = a21·j1 + a22·j2 + b2,   t2 = clamp(u2 >> FRAC_BITS, 0, n2 − 1)
+//! acc[j2·stride + j1] += src[t2·n1 + t1]                                    (f32)
 //! ```
 //!
-//! with separate multiplies and adds (never fused), so the scalar, AVX2 and AVX-512 paths give
-//! bit-identical sums. The ½ of round-half-up is folded into b1 and b2. Rows are padded to
-//! `stride` (a multiple of 16) lanes; padding lanes read clamped, valid indices and are ignored.
+//! `>>` is an arithmetic shift (floor), and the ½ of round-half-up is folded into b1 and b2, so
+//! t = floor(u + ½) as DESIGN.md asks. The quantization of the warp to 2⁻¹⁴ of a grid step moves a
+//! source point by at most (n1 + n2)·2⁻¹⁵ steps (0.016 steps on a 127-point axis): far below the
+//! grid's own rounding. Each accumulator lane adds one value per sample, in sample order, in every
+//! path, so the sums are bit-identical too. Rows are padded to `stride` (a multiple of 16) lanes;
+//! padding lanes read clamped, valid indices and are ignored.
+//!
+//! Paths: `scalar` (portable); `avx2` (indices 8 lanes at a time, then scalar loads: on the
+//! AMD cores this was tuned on, `vgatherdps` is slower than plain loads); `avx512` (indices and
+//! gathers 16 lanes at a time).
 
 use crate::{Error, Result};
 
-/// One sample's rigid motion in grid units: the source point of lane (j1, j2) is
-/// (a11·j1 + a12·j2 + b1 − ½, a21·j1 + a22·j2 + b2 − ½).
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
+/// Fractional bits of the fixed-point warp.
+pub const FRAC_BITS: u32 = 14;
+/// Largest axis length the fixed-point warp supports without overflow.
+pub const MAX_AXIS_POINTS: usize = 2048;
+/// Largest ratio between the two position steps the fixed-point warp supports.
+pub const MAX_STEP_RATIO: f64 = 8.0;
+const ONE: f64 = (1u32 << FRAC_BITS) as f64;
+const B_LIMIT: f64 = (1u32 << 29) as f64;
+
+/// One sample's rigid motion in fixed-point grid units: the source point of lane (j1, j2) is
+/// ((a11·j1 + a12·j2 + b1)·2⁻¹⁴ − ½, (a21·j1 + a22·j2 + b2)·2⁻¹⁴ − ½).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct Warp {
     /// ∂u1/∂j1.
-    pub a11: f32,
+    pub a11: i32,
     /// ∂u1/∂j2.
-    pub a12: f32,
+    pub a12: i32,
     /// u1 at the origin, plus ½.
-    pub b1: f32,
+    pub b1: i32,
     /// ∂u2/∂j1.
-    pub a21: f32,
+    pub a21: i32,
     /// ∂u2/∂j2.
-    pub a22: f32,
+    pub a22: i32,
     /// u2 at the origin, plus ½.
-    pub b2: f32,
+    pub b2: i32,
+}
+
+impl Warp {
+    /// The fixed-point form of the affine map (j1, j2) ↦ (a11·j1 + a12·j2 + b1,
+    /// a21·j1 + a22·j2 + b2) in grid units (b without the ½, which is added here).
+    ///
+    /// Slopes must be at most [`MAX_STEP_RATIO`] in magnitude (a rotation scaled by the step
+    /// ratio). Offsets are saturated at ±2¹⁵ steps, where every lane clamps to the same edge
+    /// either way, so the result is unchanged.
+    pub fn from_affine(a: [[f64; 2]; 2], b: [f64; 2]) -> Self {
+        let slope = |x: f64| (x.clamp(-MAX_STEP_RATIO, MAX_STEP_RATIO) * ONE).round() as i32;
+        let offset = |x: f64| ((x + 0.5) * ONE).round().clamp(-B_LIMIT, B_LIMIT) as i32;
+        Warp {
+            a11: slope(a[0][0]),
+            a12: slope(a[0][1]),
+            b1: offset(b[0]),
+            a21: slope(a[1][0]),
+            a22: slope(a[1][1]),
+            b2: offset(b[1]),
+        }
+    }
 }
 
 /// Shape of a position slice: n1 × n2 values, accumulators padded to `stride` per row.
@@ -162,6 +199,7 @@ pub fn accumulate(
     assert!(src.len() >= shape.n1 * shape.n2, "source slice too short");
     assert!(rows.end <= shape.n2 && acc.len() >= rows.end * shape.stride);
     assert!(shape.stride.is_multiple_of(16) && shape.stride >= shape.n1);
+    assert!(shape.stride <= MAX_AXIS_POINTS && shape.n2 <= MAX_AXIS_POINTS);
     match path {
         // SAFETY: a SimdPath other than Scalar is only used where `is_available` holds (callers
         // obtain it from `detect` or `from_name`), and the asserts above bound every access.
@@ -184,29 +222,55 @@ fn accumulate_scalar(
     shape: SliceShape,
     rows: std::ops::Range<usize>,
 ) {
-    let (n1f, n1m, n2m) = (
-        shape.n1 as f32,
-        (shape.n1 - 1) as f32,
-        (shape.n2 - 1) as f32,
-    );
+    let (n1m, n2m) = ((shape.n1 - 1) as i32, (shape.n2 - 1) as i32);
     for j2 in rows {
-        let j2f = j2 as f32;
-        let r1 = w.a12 * j2f + w.b1;
-        let r2 = w.a22 * j2f + w.b2;
+        let r1 = w.a12 * j2 as i32 + w.b1;
+        let r2 = w.a22 * j2 as i32 + w.b2;
         let row = &mut acc[j2 * shape.stride..(j2 + 1) * shape.stride];
         for (j1, slot) in row.iter_mut().enumerate() {
-            let j = j1 as f32;
-            let t1 = (w.a11 * j + r1).floor().max(0.0).min(n1m);
-            let t2 = (w.a21 * j + r2).floor().max(0.0).min(n2m);
-            *slot += src[(t2 * n1f + t1) as usize];
+            let t1 = ((w.a11 * j1 as i32 + r1) >> FRAC_BITS).clamp(0, n1m);
+            let t2 = ((w.a21 * j1 as i32 + r2) >> FRAC_BITS).clamp(0, n2m);
+            *slot += src[(t2 * shape.n1 as i32 + t1) as usize];
         }
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 mod x86 {
-    use super::{SliceShape, Warp};
+    use super::{SliceShape, Warp, FRAC_BITS};
     use std::arch::x86_64::*;
+
+    const SHIFT: i32 = FRAC_BITS as i32;
+
+    /// Source indices of one row, 8 lanes at a time, written to `out[..shape.stride]`.
+    #[target_feature(enable = "avx2")]
+    unsafe fn row_indices_avx2(w: &Warp, shape: SliceShape, j2: usize, out: *mut i32) {
+        let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let zero = _mm256_setzero_si256();
+        let n1 = _mm256_set1_epi32(shape.n1 as i32);
+        let n1m = _mm256_set1_epi32(shape.n1 as i32 - 1);
+        let n2m = _mm256_set1_epi32(shape.n2 as i32 - 1);
+        let j2 = j2 as i32;
+        let mut u1 = _mm256_add_epi32(
+            _mm256_set1_epi32(w.a12 * j2 + w.b1),
+            _mm256_mullo_epi32(lane, _mm256_set1_epi32(w.a11)),
+        );
+        let mut u2 = _mm256_add_epi32(
+            _mm256_set1_epi32(w.a22 * j2 + w.b2),
+            _mm256_mullo_epi32(lane, _mm256_set1_epi32(w.a21)),
+        );
+        let (d1, d2) = (_mm256_set1_epi32(8 * w.a11), _mm256_set1_epi32(8 * w.a21));
+        let mut c = 0;
+        while c < shape.stride {
+            let t1 = _mm256_min_epi32(_mm256_max_epi32(_mm256_srai_epi32::<SHIFT>(u1), zero), n1m);
+            let t2 = _mm256_min_epi32(_mm256_max_epi32(_mm256_srai_epi32::<SHIFT>(u2), zero), n2m);
+            let i = _mm256_add_epi32(_mm256_mullo_epi32(t2, n1), t1);
+            _mm256_storeu_si256(out.add(c) as *mut __m256i, i);
+            u1 = _mm256_add_epi32(u1, d1);
+            u2 = _mm256_add_epi32(u2, d2);
+            c += 8;
+        }
+    }
 
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn accumulate_avx2(
@@ -216,30 +280,17 @@ mod x86 {
         shape: SliceShape,
         rows: std::ops::Range<usize>,
     ) {
-        let lane = _mm256_setr_ps(0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0);
-        let (a11, a21) = (_mm256_set1_ps(w.a11), _mm256_set1_ps(w.a21));
-        let zero = _mm256_setzero_ps();
-        let n1f = _mm256_set1_ps(shape.n1 as f32);
-        let n1m = _mm256_set1_ps((shape.n1 - 1) as f32);
-        let n2m = _mm256_set1_ps((shape.n2 - 1) as f32);
+        // Every entry read below is written first by `row_indices_avx2`; leaving the buffer
+        // uninitialized saves clearing 8 KiB per call.
+        let mut buf = std::mem::MaybeUninit::<[i32; super::MAX_AXIS_POINTS]>::uninit();
+        let idx = buf.as_mut_ptr() as *mut i32;
         let base = src.as_ptr();
         for j2 in rows {
-            let j2f = j2 as f32;
-            let r1 = _mm256_set1_ps(w.a12 * j2f + w.b1);
-            let r2 = _mm256_set1_ps(w.a22 * j2f + w.b2);
+            row_indices_avx2(w, shape, j2, idx);
             let out = acc.as_mut_ptr().add(j2 * shape.stride);
-            let mut c = 0;
-            while c < shape.stride {
-                let j = _mm256_add_ps(_mm256_set1_ps(c as f32), lane);
-                let u1 = _mm256_add_ps(_mm256_mul_ps(a11, j), r1);
-                let u2 = _mm256_add_ps(_mm256_mul_ps(a21, j), r2);
-                let t1 = _mm256_min_ps(_mm256_max_ps(_mm256_floor_ps(u1), zero), n1m);
-                let t2 = _mm256_min_ps(_mm256_max_ps(_mm256_floor_ps(u2), zero), n2m);
-                let idx = _mm256_cvttps_epi32(_mm256_add_ps(_mm256_mul_ps(t2, n1f), t1));
-                let g = _mm256_i32gather_ps::<4>(base, idx);
-                let p = out.add(c);
-                _mm256_storeu_ps(p, _mm256_add_ps(_mm256_loadu_ps(p), g));
-                c += 8;
+            for k in 0..shape.stride {
+                // Indices are clamped into the slice by `row_indices_avx2`.
+                *out.add(k) += *base.add(*idx.add(k) as usize);
             }
         }
     }
@@ -252,32 +303,40 @@ mod x86 {
         shape: SliceShape,
         rows: std::ops::Range<usize>,
     ) {
-        let lane = _mm512_setr_ps(
-            0.0, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0, 9.0, 10.0, 11.0, 12.0, 13.0, 14.0, 15.0,
-        );
-        let (a11, a21) = (_mm512_set1_ps(w.a11), _mm512_set1_ps(w.a21));
-        let zero = _mm512_setzero_ps();
-        let n1f = _mm512_set1_ps(shape.n1 as f32);
-        let n1m = _mm512_set1_ps((shape.n1 - 1) as f32);
-        let n2m = _mm512_set1_ps((shape.n2 - 1) as f32);
+        let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+        let zero = _mm512_setzero_si512();
+        let n1 = _mm512_set1_epi32(shape.n1 as i32);
+        let n1m = _mm512_set1_epi32(shape.n1 as i32 - 1);
+        let n2m = _mm512_set1_epi32(shape.n2 as i32 - 1);
+        let (d1, d2) = (_mm512_set1_epi32(16 * w.a11), _mm512_set1_epi32(16 * w.a21));
         let base = src.as_ptr();
-        const FLOOR: i32 = _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC;
         for j2 in rows {
-            let j2f = j2 as f32;
-            let r1 = _mm512_set1_ps(w.a12 * j2f + w.b1);
-            let r2 = _mm512_set1_ps(w.a22 * j2f + w.b2);
+            let j2i = j2 as i32;
+            let mut u1 = _mm512_add_epi32(
+                _mm512_set1_epi32(w.a12 * j2i + w.b1),
+                _mm512_mullo_epi32(lane, _mm512_set1_epi32(w.a11)),
+            );
+            let mut u2 = _mm512_add_epi32(
+                _mm512_set1_epi32(w.a22 * j2i + w.b2),
+                _mm512_mullo_epi32(lane, _mm512_set1_epi32(w.a21)),
+            );
             let out = acc.as_mut_ptr().add(j2 * shape.stride);
             let mut c = 0;
             while c < shape.stride {
-                let j = _mm512_add_ps(_mm512_set1_ps(c as f32), lane);
-                let u1 = _mm512_add_ps(_mm512_mul_ps(a11, j), r1);
-                let u2 = _mm512_add_ps(_mm512_mul_ps(a21, j), r2);
-                let t1 = _mm512_min_ps(_mm512_max_ps(_mm512_roundscale_ps::<FLOOR>(u1), zero), n1m);
-                let t2 = _mm512_min_ps(_mm512_max_ps(_mm512_roundscale_ps::<FLOOR>(u2), zero), n2m);
-                let idx = _mm512_cvttps_epi32(_mm512_add_ps(_mm512_mul_ps(t2, n1f), t1));
-                let g = _mm512_i32gather_ps::<4>(idx, base);
+                let t1 = _mm512_min_epi32(
+                    _mm512_max_epi32(_mm512_srai_epi32::<FRAC_BITS>(u1), zero),
+                    n1m,
+                );
+                let t2 = _mm512_min_epi32(
+                    _mm512_max_epi32(_mm512_srai_epi32::<FRAC_BITS>(u2), zero),
+                    n2m,
+                );
+                let i = _mm512_add_epi32(_mm512_mullo_epi32(t2, n1), t1);
+                let g = _mm512_i32gather_ps::<4>(i, base);
                 let p = out.add(c);
                 _mm512_storeu_ps(p, _mm512_add_ps(_mm512_loadu_ps(p), g));
+                u1 = _mm512_add_epi32(u1, d1);
+                u2 = _mm512_add_epi32(u2, d2);
                 c += 16;
             }
         }
@@ -295,17 +354,12 @@ mod tests {
         for (n1, n2) in [(127, 127), (5, 3), (17, 17), (1, 4)] {
             let shape = SliceShape::new(n1, n2);
             let src: Vec<f32> = (0..n1 * n2).map(|_| rng.random::<f32>() * 300.0).collect();
+            assert!(n1 <= MAX_AXIS_POINTS);
             for _ in 0..50 {
-                let th: f32 = rng.random_range(-3.2..3.2);
+                let th: f64 = rng.random_range(-3.2..3.2);
                 let (s, c) = th.sin_cos();
-                let w = Warp {
-                    a11: c,
-                    a12: s,
-                    b1: rng.random_range(-20.0..20.0),
-                    a21: -s,
-                    a22: c,
-                    b2: rng.random_range(-20.0..20.0),
-                };
+                let off = [n1 as f64, n2 as f64].map(|n| rng.random_range(-0.5 * n..1.5 * n));
+                let w = Warp::from_affine([[c, s], [-s, c]], off);
                 let mut want = vec![0.0f32; shape.stride * n2];
                 accumulate(SimdPath::Scalar, &w, &src, &mut want, shape, 0..n2);
                 for path in [SimdPath::Avx2, SimdPath::Avx512] {
@@ -324,13 +378,7 @@ mod tests {
     fn identity_warp_copies_the_slice() {
         let shape = SliceShape::new(7, 3);
         let src: Vec<f32> = (0..21).map(|i| i as f32).collect();
-        let w = Warp {
-            a11: 1.0,
-            a22: 1.0,
-            b1: 0.5,
-            b2: 0.5,
-            ..Warp::default()
-        };
+        let w = Warp::from_affine([[1.0, 0.0], [0.0, 1.0]], [0.0, 0.0]);
         let mut acc = vec![0.0; shape.stride * 3];
         accumulate(SimdPath::detect(), &w, &src, &mut acc, shape, 0..3);
         for j2 in 0..3 {

@@ -25,7 +25,9 @@ use crate::model::uav::{self, StochasticUavParams, UavSample};
 use crate::model::CostParams;
 use crate::parallel::map_indices;
 use crate::rng::rng_for;
-use crate::solve::kernel::{accumulate, SimdPath, SliceShape, Warp};
+use crate::solve::kernel::{
+    accumulate, SimdPath, SliceShape, Warp, MAX_AXIS_POINTS, MAX_STEP_RATIO,
+};
 use crate::{Error, Result};
 use rand::Rng;
 use rayon::prelude::*;
@@ -71,6 +73,10 @@ pub struct ItemSample {
     pub next_slice: u32,
     /// The rigid motion in grid units.
     pub warp: Warp,
+    /// Index of the UAV sample in its pool.
+    pub uav: u32,
+    /// Index of the target sample in its pool.
+    pub target: u32,
 }
 
 /// The sample pools of one stage.
@@ -119,6 +125,23 @@ impl StochasticProblem {
                 "samples",
                 self.samples,
                 "an integer in [1, 2^32)",
+            ));
+        }
+        let (a0, a1) = (&ax[0], &ax[1]);
+        if a0.count > MAX_AXIS_POINTS || a1.count > MAX_AXIS_POINTS {
+            return Err(Error::invalid(
+                "grid",
+                format!("{} × {} positions", a0.count, a1.count),
+                &format!("at most {MAX_AXIS_POINTS} points per position axis"),
+            ));
+        }
+        let ratio = a1.step / a0.step;
+        if a0.count > 1 && a1.count > 1 && !(1.0 / MAX_STEP_RATIO..=MAX_STEP_RATIO).contains(&ratio)
+        {
+            return Err(Error::invalid(
+                "grid",
+                format!("position steps {} and {}", a0.step, a1.step),
+                &format!("steps within a factor {MAX_STEP_RATIO} of each other"),
             ));
         }
         if self.n_slices() > u32::MAX as usize {
@@ -253,14 +276,13 @@ impl StochasticProblem {
                 let c1 = c3 * u.dx - s3 * u.dy - g.dx;
                 let c2 = s3 * u.dx + c3 * u.dy - g.dy;
                 let (st, ct) = g.dpsi.sin_cos();
-                let warp = Warp {
-                    a11: ct as f32,
-                    a12: (st * h2 / h1) as f32,
-                    b1: ((ct * (x01 + c1) + st * (x02 + c2) - x01) / h1 + 0.5) as f32,
-                    a21: (-st * h1 / h2) as f32,
-                    a22: ct as f32,
-                    b2: ((-st * (x01 + c1) + ct * (x02 + c2) - x02) / h2 + 0.5) as f32,
-                };
+                let warp = Warp::from_affine(
+                    [[ct, st * h2 / h1], [-st * h1 / h2, ct]],
+                    [
+                        (ct * (x01 + c1) + st * (x02 + c2) - x01) / h1,
+                        (-st * (x01 + c1) + ct * (x02 + c2) - x02) / h2,
+                    ],
+                );
                 let next = self.slice_of(
                     ax[2].quantize(zeta3 + u.dpsi - g.dpsi),
                     ax[3].quantize(u.roll_end),
@@ -269,6 +291,8 @@ impl StochasticProblem {
                 ItemSample {
                     next_slice: next as u32,
                     warp,
+                    uav: i as u32,
+                    target: perm[i],
                 }
             })
             .collect();
