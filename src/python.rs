@@ -6,7 +6,8 @@ use crate::grid::{Axis, Grid};
 use crate::model::{batch, roll, target, uav};
 use crate::model::{CostParams, RollLibrary, RollModel, StochasticTargetParams};
 use crate::parallel::with_threads;
-use crate::solve::{SimdPath, StochasticProblem};
+use crate::solve::matrix_game::{self, MAX_COLS, MAX_ROWS};
+use crate::solve::{GameProblem, SimdPath, StochasticProblem};
 use crate::Error;
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
@@ -16,6 +17,11 @@ use pyo3::types::PyDict;
 
 type Arr1<'py> = Bound<'py, PyArray1<f64>>;
 type Arr2<'py> = Bound<'py, PyArray2<f64>>;
+type StageResult<'py> = (
+    Bound<'py, PyArray1<f32>>,
+    Bound<'py, PyArray1<u8>>,
+    Bound<'py, PyDict>,
+);
 type Quantized<'py> = (Bound<'py, PyArray2<i64>>, Bound<'py, PyArray1<bool>>);
 
 fn to_py(e: Error) -> PyErr {
@@ -491,19 +497,10 @@ impl PyStochasticSolver {
         samples: usize,
         seed: u64,
     ) -> PyResult<Self> {
-        let c = |k: &str| dict_f64(cost, "cost", k);
         let u = |k: &str| dict_f64(uav, "uav", k);
         let inner = StochasticProblem {
             grid: grid_of(axes)?,
-            cost: CostParams {
-                azimuth_lo: c("azimuth_lo")?,
-                azimuth_hi: c("azimuth_hi")?,
-                lambda1: c("lambda1")?,
-                lambda2: c("lambda2")?,
-                lambda3: c("lambda3")?,
-                elevation_ref: c("elevation_ref")?,
-                altitude: c("altitude")?,
-            },
+            cost: cost_params(cost)?,
             uav: uav::StochasticUavParams {
                 airspeed_mean: u("airspeed_mean")?,
                 airspeed_std: u("airspeed_std")?,
@@ -560,11 +557,7 @@ impl PyStochasticSolver {
         v_next: PyReadonlyArray1<f32>,
         simd: &str,
         threads: Option<usize>,
-    ) -> PyResult<(
-        Bound<'py, PyArray1<f32>>,
-        Bound<'py, PyArray1<u8>>,
-        Bound<'py, PyDict>,
-    )> {
+    ) -> PyResult<StageResult<'py>> {
         let path = SimdPath::from_name(simd).map_err(to_py)?;
         let (g, v) = (costs.as_slice()?, v_next.as_slice()?);
         let n = self.inner.grid.len();
@@ -664,6 +657,168 @@ impl PyStochasticSolver {
     }
 }
 
+/// The game value iteration of eqs (15)–(23), one stage per call (Python drives the loop).
+#[pyclass(name = "GameSolver", module = "uavtrack._core", frozen)]
+struct PyGameSolver {
+    inner: GameProblem,
+}
+
+fn cost_params(cost: &Bound<'_, PyDict>) -> PyResult<CostParams> {
+    let c = |k: &str| dict_f64(cost, "cost", k);
+    Ok(CostParams {
+        azimuth_lo: c("azimuth_lo")?,
+        azimuth_hi: c("azimuth_hi")?,
+        lambda1: c("lambda1")?,
+        lambda2: c("lambda2")?,
+        lambda3: c("lambda3")?,
+        elevation_ref: c("elevation_ref")?,
+        altitude: c("altitude")?,
+    })
+}
+
+#[pymethods]
+impl PyGameSolver {
+    /// A solver for grid `axes` (five (start, step, count, periodic) tuples in SI units), the cost
+    /// `cost`, the UAV `uav` (airspeed, gravity, roll_rate) and the target `target` (max_speed,
+    /// max_accel, max_turn_rate).
+    #[new]
+    #[pyo3(signature = (axes, *, cost, uav, target, roll_step, period))]
+    fn new(
+        axes: Vec<(f64, f64, usize, bool)>,
+        cost: &Bound<'_, PyDict>,
+        uav: &Bound<'_, PyDict>,
+        target: &Bound<'_, PyDict>,
+        roll_step: f64,
+        period: f64,
+    ) -> PyResult<Self> {
+        let u = |k: &str| dict_f64(uav, "uav", k);
+        let t = |k: &str| dict_f64(target, "target", k);
+        let inner = GameProblem {
+            grid: grid_of(axes)?,
+            cost: cost_params(cost)?,
+            uav: uav::UavParams {
+                airspeed: u("airspeed")?,
+                gravity: u("gravity")?,
+                roll_rate: u("roll_rate")?,
+            },
+            target: target::GameTargetParams {
+                max_speed: t("max_speed")?,
+                max_accel: t("max_accel")?,
+                max_turn_rate: t("max_turn_rate")?,
+            },
+            roll_step,
+            period,
+        };
+        inner.check().map_err(to_py)?;
+        Ok(PyGameSolver { inner })
+    }
+
+    /// g at every grid point (f32, flat order with ζ1 fastest): V_K.
+    fn costs<'py>(
+        &self,
+        py: Python<'py>,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let p = &self.inner;
+        let g = py
+            .detach(|| with_threads(threads, || p.costs()))
+            .map_err(to_py)?;
+        Ok(Array1::from_vec(g).into_pyarray(py))
+    }
+
+    /// One stage. Returns a dict: values (f32), uav_pure and target_pure (u8; 255 = mixed),
+    /// mixed_states (u32), uav_mixed ((M, |C|) f32 over C), target_mixed ((M, 9) f32 over the
+    /// slots of D(v)), max_gap (float).
+    #[pyo3(signature = (costs, v_next, *, simd="auto", threads=None))]
+    fn stage<'py>(
+        &self,
+        py: Python<'py>,
+        costs: PyReadonlyArray1<f32>,
+        v_next: PyReadonlyArray1<f32>,
+        simd: &str,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let path = SimdPath::from_name(simd).map_err(to_py)?;
+        let (g, v) = (costs.as_slice()?, v_next.as_slice()?);
+        let p = &self.inner;
+        let st = py
+            .detach(|| with_threads(threads, || p.solve_stage(g, v, path)))
+            .map_err(to_py)?
+            .map_err(to_py)?;
+        let nc = self.inner.grid.axes[3].count;
+        let m = st.mixed_states.len();
+        let d = PyDict::new(py);
+        d.set_item("values", Array1::from_vec(st.values).into_pyarray(py))?;
+        d.set_item("uav_pure", Array1::from_vec(st.uav_pure).into_pyarray(py))?;
+        d.set_item(
+            "target_pure",
+            Array1::from_vec(st.target_pure).into_pyarray(py),
+        )?;
+        d.set_item(
+            "mixed_states",
+            Array1::from_vec(st.mixed_states).into_pyarray(py),
+        )?;
+        let um = Array2::from_shape_vec((m, nc), st.uav_mixed).expect("|C| per mixed state");
+        d.set_item("uav_mixed", um.into_pyarray(py))?;
+        let tm = Array2::from_shape_vec((m, MAX_COLS), st.target_mixed).expect("9 per state");
+        d.set_item("target_mixed", tm.into_pyarray(py))?;
+        d.set_item("max_gap", st.max_gap)?;
+        d.set_item("simd", path.name())?;
+        Ok(d)
+    }
+}
+
+/// Solves zero-sum matrix games exactly (minimizer on rows): `games` is (B, m, n) with m ≤ 3,
+/// n ≤ 9. Returns (value (B,), lower_value (B,), row (B, m), col (B, n), pure (B,)).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn matrix_games<'py>(
+    py: Python<'py>,
+    games: numpy::PyReadonlyArray3<f64>,
+) -> PyResult<(
+    Arr1<'py>,
+    Arr1<'py>,
+    Arr2<'py>,
+    Arr2<'py>,
+    Bound<'py, PyArray1<bool>>,
+)> {
+    let a = games.as_array();
+    let (b, m, n) = a.dim();
+    if !(1..=MAX_ROWS).contains(&m) || !(1..=MAX_COLS).contains(&n) {
+        return Err(PyValueError::new_err(format!(
+            "games: shape {:?}; expected (B, m, n) with 1 <= m <= {MAX_ROWS}, 1 <= n <= {MAX_COLS}",
+            a.shape()
+        )));
+    }
+    if a.iter().any(|x| !x.is_finite()) {
+        return Err(PyValueError::new_err(
+            "games: NaN or infinity; expected finite payoffs",
+        ));
+    }
+    let flat: Vec<f64> = a.iter().copied().collect();
+    let sols = py.detach(|| {
+        crate::parallel::map_indices(b, |k| {
+            matrix_game::solve(&flat[k * m * n..(k + 1) * m * n], m, n)
+        })
+    });
+    let value = sols.iter().map(|s| s.value).collect();
+    let lower = sols.iter().map(|s| s.lower_value).collect();
+    let rows: Vec<f64> = sols.iter().flat_map(|s| s.row[..m].to_vec()).collect();
+    let cols: Vec<f64> = sols.iter().flat_map(|s| s.col[..n].to_vec()).collect();
+    let pure: Vec<bool> = sols.iter().map(|s| s.pure).collect();
+    Ok((
+        array1(py, value),
+        array1(py, lower),
+        Array2::from_shape_vec((b, m), rows)
+            .expect("m per game")
+            .into_pyarray(py),
+        Array2::from_shape_vec((b, n), cols)
+            .expect("n per game")
+            .into_pyarray(py),
+        Array1::from_vec(pure).into_pyarray(py),
+    ))
+}
+
 /// Names of the kernel paths this CPU supports, best first.
 #[pyfunction]
 fn simd_paths() -> Vec<&'static str> {
@@ -688,6 +843,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRollLibrary>()?;
     m.add_class::<PyStochasticSolver>()?;
     m.add_function(wrap_pyfunction!(simd_paths, m)?)?;
+    m.add_class::<PyGameSolver>()?;
+    m.add_function(wrap_pyfunction!(matrix_games, m)?)?;
     m.add("SAMPLE_BLOCK", crate::solve::stochastic::SAMPLE_BLOCK)?;
     m.add("WARP_FRAC_BITS", crate::solve::kernel::FRAC_BITS)?;
     Ok(())

@@ -187,7 +187,3 @@ def test_simd_environment_variable(monkeypatch: pytest.MonkeyPatch) -> None:
     p = uavtrack.solve(TINY, progress=False)
     assert p.report is not None and p.report.simd == "scalar"
 
-
-def test_game_model_is_not_solved_yet() -> None:
-    with pytest.raises(NotImplementedError, match="stochastic"):
-        uavtrack.solve(uavtrack.load_preset("quick-game"), progress=False)

@@ -95,3 +95,39 @@ class RollLibrary:
         seed: int,
         threads: int | None = None,
     ) -> dict[str, F64]: ...
+
+SAMPLE_BLOCK: int
+WARP_FRAC_BITS: int
+
+def simd_paths() -> list[str]: ...
+
+class StochasticSolver:
+    def __init__(
+        self,
+        axes: list[tuple[float, float, int, bool]],
+        *,
+        cost: dict[str, float],
+        uav: dict[str, float],
+        target: dict[str, float],
+        library: RollLibrary,
+        roll_step: float,
+        period: float,
+        samples: int,
+        seed: int,
+    ) -> None: ...
+    @property
+    def n_states(self) -> int: ...
+    def costs(self, threads: int | None) -> NDArray[np.float32]: ...
+    def actions(self, roll_index: int) -> list[int]: ...
+    def stage(
+        self,
+        stage: int,
+        costs: NDArray[np.float32],
+        v_next: NDArray[np.float32],
+        *,
+        simd: str = "auto",
+        threads: int | None = None,
+    ) -> tuple[NDArray[np.float32], NDArray[np.uint8], dict[str, int | str]]: ...
+    def item_samples(
+        self, stage: int, i3: int, i4: int, i5: int, command: int
+    ) -> dict[str, NDArray[np.generic]]: ...

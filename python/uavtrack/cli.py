@@ -175,20 +175,23 @@ def _solve(args: argparse.Namespace) -> int:
     print(f"solving {config.name} ({config.model} model, {config.n_states:,} states, "
           f"K = {config.solver.horizon}, N_p = {config.solver.samples}, "
           f"seed {config.seed if args.seed is None else args.seed})", flush=True)
-    try:
-        policy = solve(config, seed=args.seed, progress=not args.no_progress,
-                       threads=args.threads, simd=args.simd, all_stages=args.all_stages)
-    except NotImplementedError as exc:
-        raise ConfigError(str(exc)) from None
+    policy = solve(config, seed=args.seed, progress=not args.no_progress,
+                   threads=args.threads, simd=args.simd, all_stages=args.all_stages)
     policy.save(out)
     r = policy.report
     assert r is not None
     print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")
-    print(f"wall time {r.wall_seconds:.1f} s, {r.lookups:.3e} state-samples, "
-          f"{r.lookups_per_second:.3e} state-samples/s, peak RSS {r.peak_rss_mb:.0f} MB, "
-          f"SIMD path {r.simd}")
-    shares = ", ".join(f"{c:+.0f}°: {100 * f:.1f} %" for c, f in policy.command_shares().items())
-    print(f"μ_0 command shares: {shares}")
+    if policy.is_game:
+        print(f"wall time {r.wall_seconds:.1f} s, peak RSS {r.peak_rss_mb:.0f} MB, "
+              f"SIMD path {r.simd}; pure saddle point (eq. 21) at "
+              f"{100 * policy.pure_share():.2f} % of states (stage 0)")
+    else:
+        print(f"wall time {r.wall_seconds:.1f} s, {r.lookups:.3e} state-samples, "
+              f"{r.lookups_per_second:.3e} state-samples/s, peak RSS {r.peak_rss_mb:.0f} MB, "
+              f"SIMD path {r.simd}")
+    shares = ", ".join(f"{c}: {100 * f:.1f} %" for c, f in policy.command_shares().items())
+    name = "γ_0 (pure) command shares" if policy.is_game else "μ_0 command shares"
+    print(f"{name}: {shares}")
     return 0
 
 

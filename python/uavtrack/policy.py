@@ -27,6 +27,8 @@ from uavtrack.model import apparent_target, as_rows, as_vector, relative_state
 __all__ = [
     "FORMAT_NAME",
     "FORMAT_VERSION",
+    "MIXED",
+    "GameTables",
     "Policy",
     "PolicyFileError",
     "SolveReport",
@@ -58,12 +60,50 @@ class SolveReport:
         return self.lookups / self.wall_seconds if self.wall_seconds > 0 else float("nan")
 
 
+MIXED = 255
+"""Entry of the pure-action tables of a game policy where the equilibrium is mixed."""
+MAX_TARGET_ACTIONS = 9
+"""Slots of the target's action set D(v) (eqs 5–7): at most 9 pairs."""
+
+
+@dataclass(frozen=True, eq=False)
+class GameTables:
+    """The mixed-strategy part of one stage of a game policy (eqs 17–18, 22–23).
+
+    ``target_pure`` (N_s,) uint8: κ's action slot in D(v) where pure, :data:`MIXED` where mixed;
+    ``mixed_states`` (M,) uint32: increasing flat indices of the states without a pure saddle;
+    ``uav_mixed`` (M, |C|) float32: γ over C there; ``target_mixed`` (M, 9) float32: κ over the
+    slots of D(v) there.
+    """
+
+    target_pure: NDArray[np.uint8]
+    mixed_states: NDArray[np.uint32]
+    uav_mixed: NDArray[np.float32]
+    target_mixed: NDArray[np.float32]
+
+    @property
+    def pure_share(self) -> float:
+        """Share of states where eq. (21) holds (a pure saddle point)."""
+        n = self.target_pure.size
+        return 1.0 - self.mixed_states.size / n if n else 1.0
+
+    def mixed_rows(self, flat: NDArray[np.int64]) -> tuple[NDArray[np.bool_], NDArray[np.int64]]:
+        """Which flat states are mixed, and their rows in the mixed tables (0 where pure)."""
+        pos = np.searchsorted(self.mixed_states, flat)
+        pos = np.minimum(pos, max(self.mixed_states.size - 1, 0))
+        hit = (self.mixed_states.size > 0) & (self.mixed_states[pos] == flat) if \
+            self.mixed_states.size else np.zeros(flat.shape, dtype=bool)
+        return hit, np.where(hit, pos, 0)
+
+
 @dataclass(frozen=True, eq=False)
 class Policy:
     """A solved policy on the grid of ``config``.
 
     ``mu`` is (S, N_s) uint8: command indices into C for the stored stages ``stages`` (stage 0
-    first); ``values`` is (S, N_s) float32: V_k at those stages. Flat state order: ζ1 fastest.
+    first), :data:`MIXED` where a game policy's equilibrium is mixed; ``values`` is (S, N_s)
+    float32: V_k at those stages; ``game`` holds, for a game policy, the mixed strategies and the
+    target's strategy of each stored stage. Flat state order: ζ1 fastest.
     """
 
     config: Config
@@ -73,6 +113,7 @@ class Policy:
     stages: tuple[int, ...] = (0,)
     meta: dict[str, Any] = field(default_factory=dict)
     report: SolveReport | None = None
+    game: tuple[GameTables, ...] | None = None
 
     def __post_init__(self) -> None:
         n = self.config.n_states
@@ -84,6 +125,22 @@ class Policy:
             )
         if self.stages[0] != 0:
             raise ValueError(f"stages = {self.stages}: the first stored stage must be 0")
+        if (self.game is not None) != (self.config.model == "game"):
+            need = "needs" if self.game is None else "has no"
+            raise ValueError(f"a {self.config.model} policy {need} game tables")
+        if self.game is not None and len(self.game) != s:
+            raise ValueError(f"game tables for {len(self.game)} stages; expected {s}")
+
+    @property
+    def is_game(self) -> bool:
+        """Whether this is a game-theoretic policy γ* (mixed strategies possible)."""
+        return self.game is not None
+
+    def pure_share(self, stage: int = 0) -> float:
+        """Share of states with a deterministic command (all of them for μ*)."""
+        if self.game is None:
+            return 1.0
+        return self.game[self._stage_row(stage)].pure_share
 
     # -- lookups -------------------------------------------------------------------------------
 
@@ -110,14 +167,77 @@ class Policy:
     def query(
         self, zeta: ArrayLike, *, stage: int = 0, return_outside: bool = False
     ) -> NDArray[np.float64] | tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """Roll commands μ_k(q(ζ)) (rad) for ζ (N, 5) = (m, m, rad, rad, m/s)."""
+        """The policy at q(ζ) for ζ (N, 5) = (m, m, rad, rad, m/s).
+
+        μ*: roll commands μ_k (rad), shape (N,). γ*: the UAV's distribution γ_k over the roll
+        set C (``commands``), shape (N, |C|), zero outside U(φ).
+        """
         flat, outside = self.flat_index(zeta)
-        r = self.commands[self.mu[self._stage_row(stage), flat]]
-        return (r, outside) if return_outside else r
+        row = self._stage_row(stage)
+        if self.game is None:
+            out = self.commands[self.mu[row, flat]]
+        else:
+            out = self._uav_distribution(row, flat)
+        return (out, outside) if return_outside else out
+
+    def _uav_distribution(self, row: int, flat: NDArray[np.int64]) -> NDArray[np.float64]:
+        assert self.game is not None
+        t = self.game[row]
+        dist = np.zeros((flat.size, len(self.commands)))
+        pure = self.mu[row, flat]
+        is_pure = pure != MIXED
+        dist[np.flatnonzero(is_pure), pure[is_pure]] = 1.0
+        hit, pos = t.mixed_rows(flat)
+        dist[hit] = t.uav_mixed[pos[hit]]
+        return dist
 
     def query_deg(self, zeta: ArrayLike, *, stage: int = 0) -> NDArray[np.float64]:
-        """Roll commands in degrees (ζ in the SI units of :meth:`query`)."""
+        """Roll commands in degrees (μ*; ζ in the SI units of :meth:`query`)."""
+        if self.game is not None:
+            raise ValueError("query_deg: a game policy has distributions; use query or sample")
         return np.degrees(self.query(zeta, stage=stage))
+
+    def sample(
+        self, zeta: ArrayLike, rng: np.random.Generator, *, stage: int = 0
+    ) -> NDArray[np.float64]:
+        """Roll commands (rad) drawn from the policy at q(ζ) (μ*: its deterministic command)."""
+        if self.game is None:
+            return self.query(zeta, stage=stage)
+        dist = self.query(zeta, stage=stage)
+        cdf = np.cumsum(dist, axis=1)
+        u = rng.random(dist.shape[0]) * cdf[:, -1]
+        pick = np.minimum((cdf <= u[:, None]).sum(axis=1), dist.shape[1] - 1)
+        return self.commands[pick]
+
+    def target_strategy(
+        self, zeta: ArrayLike, *, stage: int = 0
+    ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+        """κ_k at q(ζ): the target's actions (N, 9, 2) as (ω rad/s, a m/s²), NaN-padded past
+        |D(v)|, and their probabilities (N, 9), zero-padded. Game policies only."""
+        if self.game is None:
+            raise ValueError("target_strategy: only a game policy has a target strategy")
+        flat, _ = self.flat_index(zeta)
+        row = self._stage_row(stage)
+        t = self.game[row]
+        n = flat.size
+        probs = np.zeros((n, MAX_TARGET_ACTIONS))
+        pure = t.target_pure[flat]
+        is_pure = pure != MIXED
+        probs[np.flatnonzero(is_pure), pure[is_pure]] = 1.0
+        hit, pos = t.mixed_rows(flat)
+        probs[hit] = t.target_mixed[pos[hit]]
+        speeds = self.config.axes_si()[4]
+        i5 = flat // (self.config.n_states // speeds[2])
+        actions = np.full((n, MAX_TARGET_ACTIONS, 2), np.nan)
+        for k in np.unique(i5):
+            d = _core.target_action_set(
+                speeds[0] + k * speeds[1],
+                max_speed=self.config.target.max_speed,
+                max_accel=self.config.target.max_accel,
+                max_turn_rate=self.config.target.max_turn_rate,
+            )
+            actions[i5 == k, : d.shape[0]] = d
+        return actions, probs
 
     def value(self, zeta: ArrayLike, *, stage: int = 0) -> NDArray[np.float64]:
         """V_k(q(ζ)): the expected cost-to-go of eq. (25) at the quantized states."""
@@ -129,11 +249,13 @@ class Policy:
         uav_state: ArrayLike,
         target_state: ArrayLike,
         wind: tuple[float, float] = (0.0, 0.0),
+        rng: np.random.Generator | None = None,
     ) -> NDArray[np.float64]:
         """Roll commands (rad) from world states: UAV (x, y, ψ_a, φ), target (x, y, ψ_g, v).
 
         With a wind estimate (w1, w2) m/s (the direction it blows to), the target's heading and
-        speed are replaced by their apparent values (eqs 28–29) before eqs (9)–(10).
+        speed are replaced by their apparent values (eqs 28–29) before eqs (9)–(10). A game
+        policy draws its command from γ with ``rng``.
         """
         u = as_rows(uav_state, 4, "uav_state")
         t = as_rows(target_state, 4, "target_state").copy()
@@ -141,14 +263,22 @@ class Policy:
             raise ValueError(f"uav_state has {u.shape[0]} rows, target_state {t.shape[0]}")
         w = as_vector(wind, "wind", 2)
         t[:, 2], t[:, 3] = apparent_target(t[:, 2], t[:, 3], (float(w[0]), float(w[1])))
-        return self.query(relative_state(u, t))
+        zeta = relative_state(u, t)
+        if self.game is None:
+            return self.query(zeta)
+        return self.sample(zeta, np.random.default_rng() if rng is None else rng)
 
-    def command_shares(self, stage: int = 0) -> dict[float, float]:
-        """Share of grid states per roll command (deg → fraction) at ``stage``."""
-        counts = np.bincount(self.mu[self._stage_row(stage)], minlength=len(self.commands))
-        total = counts.sum()
-        return {float(np.degrees(c)): float(k / total) for c, k in zip(self.commands, counts,
-                                                                       strict=True)}
+    def command_shares(self, stage: int = 0) -> dict[str, float]:
+        """Share of grid states per deterministic roll command ('-15' deg → fraction) at
+        ``stage``; a game policy adds 'mixed'."""
+        mu = self.mu[self._stage_row(stage)]
+        counts = np.bincount(mu, minlength=256)
+        total = mu.size
+        out = {f"{np.degrees(c):+.0f}": float(counts[k] / total)
+               for k, c in enumerate(self.commands)}
+        if self.game is not None:
+            out["mixed"] = float(counts[MIXED] / total)
+        return out
 
     # -- files ---------------------------------------------------------------------------------
 
@@ -168,12 +298,16 @@ class Policy:
             "axes": [list(a) for a in self.config.axes_si()],
             **{k: v for k, v in self.meta.items() if k not in ("config",)},
         }
+        arrays: dict[str, np.ndarray] = {"mu": self.mu, "values": self.values}
+        if self.game is not None:
+            arrays["target_pure"] = np.stack([t.target_pure for t in self.game])
+            for k, t in enumerate(self.game):
+                arrays[f"mixed_states_{k}"] = t.mixed_states
+                arrays[f"uav_mixed_{k}"] = t.uav_mixed
+                arrays[f"target_mixed_{k}"] = t.target_mixed
         buf = io.BytesIO()
         np.savez_compressed(
-            buf,
-            meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8),
-            mu=self.mu,
-            values=self.values,
+            buf, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8), **arrays
         )
         dest.parent.mkdir(parents=True, exist_ok=True) if dest.parent != Path() else None
         fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent or ".")
@@ -204,6 +338,7 @@ def load_policy(path: str | os.PathLike[str]) -> Policy:
                 )
             meta = json.loads(bytes(z["meta"]).decode())
             mu, values = z["mu"], z["values"]
+            extra_arrays = {k: z[k] for k in names - {"meta", "mu", "values"}}
     except PolicyFileError:
         raise
     except (zipfile.BadZipFile, OSError, ValueError, EOFError, KeyError) as e:
@@ -231,11 +366,50 @@ def load_policy(path: str | os.PathLike[str]) -> Policy:
             f"{p}: tables of shape {mu.shape} and {values.shape}; the stored grid needs "
             f"({len(stages)}, {n})"
         )
-    if mu.size and int(mu.max()) >= len(config.uav.roll_commands):
-        raise PolicyFileError(f"{p}: command index {int(mu.max())} outside the roll set C")
+    game = _load_game_tables(p, config, stages, mu, extra_arrays)
+    valid = mu < len(config.uav.roll_commands)
+    if game is not None:
+        valid |= mu == MIXED
+    if not valid.all():
+        bad = int(mu[~valid][0])
+        raise PolicyFileError(f"{p}: command index {bad} outside the roll set C")
     if not np.all(np.isfinite(values)):
         raise PolicyFileError(f"{p}: non-finite values in V")
     extra = {k: v for k, v in meta.items()
              if k in ("simd", "wall_seconds", "package_version", "lookups")}
     return Policy(config=config, seed=int(meta["seed"]), mu=mu, values=values, stages=stages,
-                  meta=extra)
+                  meta=extra, game=game)
+
+
+def _load_game_tables(
+    p: Path, config: Config, stages: tuple[int, ...], mu: np.ndarray,
+    arrays: dict[str, np.ndarray],
+) -> tuple[GameTables, ...] | None:
+    if config.model != "game":
+        return None
+    n, nc = config.n_states, len(config.uav.roll_commands)
+    tp = arrays.get("target_pure")
+    if tp is None or tp.dtype != np.uint8 or tp.shape != (len(stages), n):
+        raise PolicyFileError(f"{p}: game policy without a valid target_pure table")
+    out = []
+    for k in range(len(stages)):
+        try:
+            ms, um, tm = (arrays[f"{name}_{k}"] for name in
+                          ("mixed_states", "uav_mixed", "target_mixed"))
+        except KeyError as e:
+            raise PolicyFileError(f"{p}: game policy without its mixed tables ({e})") from None
+        m = ms.shape[0] if ms.ndim == 1 else -1
+        if (ms.dtype != np.uint32 or um.dtype != np.float32 or tm.dtype != np.float32
+                or um.shape != (m, nc) or tm.shape != (m, MAX_TARGET_ACTIONS)):
+            raise PolicyFileError(f"{p}: malformed mixed tables of stage {stages[k]}")
+        if m and (np.any(np.diff(ms.astype(np.int64)) <= 0) or int(ms[-1]) >= n):
+            raise PolicyFileError(f"{p}: mixed state indices not increasing within the grid")
+        uav_mixed_at = np.flatnonzero(mu[k] == MIXED)
+        target_mixed_at = np.flatnonzero(tp[k] == MIXED)
+        if not (np.array_equal(uav_mixed_at, ms) and np.array_equal(target_mixed_at, ms)):
+            raise PolicyFileError(f"{p}: mixed states disagree with the pure tables")
+        for name, t in (("uav", um), ("target", tm)):
+            if m and (np.any(t < 0) or np.any(np.abs(t.sum(axis=1) - 1) > 1e-4)):
+                raise PolicyFileError(f"{p}: {name} mixed strategies are not distributions")
+        out.append(GameTables(tp[k], ms, um, tm))
+    return tuple(out)

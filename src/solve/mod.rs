@@ -1,7 +1,11 @@
-//! Dynamic programming over the grid Z: the stochastic policy μ* (eqs 25–27) and its hot kernel.
+//! Dynamic programming over the grid Z: the stochastic policy μ* (eqs 25–27), the game policy
+//! γ* (eqs 15–23), their shared hot kernel and the exact matrix-game solver.
 
+pub mod game;
 pub mod kernel;
+pub mod matrix_game;
 pub mod stochastic;
 
+pub use game::{GameProblem, GameStage};
 pub use kernel::{SimdPath, Warp};
 pub use stochastic::{StageStats, StochasticProblem};

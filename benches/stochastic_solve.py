@@ -1,0 +1,112 @@
+"""Paper-scale benchmark of the stochastic solve (issue: μ* in minutes), all in one run:
+
+1. the full paper-stochastic solve (Table 6 grid, N_p = 1000, K = 15), in a child process so its
+   peak RSS is its own: wall time, state-samples per second, peak RSS;
+2. one stage (k = K−1) at paper scale with the best SIMD path and with the scalar path;
+3. the numpy formulation of the same inner loop (vectorized per sample, one thread) on a reduced
+   workload of paper-size slices;
+
+and the ratios between them. Run: ``.venv/bin/python benches/stochastic_solve.py`` (about 15
+minutes on 2 cores; ``--skip-full`` leaves out part 1).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import time
+
+import numpy as np
+
+import uavtrack
+from uavtrack import _core
+from uavtrack.solver import stochastic_solver
+
+CHILD = r"""
+import json, resource, sys, time
+import uavtrack
+cfg = uavtrack.load_preset("paper-stochastic")
+t = time.perf_counter()
+p = uavtrack.solve(cfg, seed=1, progress=True)
+wall = time.perf_counter() - t
+r = p.report
+print(json.dumps({"wall": wall, "lookups": r.lookups, "simd": r.simd,
+                  "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024,
+                  "shares": p.command_shares()}))
+"""
+
+
+def full_solve() -> dict[str, object]:
+    out = subprocess.run([sys.executable, "-c", CHILD], check=True, capture_output=True,
+                         text=True)
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
+def one_stage(simd: str) -> tuple[float, int]:
+    cfg = uavtrack.load_preset("paper-stochastic")
+    solver = stochastic_solver(cfg)
+    g = solver.costs(None)
+    t = time.perf_counter()
+    _, _, stats = solver.stage(cfg.solver.horizon - 1, g, g, simd=simd)
+    return time.perf_counter() - t, int(stats["lookups"])
+
+
+def numpy_rate(samples: int = 200) -> float:
+    """Lookups per second of the inner loop written in numpy, vectorized over a 127 × 127 slice
+    per sample (the formulation of the pure-numpy reference), one thread."""
+    cfg = uavtrack.load_preset("paper-stochastic")
+    solver = stochastic_solver(cfg)
+    n1 = n2 = 127
+    rng = np.random.default_rng(0)
+    v = rng.random((64, n1 * n2), dtype=np.float32)
+    smp = solver.item_samples(14, 0, 2, 8, 2)
+    w = smp["warp"][:samples].astype(np.int64)
+    nxt = rng.integers(0, 64, size=samples)
+    j2, j1 = np.meshgrid(np.arange(n2), np.arange(n1), indexing="ij")
+    frac = _core.WARP_FRAC_BITS
+    acc = np.zeros(n1 * n2, dtype=np.float32)
+    t = time.perf_counter()
+    for i in range(samples):
+        a11, a12, b1, a21, a22, b2 = w[i]
+        t1 = np.clip((a11 * j1 + a12 * j2 + b1) >> frac, 0, n1 - 1)
+        t2 = np.clip((a21 * j1 + a22 * j2 + b2) >> frac, 0, n2 - 1)
+        acc += v[nxt[i]][(t2 * n1 + t1).ravel()]
+    return samples * n1 * n2 / (time.perf_counter() - t)
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--skip-full", action="store_true", help="leave out the full solve")
+    args = ap.parse_args()
+    best = _core.simd_paths()[0]
+    print(f"uavtrack {uavtrack.__version__}, {os.cpu_count()} CPUs, SIMD paths "
+          f"{', '.join(_core.simd_paths())}; paper-stochastic: 34,838,640 states, N_p = 1000, "
+          "K = 15", flush=True)
+    full = None
+    if not args.skip_full:
+        full = full_solve()
+        rate = full["lookups"] / full["wall"]
+        print(f"full solve      : {full['wall']:.1f} s wall ({full['wall'] / 60:.2f} min), "
+              f"{full['lookups']:.3e} state-samples, {rate:.3e} state-samples/s, "
+              f"peak RSS {full['rss_mb']:.0f} MB, SIMD {full['simd']}", flush=True)
+        print(f"μ_0 shares      : {full['shares']}", flush=True)
+    t_simd, n = one_stage(best)
+    print(f"one stage {best:>6}: {t_simd:.1f} s, {n / t_simd:.3e} state-samples/s", flush=True)
+    t_scalar, _ = one_stage("scalar")
+    print(f"one stage scalar: {t_scalar:.1f} s, {n / t_scalar:.3e} state-samples/s", flush=True)
+    r_np = numpy_rate()
+    print(f"numpy (1 thread): {r_np:.3e} state-samples/s (reduced workload: 200 samples on a "
+          "127 × 127 slice)")
+    print(f"ratios          : {best}/scalar = {t_scalar / t_simd:.2f}x, "
+          f"{best}/numpy = {n / t_simd / r_np:.1f}x")
+    self_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    print(f"(this process, one-stage runs: peak RSS {self_rss:.0f} MB)")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
