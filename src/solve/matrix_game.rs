@@ -2,8 +2,11 @@
 //! a row (m ≤ 3), the maximizer (target) a column (n ≤ 9).
 //!
 //! First the pure saddle test of eq. (21): if min_i max_j G_ij = max_j min_i G_ij, the pure
-//! strategies of eqs (22)–(23) are an equilibrium. Otherwise each player's optimal mixed strategy
-//! is found by vertex enumeration of its linear program: an optimal strategy of the row player
+//! strategies of eqs (22)–(23) are an equilibrium. Otherwise support enumeration: for supports
+//! S (rows) and C (columns) of equal size s = 2, 3, the equalizing strategies on S and C are an
+//! equilibrium when both are non-negative and no pure reply does better; the first such pair in
+//! enumeration order is taken. Degenerate games can lack an equal-size equilibrium; then each
+//! player's optimal mixed strategy is found by vertex enumeration of its linear program: an optimal strategy of the row player
 //! of min_α max_j (αᵀG)_j exists with a support S of size s ≤ min(m, n, 3) that equalizes s
 //! columns C, so every (S, C) pair with |S| = |C| = s gives a candidate (solve s equations),
 //! feasible candidates are scored by the true objective, and the best wins (first in enumeration
@@ -71,6 +74,23 @@ pub fn solve(g: &[f64], m: usize, n: usize) -> GameSolution {
             pure: true,
         };
     }
+    if let Some((alpha, beta)) = support_enumeration(g, m, n) {
+        row[..m].copy_from_slice(&alpha[..m]);
+        col[..n].copy_from_slice(&beta[..n]);
+        let mut a9 = [0.0; MAX_COLS];
+        a9[..m].copy_from_slice(&alpha[..m]);
+        let value = objective(g, m, n, &a9);
+        let lower = (0..m)
+            .map(|i| (0..n).map(|j| g[i * n + j] * beta[j]).sum::<f64>())
+            .fold(f64::INFINITY, f64::min);
+        return GameSolution {
+            value,
+            lower_value: lower,
+            row,
+            col,
+            pure: false,
+        };
+    }
     let mut h = [0.0; MAX_ROWS * MAX_COLS];
     let (alpha, value) = row_player(g, m, n);
     // The maximizer of min_i (Gβ)_i is the row player of H = −Gᵀ (n × m).
@@ -89,6 +109,105 @@ pub fn solve(g: &[f64], m: usize, n: usize) -> GameSolution {
         col,
         pure: false,
     }
+}
+
+/// Equal-size support enumeration (s = 2, 3): the first (S, C) whose equalizing strategies are
+/// non-negative and best replies to each other. None when no such pair exists (degenerate).
+fn support_enumeration(
+    g: &[f64],
+    m: usize,
+    n: usize,
+) -> Option<([f64; MAX_ROWS], [f64; MAX_COLS])> {
+    let at = |i: usize, j: usize| g[i * n + j];
+    let scale = g[..m * n]
+        .iter()
+        .fold(0.0f64, |s, x| s.max(x.abs()))
+        .max(1.0);
+    let tol = 1e-12 * scale;
+    // No pure reply beats v: every column against α, every row against β (on its support).
+    let check = |alpha: &[f64; MAX_ROWS], cols: &[usize], beta: &[f64], v: f64| {
+        (0..n).all(|j| (0..m).map(|i| alpha[i] * at(i, j)).sum::<f64>() <= v + tol)
+            && (0..m).all(|i| {
+                cols.iter()
+                    .zip(beta)
+                    .map(|(&j, &b)| at(i, j) * b)
+                    .sum::<f64>()
+                    >= v - tol
+            })
+    };
+    if m >= 2 && n >= 2 {
+        for i in 0..m {
+            for k in i + 1..m {
+                // β on {c, d} equalizes rows i and k only if δ_c = G_ic − G_kc and δ_d have
+                // opposite signs (t ∈ [0, 1] below), so only those pairs are tried.
+                let delta: [f64; MAX_COLS] =
+                    std::array::from_fn(|j| if j < n { at(i, j) - at(k, j) } else { 0.0 });
+                for c in 0..n {
+                    for d in c + 1..n {
+                        if delta[c] * delta[d] > 0.0 {
+                            continue;
+                        }
+                        let den = delta[c] - delta[d];
+                        if den == 0.0 {
+                            continue;
+                        }
+                        // β_c = t equalizes rows i and k; α_i = u equalizes columns c and d.
+                        let t = -delta[d] / den;
+                        let u = (at(k, d) - at(k, c)) / den;
+                        if !(0.0..=1.0).contains(&t) || !(0.0..=1.0).contains(&u) {
+                            continue;
+                        }
+                        let mut alpha = [0.0; MAX_ROWS];
+                        alpha[i] = u;
+                        alpha[k] = 1.0 - u;
+                        let v = u * at(i, c) + (1.0 - u) * at(k, c);
+                        if check(&alpha, &[c, d], &[t, 1.0 - t], v) {
+                            let mut beta = [0.0; MAX_COLS];
+                            beta[c] = t;
+                            beta[d] = 1.0 - t;
+                            return Some((alpha, beta));
+                        }
+                    }
+                }
+            }
+        }
+    }
+    if m == 3 && n >= 3 {
+        for c in 0..n {
+            for d in c + 1..n {
+                for e in d + 1..n {
+                    let cols = [c, d, e];
+                    // α·(G_c − G_d) = 0, α·(G_c − G_e) = 0, Σα = 1.
+                    let r1 = [0, 1, 2].map(|r| at(r, c) - at(r, d));
+                    let r2 = [0, 1, 2].map(|r| at(r, c) - at(r, e));
+                    let Some(a) = orthogonal_sum_one(r1, r2) else {
+                        continue;
+                    };
+                    if a.iter().any(|&x| !(0.0..=1.0).contains(&x)) {
+                        continue;
+                    }
+                    // (Gβ)_0 = (Gβ)_1 = (Gβ)_2 on the support, Σβ = 1.
+                    let q1 = cols.map(|j| at(0, j) - at(1, j));
+                    let q2 = cols.map(|j| at(0, j) - at(2, j));
+                    let Some(b) = orthogonal_sum_one(q1, q2) else {
+                        continue;
+                    };
+                    if b.iter().any(|&x| !(0.0..=1.0).contains(&x)) {
+                        continue;
+                    }
+                    let v = (0..3).map(|r| a[r] * at(r, c)).sum::<f64>();
+                    if check(&a, &cols, &b, v) {
+                        let mut beta = [0.0; MAX_COLS];
+                        for (slot, &j) in cols.iter().enumerate() {
+                            beta[j] = b[slot];
+                        }
+                        return Some((a, beta));
+                    }
+                }
+            }
+        }
+    }
+    None
 }
 
 /// max_j (αᵀ g)_j for a row strategy α.
@@ -173,7 +292,7 @@ fn row_player(g: &[f64], m: usize, n: usize) -> ([f64; MAX_COLS], f64) {
         }
     }
     // s = 3: rows {i, k, l} equalizing columns {c, d, e}:
-    // α·(G_c − G_d) = 0, α·(G_c − G_e) = 0, α·1 = 1, solved by Cramer's rule.
+    // α·(G_c − G_d) = 0, α·(G_c − G_e) = 0, α·1 = 1.
     if smax >= 3 {
         for i in 0..m {
             for k in i + 1..m {
@@ -184,7 +303,7 @@ fn row_player(g: &[f64], m: usize, n: usize) -> ([f64; MAX_COLS], f64) {
                             for e in d + 1..n {
                                 let r1 = rows.map(|r| at(r, c) - at(r, d));
                                 let r2 = rows.map(|r| at(r, c) - at(r, e));
-                                if let Some(x) = cramer3([r1, r2, [1.0; 3]], [0.0, 0.0, 1.0]) {
+                                if let Some(x) = orthogonal_sum_one(r1, r2) {
                                     let mut a = [0.0; MAX_COLS];
                                     for (slot, &r) in rows.iter().enumerate() {
                                         a[r] = x[slot];
@@ -203,28 +322,21 @@ fn row_player(g: &[f64], m: usize, n: usize) -> ([f64; MAX_COLS], f64) {
     (best, best_value)
 }
 
-/// Solves the 3 × 3 system A x = b by Cramer's rule; None if A is singular (relative to its
-/// scale).
-fn cramer3(a: [[f64; 3]; 3], b: [f64; 3]) -> Option<[f64; 3]> {
-    let det = |m: [[f64; 3]; 3]| {
-        m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
-            - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-            + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
-    };
-    let d = det(a);
-    let scale = a.iter().flatten().fold(0.0f64, |s, x| s.max(x.abs()));
-    if d == 0.0 || !d.is_finite() || d.abs() <= 1e-14 * scale.powi(2).max(f64::MIN_POSITIVE) {
+/// The x with r1·x = 0, r2·x = 0 and Σx = 1 (the 3 × 3 systems of the 3-supports): x is the
+/// cross product r1 × r2 scaled to sum 1 (Cramer's rule for this right-hand side). None when the
+/// system is singular relative to its scale.
+fn orthogonal_sum_one(r1: [f64; 3], r2: [f64; 3]) -> Option<[f64; 3]> {
+    let x = [
+        r1[1] * r2[2] - r1[2] * r2[1],
+        r1[2] * r2[0] - r1[0] * r2[2],
+        r1[0] * r2[1] - r1[1] * r2[0],
+    ];
+    let sum = x[0] + x[1] + x[2];
+    let scale = x[0].abs() + x[1].abs() + x[2].abs();
+    if sum == 0.0 || !sum.is_finite() || sum.abs() <= 1e-12 * scale {
         return None;
     }
-    let mut x = [0.0; 3];
-    for (k, slot) in x.iter_mut().enumerate() {
-        let mut ak = a;
-        for r in 0..3 {
-            ak[r][k] = b[r];
-        }
-        *slot = det(ak) / d;
-    }
-    Some(x)
+    Some(x.map(|v| v / sum))
 }
 
 #[cfg(test)]
