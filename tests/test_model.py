@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 from uavtrack import _core, load_preset, model
@@ -301,3 +303,27 @@ def test_bad_arrays_are_refused() -> None:
         model.sample_uav(STOCH, 7.0, 0.0, 10)
     with pytest.raises(ValueError, match="command"):
         model.sample_uav(STOCH, -30.0, 30.0, 10)
+
+
+finite = st.floats(-1e3, 1e3, allow_nan=False)
+angle = st.floats(-20.0, 20.0, allow_nan=False)
+
+
+@settings(max_examples=200, deadline=None)
+@given(finite, finite, angle, finite, finite, angle, angle, finite, finite)
+def test_relative_state_is_invariant_under_rigid_motions(
+    xa: float, ya: float, pa: float, xg: float, yg: float, pg: float, rot: float, tx: float,
+    ty: float,
+) -> None:
+    """Eqs (9)–(10) describe the UAV in the target's frame: moving and turning the whole scene
+    changes nothing (ζ3 up to whole turns)."""
+    z = model.relative_state([xa, ya, pa, 0.1], [xg, yg, pg, 4.0])[0]
+    c, s = np.cos(rot), np.sin(rot)
+
+    def move(x: float, y: float) -> tuple[float, float]:
+        return c * x - s * y + tx, s * x + c * y + ty
+
+    z2 = model.relative_state([*move(xa, ya), pa + rot, 0.1], [*move(xg, yg), pg + rot, 4.0])[0]
+    assert np.allclose(z[:2], z2[:2], atol=1e-6 * (1 + np.abs(z[:2]).max()))
+    d3 = (z[2] - z2[2] + np.pi) % (2 * np.pi) - np.pi
+    assert abs(d3) < 1e-9 and 0 <= z2[2] < 2 * np.pi

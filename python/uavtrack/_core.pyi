@@ -131,3 +131,28 @@ class StochasticSolver:
     def item_samples(
         self, stage: int, i3: int, i4: int, i5: int, command: int
     ) -> dict[str, NDArray[np.generic]]: ...
+
+class GameSolver:
+    def __init__(
+        self,
+        axes: list[tuple[float, float, int, bool]],
+        *,
+        cost: dict[str, float],
+        uav: dict[str, float],
+        target: dict[str, float],
+        roll_step: float,
+        period: float,
+    ) -> None: ...
+    def costs(self, threads: int | None) -> NDArray[np.float32]: ...
+    def stage(
+        self,
+        costs: NDArray[np.float32],
+        v_next: NDArray[np.float32],
+        *,
+        simd: str = "auto",
+        threads: int | None = None,
+    ) -> dict[str, NDArray[np.generic] | float | str]: ...
+
+def matrix_games(
+    games: NDArray[np.float64],
+) -> tuple[F64, F64, F64, F64, NDArray[np.bool_]]: ...

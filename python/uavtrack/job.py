@@ -1,7 +1,8 @@
 """The main job behind ``uavtrack run``: what a user runs first on a preset.
 
-For now it draws and summarizes samples of the models the solvers will use, so a user can see
-that the configured aircraft and target behave as intended before spending compute on a solve.
+It draws and summarizes samples of the models the solvers use, so a user can see that the
+configured aircraft and target behave as intended, then solves the config's policy and shows it
+on the paper's slice. (Paper presets take minutes to solve; the quick presets seconds.)
 """
 
 from __future__ import annotations
@@ -100,9 +101,46 @@ def summarize_cost(config: Config, out: TextIO) -> None:
            ["state", "ϑ deg", "φ_el deg", "ρ m", "g1", "g2", "g3", "g"], rows)
 
 
+def summarize_policy(config: Config, seed: int, out: TextIO) -> None:
+    """Solves ``config`` (μ* or γ*) and prints the solve figures and the policy on the paper's
+    slice (ζ3, ζ4, ζ5) = (0, 0, 8 m/s) of Figures 4 and 10, as a character map."""
+    from uavtrack.solver import solve
+
+    policy = solve(config, seed=seed, progress=False)
+    r = policy.report
+    assert r is not None
+    kind = "game policy γ*" if policy.is_game else "stochastic policy μ*"
+    out.write(f"\nSolved the {kind}: {config.n_states:,} states, K = {config.solver.horizon}, "
+              f"{r.wall_seconds:.2f} s wall, SIMD path {r.simd}")
+    if policy.is_game:
+        out.write(f", pure saddle point at {100 * policy.pure_share():.1f} % of states\n")
+    else:
+        out.write(f", {r.lookups_per_second:.3g} state-samples/s\n")
+    shares = ", ".join(f"{c}: {100 * f:.1f} %" for c, f in policy.command_shares().items())
+    out.write(f"Stage-0 command shares: {shares}\n")
+    pos = config.grid.position.values()
+    speed = float(config.grid.speed.values()[np.argmin(np.abs(config.grid.speed.values() - 8))])
+    out.write(f"\nμ_0 on the slice ζ3 = 0, ζ4 = 0, ζ5 = {speed:g} m/s (rows: ζ2 from +{pos[-1]:g} "
+              f"to {pos[0]:g} m, columns: ζ1 from {pos[0]:g} to +{pos[-1]:g} m);\n"
+              "L = −30°, l = −15°, 0 = 0°, r = +15°, R = +30°, * = mixed\n")
+    z1, z2 = np.meshgrid(pos, pos[::-1])
+    zeta = np.column_stack([z1.ravel(), z2.ravel(), np.zeros(z1.size), np.zeros(z1.size),
+                            np.full(z1.size, speed)])
+    if policy.is_game:
+        dist = policy.query(zeta)
+        cmd = np.where(dist.max(axis=1) < 1.0, np.nan, policy.commands[dist.argmax(axis=1)])
+    else:
+        cmd = policy.query(zeta)
+    glyph = {-30: "L", -15: "l", 0: "0", 15: "r", 30: "R"}
+    for row in np.degrees(cmd).reshape(z1.shape):
+        out.write("  " + "".join("*" if np.isnan(c) else glyph.get(round(c), "?") for c in row)
+                  + "\n")
+
+
 def run_main_job(config: Config, samples: int = 2000, seed: int | None = None,
                  out: TextIO | None = None) -> None:
-    """Runs the main job on ``config``: model samples and their summaries, written to ``out``."""
+    """Runs the main job on ``config``: model samples and their summaries, then the solve of
+    the config's policy and a look at it, written to ``out``."""
     import sys
 
     stream = sys.stdout if out is None else out
@@ -110,3 +148,4 @@ def run_main_job(config: Config, samples: int = 2000, seed: int | None = None,
     summarize_cost(config, stream)
     summarize_target(config, samples, s, stream)
     summarize_uav(config, samples, s, stream)
+    summarize_policy(config, s, stream)
