@@ -1,4 +1,4 @@
-"""Command-line interface: ``uavtrack info``, ``run`` and ``solve``.
+"""Command-line interface: ``uavtrack info``, ``run``, ``solve`` and ``verify``.
 
 Each subcommand is a :class:`Command` in :data:`COMMANDS` (help text, an argument builder and a
 handler returning the exit status); add a subcommand by adding an entry. Configuration errors
@@ -195,6 +195,30 @@ def _solve(args: argparse.Namespace) -> int:
     return 0
 
 
+def _verify_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("policy", metavar="POLICY", help="a policy file (.npz) to check")
+    parser.add_argument("--bin", metavar="FILE", default=None,
+                        help="also check this exported binary against the policy")
+    parser.add_argument("--states", metavar="N", type=_int_in(1, None, ">= 1"), default=1000,
+                        help="grid states to re-check (default: 1000)")
+    parser.add_argument("--seed", metavar="S", type=_int_in(0, 2**63, "with 0 <= S < 2**63"),
+                        default=20240607, help="seed of the check's own samples")
+    parser.add_argument("--json", action="store_true", help="print the report as JSON")
+
+
+def _verify(args: argparse.Namespace) -> int:
+    from uavtrack.policy import PolicyFileError
+    from uavtrack.verify import verify
+
+    try:
+        report = verify(args.policy, bin=args.bin, states=args.states, seed=args.seed)
+    except (PolicyFileError, OSError) as exc:
+        print(f"{PROG}: error: unusable input: {exc}", file=sys.stderr)
+        return 2
+    print(report.to_json() if args.json else report.table())
+    return 0 if report.passed else 1
+
+
 COMMANDS: dict[str, Command] = {
     "info": Command(
         "print the resolved configuration, its grid and its digest", _info_arguments, _info
@@ -202,6 +226,8 @@ COMMANDS: dict[str, Command] = {
     "run": Command("run the main job on the resolved configuration", _run_arguments, _run),
     "solve": Command("solve the configuration's dynamic program and save the policy",
                      _solve_arguments, _solve),
+    "verify": Command("check a solved policy (and its binary) independently of the solver",
+                      _verify_arguments, _verify),
 }
 """The subcommands, in the order ``--help`` lists them."""
 

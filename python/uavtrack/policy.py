@@ -33,6 +33,7 @@ __all__ = [
     "PolicyFileError",
     "SolveReport",
     "load_policy",
+    "read_policy",
 ]
 
 FORMAT_NAME = "uavtrack-policy"
@@ -325,6 +326,14 @@ class Policy:
 
 def load_policy(path: str | os.PathLike[str]) -> Policy:
     """Reads a policy file written by :meth:`Policy.save`, refusing corrupt or foreign files."""
+    return read_policy(path)[0]
+
+
+def read_policy(
+    path: str | os.PathLike[str], *, check_digest: bool = True
+) -> tuple[Policy, dict[str, Any]]:
+    """The policy of a file and its metadata. With ``check_digest=False`` a config edited after
+    solving is accepted (``uavtrack verify`` reports it as a failed check instead)."""
     p = Path(path)
     if not p.is_file():
         raise PolicyFileError(f"{p}: no such policy file")
@@ -354,7 +363,7 @@ def load_policy(path: str | os.PathLike[str]) -> Policy:
         config = Config.from_dict(meta["config"], source=f"{p} (stored config)")
     except (ConfigError, KeyError) as e:
         raise PolicyFileError(f"{p}: the stored config is invalid: {e}") from None
-    if config.digest() != meta.get("config_digest"):
+    if check_digest and config.digest() != meta.get("config_digest"):
         raise PolicyFileError(f"{p}: the stored config does not match its digest")
     stages = tuple(int(s) for s in meta.get("stages", [0]))
     n = config.n_states
@@ -377,8 +386,9 @@ def load_policy(path: str | os.PathLike[str]) -> Policy:
         raise PolicyFileError(f"{p}: non-finite values in V")
     extra = {k: v for k, v in meta.items()
              if k in ("simd", "wall_seconds", "package_version", "lookups")}
-    return Policy(config=config, seed=int(meta["seed"]), mu=mu, values=values, stages=stages,
-                  meta=extra, game=game)
+    policy = Policy(config=config, seed=int(meta["seed"]), mu=mu, values=values, stages=stages,
+                    meta=extra, game=game)
+    return policy, meta
 
 
 def _load_game_tables(
