@@ -5,7 +5,7 @@
 2. the exact matrix-game solver against scipy.optimize.linprog (HiGHS) and nashpy (support
    enumeration) on the same random 3 × 9 games: time per game and ratios.
 
-Run: ``.venv/bin python benches/game_solve.py`` (nashpy from the ``bench`` extra:
+Run: ``.venv/bin/python benches/game_solve.py`` (nashpy from the ``bench`` extra:
 ``.venv/bin/pip install nashpy``).
 """
 
@@ -69,12 +69,15 @@ def main() -> int:
         print("nashpy          : not installed (pip install nashpy) — skipped")
         return 0
     k = 100
+    missed = 0
     t = time.perf_counter()
     for g in games[:k]:
-        next(nashpy.Game(-g, g).support_enumeration())
+        # nashpy maximizes for both players: the row player's payoff is −G.
+        if next(iter(nashpy.Game(-g, g).support_enumeration()), None) is None:
+            missed += 1
     t_np = (time.perf_counter() - t) / k
-    print(f"nashpy           : {t_np * 1e6:.0f} µs/game (support enumeration) ⇒ "
-          f"{t_np / t_ours:.0f}× slower than ours")
+    print(f"nashpy           : {t_np * 1e6:.0f} µs/game (support enumeration; no equilibrium "
+          f"found for {missed} of {k}) ⇒ {t_np / t_ours:.0f}× slower than ours")
     return 0
 
 

@@ -125,6 +125,27 @@ impl Grid {
         (self.quantize(zeta), outside)
     }
 
+    /// States per (ζ1, ζ2) position slice.
+    pub fn slice_len(&self) -> usize {
+        self.axes[0].count * self.axes[1].count
+    }
+
+    /// Number of (ζ3, ζ4, ζ5) slices.
+    pub fn n_slices(&self) -> usize {
+        self.axes[2..].iter().map(|a| a.count).product()
+    }
+
+    /// Flat index of the slice (i3, i4, i5): states s·slice_len … (s+1)·slice_len − 1.
+    pub fn slice_of(&self, i3: usize, i4: usize, i5: usize) -> usize {
+        (i5 * self.axes[3].count + i4) * self.axes[2].count + i3
+    }
+
+    /// (i3, i4, i5) of a flat slice index.
+    pub fn unslice(&self, s: usize) -> (usize, usize, usize) {
+        let (n3, n4) = (self.axes[2].count, self.axes[3].count);
+        (s % n3, (s / n3) % n4, s / (n3 * n4))
+    }
+
     /// The grid point of a multi-index.
     pub fn point(&self, idx: [usize; 5]) -> [f64; 5] {
         std::array::from_fn(|d| self.axes[d].value(idx[d]))

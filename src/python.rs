@@ -221,11 +221,7 @@ fn target_action_set<'py>(
 }
 
 fn stochastic_target(kw: &Bound<'_, PyDict>) -> PyResult<StochasticTargetParams> {
-    let get = |k: &str| -> PyResult<f64> {
-        kw.get_item(k)?
-            .ok_or_else(|| PyValueError::new_err(format!("missing target parameter '{k}'")))?
-            .extract()
-    };
+    let get = |k: &str| dict_f64(kw, "target", k);
     Ok(StochasticTargetParams {
         accel_std: get("accel_std")?,
         max_speed: get("max_speed")?,

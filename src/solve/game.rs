@@ -14,9 +14,9 @@ use crate::grid::Grid;
 use crate::model::target::{self, GameTargetParams};
 use crate::model::uav::{self, UavParams};
 use crate::model::CostParams;
-use crate::parallel::map_indices;
-use crate::solve::kernel::{accumulate, SimdPath, SliceShape, Warp, MAX_AXIS_POINTS};
+use crate::solve::kernel::{accumulate, SimdPath, SliceShape, Warp};
 use crate::solve::matrix_game::{self, MAX_COLS, MAX_ROWS};
+use crate::solve::transition::{check_grid, grid_costs, rigid_successor, Motion};
 use crate::{Error, Result};
 use rayon::prelude::*;
 
@@ -68,26 +68,13 @@ struct Successor {
 impl GameProblem {
     /// Checks the problem's consistency (the config layer has checked each value).
     pub fn check(&self) -> Result<()> {
+        check_grid(&self.grid)?;
         let ax = &self.grid.axes;
-        if !ax[2].periodic || ax[0].periodic || ax[1].periodic || ax[3].periodic || ax[4].periodic {
+        if self.commands().len() > 255 {
             return Err(Error::invalid(
-                "grid",
-                "periodic flags",
-                "only the heading axis ζ3 periodic",
-            ));
-        }
-        if ax[0].count > MAX_AXIS_POINTS || ax[1].count > MAX_AXIS_POINTS {
-            return Err(Error::invalid(
-                "grid",
-                format!("{} × {} positions", ax[0].count, ax[1].count),
-                &format!("at most {MAX_AXIS_POINTS} points per position axis"),
-            ));
-        }
-        if self.commands().len() > 255 || self.grid.len() > u32::MAX as usize {
-            return Err(Error::invalid(
-                "grid",
-                self.grid.len(),
-                "fewer than 2^32 states",
+                "roll set",
+                self.commands().len(),
+                "at most 255 commands",
             ));
         }
         for i5 in 0..ax[4].count {
@@ -119,14 +106,7 @@ impl GameProblem {
 
     /// g(ζ) at every grid point, as f32 (V_K).
     pub fn costs(&self) -> Vec<f32> {
-        map_indices(self.grid.len(), |f| {
-            self.cost.cost(&self.grid.point(self.grid.unflat(f))) as f32
-        })
-    }
-
-    fn slice_of(&self, i3: usize, i4: usize, i5: usize) -> usize {
-        let ax = &self.grid.axes;
-        (i5 * ax[3].count + i4) * ax[2].count + i3
+        grid_costs(&self.grid, &self.cost)
     }
 
     /// The successors of slice (i3, i4, i5) for every (UAV action, target action), row-major.
@@ -136,34 +116,27 @@ impl GameProblem {
         let v = ax[4].value(i5);
         let ua = self.actions(i4);
         let ta = self.target.action_set(v);
-        let zeta3 = ax[2].value(i3);
-        let (s3, c3) = zeta3.sin_cos();
-        let (x01, h1, x02, h2) = (ax[0].start, ax[0].step, ax[1].start, ax[1].step);
         let mut out = Vec::with_capacity(ua.len() * ta.len());
         for &cmd in &ua {
             // UAV in its own initial frame (eq. 1, first-order roll).
             let u = uav::step([0.0, 0.0, 0.0, c[i4]], c[cmd], &self.uav, self.period);
+            let um = Motion {
+                dx: u[0],
+                dy: u[1],
+                dpsi: u[2],
+                end: u[3],
+            };
             for &(w, a) in &ta {
                 // Target in its own initial frame (eq. 4).
                 let t = target::step([0.0, 0.0, 0.0, v], w, a, self.period, self.target.max_speed);
-                let c1 = c3 * u[0] - s3 * u[1] - t[0];
-                let c2 = s3 * u[0] + c3 * u[1] - t[1];
-                let (st, ct) = t[2].sin_cos();
-                let warp = Warp::from_affine(
-                    [[ct, st * h2 / h1], [-st * h1 / h2, ct]],
-                    [
-                        (ct * (x01 + c1) + st * (x02 + c2) - x01) / h1,
-                        (-st * (x01 + c1) + ct * (x02 + c2) - x02) / h2,
-                    ],
-                );
-                out.push(Successor {
-                    next_slice: self.slice_of(
-                        ax[2].quantize(zeta3 + u[2] - t[2]),
-                        ax[3].quantize(u[3]),
-                        ax[4].quantize(t[3]),
-                    ),
-                    warp,
-                });
+                let tm = Motion {
+                    dx: t[0],
+                    dy: t[1],
+                    dpsi: t[2],
+                    end: t[3],
+                };
+                let (next_slice, warp) = rigid_successor(&self.grid, i3, &um, &tm);
+                out.push(Successor { next_slice, warp });
             }
         }
         (ua.len(), ta.len(), out)

@@ -5,6 +5,7 @@ pub mod game;
 pub mod kernel;
 pub mod matrix_game;
 pub mod stochastic;
+pub mod transition;
 
 pub use game::{GameProblem, GameStage};
 pub use kernel::{SimdPath, Warp};

@@ -25,9 +25,8 @@ use crate::model::uav::{self, StochasticUavParams, UavSample};
 use crate::model::CostParams;
 use crate::parallel::map_indices;
 use crate::rng::rng_for;
-use crate::solve::kernel::{
-    accumulate, SimdPath, SliceShape, Warp, MAX_AXIS_POINTS, MAX_STEP_RATIO,
-};
+use crate::solve::kernel::{accumulate, SimdPath, SliceShape, Warp};
+use crate::solve::transition::{check_grid, grid_costs, rigid_successor, Motion};
 use crate::{Error, Result};
 use rand::Rng;
 use rayon::prelude::*;
@@ -100,14 +99,8 @@ pub struct StageStats {
 impl StochasticProblem {
     /// Checks the problem's consistency (the config layer has checked each value).
     pub fn check(&self) -> Result<()> {
+        check_grid(&self.grid)?;
         let ax = &self.grid.axes;
-        if !ax[2].periodic || ax[0].periodic || ax[1].periodic || ax[3].periodic || ax[4].periodic {
-            return Err(Error::invalid(
-                "grid",
-                "periodic flags",
-                "only the heading axis ζ3 periodic",
-            ));
-        }
         let c = self.library.commands();
         let same = c.len() == ax[3].count
             && c.iter()
@@ -127,55 +120,17 @@ impl StochasticProblem {
                 "an integer in [1, 2^32)",
             ));
         }
-        let (a0, a1) = (&ax[0], &ax[1]);
-        if a0.count > MAX_AXIS_POINTS || a1.count > MAX_AXIS_POINTS {
-            return Err(Error::invalid(
-                "grid",
-                format!("{} × {} positions", a0.count, a1.count),
-                &format!("at most {MAX_AXIS_POINTS} points per position axis"),
-            ));
-        }
-        let ratio = a1.step / a0.step;
-        if a0.count > 1 && a1.count > 1 && !(1.0 / MAX_STEP_RATIO..=MAX_STEP_RATIO).contains(&ratio)
-        {
-            return Err(Error::invalid(
-                "grid",
-                format!("position steps {} and {}", a0.step, a1.step),
-                &format!("steps within a factor {MAX_STEP_RATIO} of each other"),
-            ));
-        }
-        if self.n_slices() > u32::MAX as usize {
-            return Err(Error::invalid(
-                "grid",
-                self.n_slices(),
-                "fewer than 2^32 slices",
-            ));
-        }
         Ok(())
     }
 
     /// States per (ζ1, ζ2) slice.
     pub fn slice_len(&self) -> usize {
-        self.grid.axes[0].count * self.grid.axes[1].count
+        self.grid.slice_len()
     }
 
     /// Number of (ζ3, ζ4, ζ5) slices.
     pub fn n_slices(&self) -> usize {
-        self.grid.axes[2..].iter().map(|a| a.count).product()
-    }
-
-    fn slice_of(&self, i3: usize, i4: usize, i5: usize) -> usize {
-        let ax = &self.grid.axes;
-        (i5 * ax[3].count + i4) * ax[2].count + i3
-    }
-
-    fn unslice(&self, s: usize) -> (usize, usize, usize) {
-        let ax = &self.grid.axes;
-        (
-            s % ax[2].count,
-            (s / ax[2].count) % ax[3].count,
-            s / (ax[2].count * ax[3].count),
-        )
+        self.grid.n_slices()
     }
 
     /// Command indices of U(C[i4]) (eq. 3) in tie-breaking order: keep the current roll first,
@@ -191,9 +146,7 @@ impl StochasticProblem {
 
     /// g(ζ) at every grid point, as f32 (V_K, eq. 25).
     pub fn costs(&self) -> Vec<f32> {
-        map_indices(self.grid.len(), |f| {
-            self.cost.cost(&self.grid.point(self.grid.unflat(f))) as f32
-        })
+        grid_costs(&self.grid, &self.cost)
     }
 
     /// The sample pools of stage `stage`.
@@ -247,7 +200,6 @@ impl StochasticProblem {
         command: usize,
     ) -> Vec<ItemSample> {
         let [i3, i4, i5] = idx;
-        let ax = &self.grid.axes;
         let n = self.library.commands().len();
         let uav = &pools.uav[i4 * n + command];
         let tgt = &pools.target[i5];
@@ -266,28 +218,22 @@ impl StochasticProblem {
         for i in (1..np).rev() {
             perm.swap(i, rng.random_range(0..=i));
         }
-        let zeta3 = ax[2].value(i3);
-        let (s3, c3) = zeta3.sin_cos();
-        let (x01, h1, x02, h2) = (ax[0].start, ax[0].step, ax[1].start, ax[1].step);
         let mut out: Vec<ItemSample> = (0..np)
             .map(|i| {
                 let (u, g) = (&uav[i], &tgt[perm[i] as usize]);
-                // c = R(ζ3)·d_a − d_g (m), in the target's frame at the start of the hold.
-                let c1 = c3 * u.dx - s3 * u.dy - g.dx;
-                let c2 = s3 * u.dx + c3 * u.dy - g.dy;
-                let (st, ct) = g.dpsi.sin_cos();
-                let warp = Warp::from_affine(
-                    [[ct, st * h2 / h1], [-st * h1 / h2, ct]],
-                    [
-                        (ct * (x01 + c1) + st * (x02 + c2) - x01) / h1,
-                        (-st * (x01 + c1) + ct * (x02 + c2) - x02) / h2,
-                    ],
-                );
-                let next = self.slice_of(
-                    ax[2].quantize(zeta3 + u.dpsi - g.dpsi),
-                    ax[3].quantize(u.roll_end),
-                    ax[4].quantize(g.v_next),
-                );
+                let um = Motion {
+                    dx: u.dx,
+                    dy: u.dy,
+                    dpsi: u.dpsi,
+                    end: u.roll_end,
+                };
+                let tm = Motion {
+                    dx: g.dx,
+                    dy: g.dy,
+                    dpsi: g.dpsi,
+                    end: g.v_next,
+                };
+                let (next, warp) = rigid_successor(&self.grid, i3, &um, &tm);
                 ItemSample {
                     next_slice: next as u32,
                     warp,
@@ -336,7 +282,7 @@ impl StochasticProblem {
             .zip(mu_out.par_chunks_mut(p))
             .enumerate()
             .map(|(s, (vo, mo))| {
-                let (i3, i4, i5) = self.unslice(s);
+                let (i3, i4, i5) = self.grid.unslice(s);
                 let g = &costs[s * p..(s + 1) * p];
                 let mut best = vec![f64::INFINITY; p];
                 let mut acc32 = vec![0.0f32; shape.stride * n2];

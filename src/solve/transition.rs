@@ -1,0 +1,91 @@
+//! What both solvers share: the grid's admissibility for the slice kernel, g on the grid, and
+//! the rigid motion that one (UAV transition, target transition) pair applies to a whole
+//! (ζ1, ζ2) slice (eqs 9–10 with the quantization q of eq. 19).
+
+use crate::grid::Grid;
+use crate::model::CostParams;
+use crate::parallel::map_indices;
+use crate::solve::kernel::{Warp, MAX_AXIS_POINTS, MAX_STEP_RATIO};
+use crate::{Error, Result};
+
+/// Checks that a grid suits the slice kernel: only ζ3 periodic, position axes within the
+/// fixed-point warp's limits, fewer than 2³² slices.
+pub fn check_grid(grid: &Grid) -> Result<()> {
+    let ax = &grid.axes;
+    if !ax[2].periodic || ax[0].periodic || ax[1].periodic || ax[3].periodic || ax[4].periodic {
+        return Err(Error::invalid(
+            "grid",
+            "periodic flags",
+            "only the heading axis ζ3 periodic",
+        ));
+    }
+    let (a0, a1) = (&ax[0], &ax[1]);
+    if a0.count > MAX_AXIS_POINTS || a1.count > MAX_AXIS_POINTS {
+        return Err(Error::invalid(
+            "grid",
+            format!("{} × {} positions", a0.count, a1.count),
+            &format!("at most {MAX_AXIS_POINTS} points per position axis"),
+        ));
+    }
+    let ratio = a1.step / a0.step;
+    if a0.count > 1 && a1.count > 1 && !(1.0 / MAX_STEP_RATIO..=MAX_STEP_RATIO).contains(&ratio) {
+        return Err(Error::invalid(
+            "grid",
+            format!("position steps {} and {}", a0.step, a1.step),
+            &format!("steps within a factor {MAX_STEP_RATIO} of each other"),
+        ));
+    }
+    if grid.n_slices() > u32::MAX as usize || grid.len() > u32::MAX as usize {
+        return Err(Error::invalid("grid", grid.len(), "fewer than 2^32 states"));
+    }
+    Ok(())
+}
+
+/// g(ζ) at every grid point, as f32: V_K of eq. (25) and the stage cost of eqs (15) and (27).
+pub fn grid_costs(grid: &Grid, cost: &CostParams) -> Vec<f32> {
+    map_indices(grid.len(), |f| {
+        cost.cost(&grid.point(grid.unflat(f))) as f32
+    })
+}
+
+/// One hold's motion of each agent in its own frame at the start of the hold: displacement
+/// forward and to the left (m), heading change (rad), and the agent's end value (roll φ' rad
+/// for the UAV, speed v' m/s for the target).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Motion {
+    /// Forward displacement (m).
+    pub dx: f64,
+    /// Leftward displacement (m).
+    pub dy: f64,
+    /// Heading change (rad).
+    pub dpsi: f64,
+    /// End roll (UAV, rad) or end speed (target, m/s).
+    pub end: f64,
+}
+
+/// The successor slice and the fixed-point warp of slice (ζ3 index `i3`) under the UAV motion
+/// `u` and the target motion `t`: ζ'₁₂ = R(−Δψ_g)(ζ₁₂ + R(ζ3)·d_a − d_g), ζ3' = ζ3 + Δψ_a − Δψ_g,
+/// ζ4' = φ', ζ5' = v', quantized by q.
+pub fn rigid_successor(grid: &Grid, i3: usize, u: &Motion, t: &Motion) -> (usize, Warp) {
+    let ax = &grid.axes;
+    let zeta3 = ax[2].value(i3);
+    let (s3, c3) = zeta3.sin_cos();
+    let (x01, h1, x02, h2) = (ax[0].start, ax[0].step, ax[1].start, ax[1].step);
+    // c = R(ζ3)·d_a − d_g (m), in the target's frame at the start of the hold.
+    let c1 = c3 * u.dx - s3 * u.dy - t.dx;
+    let c2 = s3 * u.dx + c3 * u.dy - t.dy;
+    let (st, ct) = t.dpsi.sin_cos();
+    let warp = Warp::from_affine(
+        [[ct, st * h2 / h1], [-st * h1 / h2, ct]],
+        [
+            (ct * (x01 + c1) + st * (x02 + c2) - x01) / h1,
+            (-st * (x01 + c1) + ct * (x02 + c2) - x02) / h2,
+        ],
+    );
+    let next = grid.slice_of(
+        ax[2].quantize(zeta3 + u.dpsi - t.dpsi),
+        ax[3].quantize(u.end),
+        ax[4].quantize(t.end),
+    );
+    (next, warp)
+}
