@@ -99,7 +99,7 @@ def test_save_and_load_round_trip(policy: uavtrack.Policy, tmp_path: Path) -> No
     back = uavtrack.load_policy(path)
     assert back.config == policy.config and back.seed == policy.seed
     assert np.array_equal(back.mu, policy.mu) and np.array_equal(back.values, policy.values)
-    assert back.stages == (0,)
+    assert back.stages == (0, 1)  # V_1 is kept for verify
     assert not list(tmp_path.glob(".*tmp"))  # no temporary file left behind
     with zipfile.ZipFile(path) as z:
         meta = json.loads(np.load(z.open("meta.npy")).tobytes())

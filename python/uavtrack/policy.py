@@ -283,6 +283,13 @@ class Policy:
 
     # -- files ---------------------------------------------------------------------------------
 
+    def export(self, path: str | os.PathLike[str], format: str = "bin", *,
+               all_stages: bool = False, values: bool = False) -> Any:
+        """Writes the policy for the aircraft (see :func:`uavtrack.export.export_policy`)."""
+        from uavtrack.export import export_policy
+
+        return export_policy(self, path, format, all_stages=all_stages, values=values)
+
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Writes the policy to ``path`` (.npz) atomically: a temporary file, then a rename."""
         dest = Path(path)

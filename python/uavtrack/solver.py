@@ -94,6 +94,7 @@ def solve(
     threads: int | None = None,
     simd: str | None = None,
     all_stages: bool = False,
+    keep_v1: bool = True,
     on_stage: Callable[[int, dict[str, object]], None] | None = None,
 ) -> Policy:
     """Solves ``config`` by backward value iteration and returns the policy.
@@ -102,7 +103,9 @@ def solve(
     action); ``seed`` (default: the config's) seeds every sample. Game model (γ*): eqs (15)–(23)
     with exact matrix games per state (deterministic; the seed is only recorded). The result is
     bit-identical for any ``threads``. ``simd`` forces the kernel path (default:
-    ``$UAVTRACK_SIMD`` or auto). ``all_stages`` keeps every stage, otherwise only stage 0.
+    ``$UAVTRACK_SIMD`` or auto). ``all_stages`` keeps every stage; otherwise stage 0 (what the
+    receding-horizon controller uses) and, with ``keep_v1`` (default), stage 1 too, which lets
+    ``uavtrack verify`` recompute eq. (27) or (16) at stage 0 from the stored V_1.
     ``on_stage(k, stats)`` is called after each stage.
     """
     if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
@@ -136,7 +139,7 @@ def solve(
             lookups += int(stats["lookups"])
             last = (mu, v, None)
         used = str(stats["simd"])
-        if all_stages:
+        if all_stages or (keep_v1 and k == 1):
             kept.append(last)
         if game:
             bar.update(done, done * config.n_states, "states")
@@ -146,8 +149,12 @@ def solve(
             on_stage(k, stats)
     assert last is not None
     wall = time.perf_counter() - t0
-    chosen = kept[::-1] if all_stages else [last]
-    stages = tuple(range(k_max)) if all_stages else (0,)
+    if all_stages:
+        chosen, stages = kept[::-1], tuple(range(k_max))
+    elif keep_v1 and kept:
+        chosen, stages = [last, kept[0]], (0, 1)
+    else:
+        chosen, stages = [last], (0,)
     mus = np.stack([c[0] for c in chosen])
     vals = np.stack([c[1] for c in chosen])
     tables_all = tuple(c[2] for c in chosen) if game else None

@@ -1,0 +1,370 @@
+"""Multi-run closed-loop evaluation: the paper's Table 7 and Tables 8–9, from simulation.
+
+:func:`evaluate` flies every controller on the same runs (run r of the seed gives every
+controller and every wind the same target track, start and disturbances: common random
+numbers) for each steady wind speed, and collects the statistics of :mod:`uavtrack.metrics`
+over the window after the warm-up. :class:`Evaluation` prints them as a Table 7-style table
+(statistics × controllers, at the first wind speed) and Tables 8/9-style tables (statistics ×
+wind speeds, one per controller), every entry the mean ± the standard deviation over runs, and
+writes them as CSV and JSON (atomically: a temporary file, then a rename).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TextIO
+
+import numpy as np
+
+from uavtrack import _core
+from uavtrack.metrics import STATISTICS, Metrics, Statistic, aggregate, roll_share_key
+from uavtrack.policy import Policy
+from uavtrack.sim import Controller, Scenario, as_controller, simulate_batch
+from uavtrack.targets import TargetModel, write_text_atomic
+
+__all__ = [
+    "PAPER_TABLE7",
+    "PAPER_TABLE8",
+    "PAPER_TABLE9",
+    "Evaluation",
+    "ProgressLine",
+    "RunRecord",
+    "evaluate",
+]
+
+PAPER_TABLE7: dict[str, dict[str, float]] = {
+    "γ*": {"azimuth_min_deg": -166.7, "azimuth_max_deg": 16.63, "azimuth_var_deg2": 1026.8,
+           "rho_mean": 150.9, "rho_var": 2104.0, "g_mean": 10.76, "lost_count": 1},
+    "μ*": {"azimuth_min_deg": -140.3, "azimuth_max_deg": 20.19, "azimuth_var_deg2": 663.3,
+           "rho_mean": 131.8, "rho_var": 1372.0, "g_mean": 7.753, "lost_count": 0},
+}
+"""The paper's Table 7 (15-minute flights; lost-sight counts from Section 4.4's text)."""
+PAPER_TABLE8: dict[float, dict[str, float]] = {
+    3.0: {"azimuth_min_deg": -165.5, "azimuth_max_deg": 61.09, "azimuth_var_deg2": 1378.0,
+          "rho_mean": 158.5, "rho_var": 2967.0, "g_mean": 12.28},
+    4.5: {"azimuth_min_deg": -164.6, "azimuth_max_deg": 55.16, "azimuth_var_deg2": 1273.0,
+          "rho_mean": 182.4, "rho_var": 5890.0, "g_mean": 14.81},
+    6.0: {"azimuth_min_deg": -172.3, "azimuth_max_deg": 86.15, "azimuth_var_deg2": 2318.0,
+          "rho_mean": 217.5, "rho_var": 9415.0, "g_mean": 23.74},
+}
+"""The paper's Table 8: γ* in steady wind (Aviones simulation; not run at 7.5 m/s)."""
+PAPER_TABLE9: dict[float, dict[str, float]] = {
+    3.0: {"azimuth_min_deg": -132.0, "azimuth_max_deg": 8.688, "azimuth_var_deg2": 634.7,
+          "rho_mean": 138.8, "rho_var": 1692.0, "g_mean": 7.813},
+    4.5: {"azimuth_min_deg": -136.1, "azimuth_max_deg": 20.22, "azimuth_var_deg2": 954.6,
+          "rho_mean": 140.0, "rho_var": 2385.0, "g_mean": 8.846},
+    6.0: {"azimuth_min_deg": -152.6, "azimuth_max_deg": 30.5, "azimuth_var_deg2": 927.3,
+          "rho_mean": 146.3, "rho_var": 2542.0, "g_mean": 9.244},
+    7.5: {"azimuth_min_deg": -131.5, "azimuth_max_deg": 45.52, "azimuth_var_deg2": 1529.0,
+          "rho_mean": 190.8, "rho_var": 8181.0, "g_mean": 15.82},
+}
+"""The paper's Table 9: μ* in steady wind (Aviones simulation)."""
+
+
+class ProgressLine:
+    """A one-line progress display on stderr (like the solver's): share done, elapsed, ETA.
+    On a terminal the line is redrawn at most every 0.2 s; otherwise a line per 10 %."""
+
+    def __init__(self, label: str, enabled: bool, out: TextIO | None = None) -> None:
+        self.label, self.enabled = label, enabled
+        self.out = sys.stderr if out is None else out
+        self.t0 = time.perf_counter()
+        self.tty = bool(getattr(self.out, "isatty", lambda: False)())
+        self.last_draw, self.last_decile = -1.0, -1
+
+    def update(self, fraction: float, note: str = "") -> None:
+        """Shows ``fraction`` (0 … 1) done."""
+        if not self.enabled:
+            return
+        f = min(max(fraction, 0.0), 1.0)
+        now = time.perf_counter()
+        el = now - self.t0
+        decile = int(10 * f)
+        if self.tty:
+            if now - self.last_draw < 0.2 and f < 1.0:
+                return
+        elif decile == self.last_decile and f < 1.0:
+            return
+        self.last_draw, self.last_decile = now, decile
+        eta = el / f * (1 - f) if f > 0 else float("nan")
+        bar = "#" * int(30 * f)
+        line = (f"{self.label} [{bar:<30}] {100 * f:5.1f} % elapsed {el:.1f} s, ETA {eta:.1f} s"
+                + (f"  {note}" if note else ""))
+        self.out.write(("\r" + line + "\x1b[K") if self.tty else (line + "\n"))
+        if self.tty and f >= 1.0:
+            self.out.write("\n")
+        self.out.flush()
+
+    def finish(self) -> None:
+        """Draws the final 100 % line (once)."""
+        if self.enabled and self.last_decile < 10:
+            self.update(1.0)
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """The statistics of one run of one controller at one wind speed (m/s)."""
+
+    controller: str
+    wind: float
+    run: int
+    metrics: Metrics
+
+
+def _roll_stats(commands_deg: Sequence[float]) -> tuple[Statistic, ...]:
+    return tuple(Statistic(f"roll_share_{roll_share_key(c)}", f"roll {c:+.0f}°" if c else
+                           "roll 0°", "%", 100.0) for c in commands_deg)
+
+
+def _fmt(x: float) -> str:
+    if not math.isfinite(x):
+        return "nan"
+    a = abs(x)
+    if a >= 1000:
+        return f"{x:,.0f}"
+    if a >= 100:
+        return f"{x:.1f}"
+    if a >= 10:
+        return f"{x:.2f}"
+    return f"{x:.3g}" if a >= 0.01 or a == 0 else f"{x:.2e}"
+
+
+def _cell(mean: float, sd: float) -> str:
+    return f"{_fmt(mean)} ± {_fmt(sd)}"
+
+
+def _text_table(title: str, header: list[str], rows: list[list[str]]) -> str:
+    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
+    out = [title]
+    out.append("  ".join(h.ljust(w) if i == 0 else h.rjust(w)
+                         for i, (h, w) in enumerate(zip(header, widths, strict=True))).rstrip())
+    for r in rows:
+        out.append("  ".join(c.ljust(w) if i == 0 else c.rjust(w)
+                             for i, (c, w) in enumerate(zip(r, widths, strict=True))).rstrip())
+    return "\n".join(out)
+
+
+@dataclass
+class Evaluation:
+    """The results of :func:`evaluate`: one :class:`RunRecord` per (controller, wind, run),
+    and the settings that produced them."""
+
+    controllers: list[str]
+    descriptions: list[str]
+    winds: list[float]
+    runs: int
+    minutes: float
+    seed: int
+    target: str
+    settings: dict[str, Any]
+    records: list[RunRecord] = field(default_factory=list)
+    commands_deg: tuple[float, ...] = (-30.0, -15.0, 0.0, 15.0, 30.0)
+
+    @property
+    def statistics(self) -> tuple[Statistic, ...]:
+        """The table rows: :data:`uavtrack.metrics.STATISTICS` and the roll-command shares."""
+        return STATISTICS + _roll_stats(self.commands_deg)
+
+    def runs_of(self, controller: str, wind: float) -> list[Metrics]:
+        """The per-run statistics of a controller at a wind speed."""
+        return [r.metrics for r in self.records if r.controller == controller and
+                math.isclose(r.wind, wind, abs_tol=1e-9)]
+
+    def summary(self) -> list[dict[str, Any]]:
+        """Rows {controller, wind_mps, statistic, label, unit, mean, sd, runs}; displayed units
+        (roll shares and the time in FOV in %)."""
+        rows = []
+        for c in self.controllers:
+            for w in self.winds:
+                ms = self.runs_of(c, w)
+                if not ms:
+                    continue
+                for st in self.statistics:
+                    m, s = aggregate(ms, st.key)
+                    rows.append({"controller": c, "wind_mps": w, "statistic": st.key,
+                                 "label": st.label, "unit": st.unit, "mean": m * st.scale,
+                                 "sd": s * st.scale, "runs": len(ms)})
+        return rows
+
+    def _cells(self, controller: str, wind: float) -> list[str]:
+        ms = self.runs_of(controller, wind)
+        return [_cell(*(v * st.scale for v in aggregate(ms, st.key))) for st in self.statistics]
+
+    def table7(self, wind: float | None = None) -> str:
+        """Table 7-style: statistics × controllers at ``wind`` (default: the first speed)."""
+        w = self.winds[0] if wind is None else wind
+        cols = [self._cells(c, w) for c in self.controllers]
+        rows = [[st.label, *(col[i] for col in cols), st.unit]
+                for i, st in enumerate(self.statistics)]
+        title = (f"Table 7-style: {self.target} target, wind {w:g} m/s, {self.runs} runs × "
+                 f"{self.minutes:g} min (mean ± sd over runs)")
+        return _text_table(title, ["statistic", *self.controllers, "unit"], rows)
+
+    def wind_table(self, controller: str) -> str:
+        """Tables 8/9-style: statistics × wind speeds for one controller."""
+        cols = [self._cells(controller, w) for w in self.winds]
+        rows = [[st.label, *(col[i] for col in cols), st.unit]
+                for i, st in enumerate(self.statistics)]
+        title = (f"Tables 8/9-style: {controller} in steady wind, {self.target} target, "
+                 f"{self.runs} runs × {self.minutes:g} min (mean ± sd over runs)")
+        return _text_table(title, ["statistic", *(f"{w:g} m/s" for w in self.winds), "unit"],
+                           rows)
+
+    def tables(self) -> str:
+        """The Table 7-style table, then (with more than one wind speed) one wind table per
+        controller."""
+        parts = [self.table7()]
+        if len(self.winds) > 1:
+            parts += [self.wind_table(c) for c in self.controllers]
+        return "\n\n".join(parts)
+
+    def to_csv(self, path: str | Path) -> Path:
+        """The summary as CSV (one row per controller, wind and statistic), atomically."""
+        lines = ["controller,wind_mps,statistic,unit,mean,sd,runs"]
+        for r in self.summary():
+            name = r["controller"].replace('"', '""')
+            lines.append(f'"{name}",{r["wind_mps"]:g},{r["statistic"]},"{r["unit"]}",'
+                         f'{r["mean"]:.10g},{r["sd"]:.10g},{r["runs"]}')
+        return write_text_atomic(path, "\n".join(lines) + "\n")
+
+    def to_dict(self) -> dict[str, Any]:
+        """Everything: settings, the summary and every run's statistics."""
+        return {
+            "format": "uavtrack-evaluation",
+            "package_version": _core.__version__,
+            "controllers": [{"name": c, "description": d}
+                            for c, d in zip(self.controllers, self.descriptions, strict=True)],
+            "winds_mps": self.winds,
+            "runs": self.runs,
+            "minutes": self.minutes,
+            "seed": self.seed,
+            "target": self.target,
+            "settings": self.settings,
+            "summary": self.summary(),
+            "records": [{"controller": r.controller, "wind_mps": r.wind, "run": r.run,
+                         **r.metrics.as_dict()} for r in self.records],
+        }
+
+    def to_json(self, path: str | Path) -> Path:
+        """:meth:`to_dict` as JSON, atomically."""
+        text = json.dumps(self.to_dict(), indent=1, ensure_ascii=False, allow_nan=True)
+        return write_text_atomic(path, text + "\n")
+
+
+def _labels(ctrls: list[Controller]) -> list[str]:
+    out: list[str] = []
+    for c in ctrls:
+        name, k = c.name, 2
+        while name in out:
+            name, k = f"{c.name} #{k}", k + 1
+        out.append(name)
+    return out
+
+
+def _same_world(ctrls: list[Controller]) -> None:
+    cfgs = [c.config for c in ctrls if c.config is not None]
+    for c in cfgs[1:]:
+        a, b = cfgs[0], c
+        for part in ("cost", "camera"):
+            if getattr(a, part) != getattr(b, part):
+                raise ValueError(f"policies {a.name} and {b.name} differ in [{part}]; they "
+                                 "would be scored by different costs")
+        for k in ("airspeed", "gravity", "altitude"):
+            if getattr(a.uav, k) != getattr(b.uav, k):
+                raise ValueError(f"policies {a.name} and {b.name} differ in uav.{k}")
+
+
+def evaluate(
+    controllers: Sequence[Controller | Policy],
+    target: TargetModel,
+    *,
+    minutes: float = 15.0,
+    runs: int = 20,
+    winds: Sequence[float] = (0.0,),
+    wind_direction_deg: float = 0.0,
+    seed: int = 1,
+    scenario: Scenario | None = None,
+    progress: bool = False,
+    batch_size: int = 100,
+) -> Evaluation:
+    """Flies each controller (or policy) on ``runs`` runs at each steady wind speed (m/s,
+    blowing towards ``wind_direction_deg``, counter-clockwise from +x; the paper's Tables 8–9
+    blow east, +x). ``scenario`` gives everything else (warm-up, wind-estimate error,
+    observation, truth model, steps); its duration is replaced by warm-up + ``minutes``. The
+    metrics window is [warm-up, warm-up + minutes·60 s)."""
+    ctrls = [as_controller(c) for c in controllers]
+    if not ctrls:
+        raise ValueError("controllers: expected at least one controller or policy")
+    _same_world(ctrls)
+    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
+        raise ValueError(f"runs = {runs!r}: expected an integer >= 1")
+    if not (isinstance(minutes, int | float) and math.isfinite(minutes) and minutes > 0):
+        raise ValueError(f"minutes = {minutes!r}: expected a positive number")
+    ws = [float(w) for w in winds]
+    if not ws or any(not math.isfinite(w) or w < 0 for w in ws):
+        raise ValueError(f"winds = {list(winds)!r}: expected wind speeds >= 0 (m/s)")
+    if len(set(ws)) != len(ws):
+        raise ValueError(f"winds = {ws!r}: a wind speed is repeated")
+    if not math.isfinite(wind_direction_deg):
+        raise ValueError(f"wind_direction_deg = {wind_direction_deg!r}: expected a finite angle")
+    base = scenario if scenario is not None else Scenario(duration=60.0 + 60.0 * minutes)
+    sc = base.with_(duration=base.warmup + 60.0 * float(minutes))
+    world = sc.config or next((c.config for c in ctrls if c.config is not None), None)
+    if world is not None and sc.config is None:
+        sc = sc.with_(config=world)
+    a = math.radians(wind_direction_deg)
+    labels = _labels(ctrls)
+    # Batches of (wind, run) pairs, vectorized; every pair draws from its run's streams.
+    pairs = [(w, r) for w in ws for r in range(runs)]
+    batches = [pairs[k : k + batch_size] for k in range(0, len(pairs), batch_size)]
+    bar = ProgressLine("evaluate", progress)
+    total = len(ctrls) * len(pairs)
+    done = 0
+    ev = Evaluation(
+        controllers=labels, descriptions=[c.describe() for c in ctrls], winds=ws, runs=runs,
+        minutes=float(minutes), seed=int(seed), target=target.describe(),
+        settings=_settings(sc, wind_direction_deg, ctrls),
+    )
+    if world is not None:
+        ev.commands_deg = tuple(float(c) for c in world.uav.roll_commands_deg)
+    for label, ctrl in zip(labels, ctrls, strict=True):
+        for batch in batches:
+            wind_rows = np.array([[w * math.cos(a), w * math.sin(a)] for w, _ in batch])
+
+            def tick(f: float, done: int = done, n: int = len(batch), label: str = label) -> None:
+                bar.update((done + f * n) / total, label)
+
+            trajs = simulate_batch(ctrl, target, sc, seed=seed, runs=[r for _, r in batch],
+                                   winds=wind_rows, progress=tick)
+            for (w, r), tr in zip(batch, trajs, strict=True):
+                ev.records.append(RunRecord(label, w, r, tr.metrics()))
+            done += len(batch)
+    bar.finish()
+    return ev
+
+
+def _settings(sc: Scenario, direction: float, ctrls: list[Controller]) -> dict[str, Any]:
+    ob, tr = sc.observation, sc.truth
+    policies = [{"controller": c.name, "config": c.config.name, "digest": c.config.digest()}
+                for c in ctrls if c.config is not None]
+    return {
+        "warmup_s": sc.warmup,
+        "window_s": [sc.warmup, sc.duration],
+        "wind_direction_deg": direction,
+        "wind_error_mps": list(sc.wind_error),
+        "wind_error_std_mps": sc.wind_error_std,
+        "observation": {"noise_std_m": ob.noise_std, "velocity": ob.velocity,
+                        "window_s": ob.window},
+        "truth": {k: getattr(tr, k) for k in tr.__dataclass_fields__},
+        "dt_s": sc.dt,
+        "log_dt_s": sc.log_dt,
+        "initial_range_m": list(sc.initial_range),
+        "world_config": None if sc.config is None else sc.config.name,
+        "policies": policies,
+    }

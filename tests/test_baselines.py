@@ -1,0 +1,173 @@
+"""Baselines (LGVF standoff tracking, constant-bank orbit, the standoff sweep) and the
+multi-run evaluation: its tables, CSV and JSON files and the ``uavtrack evaluate`` command."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import uavtrack
+from uavtrack import cli, sim, targets
+from uavtrack.baselines import LGVF, ConstantBank, standoff_sweep
+from uavtrack.evaluate import ProgressLine, evaluate
+
+QUICK = uavtrack.load_preset("quick-stochastic").with_overrides({"solver": {"horizon": 4}})
+QUICK_GAME = uavtrack.load_preset("quick-game").with_overrides({"solver": {"horizon": 4}})
+QUIET = sim.TruthModel(roll_noise_deg=0.0, airspeed_std=0.0)
+
+
+@pytest.fixture(scope="module")
+def mu() -> uavtrack.Policy:
+    return uavtrack.solve(QUICK, progress=False)
+
+
+@pytest.fixture(scope="module")
+def gamma() -> uavtrack.Policy:
+    return uavtrack.solve(QUICK_GAME, progress=False)
+
+
+class Still(targets.TargetModel):
+    name = "still"
+
+    def prepare(self, rngs, n, log_dt):
+        return targets.TargetBatch(np.zeros((len(rngs), n, 4)))
+
+
+def straight_track(speed: float, seconds: float) -> targets.Track:
+    t = np.arange(0.0, seconds + 1.0, 1.0)
+    return targets.Track.from_positions(t, speed * t, 0.0 * t)
+
+
+def test_lgvf_converges_to_a_counter_clockwise_standoff_orbit() -> None:
+    sc = sim.Scenario(duration=240.0, warmup=0.0, truth=QUIET)
+    for rd in (80.0, 150.0):
+        tr = sim.simulate(LGVF(rd), Still(), sc, seed=1)
+        late = tr.t > 150
+        assert np.abs(tr.rho[late] - rd).max() < 3.0
+        # Counter-clockwise: the target on the left, the heading turning left.
+        assert np.all(tr.azimuth[late] < 0)
+        assert np.all(np.diff(np.unwrap(tr.uav[late, 2])) > 0)
+        # Steady bank of the orbit: tan φ = s² / (α_g r_d).
+        bank = -math.atan(QUICK.uav.airspeed**2 / (QUICK.uav.gravity * rd))
+        assert np.median(tr.uav[late, 3]) == pytest.approx(bank, abs=math.radians(1.0))
+
+
+def test_lgvf_follows_a_moving_target_in_wind() -> None:
+    sc = sim.Scenario(duration=300.0, warmup=0.0, wind=(3.0, 2.0), truth=QUIET)
+    tr = sim.simulate(LGVF(150.0), targets.ReplayTarget(straight_track(8.0, 300.0)), sc, seed=2)
+    late = tr.t > 100
+    assert abs(tr.rho[late].mean() - 150.0) < 25.0
+    assert tr.in_for[late].mean() > 0.95
+    roll = tr.roll_command
+    assert np.abs(roll).max() <= math.radians(30.0) + 1e-12
+    steps = np.abs(np.diff(roll[::2]))  # decisions every 0.2 s = 2 samples
+    assert steps.max() <= math.radians(25.0) * 0.2 + 1e-12
+
+
+def test_constant_bank_orbit_radius() -> None:
+    sc = sim.Scenario(duration=60.0, warmup=0.0, truth=sim.TruthModel.planning())
+    tr = sim.simulate(ConstantBank(-15.0), Still(), sc, seed=1)
+    assert np.all(tr.roll_command == math.radians(-15.0))
+    late = tr.t > 10
+    x, y = tr.uav[late, 0], tr.uav[late, 1]
+    # Least-squares circle: x² + y² + D x + E y + F = 0.
+    d, e, _f = np.linalg.lstsq(np.column_stack([x, y, np.ones_like(x)]), -(x * x + y * y),
+                              rcond=None)[0]
+    r = np.hypot(x + d / 2, y + e / 2)
+    want = QUICK.uav.airspeed**2 / (QUICK.uav.gravity * math.tan(math.radians(15.0)))
+    assert np.allclose(r, want, rtol=1e-2)
+    with pytest.raises(ValueError, match="bank_deg = 95"):
+        ConstantBank(95.0)
+    with pytest.raises(ValueError, match="standoff = -1"):
+        LGVF(-1.0)
+
+
+def test_standoff_sweep_picks_the_lowest_mean_cost() -> None:
+    sc = sim.Scenario(duration=90.0, warmup=30.0)
+    res = standoff_sweep(radii=(90.0, 300.0), runs=2, minutes=1.0, scenario=sc)
+    assert res.radii == (90.0, 300.0)
+    assert res.best == 90.0 and res.g_mean[0] < res.g_mean[1]
+    assert res.minutes == pytest.approx(1.0)
+    assert "← chosen" in res.table()
+    with pytest.raises(ValueError, match="radii"):
+        standoff_sweep(radii=(), runs=1)
+
+
+def test_evaluate_tables_and_files(tmp_path: Path, mu: uavtrack.Policy,
+                                   gamma: uavtrack.Policy) -> None:
+    sc = sim.Scenario(duration=90.0, warmup=30.0)
+    ev = evaluate([mu, gamma, LGVF(120.0), ConstantBank(-15.0)], targets.StochasticTarget(),
+                  minutes=1.0, runs=2, winds=(0.0, 4.5), seed=3, scenario=sc)
+    assert ev.controllers == ["μ*", "γ*", "LGVF 120 m", "orbit -15°"]
+    assert len(ev.records) == 4 * 2 * 2
+    assert all(r.metrics.samples == 600 for r in ev.records)
+    text = ev.tables()
+    assert text.startswith("Table 7-style: ")
+    assert text.count("Tables 8/9-style") == 4
+    assert "avg g(ζ)" in text and "lost sight" in text and "roll -15°" in text
+    assert "4.5 m/s" in text and " ± " in text
+    # Same seeds: the per-run statistics are reproducible.
+    again = evaluate([mu], targets.StochasticTarget(), minutes=1.0, runs=2, winds=(0.0, 4.5),
+                     seed=3, scenario=sc)
+    assert [r.metrics for r in again.records] == [r.metrics for r in ev.records[:4]]
+    csv_path = ev.to_csv(tmp_path / "ev.csv")
+    lines = csv_path.read_text().splitlines()
+    assert lines[0] == "controller,wind_mps,statistic,unit,mean,sd,runs"
+    assert len(lines) == 1 + 4 * 2 * len(ev.statistics)
+    data = json.loads(ev.to_json(tmp_path / "ev.json").read_text())
+    assert data["format"] == "uavtrack-evaluation" and len(data["records"]) == 16
+    g = next(r for r in data["summary"] if r["controller"] == "μ*" and r["wind_mps"] == 4.5
+         and r["statistic"] == "g_mean")
+    runs = [r["g_mean"] for r in data["records"] if r["controller"] == "μ*"
+            and r["wind_mps"] == 4.5]
+    assert g["mean"] == pytest.approx(np.mean(runs)) and g["runs"] == 2
+    assert not list(tmp_path.glob(".*tmp"))
+    with pytest.raises(ValueError, match="a wind speed is repeated"):
+        evaluate([mu], Still(), winds=(3.0, 3.0), runs=1, minutes=1.0)
+    with pytest.raises(ValueError, match="runs = 0"):
+        evaluate([mu], Still(), runs=0)
+
+
+def test_progress_line(capsys: pytest.CaptureFixture[str]) -> None:
+    bar = ProgressLine("evaluate", True)
+    for f in np.linspace(0, 1, 50):
+        bar.update(float(f), "μ*")
+    bar.finish()
+    err = capsys.readouterr().err.splitlines()
+    assert 2 <= len(err) <= 12 and "100.0 %" in err[-1] and "ETA" in err[-1]
+    ProgressLine("x", False).update(0.5)
+    assert capsys.readouterr().err == ""
+
+
+def test_cli_evaluate(tmp_path: Path, mu: uavtrack.Policy, gamma: uavtrack.Policy,
+                      capsys: pytest.CaptureFixture[str]) -> None:
+    a = mu.save(tmp_path / "mu.npz")
+    b = gamma.save(tmp_path / "gamma.npz")
+    prefix = tmp_path / "res"
+    argv = ["evaluate", "--policy", str(a), "--policy", str(b), "--baseline", "lgvf",
+            "--target", "evasive", "--minutes", "0.5", "--warmup", "10", "--runs", "2",
+            "--wind", "0,3", "-o", str(prefix), "--no-progress"]
+    assert cli.main(argv) == 0
+    out = capsys.readouterr().out
+    assert "Table 7-style: evasive" in out and out.count("Tables 8/9-style") == 3
+    assert (tmp_path / "res.csv").is_file() and (tmp_path / "res.json").is_file()
+    data = json.loads((tmp_path / "res.json").read_text())
+    assert [c["name"] for c in data["controllers"]] == ["μ*", "γ*", "LGVF 100 m"]
+    assert cli.main(["evaluate", "--baseline", "lgvf", "--standoff", "auto", "--minutes",
+                     "0.5", "--warmup", "10", "--runs", "1", "-o", str(prefix),
+                     "--no-progress"]) == 0
+    assert "LGVF standoff sweep" in capsys.readouterr().out
+    assert cli.main(["evaluate", "-o", str(prefix)]) == 2
+    assert "at least one --policy" in capsys.readouterr().err
+    assert cli.main(["evaluate", "--baseline", "orbit", "--wind", "0,x"]) == 2
+    assert "comma-separated numbers" in capsys.readouterr().err
+    assert cli.main(["evaluate", "--baseline", "orbit", "--target", "replay", "--track",
+                     str(tmp_path / "none.csv")]) == 2
+    assert "cannot open the track file" in capsys.readouterr().err
+    assert cli.main(["evaluate", "--baseline", "orbit", "-o",
+                     str(tmp_path / "no" / "dir" / "x")]) == 2
+    assert "does not exist" in capsys.readouterr().err

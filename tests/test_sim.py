@@ -1,0 +1,246 @@
+"""The closed-loop simulator: the truth model against the planning model (eq. 1) and an
+independent integrator, the roll-rate limit, wind, the receding-horizon policy loop (eqs 9,
+10, 28, 29), determinism by seed, the run CSV and the ``uavtrack simulate`` command."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+import uavtrack
+from uavtrack import cli, model, sim, targets
+from uavtrack.baselines import ConstantBank
+
+QUICK = uavtrack.load_preset("quick-stochastic").with_overrides({"solver": {"horizon": 4}})
+QUICK_GAME = uavtrack.load_preset("quick-game").with_overrides({"solver": {"horizon": 4}})
+QUIET = sim.TruthModel(roll_noise_deg=0.0, airspeed_std=0.0)
+
+
+@pytest.fixture(scope="module")
+def mu() -> uavtrack.Policy:
+    return uavtrack.solve(QUICK, progress=False)
+
+
+@pytest.fixture(scope="module")
+def gamma() -> uavtrack.Policy:
+    return uavtrack.solve(QUICK_GAME, progress=False)
+
+
+class Still(targets.TargetModel):
+    """A target parked at the origin."""
+
+    name = "still"
+
+    def prepare(self, rngs, n, log_dt):
+        return targets.TargetBatch(np.zeros((len(rngs), n, 4)))
+
+
+def random_uav(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    c = np.radians([-30.0, -15.0, 0.0, 15.0, 30.0])
+    u0 = np.column_stack([rng.uniform(-100, 100, n), rng.uniform(-100, 100, n),
+                          rng.uniform(-3, 3, n), rng.choice(c, n)])
+    return u0, rng.choice(c, (n, 6))
+
+
+@pytest.mark.parametrize("dt", [0.01, 0.02])
+def test_truth_model_reduces_to_the_planning_model(dt: float) -> None:
+    """With its extras off (first-order roll, constant airspeed, no dead time, rate limit,
+    turbulence or wind) the truth model is eq. (1): over six 2-s holds it agrees with
+    model.uav_step within 1 cm (dt = 0.01 s: 2 mm), 1e-4 rad of heading and exactly in roll."""
+    u0, cmds = random_uav(40, 1)
+    out = sim.fly(u0, cmds, 2.0, QUICK_GAME, sim.TruthModel.planning(), dt=dt)
+    ref = [u0]
+    for k in range(cmds.shape[1]):
+        ref.append(model.uav_step(ref[-1], cmds[:, k], QUICK_GAME))
+    ref = np.stack(ref, axis=1)
+    assert np.abs(out[..., :2] - ref[..., :2]).max() < (2e-3 if dt == 0.01 else 1e-2)
+    assert np.abs(out[..., 2] - ref[..., 2]).max() < 1e-4
+    assert np.abs(out[..., 3] - ref[..., 3]).max() < 1e-12
+
+
+def test_second_order_roll_against_an_independent_integrator() -> None:
+    """Second-order autopilot with dead time, in wind, no rate limit or noise, against
+    scipy's solve_ivp of the same ODEs (within 1 cm and 1e-5 rad after 4 s)."""
+    truth = sim.TruthModel(dead_time=0.1, roll_rate_limit_deg=None, roll_noise_deg=0.0,
+                           airspeed_std=0.0)
+    u0 = np.array([[10.0, -20.0, 0.4, math.radians(-15.0)]])
+    cmds = np.radians([[0.0, 15.0]])
+    wind = (3.0, -1.5)
+    out = sim.fly(u0, cmds, 2.0, QUICK, truth, wind=wind)
+    s, g = QUICK.uav.airspeed, QUICK.uav.gravity
+    w, z = truth.natural_frequency, truth.damping
+
+    def rhs(r):
+        def f(_t, y):
+            _x, _yy, psi, phi, p = y
+            return [s * math.cos(psi) + wind[0], s * math.sin(psi) + wind[1],
+                    -g * math.tan(phi) / s, p, w * w * (r - phi) - 2 * z * w * p]
+        return f
+
+    y = [*u0[0], 0.0]
+    r_prev = 0.0  # the command before the first (the simulator starts with 0)
+    for k in range(2):
+        r = cmds[0, k]
+        y = solve_ivp(rhs(r_prev), (0, 0.1), y, rtol=1e-11, atol=1e-11).y[:, -1]
+        y = solve_ivp(rhs(r), (0.1, 2.0), y, rtol=1e-11, atol=1e-11).y[:, -1]
+        r_prev = r
+        assert np.abs(out[0, k + 1, :2] - y[:2]).max() < 1e-2
+        assert abs(out[0, k + 1, 2] - y[2]) < 1e-5
+        assert abs(out[0, k + 1, 3] - y[3]) < 1e-9
+
+
+def test_roll_rate_limit_and_wind_drift() -> None:
+    sc = sim.Scenario(duration=40.0, warmup=0.0, truth=QUIET, wind=(4.0, 0.0))
+    tr = sim.simulate(ConstantBank(-30.0), Still(), sc, seed=3)
+    lim = math.radians(QUIET.roll_rate_limit_deg)
+    assert np.abs(tr.roll_rate).max() <= lim + 1e-12
+    assert tr.roll_rate.min() == pytest.approx(-lim)  # the limit is reached on the 30° step
+    assert tr.uav[-1, 3] == pytest.approx(math.radians(-30.0), abs=1e-4)
+    # Settled in a steady bank: the air-relative circle drifts with the wind.
+    k = -QUICK.uav.gravity * math.tan(math.radians(-30.0)) / QUICK.uav.airspeed
+    late = tr.t > 10.0
+    rate = np.gradient(np.unwrap(tr.uav[late, 2]), tr.t[late])
+    assert np.allclose(rate, k, rtol=1e-4)
+    air_x = tr.uav[:, 0] - 4.0 * tr.t
+    period = 2 * math.pi / k
+    one = np.searchsorted(tr.t, 10.0 + period)
+    i10 = np.searchsorted(tr.t, 10.0)
+    assert air_x[one] == pytest.approx(air_x[i10], abs=0.05 * (tr.t[one] - tr.t[i10]))
+
+
+def test_policy_loop_applies_mu_with_the_wind_estimate(mu: uavtrack.Policy) -> None:
+    """Each command is μ_0 at ζ from the observed states after eqs (28)–(29) with the wind
+    estimate (Policy.command), held T seconds."""
+    sc = sim.Scenario(duration=40.0, warmup=0.0, wind=(3.0, 1.0), wind_error=(0.5, -0.5))
+    tr = sim.simulate(mu, targets.StochasticTarget(), sc, seed=5)
+    every = round(QUICK.solver.period / sc.log_dt)
+    for i in range(0, tr.t.size - 1, every):
+        want = mu.command(tr.uav[i], tr.target[i], wind=(3.5, 0.5))
+        assert tr.roll_command[i] == pytest.approx(float(want[0]))
+        assert np.all(tr.roll_command[i : i + every] == tr.roll_command[i])
+    assert set(np.round(np.degrees(tr.roll_command))) <= {-30.0, -15.0, 0.0, 15.0, 30.0}
+
+
+def test_roll_state_command_and_bad_controllers(mu: uavtrack.Policy) -> None:
+    sc = sim.Scenario(duration=10.0, warmup=0.0)
+    tr = sim.simulate(sim.PolicyController(mu, roll_state="command"), targets.StochasticTarget(),
+                      sc, seed=1)
+    assert np.isfinite(tr.g).all()
+    with pytest.raises(ValueError, match="roll_state = 'x'"):
+        sim.PolicyController(mu, roll_state="x")
+    with pytest.raises(ValueError, match="expected a Controller or a Policy"):
+        sim.simulate("mu.npz", targets.StochasticTarget(), sc)  # type: ignore[arg-type]
+    slow = sc.with_(truth=sim.TruthModel(dead_time=0.5))
+    assert sim.simulate(mu, Still(), slow, seed=1).t.size == 101  # fine every T = 2 s
+    with pytest.raises(ValueError, match=r"dead_time = 0\.5 s: expected at most the controller"):
+        sim.simulate(ConstantBank(-15.0, period=0.2), Still(), slow, seed=1)
+
+
+def test_determinism_by_seed(mu: uavtrack.Policy, gamma: uavtrack.Policy) -> None:
+    sc = sim.Scenario(duration=60.0, warmup=10.0, wind_error_std=0.5,
+                      observation=targets.Observation(noise_std=3.0, velocity="track"),
+                      truth=sim.TruthModel(gust_std=1.0))
+    for pol, tgt in ((mu, targets.StochasticTarget()), (gamma, targets.EvasiveTarget(gamma))):
+        a = sim.simulate_batch(pol, tgt, sc, seed=11, runs=[0, 1, 2])
+        b = sim.simulate_batch(pol, tgt, sc, seed=11, runs=[0, 1, 2])
+        for x, y in zip(a, b, strict=True):
+            for k, v in x.columns().items():
+                assert np.array_equal(v, y.columns()[k]), k
+        # A run is the same alone as in a batch, and other seeds and runs differ.
+        alone = sim.simulate(pol, tgt, sc, seed=11, run=1)
+        assert np.allclose(alone.uav, a[1].uav, rtol=0, atol=1e-8)
+        assert np.array_equal(alone.roll_command, a[1].roll_command)
+        other = sim.simulate(pol, tgt, sc, seed=12, run=1)
+        assert not np.allclose(other.target, a[1].target)
+        assert not np.allclose(a[0].target, a[1].target)
+
+
+def test_common_random_numbers_across_controllers(mu: uavtrack.Policy) -> None:
+    sc = sim.Scenario(duration=30.0, warmup=0.0)
+    a = sim.simulate(mu, targets.StochasticTarget(), sc, seed=2, run=4)
+    b = sim.simulate(ConstantBank(-15.0), targets.StochasticTarget(), sc, seed=2, run=4)
+    assert np.array_equal(a.target, b.target)
+    assert np.array_equal(a.uav[0], b.uav[0])
+
+
+def test_scenario_validation() -> None:
+    with pytest.raises(ValueError, match=r"duration = 100\.05 s: expected a whole multiple"):
+        sim.Scenario(duration=100.05)
+    with pytest.raises(ValueError, match="warmup = 60 s: expected less than the duration"):
+        sim.Scenario(duration=60.0)
+    with pytest.raises(ValueError, match="wind = "):
+        sim.Scenario(duration=100.0, wind=(1.0, float("nan")))
+    with pytest.raises(ValueError, match=r"log_dt = 0\.15 s"):
+        sim.Scenario(duration=99.0, log_dt=0.15, dt=0.1)
+    with pytest.raises(ValueError, match="roll_model = 'third'"):
+        sim.TruthModel(roll_model="third")
+    with pytest.raises(ValueError, match="gust_std = -1"):
+        sim.TruthModel(gust_std=-1)
+    with pytest.raises(ValueError, match="noise_std = -2"):
+        targets.Observation(noise_std=-2)
+    with pytest.raises(ValueError, match="seed = -1"):
+        sim.run_streams(-1, 0)
+
+
+def test_observed_track_velocity() -> None:
+    n = 50
+    t = np.arange(n) * 0.1
+    track = np.zeros((1, n, 4))
+    track[0, :, 0] = 5.0 * t
+    track[0, :, 1] = -5.0 * t
+    obs = targets.Observation(velocity="track", window=2.0)
+    seen = obs.observe(track, np.zeros((1, n, 2)), 40, 0.1, None)
+    assert seen[0, 3] == pytest.approx(5.0 * math.sqrt(2))
+    assert seen[0, 2] == pytest.approx(-math.pi / 4)
+    noisy = targets.Observation(noise_std=2.0)
+    noise = noisy.noise([np.random.default_rng(0)], n)
+    assert noise.shape == (1, n, 2) and noise.std() == pytest.approx(2.0, rel=0.3)
+
+
+def test_run_csv(tmp_path: Path, mu: uavtrack.Policy) -> None:
+    tr = sim.simulate(mu, targets.RoadTarget(), sim.Scenario(duration=30.0, warmup=5.0), seed=1)
+    path = tr.to_csv(tmp_path / "run.csv")
+    header = path.read_text().splitlines()[0].split(",")
+    assert header == [c for c, _ in sim.RUN_CSV_COLUMNS]
+    data = np.genfromtxt(path, delimiter=",", names=True)
+    assert data.shape == (tr.t.size,)
+    cols = tr.columns()
+    for k in ("t", "uav_x", "target_y", "azimuth_deg", "rho", "g", "roll_command_deg"):
+        assert np.allclose(data[k], cols[k], rtol=1e-9, atol=1e-9)
+    assert not list(tmp_path.glob(".*tmp"))
+    m = tr.metrics()
+    assert m.t0 == pytest.approx(5.0) and m.samples == 250
+
+
+def test_cli_simulate(tmp_path: Path, mu: uavtrack.Policy,
+                      capsys: pytest.CaptureFixture[str]) -> None:
+    pol = mu.save(tmp_path / "mu.npz")
+    out = tmp_path / "run.csv"
+    argv = ["simulate", "--policy", str(pol), "--minutes", "0.5", "--warmup", "10", "--seed",
+            "3", "--wind", "3", "--obs-noise", "2", "--velocity", "track", "-o", str(out),
+            "--no-progress"]
+    assert cli.main(argv) == 0
+    text = capsys.readouterr().out
+    assert "avg g" in text and "lost sight" in text and "wrote" in text
+    rows = out.read_text().splitlines()
+    assert len(rows) == 1 + 401  # 40 s every 0.1 s, both ends
+    first = out.read_text()
+    assert cli.main(argv) == 0
+    assert out.read_text() == first  # same seed, same run
+    capsys.readouterr()
+    assert cli.main(["simulate", "--baseline", "orbit", "--target", "evasive", "-o",
+                     str(out)]) == 2
+    assert "needs a game policy" in capsys.readouterr().err
+    assert cli.main(["simulate", "--baseline", "lgvf", "--target", "replay", "-o",
+                     str(out)]) == 2
+    assert "needs --track" in capsys.readouterr().err
+    assert cli.main(["simulate", "--policy", str(tmp_path / "nope.npz"), "-o", str(out)]) == 2
+    assert "no such policy file" in capsys.readouterr().err
+    assert cli.main(["simulate", "--baseline", "lgvf", "--standoff", "-5", "-o",
+                     str(out)]) == 2
+    assert "--standoff '-5'" in capsys.readouterr().err
