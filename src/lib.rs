@@ -2,6 +2,7 @@
 //! (Quintero & Hespanha). The core is pure Rust; `python.rs` is the only PyO3 seam.
 
 pub mod error;
+pub mod export;
 pub mod grid;
 pub mod model;
 pub mod parallel;

@@ -22,6 +22,7 @@ type StageResult<'py> = (
     Bound<'py, PyArray1<u8>>,
     Bound<'py, PyDict>,
 );
+type DecodedPy<'py> = (Bound<'py, PyArray1<u8>>, Bound<'py, PyArray2<f32>>);
 type Quantized<'py> = (Bound<'py, PyArray2<i64>>, Bound<'py, PyArray1<bool>>);
 
 fn to_py(e: Error) -> PyErr {
@@ -815,6 +816,234 @@ fn matrix_games<'py>(
     ))
 }
 
+fn policy_error(e: uavtrack_policy::Error) -> PyErr {
+    PyValueError::new_err(format!("policy binary: {}", e.message()))
+}
+
+/// Encodes policy tables into the embedded binary format (embedded_export/FORMAT.md).
+/// `stages` is a list of dicts: stage (int), actions (u8 (N,)), mixed_states (u32 (M,)),
+/// mixed_probs (f32 (M, |C|)), values (f32 (N,) or None). Returns (bytes, size report dict).
+#[pyfunction]
+#[pyo3(signature = (axes, commands, stages, *, checkpoint_rows=None, length_k=None))]
+fn encode_policy<'py>(
+    py: Python<'py>,
+    axes: Vec<(f64, f64, usize, bool)>,
+    commands: Vec<f64>,
+    stages: Vec<Bound<'py, PyDict>>,
+    checkpoint_rows: Option<u32>,
+    length_k: Option<u32>,
+) -> PyResult<(Bound<'py, pyo3::types::PyBytes>, Bound<'py, PyDict>)> {
+    let grid = grid_of(axes)?;
+    struct Owned {
+        stage: u32,
+        actions: Vec<u8>,
+        mixed_states: Vec<u32>,
+        mixed_probs: Vec<f32>,
+        values: Option<Vec<f32>>,
+    }
+    let mut owned = Vec::with_capacity(stages.len());
+    for d in &stages {
+        let item = |k: &str| -> PyResult<Bound<'py, PyAny>> {
+            d.get_item(k)?
+                .ok_or_else(|| PyValueError::new_err(format!("stages: missing key '{k}'")))
+        };
+        let actions: PyReadonlyArray1<u8> = item("actions")?.extract()?;
+        let mixed: PyReadonlyArray1<u32> = item("mixed_states")?.extract()?;
+        let probs: PyReadonlyArray2<f32> = item("mixed_probs")?.extract()?;
+        let values = match d.get_item("values")? {
+            Some(v) if !v.is_none() => {
+                let a: PyReadonlyArray1<f32> = v.extract()?;
+                Some(a.as_array().iter().copied().collect())
+            }
+            _ => None,
+        };
+        owned.push(Owned {
+            stage: item("stage")?.extract()?,
+            actions: actions.as_array().iter().copied().collect(),
+            mixed_states: mixed.as_array().iter().copied().collect(),
+            mixed_probs: probs.as_array().iter().copied().collect(),
+            values,
+        });
+    }
+    let (bytes, report) = py
+        .detach(|| {
+            let st: Vec<crate::export::ExportStage<'_>> = owned
+                .iter()
+                .map(|o| crate::export::ExportStage {
+                    stage: o.stage,
+                    actions: &o.actions,
+                    mixed_states: &o.mixed_states,
+                    mixed_probs: &o.mixed_probs,
+                    values: o.values.as_deref(),
+                })
+                .collect();
+            crate::export::encode_with_report(&crate::export::ExportInput {
+                axes: grid.axes,
+                commands: &commands,
+                stages: &st,
+                options: crate::export::ExportOptions {
+                    checkpoint_rows,
+                    length_k,
+                },
+            })
+        })
+        .map_err(to_py)?;
+    let r = PyDict::new(py);
+    r.set_item("bytes", report.bytes)?;
+    r.set_item("n_states", report.n_states)?;
+    r.set_item("n_stages", report.n_stages)?;
+    r.set_item("bits_per_state", report.bits_per_state)?;
+    r.set_item("ratio", report.ratio)?;
+    r.set_item("checkpoint_rows", report.checkpoint_rows)?;
+    r.set_item("length_k", report.length_k)?;
+    Ok((pyo3::types::PyBytes::new(py, &bytes), r))
+}
+
+/// A policy binary opened (and validated: magic, version, sizes, checksum) with the no_std
+/// reader crate `uavtrack-policy`, for lookups from Python.
+#[pyclass(name = "PolicyBinary", module = "uavtrack._core", frozen)]
+struct PyPolicyBinary {
+    data: Vec<u8>,
+}
+
+impl PyPolicyBinary {
+    fn file(&self) -> PyResult<uavtrack_policy::PolicyFile<'_>> {
+        // Validated with the checksum in `new`; the bytes are immutable since.
+        uavtrack_policy::PolicyFile::open_without_checksum(&self.data).map_err(policy_error)
+    }
+}
+
+#[pymethods]
+impl PyPolicyBinary {
+    /// Opens and validates `data` (the file's bytes).
+    #[new]
+    fn new(data: Vec<u8>) -> PyResult<Self> {
+        uavtrack_policy::PolicyFile::open(&data).map_err(policy_error)?;
+        Ok(PyPolicyBinary { data })
+    }
+
+    /// Number of states per stage.
+    #[getter]
+    fn n_states(&self) -> PyResult<u32> {
+        Ok(self.file()?.n_states())
+    }
+
+    /// The stored stage numbers, in file order (slot order).
+    #[getter]
+    fn stages(&self) -> PyResult<Vec<u32>> {
+        let f = self.file()?;
+        (0..f.n_stages())
+            .map(|k| f.stage(k).map(|s| s.number).map_err(policy_error))
+            .collect()
+    }
+
+    /// The roll set C (rad, as stored: f32).
+    #[getter]
+    fn commands(&self) -> PyResult<Vec<f32>> {
+        let f = self.file()?;
+        Ok((0..f.n_commands())
+            .filter_map(|i| f.command_rad(i))
+            .collect())
+    }
+
+    /// Whether the file holds mixed strategies (a game policy).
+    #[getter]
+    fn has_mixed(&self) -> PyResult<bool> {
+        Ok(self.file()?.has_mixed())
+    }
+
+    /// Decodes the actions of flat states `flat` at stage slot `slot`: (command index (N,) u8,
+    /// 255 where mixed; distributions (N, |C|) f32, one-hot where pure).
+    #[pyo3(signature = (flat, slot=0))]
+    fn lookup_flat<'py>(
+        &self,
+        py: Python<'py>,
+        flat: PyReadonlyArray1<u32>,
+        slot: usize,
+    ) -> PyResult<DecodedPy<'py>> {
+        let idx: Vec<u32> = flat.as_array().iter().copied().collect();
+        let f = self.file()?;
+        let out = py.detach(|| decode_actions(&f, slot, idx.iter().map(|&i| (i, None))));
+        actions_to_py(py, out.map_err(policy_error)?, f.n_commands())
+    }
+
+    /// Quantizes ζ (N, 5) as the reader does (f32) and decodes the actions at stage slot `slot`.
+    #[pyo3(signature = (zeta, slot=0))]
+    fn lookup<'py>(
+        &self,
+        py: Python<'py>,
+        zeta: PyReadonlyArray2<f64>,
+        slot: usize,
+    ) -> PyResult<DecodedPy<'py>> {
+        let z = rows::<5>("zeta", &zeta)?;
+        let f = self.file()?;
+        let out = py
+            .detach(|| decode_actions(&f, slot, z.iter().map(|r| (0, Some(r.map(|x| x as f32))))));
+        actions_to_py(py, out.map_err(policy_error)?, f.n_commands())
+    }
+
+    /// The decoded values V_k at flat states (NaN where the stage stores none).
+    #[pyo3(signature = (flat, slot=0))]
+    fn values<'py>(
+        &self,
+        py: Python<'py>,
+        flat: PyReadonlyArray1<u32>,
+        slot: usize,
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let f = self.file()?;
+        let out: Result<Vec<f32>, _> = flat
+            .as_array()
+            .iter()
+            .map(|&i| f.value(slot, i).map(|v| v.unwrap_or(f32::NAN)))
+            .collect();
+        Ok(Array1::from_vec(out.map_err(policy_error)?).into_pyarray(py))
+    }
+}
+
+type Decoded = Vec<(u8, [f32; 15])>;
+
+fn decode_actions(
+    f: &uavtrack_policy::PolicyFile<'_>,
+    slot: usize,
+    items: impl Iterator<Item = (u32, Option<[f32; 5]>)>,
+) -> Result<Decoded, uavtrack_policy::Error> {
+    items
+        .map(|(flat, zeta)| {
+            let a = match zeta {
+                Some(z) => f.lookup(slot, z)?,
+                None => f.lookup_flat(slot, flat)?,
+            };
+            let mut probs = [0.0f32; 15];
+            Ok(match a {
+                uavtrack_policy::Action::Command(c) => {
+                    if let Some(p) = probs.get_mut(c as usize) {
+                        *p = 1.0;
+                    }
+                    (c, probs)
+                }
+                uavtrack_policy::Action::Mixed(d) => {
+                    for (i, p) in probs.iter_mut().enumerate().take(d.len()) {
+                        *p = d.probability(i).unwrap_or(0.0);
+                    }
+                    (u8::MAX, probs)
+                }
+            })
+        })
+        .collect()
+}
+
+fn actions_to_py<'py>(py: Python<'py>, out: Decoded, nc: usize) -> PyResult<DecodedPy<'py>> {
+    let n = out.len();
+    let cmds: Vec<u8> = out.iter().map(|o| o.0).collect();
+    let probs: Vec<f32> = out.iter().flat_map(|o| o.1[..nc].to_vec()).collect();
+    Ok((
+        Array1::from_vec(cmds).into_pyarray(py),
+        Array2::from_shape_vec((n, nc), probs)
+            .expect("|C| per state")
+            .into_pyarray(py),
+    ))
+}
+
 /// Names of the kernel paths this CPU supports, best first.
 #[pyfunction]
 fn simd_paths() -> Vec<&'static str> {
@@ -841,6 +1070,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(simd_paths, m)?)?;
     m.add_class::<PyGameSolver>()?;
     m.add_function(wrap_pyfunction!(matrix_games, m)?)?;
+    m.add_function(wrap_pyfunction!(encode_policy, m)?)?;
+    m.add_class::<PyPolicyBinary>()?;
     m.add("SAMPLE_BLOCK", crate::solve::stochastic::SAMPLE_BLOCK)?;
     m.add("WARP_FRAC_BITS", crate::solve::kernel::FRAC_BITS)?;
     Ok(())

@@ -1,0 +1,318 @@
+//! Lookup timing on a paper-scale policy (harness = false, plain `std::time`).
+//!
+//! `cargo bench -p uavtrack-policy --bench lookup` synthesizes a stochastic policy μ_0 on the
+//! paper's grid (127 × 127 × 24 × 5 × 18 = 34,838,640 states): per (ζ1, ζ2) slice a few smooth
+//! command boundaries that drift with ζ2, ragged by ±1 column here and there, with a few
+//! isolated states near them, so that about half the rows repeat the previous one and a coded
+//! row has about three runs (as in a solved paper-stochastic μ_0). It encodes the table with
+//! the real encoder (`src/export/codec.rs` of the main crate, included below), checks lookups
+//! against the table, then prints the file size, the bits per state and the lookup times.
+//!
+//! `-- FILE.bin` benchmarks an existing policy file instead (no correctness check);
+//! `UAVTRACK_BENCH_R=32` picks another checkpoint spacing for the synthetic table.
+
+#[allow(dead_code)]
+#[path = "../../src/export/codec.rs"]
+mod codec;
+
+use std::hint::black_box;
+use std::time::Instant;
+
+use uavtrack_policy::{Action, PolicyFile};
+
+/// SplitMix64.
+struct Mix(u64);
+
+impl Mix {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+
+    fn unit(&mut self) -> f64 {
+        (self.next() >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn below(&mut self, n: u64) -> u64 {
+        self.next() % n
+    }
+}
+
+const COUNTS: [u32; 5] = [127, 127, 24, 5, 18];
+
+/// One slice: boundaries x = b_j(y) (columns), smooth in y, with commands changing by ±1
+/// (occasionally ±2) across each.
+fn synth_slice(rng: &mut Mix, out: &mut [u8]) {
+    let (n1, n2) = (COUNTS[0] as usize, COUNTS[1] as usize);
+    let nb = 1 + rng.below(3) as usize;
+    struct B {
+        c: f64,
+        slope: f64,
+        amp: f64,
+        freq: f64,
+        phase: f64,
+    }
+    let bounds: Vec<B> = (0..nb)
+        .map(|_| B {
+            c: rng.unit() * n1 as f64,
+            slope: (rng.unit() - 0.5) * 0.7,
+            amp: rng.unit() * 12.0,
+            freq: 0.01 + rng.unit() * 0.04,
+            phase: rng.unit() * 6.3,
+        })
+        .collect();
+    let mut cmds = vec![rng.below(5) as i64];
+    for _ in 0..nb {
+        let last = *cmds.last().unwrap();
+        let step = if rng.unit() < 0.85 { 1 } else { 2 };
+        let dir = if (last == 0) || (last < 4 && rng.unit() < 0.5) {
+            1
+        } else {
+            -1
+        };
+        cmds.push((last + dir * step).clamp(0, 4));
+    }
+    let mut prev_edges: Vec<i64> = Vec::new();
+    for y in 0..n2 {
+        let yc = y as f64 - n2 as f64 / 2.0;
+        let mut edges: Vec<i64> = bounds
+            .iter()
+            .map(|b| {
+                (b.c + b.slope * yc + b.amp * (b.freq * y as f64 + b.phase).sin()).round() as i64
+            })
+            .collect();
+        // Ragged boundaries: most rows keep the previous row's edge when it moved by one.
+        for (j, e) in edges.iter_mut().enumerate() {
+            if let Some(&p) = prev_edges.get(j) {
+                if (*e - p).abs() == 1 && rng.unit() < 0.3 {
+                    *e = p;
+                } else if rng.unit() < 0.04 {
+                    *e += if rng.unit() < 0.5 { 1 } else { -1 };
+                }
+            }
+        }
+        let row = &mut out[y * n1..(y + 1) * n1];
+        for (x, a) in row.iter_mut().enumerate() {
+            let region = edges.iter().filter(|&&e| (x as i64) >= e).count();
+            *a = cmds[region] as u8;
+        }
+        // An isolated state or two next to a boundary, now and then.
+        if rng.unit() < 0.06 {
+            if let Some(&e) = edges.get(rng.below(nb as u64) as usize) {
+                let x = (e + rng.below(3) as i64 - 1).clamp(0, n1 as i64 - 1) as usize;
+                row[x] = (row[x] as i64 + if rng.unit() < 0.5 { 1 } else { -1 }).clamp(0, 4) as u8;
+            }
+        }
+        prev_edges = edges;
+    }
+}
+
+fn synthesize() -> Vec<u8> {
+    let slice = (COUNTS[0] * COUNTS[1]) as usize;
+    let n: usize = COUNTS.iter().map(|&c| c as usize).product();
+    let mut t = vec![0u8; n];
+    let mut rng = Mix(2024);
+    for s in t.chunks_exact_mut(slice) {
+        synth_slice(&mut rng, s);
+    }
+    t
+}
+
+fn percentile(sorted: &[u64], p: f64) -> u64 {
+    sorted[((sorted.len() - 1) as f64 * p).round() as usize]
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| a != "--bench")
+        .collect();
+    let (bytes, table) = match args.first() {
+        Some(path) => (std::fs::read(path).expect("read policy file"), None),
+        None => {
+            let t0 = Instant::now();
+            let table = synthesize();
+            let synth = t0.elapsed();
+            let r = std::env::var("UAVTRACK_BENCH_R")
+                .ok()
+                .and_then(|s| s.parse().ok())
+                .unwrap_or(16);
+            let input = codec::CodecInput {
+                counts: COUNTS,
+                starts: [-252.0, -252.0, 0.0, -30f64.to_radians(), 0.0],
+                steps: [4.0, 4.0, 15f64.to_radians(), 15f64.to_radians(), 1.0],
+                periodic: [false, false, true, false, false],
+                commands: [-30.0f64, -15.0, 0.0, 15.0, 30.0]
+                    .iter()
+                    .map(|d| d.to_radians() as f32)
+                    .collect(),
+                stages: vec![codec::CodecStage {
+                    number: 0,
+                    actions: &table,
+                    mixed_states: &[],
+                    mixed_probs: &[],
+                    values: None,
+                }],
+                checkpoint_rows: r,
+                length_k: None,
+            };
+            let t0 = Instant::now();
+            let enc = codec::encode(&input).expect("encode");
+            println!(
+                "synthetic paper-scale μ_0: {} states (synthesized in {:.2?}, encoded in {:.2?})",
+                table.len(),
+                synth,
+                t0.elapsed()
+            );
+            let rows = enc.rows;
+            let total = (rows.repeat + rows.predicted + rows.literal) as f64;
+            println!(
+                "  rows: {:.1}% repeat, {:.1}% predicted, {:.1}% literal; R = {}, k = {}",
+                100.0 * rows.repeat as f64 / total,
+                100.0 * rows.predicted as f64 / total,
+                100.0 * rows.literal as f64 / total,
+                enc.checkpoint_rows,
+                enc.length_k
+            );
+            let s = enc.sections;
+            println!(
+                "  bytes: tables {}, block index {}, checkpoints {}, body {}",
+                s.tables, s.block_index, s.checkpoints, s.body
+            );
+            (enc.bytes, Some(table))
+        }
+    };
+    let t0 = Instant::now();
+    let f = PolicyFile::open(&bytes).expect("open");
+    let open_time = t0.elapsed();
+    let n = f.n_states() as u64 * f.n_stages() as u64;
+    println!(
+        "file: {} bytes ({:.1} KiB), {:.4} bits/state, {:.1}x smaller than one byte per state; \
+         open (CRC + validation) {:.2?}",
+        bytes.len(),
+        bytes.len() as f64 / 1024.0,
+        bytes.len() as f64 * 8.0 / n as f64,
+        n as f64 / bytes.len() as f64,
+        open_time
+    );
+
+    let mut rng = Mix(7);
+    let n_states = f.n_states() as u64;
+    if let Some(t) = &table {
+        for _ in 0..300_000 {
+            let s = rng.below(n_states) as u32;
+            assert_eq!(
+                f.lookup_flat(0, s).unwrap(),
+                Action::Command(t[s as usize]),
+                "state {s}"
+            );
+        }
+        println!("  300000 random states checked against the table");
+    }
+
+    // Per-lookup timing, random flat indices.
+    let clock = {
+        let mut v: Vec<u64> = (0..100_000)
+            .map(|_| {
+                let t = Instant::now();
+                black_box(());
+                t.elapsed().as_nanos() as u64
+            })
+            .collect();
+        v.sort_unstable();
+        percentile(&v, 0.5)
+    };
+    let count = 1_000_000;
+    let states: Vec<u32> = (0..count).map(|_| rng.below(n_states) as u32).collect();
+    let mut times = Vec::with_capacity(count);
+    for &s in &states {
+        let t = Instant::now();
+        black_box(f.lookup_flat(0, black_box(s)).ok());
+        times.push(t.elapsed().as_nanos() as u64);
+    }
+    times.sort_unstable();
+    println!(
+        "lookup_flat, {count} random states (ns, clock overhead {clock} ns included): median {}, \
+         p90 {}, p99 {}, p99.9 {}, max {}",
+        percentile(&times, 0.5),
+        percentile(&times, 0.9),
+        percentile(&times, 0.99),
+        percentile(&times, 0.999),
+        times[times.len() - 1]
+    );
+    let t = Instant::now();
+    for &s in &states {
+        black_box(f.lookup_flat(0, black_box(s)).ok());
+    }
+    println!(
+        "  back to back: {:.0} ns per lookup",
+        t.elapsed().as_nanos() as f64 / count as f64
+    );
+
+    // Continuous states (quantization included).
+    let axes = f.axes();
+    let zetas: Vec<[f32; 5]> = (0..count / 4)
+        .map(|_| {
+            std::array::from_fn(|d| {
+                let a = axes[d];
+                let span = a.step * a.count as f64;
+                (a.start - 0.1 * span + 1.2 * span * rng.unit()) as f32
+            })
+        })
+        .collect();
+    let t = Instant::now();
+    for z in &zetas {
+        black_box(f.lookup(0, black_box(*z)).ok());
+    }
+    println!(
+        "lookup(ζ) with quantization, back to back: {:.0} ns per lookup",
+        t.elapsed().as_nanos() as f64 / zetas.len() as f64
+    );
+
+    // Worst case by construction: in every block, the last row and column of every segment
+    // (the most rows to decode), each timed 5 times, the fastest kept (filters interrupts).
+    let [n1, n2, ..] = f.counts();
+    let r = f.checkpoint_rows();
+    let blocks = f.n_states() / (n1 * n2);
+    let mut worst = (0u64, 0u32);
+    let mut ends = Vec::new();
+    for b in 0..blocks {
+        let mut row = r - 1;
+        loop {
+            let row_c = row.min(n2 - 1);
+            ends.push((b * n2 + row_c) * n1 + n1 - 1);
+            if row_c == n2 - 1 {
+                break;
+            }
+            row += r;
+        }
+    }
+    let mut seg_times = Vec::with_capacity(ends.len());
+    for &s in &ends {
+        let best = (0..5)
+            .map(|_| {
+                let t = Instant::now();
+                black_box(f.lookup_flat(0, black_box(s)).ok());
+                t.elapsed().as_nanos() as u64
+            })
+            .min()
+            .unwrap_or(0);
+        seg_times.push(best);
+        if best > worst.0 {
+            worst = (best, s);
+        }
+    }
+    seg_times.sort_unstable();
+    println!(
+        "last state of each of the {} segments (best of 5, ns): median {}, p99 {}, worst {} \
+         (state {})",
+        ends.len(),
+        percentile(&seg_times, 0.5),
+        percentile(&seg_times, 0.99),
+        worst.0,
+        worst.1
+    );
+}

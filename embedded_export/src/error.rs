@@ -1,0 +1,90 @@
+//! The one error type of the reader.
+
+use core::fmt;
+
+/// Everything that can go wrong when opening a file or looking something up. Fieldless, so it
+/// is `Copy` and costs one byte; [`Error::message`] gives a short description.
+#[non_exhaustive]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Error {
+    /// The bytes are shorter than the fixed part of the format or than the header's file size.
+    Truncated,
+    /// The first 8 bytes are not [`crate::MAGIC`].
+    BadMagic,
+    /// The format version is not [`crate::VERSION`].
+    UnsupportedVersion,
+    /// The header size field is not [`crate::HEADER_SIZE`], or a reserved field is not zero.
+    BadHeader,
+    /// A flag bit this version does not define is set, or the flags contradict the stages.
+    UnknownFlags,
+    /// The CRC-32 trailer does not match the file.
+    Checksum,
+    /// An axis count, start, step or periodic flag that is not accepted.
+    BadAxis,
+    /// Dimensions out of the format's limits (row length, state count, checkpoint spacing,
+    /// length code, or a state count that disagrees with the axes).
+    BadDimensions,
+    /// A command count outside 1..=15 or a command that is not finite.
+    BadCommands,
+    /// A stage count of zero or too large, stage numbers not increasing, or a reserved field.
+    BadStageTable,
+    /// A section offset or length that points outside the file or is misaligned.
+    OffsetOutOfRange,
+    /// A block index that does not start at zero, decreases, or runs past the body.
+    BadBlockIndex,
+    /// Checkpoint segment lengths that run past their block.
+    BadCheckpoints,
+    /// A mixed table that is not strictly increasing, names a state outside the grid, or has a
+    /// distribution whose units do not sum to [`crate::PROB_ONE`].
+    BadMixedTable,
+    /// A values section with a non-finite or negative scale or a non-finite offset.
+    BadValues,
+    /// A body bit stream that cannot be decoded (a lookup found it; `open` does not decode
+    /// bodies).
+    Corrupt,
+    /// A state whose body symbol says "mixed" but that the stage's mixed table lacks.
+    MixedMissing,
+    /// A stage slot that is not below [`crate::PolicyFile::n_stages`].
+    StageOutOfRange,
+    /// A grid index or flat index outside the grid.
+    IndexOutOfRange,
+    /// A state coordinate that is NaN or infinite.
+    NonFiniteState,
+}
+
+impl Error {
+    /// A short, static description.
+    pub const fn message(self) -> &'static str {
+        match self {
+            Error::Truncated => "file truncated",
+            Error::BadMagic => "not a uavtrack policy file (bad magic)",
+            Error::UnsupportedVersion => "unsupported format version",
+            Error::BadHeader => "bad header size or reserved field",
+            Error::UnknownFlags => "unknown or inconsistent flags",
+            Error::Checksum => "checksum mismatch",
+            Error::BadAxis => "bad grid axis",
+            Error::BadDimensions => "dimensions out of the format's limits",
+            Error::BadCommands => "bad command table",
+            Error::BadStageTable => "bad stage table",
+            Error::OffsetOutOfRange => "section offset or length outside the file",
+            Error::BadBlockIndex => "bad block index",
+            Error::BadCheckpoints => "bad checkpoint index",
+            Error::BadMixedTable => "bad mixed table",
+            Error::BadValues => "bad values section",
+            Error::Corrupt => "corrupt body",
+            Error::MixedMissing => "mixed state missing from the mixed table",
+            Error::StageOutOfRange => "stage slot out of range",
+            Error::IndexOutOfRange => "state index out of range",
+            Error::NonFiniteState => "state coordinate is not finite",
+        }
+    }
+}
+
+impl fmt::Display for Error {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.message())
+    }
+}
+
+#[cfg(feature = "std")]
+impl std::error::Error for Error {}

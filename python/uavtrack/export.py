@@ -1,0 +1,165 @@
+"""Export of policies for the aircraft: the compact binary of embedded_export/FORMAT.md
+(``--format bin``), or the full-precision ``.npz`` (``--format npz``), and the check that a
+binary decodes to its policy (used by ``uavtrack verify --bin``).
+"""
+
+from __future__ import annotations
+
+import os
+import tempfile
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from uavtrack import _core
+from uavtrack.policy import MIXED, Policy
+
+if TYPE_CHECKING:
+    from uavtrack.verify import Check
+
+__all__ = ["FORMATS", "PROB_UNIT", "ExportReport", "check_binary", "export_policy",
+           "open_binary"]
+
+FORMATS = ("bin", "npz")
+"""Accepted export formats."""
+PROB_UNIT = 2.0**-15
+"""Quantization unit of mixed probabilities in the binary (the error bound per entry)."""
+
+
+@dataclass(frozen=True)
+class ExportReport:
+    """What an export wrote."""
+
+    path: Path
+    format: str
+    bytes: int
+    n_states: int
+    n_stages: int
+    bits_per_state: float
+    ratio: float
+    """Size of one byte per state per stage over the file's size."""
+
+    def summary(self) -> str:
+        """One line for people."""
+        return (f"wrote {self.path} ({self.format}): {self.bytes:,} bytes, "
+                f"{self.bits_per_state:.4f} bits/state, {self.ratio:.1f}× smaller than one "
+                f"byte per state ({self.n_states:,} states × {self.n_stages} stage(s))")
+
+
+def _write_atomic(dest: Path, data: bytes) -> None:
+    fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, dest)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+
+
+def encode(policy: Policy, *, all_stages: bool = False, values: bool = False
+           ) -> tuple[bytes, dict[str, float]]:
+    """The binary encoding of ``policy`` (stage 0, or every stored stage) and its size report."""
+    rows = range(len(policy.stages)) if all_stages else [0]
+    nc = len(policy.commands)
+    stages = []
+    for k in rows:
+        if policy.game is not None:
+            t = policy.game[k]
+            mixed, probs = t.mixed_states, t.uav_mixed
+        else:
+            mixed = np.zeros(0, dtype=np.uint32)
+            probs = np.zeros((0, nc), dtype=np.float32)
+        stages.append({
+            "stage": int(policy.stages[k]),
+            "actions": np.ascontiguousarray(policy.mu[k]),
+            "mixed_states": np.ascontiguousarray(mixed, dtype=np.uint32),
+            "mixed_probs": np.ascontiguousarray(probs, dtype=np.float32),
+            "values": np.ascontiguousarray(policy.values[k]) if values else None,
+        })
+    data, report = _core.encode_policy(policy.config.axes_si(),
+                                       [float(c) for c in policy.commands], stages)
+    return bytes(data), report
+
+
+def export_policy(
+    policy: Policy,
+    path: str | os.PathLike[str],
+    format: str = "bin",
+    *,
+    all_stages: bool = False,
+    values: bool = False,
+) -> ExportReport:
+    """Writes ``policy`` to ``path`` atomically in ``format`` ("bin" or "npz")."""
+    if format not in FORMATS:
+        raise ValueError(f"format = {format!r}: expected one of {', '.join(FORMATS)}")
+    dest = Path(path)
+    if dest.is_dir():
+        raise ValueError(f"output {dest}: is a directory; expected a file path")
+    if not dest.parent.exists():
+        raise ValueError(f"output {dest}: folder {dest.parent} does not exist")
+    n = policy.config.n_states
+    if format == "npz":
+        if not all_stages and len(policy.stages) > 1:
+            policy = Policy(config=policy.config, seed=policy.seed, mu=policy.mu[:1],
+                            values=policy.values[:1], stages=(0,), meta=policy.meta,
+                            game=None if policy.game is None else policy.game[:1])
+        policy.save(dest)
+        size = dest.stat().st_size
+        s = len(policy.stages)
+        return ExportReport(dest, "npz", size, n, s, 8 * size / (n * s), n * s / size)
+    data, r = encode(policy, all_stages=all_stages, values=values)
+    _write_atomic(dest, data)
+    return ExportReport(dest, "bin", int(r["bytes"]), n, int(r["n_stages"]),
+                        float(r["bits_per_state"]), float(r["ratio"]))
+
+
+def open_binary(path: str | os.PathLike[str]) -> _core.PolicyBinary:
+    """Opens and validates a policy binary with the no_std reader (magic, version, sizes,
+    checksum)."""
+    p = Path(path)
+    try:
+        return _core.PolicyBinary(p.read_bytes())
+    except ValueError as e:
+        raise ValueError(f"{p}: {e}") from None
+
+
+def check_binary(policy: Policy, path: str | os.PathLike[str]) -> Check:
+    """Every grid state of the binary decodes to the policy's stage-0 action (γ*: its mixed
+    distribution within one quantization unit 2⁻¹⁵)."""
+    from uavtrack.verify import Check
+
+    try:
+        b = open_binary(path)
+    except (OSError, ValueError) as e:
+        return Check("binary", False, f"cannot open: {e}", "file opens and validates")
+    n = policy.config.n_states
+    if b.n_states != n or 0 not in b.stages:
+        return Check("binary", False, f"{b.n_states:,} states, stages {b.stages}; the policy has "
+                     f"{n:,} states and stage 0", "same grid, stage 0 present")
+    slot = b.stages.index(0)
+    wrong = 0
+    worst = 0.0
+    chunk = 1 << 20
+    for lo in range(0, n, chunk):
+        flat = np.arange(lo, min(lo + chunk, n), dtype=np.uint32)
+        cmd, probs = b.lookup_flat(flat, slot)
+        want = policy.mu[0, lo:lo + flat.size]
+        wrong += int(np.count_nonzero(cmd != want))
+        if policy.game is not None:
+            t = policy.game[0]
+            mixed = want == MIXED
+            if mixed.any():
+                hit, pos = t.mixed_rows(flat[mixed].astype(np.int64))
+                err = np.abs(probs[mixed] - t.uav_mixed[pos]).max() if hit.all() else np.inf
+                worst = max(worst, float(err))
+    ok = wrong == 0 and worst <= PROB_UNIT
+    summary = f"{wrong:,} of {n:,} grid states decode to another action"
+    if policy.game is not None:
+        summary += f"; mixed probabilities within {worst:.2e} (bound {PROB_UNIT:.2e})"
+    return Check("binary", ok, summary, "every state exact; mixed within 2⁻¹⁵",
+                 {"mismatches": wrong, "max_probability_error": worst})

@@ -1,0 +1,140 @@
+"""The embedded binary from Python: exact round trip on quick policies through the no_std
+reader crate, continuous queries, mixed strategies within the stated bound, corrupt files
+refused, and the CLI's bad-input handling."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import uavtrack
+from uavtrack import _core
+from uavtrack.cli import main
+from uavtrack.export import PROB_UNIT, check_binary, export_policy, open_binary
+from uavtrack.policy import MIXED
+
+STOCH = uavtrack.load_preset("quick-stochastic").with_overrides({"solver": {"horizon": 4}})
+GAME = uavtrack.load_preset("quick-game").with_overrides({"solver": {"horizon": 3}})
+
+
+@pytest.fixture(scope="module")
+def mu() -> uavtrack.Policy:
+    return uavtrack.solve(STOCH, progress=False, all_stages=True)
+
+
+@pytest.fixture(scope="module")
+def gamma() -> uavtrack.Policy:
+    return uavtrack.solve(GAME, progress=False)
+
+
+def test_every_grid_state_round_trips(mu: uavtrack.Policy, tmp_path: Path) -> None:
+    r = export_policy(mu, tmp_path / "mu.bin")
+    assert r.bytes == (tmp_path / "mu.bin").stat().st_size
+    assert r.ratio == pytest.approx(STOCH.n_states / r.bytes)
+    b = open_binary(tmp_path / "mu.bin")
+    flat = np.arange(STOCH.n_states, dtype=np.uint32)
+    cmd, probs = b.lookup_flat(flat)
+    assert np.array_equal(cmd, mu.mu[0])
+    assert np.array_equal(probs.argmax(axis=1), mu.mu[0])
+    assert check_binary(mu, tmp_path / "mu.bin").passed
+
+
+def test_continuous_states_agree_with_query(mu: uavtrack.Policy, tmp_path: Path) -> None:
+    export_policy(mu, tmp_path / "mu.bin")
+    b = open_binary(tmp_path / "mu.bin")
+    rng = np.random.default_rng(4)
+    n = 5000
+    zeta = np.column_stack([rng.uniform(-300, 300, n), rng.uniform(-300, 300, n),
+                            rng.uniform(-7, 14, n), rng.uniform(-0.6, 0.6, n),
+                            rng.uniform(-1, 20, n)])
+    cmd, _ = b.lookup(zeta)
+    got = np.asarray(b.commands, dtype=np.float64)[cmd]
+    want = mu.query(zeta)
+    # The reader quantizes in f32: it may differ only within ~1e-4 steps of a rounding boundary.
+    si = STOCH.axes_si()
+    near = np.zeros(n, dtype=bool)
+    for d, (start, step, _, _) in enumerate(si):
+        frac = ((zeta[:, d] - start) / step + 0.5) % 1.0
+        near |= (frac < 1e-4) | (frac > 1 - 1e-4)
+    assert np.all(np.isclose(got, want, atol=1e-6) | near)
+    assert np.mean(np.isclose(got, want, atol=1e-6)) > 0.999
+
+
+def test_all_stages_and_values(mu: uavtrack.Policy, tmp_path: Path) -> None:
+    r = export_policy(mu, tmp_path / "all.bin", all_stages=True, values=True)
+    assert r.n_stages == 4
+    b = open_binary(tmp_path / "all.bin")
+    assert b.stages == [0, 1, 2, 3]
+    flat = np.arange(STOCH.n_states, dtype=np.uint32)
+    for slot in range(4):
+        cmd, _ = b.lookup_flat(flat, slot)
+        assert np.array_equal(cmd, mu.mu[slot])
+        v = b.values(flat, slot)
+        span = mu.values[slot].max() - mu.values[slot].min()
+        assert np.max(np.abs(v - mu.values[slot])) <= span / 65535 / 2 * 1.01 + 1e-4
+
+
+def test_game_policy_mixed_within_bound(gamma: uavtrack.Policy, tmp_path: Path) -> None:
+    r = gamma.export(tmp_path / "g.bin")
+    assert r.format == "bin"
+    b = open_binary(tmp_path / "g.bin")
+    assert b.has_mixed
+    flat = np.arange(GAME.n_states, dtype=np.uint32)
+    cmd, probs = b.lookup_flat(flat)
+    assert np.array_equal(cmd, gamma.mu[0])
+    mixed = gamma.mu[0] == MIXED
+    t = gamma.game[0]
+    assert np.array_equal(np.flatnonzero(mixed), t.mixed_states)
+    assert np.max(np.abs(probs[mixed] - t.uav_mixed)) <= PROB_UNIT
+    # Quantized probabilities sum exactly to one in units of 2^-15.
+    units = np.round(probs[mixed] / PROB_UNIT)
+    assert np.all(units.sum(axis=1) == 2**15)
+    assert check_binary(gamma, tmp_path / "g.bin").passed
+
+
+def test_damaged_binaries_are_refused_or_detected(mu: uavtrack.Policy, tmp_path: Path) -> None:
+    export_policy(mu, tmp_path / "mu.bin")
+    good = (tmp_path / "mu.bin").read_bytes()
+    for n in (0, 7, 40, len(good) // 2, len(good) - 1):
+        with pytest.raises(ValueError, match="policy binary"):
+            _core.PolicyBinary(good[:n])
+    rng = np.random.default_rng(0)
+    for pos in rng.integers(0, len(good), 40):
+        bad = bytearray(good)
+        bad[pos] ^= 1 << int(rng.integers(0, 8))
+        with pytest.raises(ValueError, match="policy binary"):
+            _core.PolicyBinary(bytes(bad))
+    # A binary of another policy (one state changed) opens but fails the verify check.
+    other = mu.mu.copy()
+    i4 = 0
+    other[0, 5] = 1 if other[0, 5] != 1 else i4
+    changed = uavtrack.Policy(config=mu.config, seed=mu.seed, mu=other, values=mu.values,
+                              stages=mu.stages)
+    export_policy(changed, tmp_path / "changed.bin")
+    c = check_binary(mu, tmp_path / "changed.bin")
+    assert not c.passed and c.figures["mismatches"] == 1
+    r = uavtrack.verify.verify(mu, bin=tmp_path / "changed.bin", states=50)
+    assert "binary" in r.failed
+
+
+def test_cli_export_and_bad_input(mu: uavtrack.Policy, tmp_path: Path,
+                                  capsys: pytest.CaptureFixture) -> None:
+    src = mu.save(tmp_path / "mu.npz")
+    out = tmp_path / "mu.bin"
+    assert main(["export", str(src), "--format", "bin", "-o", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "bits/state" in text and "smaller than one byte per state" in text
+    assert main(["export", str(src), "--format", "npz", "-o", str(tmp_path / "full.npz")]) == 0
+    assert uavtrack.load_policy(tmp_path / "full.npz").stages == (0,)
+    assert main(["export", str(src), "--format", "zip", "-o", str(tmp_path / "x.zip")]) == 2
+    assert "--format" in capsys.readouterr().err
+    junk = tmp_path / "junk.npz"
+    junk.write_bytes(b"junk")
+    assert main(["export", str(junk), "-o", str(tmp_path / "j.bin")]) == 2
+    assert main(["export", str(src), "-o", str(tmp_path / "nodir" / "x.bin")]) == 2
+    assert "does not exist" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["full.npz", "junk.npz", "mu.bin",
+                                                         "mu.npz"]
+    assert main(["verify", str(src), "--bin", str(out), "--states", "200"]) == 0
