@@ -483,28 +483,74 @@ def _export(args: argparse.Namespace) -> int:
     return 0
 
 
-def _export_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("policy", metavar="POLICY", help="a policy file (.npz)")
-    parser.add_argument("--format", default="bin", metavar="FORMAT",
-                        help="bin (compact, embedded_export/FORMAT.md) or npz (full precision)")
-    parser.add_argument("-o", "--output", metavar="FILE", required=True,
-                        help="where to write (atomically)")
-    parser.add_argument("--all-stages", action="store_true",
-                        help="every stored stage, not only stage 0")
-    parser.add_argument("--values", action="store_true",
-                        help="bin: also store V_k quantized to 16 bits")
+def _plot_arguments(parser: argparse.ArgumentParser) -> None:
+    sub = parser.add_subparsers(dest="figure", metavar="FIGURE", required=True)
+
+    def add(name: str, help: str) -> argparse.ArgumentParser:
+        p = sub.add_parser(name, help=help, description=help)
+        p.add_argument("-o", "--output", metavar="FILE", default=f"{name}.png",
+                       help=f"image to write, .png, .svg or .pdf (default: {name}.png)")
+        return p
+
+    p = add("surface", "the control surface of a policy on the (ζ1, ζ2) plane (Figures 4, 10)")
+    p.add_argument("policy", metavar="POLICY", help="a solved policy (.npz)")
+    p.add_argument("--slice", metavar="ZETA3_DEG,ZETA4_DEG,ZETA5", type=_float_list,
+                   default=[0.0, 0.0, 8.0],
+                   help="heading (deg), roll (deg), target speed (m/s) of the slice, snapped "
+                        "to the grid (default: 0,0,8)")
+    p.add_argument("--stage", metavar="K", type=_int_in(0, None, ">= 0"), default=0,
+                   help="the stage k of μ_k / γ_k (default: 0)")
+    p = add("trajectory", "UAV and target paths of a run (Figures 13, 16)")
+    p.add_argument("run", metavar="RUN.csv", help="a run written by uavtrack simulate")
+    p = add("geometry", "azimuth with the pan limits, and distance, against time "
+                        "(Figures 14, 17)")
+    p.add_argument("run", metavar="RUN.csv", help="a run written by uavtrack simulate")
+    add_config_arguments(p)
+    p = add("roll", "the roll-command sequence of a run (Figures 15, 18)")
+    p.add_argument("run", metavar="RUN.csv", help="a run written by uavtrack simulate")
+    p = add("target-samples", "target positions after one hold from two speeds (Figure 9)")
+    add_config_arguments(p)
+    p.add_argument("--speeds", metavar="LIST", type=_float_list, default=[8.0, 16.0],
+                   help="initial speeds, m/s, comma-separated (default: 8,16)")
+    p.add_argument("--samples", metavar="N", type=_int_in(1, None, ">= 1"), default=1000,
+                   help="samples per speed (default: 1000)")
+    p.add_argument("--seed", metavar="S", type=_int_in(0, 2**63, "with 0 <= S < 2**63"),
+                   default=None, help="random seed (default: the config's seed)")
+    p = add("turn-rate-window", "the turn-rate window h(ν) of the target model (Figure 8)")
+    add_config_arguments(p)
+    p = add("cost", "the azimuth penalty g1(ϑ) with the pan limits (Figure 3)")
+    add_config_arguments(p)
 
 
-def _export(args: argparse.Namespace) -> int:
-    from uavtrack.export import FORMATS, export_policy
-    from uavtrack.policy import load_policy
+def _plot(args: argparse.Namespace) -> int:
+    from uavtrack import plots
 
-    if args.format not in FORMATS:
-        raise ConfigError(f"--format {args.format!r}: expected one of {', '.join(FORMATS)}")
-    policy = load_policy(args.policy)
-    report = export_policy(policy, args.output, args.format, all_stages=args.all_stages,
-                           values=args.values)
-    print(report.summary())
+    out = Path(args.output)
+    if out.suffix.lower() not in plots.FORMATS:
+        raise ValueError(f"--output {out}: unknown image suffix {out.suffix!r}; expected one "
+                         f"of {', '.join(plots.FORMATS)}")
+    if args.figure == "surface":
+        from uavtrack.policy import load_policy
+
+        if len(args.slice) != 3:
+            raise ValueError(f"--slice {','.join(f'{v:g}' for v in args.slice)}: expected "
+                             "three numbers ZETA3_DEG,ZETA4_DEG,ZETA5")
+        fig = plots.surface(load_policy(args.policy), args.slice, stage=args.stage)
+    elif args.figure == "trajectory":
+        fig = plots.trajectory(args.run)
+    elif args.figure == "geometry":
+        fig = plots.geometry(args.run, load_from_args(args))
+    elif args.figure == "roll":
+        fig = plots.roll(args.run)
+    elif args.figure == "target-samples":
+        fig = plots.target_samples(load_from_args(args), speeds=args.speeds, n=args.samples,
+                                   seed=args.seed)
+    elif args.figure == "turn-rate-window":
+        fig = plots.turn_rate_window(load_from_args(args))
+    else:
+        fig = plots.cost(load_from_args(args))
+    plots.save(fig, out)
+    print(f"wrote {out}")
     return 0
 
 
@@ -524,6 +570,8 @@ COMMANDS: dict[str, Command] = {
     "evaluate": Command("fly policies and baselines over many runs and winds; print and write "
                         "Table 7- and Tables 8/9-style statistics", _evaluate_arguments,
                         _evaluate),
+    "plot": Command("draw a figure of the paper from a policy, a run or a config (PNG, SVG, "
+                    "PDF)", _plot_arguments, _plot),
 }
 """The subcommands, in the order ``--help`` lists them."""
 

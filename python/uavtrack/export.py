@@ -6,7 +6,6 @@ binary decodes to its policy (used by ``uavtrack verify --bin``).
 from __future__ import annotations
 
 import os
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -14,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from uavtrack import _core
+from uavtrack._io import write_atomic
 from uavtrack.policy import MIXED, Policy
 
 if TYPE_CHECKING:
@@ -46,19 +46,6 @@ class ExportReport:
         return (f"wrote {self.path} ({self.format}): {self.bytes:,} bytes, "
                 f"{self.bits_per_state:.4f} bits/state, {self.ratio:.1f}× smaller than one "
                 f"byte per state ({self.n_states:,} states × {self.n_stages} stage(s))")
-
-
-def _write_atomic(dest: Path, data: bytes) -> None:
-    fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            f.write(data)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, dest)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 def encode(policy: Policy, *, all_stages: bool = False, values: bool = False
@@ -113,7 +100,7 @@ def export_policy(
         s = len(policy.stages)
         return ExportReport(dest, "npz", size, n, s, 8 * size / (n * s), n * s / size)
     data, r = encode(policy, all_stages=all_stages, values=values)
-    _write_atomic(dest, data)
+    write_atomic(dest, data)
     return ExportReport(dest, "bin", int(r["bytes"]), n, int(r["n_stages"]),
                         float(r["bits_per_state"]), float(r["ratio"]))
 

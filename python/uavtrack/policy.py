@@ -11,7 +11,6 @@ from __future__ import annotations
 import io
 import json
 import os
-import tempfile
 import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -21,6 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uavtrack import _core
+from uavtrack._io import write_atomic
 from uavtrack.config import Config, ConfigError
 from uavtrack.model import apparent_target, as_rows, as_vector, relative_state
 
@@ -317,18 +317,7 @@ class Policy:
         np.savez_compressed(
             buf, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8), **arrays
         )
-        dest.parent.mkdir(parents=True, exist_ok=True) if dest.parent != Path() else None
-        fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=dest.parent or ".")
-        try:
-            with os.fdopen(fd, "wb") as f:
-                f.write(buf.getbuffer())
-                f.flush()
-                os.fsync(f.fileno())
-            os.replace(tmp, dest)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
-        return dest
+        return write_atomic(dest, buf.getvalue())
 
 
 def load_policy(path: str | os.PathLike[str]) -> Policy:

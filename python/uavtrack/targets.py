@@ -25,7 +25,6 @@ from __future__ import annotations
 import csv
 import math
 import os
-import tempfile
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -37,6 +36,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uavtrack import _core, model
+from uavtrack._io import write_atomic
 from uavtrack.config import Config, load_preset
 
 if TYPE_CHECKING:
@@ -653,21 +653,7 @@ def write_track_csv(path: str | os.PathLike[str], t: ArrayLike, x: ArrayLike,
 
 def write_text_atomic(path: str | os.PathLike[str], text: str) -> Path:
     """Writes ``text`` to ``path``: a temporary file in the same folder, then a rename."""
-    dest = Path(path)
-    folder = dest.parent if str(dest.parent) else Path()
-    if not folder.exists():
-        raise OSError(f"{dest}: folder {folder} does not exist")
-    fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="") as f:
-            f.write(text)
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, dest)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return dest
+    return write_atomic(path, text)
 
 
 class ReplayTarget(TargetModel):
