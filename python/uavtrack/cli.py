@@ -8,6 +8,7 @@ are printed as ``uavtrack: error: ...`` and exit with status 2.
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -421,6 +422,8 @@ def _evaluate_arguments(parser: argparse.ArgumentParser) -> None:
     _sim_arguments(parser, evaluate=True)
     parser.add_argument("-o", "--output", metavar="PREFIX", default="evaluation",
                         help="writes PREFIX.csv and PREFIX.json (default: evaluation)")
+    parser.add_argument("--report", metavar="DIR", default=None,
+                        help="also write DIR/report.html: tables, figures, configs, command")
 
 
 def _evaluate(args: argparse.Namespace) -> int:
@@ -455,6 +458,19 @@ def _evaluate(args: argparse.Namespace) -> int:
     csv_path = ev.to_csv(prefix.with_name(prefix.name + ".csv"))
     json_path = ev.to_json(prefix.with_name(prefix.name + ".json"))
     print(f"\nwrote {csv_path} and {json_path}")
+    if args.report is not None:
+        from uavtrack.config import load_preset
+        from uavtrack.report import write_report
+        from uavtrack.sim import simulate
+
+        a = math.radians(args.wind_direction)
+        w0 = args.wind[0] if args.wind else 0.0
+        first = _scenario(args, (w0 * math.cos(a), w0 * math.sin(a)))
+        runs = {label: simulate(c, target, first, seed=args.seed)
+                for label, c in zip(ev.controllers, ctrls, strict=True)}
+        world = policies[0].config if policies else load_preset("quick-stochastic")
+        path = write_report(args.report, ev, ctrls, runs, world, argv=args.argv)
+        print(f"wrote {path}")
     return 0
 
 
@@ -600,6 +616,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
+        args.argv = list(sys.argv[1:] if argv is None else argv)  # for reports that reproduce
     except SystemExit as exc:  # argparse has printed usage and the error (or --help)
         return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
     try:

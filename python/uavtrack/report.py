@@ -1,0 +1,76 @@
+"""A self-contained HTML report of an evaluation (``uavtrack evaluate ... --report DIR``): the
+tables, the figures (embedded as base64 PNG), the configs and seed, and the command line that
+reproduces it."""
+
+from __future__ import annotations
+
+import base64
+import html
+import shlex
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from uavtrack import plots
+from uavtrack._io import write_atomic
+from uavtrack.config import Config
+from uavtrack.evaluate import Evaluation
+from uavtrack.policy import Policy
+
+__all__ = ["write_report"]
+
+_STYLE = """body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}
+pre{background:#f4f4f4;padding:.8em;overflow-x:auto;font-size:13px}
+img{max-width:100%;border:1px solid #ddd;margin:.3em 0}
+h2{border-bottom:1px solid #ccc;padding-bottom:.2em}"""
+
+
+def _img(fig: Any, alt: str) -> str:
+    data = base64.b64encode(plots.to_png_bytes(fig)).decode("ascii")
+    return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{data}">'
+
+
+def write_report(
+    folder: str | Path,
+    evaluation: Evaluation,
+    controllers: Sequence[Any],
+    runs: dict[str, Any],
+    config: Config,
+    argv: Sequence[str] | None = None,
+) -> Path:
+    """Writes ``folder/report.html``: ``evaluation``'s tables, a control surface per policy in
+    ``controllers``, the trajectory, geometry and roll figures of one run per controller
+    (``runs``: label → Trajectory; gimbal limits from ``config``), each policy's config and
+    seed, and the command line (``argv``, default ``sys.argv``). The folder is created if
+    needed; returns the file."""
+    out = Path(folder)
+    if out.exists() and not out.is_dir():
+        raise ValueError(f"--report {out}: exists and is not a folder")
+    out.mkdir(parents=True, exist_ok=True)
+    cmd = shlex.join(["uavtrack", *(sys.argv[1:] if argv is None else argv)])
+    parts = [
+        "<!doctype html><html><head><meta charset='utf-8'>",
+        f"<title>uavtrack evaluation: {html.escape(evaluation.target)}</title>",
+        f"<style>{_STYLE}</style></head><body>",
+        f"<h1>uavtrack evaluation — {html.escape(evaluation.target)} target</h1>",
+        f"<p>{evaluation.runs} runs × {evaluation.minutes:g} min, winds "
+        f"{', '.join(f'{w:g}' for w in evaluation.winds)} m/s, seed {evaluation.seed}.</p>",
+        "<h2>Reproduce</h2>", f"<pre>{html.escape(cmd)}</pre>",
+        "<h2>Tables</h2>", f"<pre>{html.escape(evaluation.tables())}</pre>",
+    ]
+    for c in controllers:
+        if isinstance(c, Policy):
+            name = "γ*" if c.is_game else "μ*"
+            parts.append(f"<h2>{name}: {html.escape(c.config.name)} (seed {c.seed})</h2>")
+            parts.append(_img(plots.surface(c), f"control surface of {name}"))
+            parts.append(f"<details><summary>config (digest {c.config.digest()[:12]})"
+                         f"</summary><pre>{html.escape(c.config.to_toml())}</pre></details>")
+    for label, traj in runs.items():
+        parts.append(f"<h2>One run: {html.escape(label)}</h2>")
+        parts.append(_img(plots.trajectory(traj, title=f"{label}: trajectories"), label))
+        parts.append(_img(plots.geometry(traj, config, title=f"{label}: viewing geometry"),
+                          label))
+        parts.append(_img(plots.roll(traj, title=f"{label}: roll commands"), label))
+    parts.append("</body></html>")
+    return write_atomic(out / "report.html", "\n".join(parts) + "\n")
