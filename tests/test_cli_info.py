@@ -80,8 +80,8 @@ def test_run_calls_main_job(
 ) -> None:
     calls: list[dict[str, Any]] = []
 
-    def run_main_job(config: Config, *, samples: int, seed: int, out: Any) -> int:
-        calls.append({"config": config, "samples": samples, "seed": seed})
+    def run_main_job(config: Config, *, samples: int, seed: int, out: Any, folder: Any) -> int:
+        calls.append({"config": config, "samples": samples, "seed": seed, "folder": folder})
         out.write("job done\n")
         return seed  # the exit status is 0 whatever the job returns
 
@@ -96,6 +96,8 @@ def test_run_calls_main_job(
     assert cli.main(["run", "--samples", "5", "--seed", "9"]) == 0
     assert (calls[-1]["samples"], calls[-1]["seed"]) == (5, 9)
     assert calls[-1]["config"].name == "quick-stochastic"
+    assert calls[-1]["folder"] == "out"
+    assert cli.main(["run", "--no-files"]) == 0 and calls[-1]["folder"] is None
     assert cli.main(["run", "--samples", "0"]) == 2
 
 

@@ -134,6 +134,10 @@ def _run_arguments(parser: argparse.ArgumentParser) -> None:
         "--seed", metavar="S", type=_int_in(0, 2**64, "with 0 <= S < 2**64"), default=None,
         help="random seed (default: the config's seed)",
     )
+    parser.add_argument("--out", metavar="DIR", default="out",
+                        help="folder for the policy, its binary, a run and figures (default: out)")
+    parser.add_argument("--no-files", action="store_true",
+                        help="only print: no solve outputs, no closed-loop check")
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -143,7 +147,8 @@ def _run(args: argparse.Namespace) -> int:
     from uavtrack.job import run_main_job
 
     seed = config.seed if args.seed is None else args.seed
-    run_main_job(config, samples=args.samples, seed=seed, out=sys.stdout)
+    run_main_job(config, samples=args.samples, seed=seed, out=sys.stdout,
+                 folder=None if args.no_files else args.out)
     return 0
 
 

@@ -1,12 +1,14 @@
 """The main job behind ``uavtrack run``: what a user runs first on a preset.
 
 It draws and summarizes samples of the models the solvers use, so a user can see that the
-configured aircraft and target behave as intended, then solves the config's policy and shows it
-on the paper's slice. (Paper presets take minutes to solve; the quick presets seconds.)
+configured aircraft and target behave as intended, solves the config's policy and shows it on
+the paper's slice, then saves and exports it, verifies it, flies it in closed loop beside the
+LGVF baseline, and plots it. (Paper presets take minutes to solve; the quick presets seconds.)
 """
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING, TextIO
 
 import numpy as np
@@ -15,6 +17,7 @@ from uavtrack import model
 
 if TYPE_CHECKING:
     from uavtrack.config import Config
+    from uavtrack.policy import Policy
 
 
 def _table(out: TextIO, title: str, header: list[str], rows: list[list[str]]) -> None:
@@ -101,7 +104,7 @@ def summarize_cost(config: Config, out: TextIO) -> None:
            ["state", "ϑ deg", "φ_el deg", "ρ m", "g1", "g2", "g3", "g"], rows)
 
 
-def summarize_policy(config: Config, seed: int, out: TextIO) -> None:
+def summarize_policy(config: Config, seed: int, out: TextIO) -> Policy:
     """Solves ``config`` (μ* or γ*) and prints the solve figures and the policy on the paper's
     slice (ζ3, ζ4, ζ5) = (0, 0, 8 m/s) of Figures 4 and 10, as a character map."""
     from uavtrack.solver import solve
@@ -135,12 +138,41 @@ def summarize_policy(config: Config, seed: int, out: TextIO) -> None:
     for row in np.degrees(cmd).reshape(z1.shape):
         out.write("  " + "".join("*" if np.isnan(c) else glyph.get(round(c), "?") for c in row)
                   + "\n")
+    return policy
+
+
+def ship_and_check(policy: Policy, folder: Path, seed: int, out: TextIO) -> None:
+    """Saves, exports, verifies, flies and plots ``policy`` into ``folder``."""
+    from uavtrack import baselines, plots
+    from uavtrack.evaluate import evaluate
+    from uavtrack.export import export_policy
+    from uavtrack.sim import simulate
+    from uavtrack.targets import StochasticTarget
+    from uavtrack.verify import verify
+
+    folder.mkdir(parents=True, exist_ok=True)
+    npz = policy.save(folder / "policy.npz")
+    rep = export_policy(policy, folder / "policy.bin")
+    out.write(f"\nSaved {npz}; exported {rep.summary().removeprefix('wrote ')}\n")
+    v = verify(npz, bin=folder / "policy.bin", states=200, seed=seed)
+    out.write("\n" + v.table() + "\n")
+    target = StochasticTarget()
+    ev = evaluate([policy, baselines.LGVF()], target, minutes=3.0, runs=3, seed=seed)
+    out.write("\n" + ev.table7() + "\n")
+    traj = simulate(policy, target, minutes=3.0, seed=seed)
+    traj.to_csv(folder / "run.csv")
+    plots.save(plots.surface(policy), folder / "surface.png")
+    plots.save(plots.trajectory(traj), folder / "trajectory.png")
+    plots.save(plots.geometry(traj, policy.config), folder / "geometry.png")
+    out.write(f"\nWrote {folder}/: policy.npz, policy.bin, run.csv, surface.png, "
+              "trajectory.png, geometry.png\n")
 
 
 def run_main_job(config: Config, samples: int = 2000, seed: int | None = None,
-                 out: TextIO | None = None) -> None:
-    """Runs the main job on ``config``: model samples and their summaries, then the solve of
-    the config's policy and a look at it, written to ``out``."""
+                 out: TextIO | None = None, folder: str | Path | None = None) -> None:
+    """Runs the main job on ``config``: model samples and their summaries; the solve of the
+    config's policy and a look at it; then, with ``folder``, the policy saved and exported,
+    verified, flown in closed loop against the stochastic target beside LGVF, and plotted."""
     import sys
 
     stream = sys.stdout if out is None else out
@@ -148,4 +180,6 @@ def run_main_job(config: Config, samples: int = 2000, seed: int | None = None,
     summarize_cost(config, stream)
     summarize_target(config, samples, s, stream)
     summarize_uav(config, samples, s, stream)
-    summarize_policy(config, s, stream)
+    policy = summarize_policy(config, s, stream)
+    if folder is not None:
+        ship_and_check(policy, Path(folder), s, stream)
