@@ -375,6 +375,33 @@ mod tests {
     }
 
     #[test]
+    fn small_rotations_and_stretches_match_scalar_exactly() {
+        // Near-axis-aligned warps with unequal steps put many lanes on shared rows, exact row
+        // boundaries and the clamped edges; narrow slices put the row ends inside one vector.
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+        for (n1, n2) in [(127, 127), (32, 9), (45, 61), (33, 2)] {
+            let shape = SliceShape::new(n1, n2);
+            let src: Vec<f32> = (0..n1 * n2).map(|_| rng.random::<f32>()).collect();
+            for trial in 0..400 {
+                let th: f64 = rng.random_range(-0.12..0.12) * (trial % 4) as f64;
+                let (s, c) = th.sin_cos();
+                let k: f64 = [1.0, 0.5, 2.0, 1.25][trial % 4];
+                let off = [n1 as f64, n2 as f64].map(|n| rng.random_range(-0.3 * n..0.3 * n));
+                let w = Warp::from_affine([[c * k, s], [-s * k, c]], off);
+                let mut want = vec![0.0f32; shape.stride * n2];
+                accumulate(SimdPath::Scalar, &w, &src, &mut want, shape, 0..n2);
+                for path in [SimdPath::Avx2, SimdPath::Avx512] {
+                    if path.is_available() {
+                        let mut got = vec![0.0f32; shape.stride * n2];
+                        accumulate(path, &w, &src, &mut got, shape, 0..n2);
+                        assert_eq!(got, want, "{path:?} differs from scalar ({n1}×{n2}, {w:?})");
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
     fn identity_warp_copies_the_slice() {
         let shape = SliceShape::new(7, 3);
         let src: Vec<f32> = (0..21).map(|i| i as f32).collect();
