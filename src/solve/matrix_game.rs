@@ -2,16 +2,20 @@
 //! a row (m ≤ 3), the maximizer (target) a column (n ≤ 9).
 //!
 //! First the pure saddle test of eq. (21): if min_i max_j G_ij = max_j min_i G_ij, the pure
-//! strategies of eqs (22)–(23) are an equilibrium. Otherwise support enumeration: for supports
-//! S (rows) and C (columns) of equal size s = 2, 3, the equalizing strategies on S and C are an
-//! equilibrium when both are non-negative and no pure reply does better; the first such pair in
-//! enumeration order is taken. Degenerate games can lack an equal-size equilibrium; then each
-//! player's optimal mixed strategy is found by vertex enumeration of its linear program: an optimal strategy of the row player
-//! of min_α max_j (αᵀG)_j exists with a support S of size s ≤ min(m, n, 3) that equalizes s
-//! columns C, so every (S, C) pair with |S| = |C| = s gives a candidate (solve s equations),
-//! feasible candidates are scored by the true objective, and the best wins (first in enumeration
-//! order on exact ties). The column player is the row player of −Gᵀ. With m ≤ 3 this is exact up
-//! to rounding and costs a few hundred tiny candidates per game.
+//! strategies of eqs (22)–(23) are an equilibrium. Otherwise the game's linear program is solved
+//! by the simplex method on a dense tableau ([`simplex`]): the maximizer of G is the minimizer of
+//! A = (max G − G)/span + 1, whose entries lie in [1, 2], and for the column player of such an A
+//! the program max Σy s.t. Ay ≤ 1, y ≥ 0 gives the strategy β = y*/Σy* (its value is 1/Σy*),
+//! and its dual prices, scaled the same way, the row player's α. Bland's rule
+//! (smallest index enters, smallest basic index leaves on ties) makes it terminate on the
+//! degenerate games as well; with m ≤ 3 constraints it takes a handful of pivots. Should it ever
+//! stop without an optimal tableau (a pivot limit guards against rounding), each player's optimal
+//! strategy is found instead by vertex enumeration of its linear program ([`row_player`]): an
+//! optimal strategy of the row player of min_α max_j (αᵀG)_j exists with a support S of size
+//! s ≤ min(m, n, 3) that equalizes s columns C, so every (S, C) pair with |S| = |C| = s gives a
+//! candidate (solve s equations), feasible candidates are scored by the true objective, and the
+//! best wins (first in enumeration order on exact ties). The column player is the row player of
+//! −Gᵀ. Both methods are exact up to rounding.
 
 /// Most rows (minimizer actions) of a game: |U(φ)| ≤ 3.
 pub const MAX_ROWS: usize = 3;
@@ -74,23 +78,39 @@ pub fn solve(g: &[f64], m: usize, n: usize) -> GameSolution {
             pure: true,
         };
     }
-    if let Some((alpha, beta)) = support_enumeration(g, m, n) {
-        row[..m].copy_from_slice(&alpha[..m]);
-        col[..n].copy_from_slice(&beta[..n]);
-        let mut a9 = [0.0; MAX_COLS];
-        a9[..m].copy_from_slice(&alpha[..m]);
-        let value = objective(g, m, n, &a9);
-        let lower = (0..m)
-            .map(|i| (0..n).map(|j| g[i * n + j] * beta[j]).sum::<f64>())
-            .fold(f64::INFINITY, f64::min);
-        return GameSolution {
-            value,
-            lower_value: lower,
-            row,
-            col,
-            pure: false,
-        };
+    if let Some((alpha, beta)) = simplex(g, m, n) {
+        return mixed_solution(g, m, n, &alpha, &beta);
     }
+    fallback(g, m, n)
+}
+
+/// The solution for the strategies `alpha` and `beta`: the value each guarantees, computed from
+/// G itself.
+fn mixed_solution(
+    g: &[f64],
+    m: usize,
+    n: usize,
+    alpha: &[f64; MAX_ROWS],
+    beta: &[f64; MAX_COLS],
+) -> GameSolution {
+    let mut a9 = [0.0; MAX_COLS];
+    a9[..m].copy_from_slice(&alpha[..m]);
+    let lower = (0..m)
+        .map(|i| (0..n).map(|j| g[i * n + j] * beta[j]).sum::<f64>())
+        .fold(f64::INFINITY, f64::min);
+    GameSolution {
+        value: objective(g, m, n, &a9),
+        lower_value: lower,
+        row: *alpha,
+        col: *beta,
+        pure: false,
+    }
+}
+
+/// Vertex enumeration of both players' programs (see the module documentation).
+fn fallback(g: &[f64], m: usize, n: usize) -> GameSolution {
+    let mut row = [0.0; MAX_ROWS];
+    let mut col = [0.0; MAX_COLS];
     let mut h = [0.0; MAX_ROWS * MAX_COLS];
     let (alpha, value) = row_player(g, m, n);
     // The maximizer of min_i (Gβ)_i is the row player of H = −Gᵀ (n × m).
@@ -111,103 +131,97 @@ pub fn solve(g: &[f64], m: usize, n: usize) -> GameSolution {
     }
 }
 
-/// Equal-size support enumeration (s = 2, 3): the first (S, C) whose equalizing strategies are
-/// non-negative and best replies to each other. None when no such pair exists (degenerate).
-fn support_enumeration(
-    g: &[f64],
-    m: usize,
-    n: usize,
-) -> Option<([f64; MAX_ROWS], [f64; MAX_COLS])> {
-    let at = |i: usize, j: usize| g[i * n + j];
-    let scale = g[..m * n]
+/// Largest number of simplex pivots before [`fallback`] takes over. In exact arithmetic Bland's
+/// rule visits no basis twice and there are at most C(12, 3) = 220, so only rounding can reach
+/// this.
+const MAX_PIVOTS: usize = 256;
+/// Reduced costs and pivot elements within this of zero count as zero (tableau entries are of
+/// order one: A is scaled to [1, 2]).
+const PIVOT_TOL: f64 = 1e-12;
+
+/// The mixed equilibrium by the simplex method (see the module documentation). None if the
+/// pivot limit is reached or the result is not a pair of strategies (rounding trouble).
+fn simplex(g: &[f64], m: usize, n: usize) -> Option<([f64; MAX_ROWS], [f64; MAX_COLS])> {
+    const W: usize = MAX_COLS + MAX_ROWS + 1;
+    let (lo, hi) = g[..m * n]
         .iter()
-        .fold(0.0f64, |s, x| s.max(x.abs()))
-        .max(1.0);
-    let tol = 1e-12 * scale;
-    // No pure reply beats v: every column against α, every row against β (on its support).
-    let check = |alpha: &[f64; MAX_ROWS], cols: &[usize], beta: &[f64], v: f64| {
-        (0..n).all(|j| (0..m).map(|i| alpha[i] * at(i, j)).sum::<f64>() <= v + tol)
-            && (0..m).all(|i| {
-                cols.iter()
-                    .zip(beta)
-                    .map(|(&j, &b)| at(i, j) * b)
-                    .sum::<f64>()
-                    >= v - tol
-            })
-    };
-    if m >= 2 && n >= 2 {
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        });
+    let span = hi - lo;
+    if !(span > 0.0 && span.is_finite()) {
+        return None;
+    }
+    // Columns: y_0..y_{n−1}, slacks s_0..s_{m−1}, right-hand side. Rows: m constraints, then the
+    // objective row (reduced costs; its right-hand side is Σy).
+    let rhs = n + m;
+    let mut t = [[0.0f64; W]; MAX_ROWS + 1];
+    for i in 0..m {
+        for j in 0..n {
+            t[i][j] = (hi - g[i * n + j]) / span + 1.0;
+        }
+        t[i][n + i] = 1.0;
+        t[i][rhs] = 1.0;
+    }
+    t[m][..n].fill(-1.0);
+    let mut basis = [0usize; MAX_ROWS];
+    for (i, b) in basis.iter_mut().enumerate().take(m) {
+        *b = n + i;
+    }
+    let mut optimal = false;
+    for _ in 0..MAX_PIVOTS {
+        let Some(e) = (0..rhs).find(|&j| t[m][j] < -PIVOT_TOL) else {
+            optimal = true;
+            break;
+        };
+        let mut leave: Option<(usize, f64)> = None;
         for i in 0..m {
-            for k in i + 1..m {
-                // β on {c, d} equalizes rows i and k only if δ_c = G_ic − G_kc and δ_d have
-                // opposite signs (t ∈ [0, 1] below), so only those pairs are tried.
-                let delta: [f64; MAX_COLS] =
-                    std::array::from_fn(|j| if j < n { at(i, j) - at(k, j) } else { 0.0 });
-                for c in 0..n {
-                    for d in c + 1..n {
-                        if delta[c] * delta[d] > 0.0 {
-                            continue;
-                        }
-                        let den = delta[c] - delta[d];
-                        if den == 0.0 {
-                            continue;
-                        }
-                        // β_c = t equalizes rows i and k; α_i = u equalizes columns c and d.
-                        let t = -delta[d] / den;
-                        let u = (at(k, d) - at(k, c)) / den;
-                        if !(0.0..=1.0).contains(&t) || !(0.0..=1.0).contains(&u) {
-                            continue;
-                        }
-                        let mut alpha = [0.0; MAX_ROWS];
-                        alpha[i] = u;
-                        alpha[k] = 1.0 - u;
-                        let v = u * at(i, c) + (1.0 - u) * at(k, c);
-                        if check(&alpha, &[c, d], &[t, 1.0 - t], v) {
-                            let mut beta = [0.0; MAX_COLS];
-                            beta[c] = t;
-                            beta[d] = 1.0 - t;
-                            return Some((alpha, beta));
-                        }
-                    }
+            if t[i][e] > PIVOT_TOL {
+                let ratio = t[i][rhs] / t[i][e];
+                let better = match leave {
+                    None => true,
+                    Some((r, best)) => ratio < best || (ratio == best && basis[i] < basis[r]),
+                };
+                if better {
+                    leave = Some((i, ratio));
                 }
             }
         }
-    }
-    if m == 3 && n >= 3 {
-        for c in 0..n {
-            for d in c + 1..n {
-                for e in d + 1..n {
-                    let cols = [c, d, e];
-                    // α·(G_c − G_d) = 0, α·(G_c − G_e) = 0, Σα = 1.
-                    let r1 = [0, 1, 2].map(|r| at(r, c) - at(r, d));
-                    let r2 = [0, 1, 2].map(|r| at(r, c) - at(r, e));
-                    let Some(a) = orthogonal_sum_one(r1, r2) else {
-                        continue;
-                    };
-                    if a.iter().any(|&x| !(0.0..=1.0).contains(&x)) {
-                        continue;
-                    }
-                    // (Gβ)_0 = (Gβ)_1 = (Gβ)_2 on the support, Σβ = 1.
-                    let q1 = cols.map(|j| at(0, j) - at(1, j));
-                    let q2 = cols.map(|j| at(0, j) - at(2, j));
-                    let Some(b) = orthogonal_sum_one(q1, q2) else {
-                        continue;
-                    };
-                    if b.iter().any(|&x| !(0.0..=1.0).contains(&x)) {
-                        continue;
-                    }
-                    let v = (0..3).map(|r| a[r] * at(r, c)).sum::<f64>();
-                    if check(&a, &cols, &b, v) {
-                        let mut beta = [0.0; MAX_COLS];
-                        for (slot, &j) in cols.iter().enumerate() {
-                            beta[j] = b[slot];
-                        }
-                        return Some((a, beta));
-                    }
+        // The program is bounded (every entry of A is at least 1), so a leaving row exists
+        // unless rounding says otherwise.
+        let (r, _) = leave?;
+        let p = t[r][e];
+        for x in t[r][..=rhs].iter_mut() {
+            *x /= p;
+        }
+        let pivot_row = t[r];
+        for (i, row) in t.iter_mut().enumerate().take(m + 1) {
+            let f = row[e];
+            if i != r && f != 0.0 {
+                for (x, &y) in row[..=rhs].iter_mut().zip(&pivot_row[..=rhs]) {
+                    *x -= f * y;
                 }
             }
         }
+        basis[r] = e;
     }
-    None
+    let z = t[m][rhs];
+    if !(optimal && z > 0.0 && z.is_finite()) {
+        return None;
+    }
+    let mut beta = [0.0; MAX_COLS];
+    for i in 0..m {
+        if basis[i] < n {
+            beta[basis[i]] = t[i][rhs];
+        }
+    }
+    let mut alpha = [0.0; MAX_ROWS];
+    alpha[..m].copy_from_slice(&t[m][n..n + m]);
+    let rows: [usize; MAX_ROWS] = [0, 1, 2];
+    let cols: [usize; MAX_COLS] = [0, 1, 2, 3, 4, 5, 6, 7, 8];
+    feasible(&mut alpha, &rows[..m])?;
+    feasible(&mut beta, &cols[..n])?;
+    Some((alpha, beta))
 }
 
 /// max_j (αᵀ g)_j for a row strategy α.
@@ -371,6 +385,52 @@ mod tests {
             assert!((s.col[k] - 1.0 / 3.0).abs() < 1e-12);
         }
         assert!(s.value.abs() < 1e-12);
+    }
+
+    /// The largest gain of a pure deviation from (α, β) for either player.
+    fn saddle_gap(g: &[f64], m: usize, n: usize, s: &GameSolution) -> f64 {
+        let up = (0..n)
+            .map(|j| (0..m).map(|i| s.row[i] * g[i * n + j]).sum::<f64>())
+            .fold(f64::NEG_INFINITY, f64::max);
+        let down = (0..m)
+            .map(|i| (0..n).map(|j| g[i * n + j] * s.col[j]).sum::<f64>())
+            .fold(f64::INFINITY, f64::min);
+        up - down
+    }
+
+    #[test]
+    fn simplex_agrees_with_vertex_enumeration() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut mixed = 0;
+        for trial in 0..6000 {
+            let (m, n) = [(3, 9), (2, 9), (3, 3), (2, 2), (3, 5)][trial % 5];
+            let g: Vec<f64> = (0..m * n)
+                .map(|_| match trial % 3 {
+                    0 => rng.random_range(0.0..100.0),
+                    // Few distinct payoffs: ties and degenerate programs.
+                    1 => rng.random_range(0..4) as f64,
+                    _ => rng.random_range(-1e6..1e6),
+                })
+                .collect();
+            let s = solve(&g, m, n);
+            if s.pure {
+                continue;
+            }
+            mixed += 1;
+            assert!(simplex(&g, m, n).is_some(), "simplex gave up on {g:?}");
+            let f = fallback(&g, m, n);
+            let scale = g.iter().fold(1.0f64, |a, x| a.max(x.abs()));
+            assert!((s.value - f.value).abs() <= 1e-12 * scale, "{g:?}");
+            assert!((s.lower_value - s.value).abs() <= 1e-12 * scale, "{g:?}");
+            assert!(saddle_gap(&g, m, n, &s) <= 1e-12 * scale, "{g:?}");
+            for w in s.row[..m].iter().chain(&s.col[..n]) {
+                assert!(*w >= 0.0);
+            }
+            assert!((s.row[..m].iter().sum::<f64>() - 1.0).abs() < 1e-14);
+            assert!((s.col[..n].iter().sum::<f64>() - 1.0).abs() < 1e-14);
+        }
+        assert!(mixed > 1000, "{mixed} mixed games");
     }
 
     #[test]
