@@ -138,3 +138,14 @@ def test_cli_export_and_bad_input(mu: uavtrack.Policy, tmp_path: Path,
     assert sorted(p.name for p in tmp_path.iterdir()) == ["full.npz", "junk.npz", "mu.bin",
                                                          "mu.npz"]
     assert main(["verify", str(src), "--bin", str(out), "--states", "200"]) == 0
+
+
+def test_size_summary_says_larger_when_the_file_is_larger() -> None:
+    from uavtrack.export import ExportReport
+
+    rep = ExportReport(path=Path("g.bin"), format="bin", bytes=2000, n_states=1000, n_stages=1,
+                       bits_per_state=16.0, ratio=0.5)
+    assert "2.0× larger than one byte per state" in rep.summary()
+    small = ExportReport(path=Path("m.bin"), format="bin", bytes=10, n_states=1000, n_stages=1,
+                         bits_per_state=0.08, ratio=100.0)
+    assert "100.0× smaller than one byte per state" in small.summary()

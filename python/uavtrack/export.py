@@ -43,9 +43,11 @@ class ExportReport:
 
     def summary(self) -> str:
         """One line for people."""
+        versus = (f"{self.ratio:.1f}× smaller than" if self.ratio >= 1.0
+                  else f"{1.0 / self.ratio:.1f}× larger than")
         return (f"wrote {self.path} ({self.format}): {self.bytes:,} bytes, "
-                f"{self.bits_per_state:.4f} bits/state, {self.ratio:.1f}× smaller than one "
-                f"byte per state ({self.n_states:,} states × {self.n_stages} stage(s))")
+                f"{self.bits_per_state:.4f} bits/state, {versus} one byte per state "
+                f"({self.n_states:,} states × {self.n_stages} stage(s))")
 
 
 def encode(policy: Policy, *, all_stages: bool = False, values: bool = False

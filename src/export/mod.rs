@@ -101,11 +101,16 @@ pub struct SizeReport {
 impl fmt::Display for SizeReport {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let s = &self.sections;
+        let (factor, versus) = if self.ratio >= 1.0 {
+            (self.ratio, "smaller")
+        } else {
+            (1.0 / self.ratio, "larger")
+        };
         writeln!(
             f,
-            "{} bytes for {} stage(s) of {} states: {:.4} bits/state, {:.1}x smaller than one \
-             byte per state",
-            self.bytes, self.n_stages, self.n_states, self.bits_per_state, self.ratio
+            "{} bytes for {} stage(s) of {} states: {:.4} bits/state, {factor:.1}x {versus} than \
+             one byte per state",
+            self.bytes, self.n_stages, self.n_states, self.bits_per_state
         )?;
         writeln!(
             f,
