@@ -11,7 +11,7 @@ from typing import Any
 
 import pytest
 
-from uavtrack import cli
+from uavtrack import __version__, cli
 from uavtrack.config import Config, load_preset
 
 
@@ -108,3 +108,8 @@ def test_python_dash_m() -> None:
     )
     assert proc.returncode == 0, proc.stderr
     assert "states: 9,032,640" in proc.stdout
+
+
+def test_version(capsys: pytest.CaptureFixture[str]) -> None:
+    assert cli.main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"uavtrack {__version__}"

@@ -608,6 +608,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Optimal roll-command policies for vision-based UAV target tracking "
         "(Quintero & Hespanha).",
     )
+    from uavtrack import __version__
+
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, cmd in COMMANDS.items():
         p = sub.add_parser(name, help=cmd.help, description=cmd.help)
