@@ -15,6 +15,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
+from uavtrack import __version__
 from uavtrack.config import DEFAULT_PRESET, PRESETS, Config, ConfigError, resolve
 
 __all__ = ["COMMANDS", "Command", "build_parser", "main", "print_config"]
@@ -608,8 +609,6 @@ def build_parser() -> argparse.ArgumentParser:
         description="Optimal roll-command policies for vision-based UAV target tracking "
         "(Quintero & Hespanha).",
     )
-    from uavtrack import __version__
-
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, cmd in COMMANDS.items():

@@ -153,19 +153,19 @@ def ship_and_check(policy: Policy, folder: Path, seed: int, out: TextIO) -> None
     folder.mkdir(parents=True, exist_ok=True)
     npz = policy.save(folder / "policy.npz")
     rep = export_policy(policy, folder / "policy.bin")
-    out.write(f"\nSaved {npz}; exported {rep.summary().removeprefix('wrote ')}\n")
-    v = verify(npz, bin=folder / "policy.bin", states=200, seed=seed)
+    out.write(f"\nSaved {npz}\n{rep.summary()}\n")
+    v = verify(npz, bin=rep.path, states=200, seed=seed)
     out.write("\n" + v.table() + "\n")
     target = StochasticTarget()
     ev = evaluate([policy, baselines.LGVF()], target, minutes=3.0, runs=3, seed=seed)
     out.write("\n" + ev.table7() + "\n")
     traj = simulate(policy, target, minutes=3.0, seed=seed)
-    traj.to_csv(folder / "run.csv")
-    plots.save(plots.surface(policy), folder / "surface.png")
-    plots.save(plots.trajectory(traj), folder / "trajectory.png")
-    plots.save(plots.geometry(traj, policy.config), folder / "geometry.png")
-    out.write(f"\nWrote {folder}/: policy.npz, policy.bin, run.csv, surface.png, "
-              "trajectory.png, geometry.png\n")
+    written = [npz, rep.path, folder / "run.csv"]
+    traj.to_csv(written[-1])
+    for name, fig in (("surface", plots.surface(policy)), ("trajectory", plots.trajectory(traj)),
+                      ("geometry", plots.geometry(traj, policy.config))):
+        written.append(plots.save(fig, folder / f"{name}.png"))
+    out.write(f"\nWrote {folder}/: {', '.join(Path(p).name for p in written)}\n")
 
 
 def run_main_job(config: Config, samples: int = 2000, seed: int | None = None,

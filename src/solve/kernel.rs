@@ -383,7 +383,8 @@ mod tests {
             let shape = SliceShape::new(n1, n2);
             let src: Vec<f32> = (0..n1 * n2).map(|_| rng.random::<f32>()).collect();
             for trial in 0..400 {
-                let th: f64 = rng.random_range(-0.12..0.12) * (trial % 4) as f64;
+                // Angle scale 0, 1, 2 crossed with the four stretches below.
+                let th: f64 = rng.random_range(-0.12..0.12) * ((trial / 4) % 3) as f64;
                 let (s, c) = th.sin_cos();
                 let k: f64 = [1.0, 0.5, 2.0, 1.25][trial % 4];
                 let off = [n1 as f64, n2 as f64].map(|n| rng.random_range(-0.3 * n..0.3 * n));

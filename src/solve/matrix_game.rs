@@ -217,10 +217,9 @@ fn simplex(g: &[f64], m: usize, n: usize) -> Option<([f64; MAX_ROWS], [f64; MAX_
     }
     let mut alpha = [0.0; MAX_ROWS];
     alpha[..m].copy_from_slice(&t[m][n..n + m]);
-    let rows: [usize; MAX_ROWS] = [0, 1, 2];
-    let cols: [usize; MAX_COLS] = [0, 1, 2, 3, 4, 5, 6, 7, 8];
-    feasible(&mut alpha, &rows[..m])?;
-    feasible(&mut beta, &cols[..n])?;
+    let index: [usize; MAX_COLS] = std::array::from_fn(|k| k);
+    feasible(&mut alpha, &index[..m])?;
+    feasible(&mut beta, &index[..n])?;
     Some((alpha, beta))
 }
 
