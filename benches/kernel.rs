@@ -1,6 +1,9 @@
 //! Throughput of the gather kernel on a paper-size slice (127 × 127), every available path, in
 //! one run: `cargo bench --bench kernel`. Prints sample-lookups per second and the ratio to the
-//! scalar path.
+//! scalar path; on an AVX-512 CPU also the gather ceiling: the same gathers, accumulation and
+//! memory traffic with the per-lane index arithmetic taken out (each sample's source indices of
+//! one row, computed beforehand and shifted by whole rows), which bounds what any faster index
+//! computation could gain.
 
 use rand::{Rng, SeedableRng};
 use std::time::Instant;
@@ -31,30 +34,126 @@ fn main() {
         .collect();
     samples.sort_by_key(|s| s.0);
     let mut acc = vec![0.0f32; shape.stride * 127];
-    let mut scalar_rate = None;
+    // Each contender sweeps all samples over the whole slice once per call.
+    let mut contenders: Vec<(&str, Box<dyn FnMut(&mut [f32])>)> = Vec::new();
     for path in [SimdPath::Scalar, SimdPath::Avx2, SimdPath::Avx512] {
         if !path.is_available() {
             println!("{:>7}: not available on this CPU", path.name());
             continue;
         }
-        let reps = if path == SimdPath::Scalar { 2 } else { 10 };
-        let t = Instant::now();
-        for _ in 0..reps {
-            for (ns, w) in &samples {
-                for r0 in (0..127).step_by(8) {
-                    let rows = r0..(r0 + 8).min(127);
-                    accumulate(path, w, &v[ns * p..(ns + 1) * p], &mut acc, shape, rows);
-                }
-            }
-        }
-        let rate = (reps * samples.len() * p) as f64 / t.elapsed().as_secs_f64();
-        let base = *scalar_rate.get_or_insert(rate);
-        println!(
-            "{:>7}: {:.3e} lookups/s on one thread ({:.2}x scalar)",
+        let (v, samples) = (&v, &samples);
+        contenders.push((
             path.name(),
-            rate,
+            Box::new(move |acc: &mut [f32]| {
+                for (ns, w) in samples {
+                    for r0 in (0..127).step_by(8) {
+                        let rows = r0..(r0 + 8).min(127);
+                        accumulate(path, w, &v[ns * p..(ns + 1) * p], acc, shape, rows);
+                    }
+                }
+            }),
+        ));
+    }
+    #[cfg(target_arch = "x86_64")]
+    if SimdPath::Avx512.is_available() {
+        // Each sample's source indices of row 63 (the centre row), so that shifts by ±63 rows
+        // reach every row; clamped into the slice as the kernel's are.
+        let probe: Vec<f32> = (0..p).map(|i| i as f32).collect();
+        let rows: Vec<Vec<i32>> = samples
+            .iter()
+            .map(|(_, w)| {
+                let mut a = vec![0.0f32; shape.stride * 127];
+                accumulate(SimdPath::Scalar, w, &probe, &mut a, shape, 63..64);
+                a[63 * shape.stride..64 * shape.stride]
+                    .iter()
+                    .map(|&x| x as i32 - 63 * 127)
+                    .collect()
+            })
+            .collect();
+        let (v, samples) = (&v, &samples);
+        contenders.push((
+            "ceiling",
+            Box::new(move |acc: &mut [f32]| {
+                for ((ns, _), row) in samples.iter().zip(&rows) {
+                    for r0 in (0..127).step_by(8) {
+                        // SAFETY: AVX-512F is available (checked above); indices are clamped
+                        // into the slice, and `acc` holds 127 rows of `shape.stride` lanes.
+                        unsafe {
+                            ceiling::gather_rows(&v[ns * p..(ns + 1) * p], row, acc, shape, r0)
+                        };
+                    }
+                }
+            }),
+        ));
+    }
+    // Interleaved rounds, best round per contender: this machine's speed drifts between runs.
+    let mut best = vec![0.0f64; contenders.len()];
+    for _ in 0..5 {
+        for ((name, run), best) in contenders.iter_mut().zip(&mut best) {
+            let reps = if *name == "scalar" { 1 } else { 4 };
+            let t = Instant::now();
+            for _ in 0..reps {
+                run(&mut acc);
+            }
+            *best = best.max((reps * samples.len() * p) as f64 / t.elapsed().as_secs_f64());
+        }
+    }
+    let base = best[0];
+    for ((name, _), rate) in contenders.iter().zip(&best) {
+        let note = if *name == "ceiling" {
+            " (avx512 gathers of precomputed indices)"
+        } else {
+            ""
+        };
+        println!(
+            "{name:>7}: {rate:.3e} lookups/s on one thread ({:.2}x scalar){note}",
             rate / base
         );
     }
+    if let (Some(k), Some(c)) = (
+        contenders.iter().position(|c| c.0 == "avx512"),
+        contenders.iter().position(|c| c.0 == "ceiling"),
+    ) {
+        println!(
+            " avx512 kernel at {:.0} % of the gather ceiling",
+            100.0 * best[k] / best[c]
+        );
+    }
     std::hint::black_box(&acc);
+}
+
+#[cfg(target_arch = "x86_64")]
+mod ceiling {
+    use std::arch::x86_64::*;
+    use uavtrack::solve::kernel::SliceShape;
+
+    /// Rows r0..r0+8 (at most 127) of `acc` += src[clamp(row[c] + (r − 63)·127)]: per 16 lanes
+    /// one gather, one accumulator load, add and store, as in the kernel, and three integer
+    /// operations for the index where the kernel has ten.
+    #[target_feature(enable = "avx512f")]
+    pub unsafe fn gather_rows(
+        src: &[f32],
+        row: &[i32],
+        acc: &mut [f32],
+        shape: SliceShape,
+        r0: usize,
+    ) {
+        for r in r0..(r0 + 8).min(127) {
+            let shift = _mm512_set1_epi32((r as i32 - 63) * 127);
+            let out = acc.as_mut_ptr().add(r * shape.stride);
+            let mut c = 0;
+            while c < shape.stride {
+                let i =
+                    _mm512_add_epi32(_mm512_loadu_si512(row.as_ptr().add(c) as *const _), shift);
+                let i = _mm512_max_epi32(
+                    _mm512_min_epi32(i, _mm512_set1_epi32(127 * 127 - 1)),
+                    _mm512_setzero_si512(),
+                );
+                let g = _mm512_i32gather_ps::<4>(i, src.as_ptr());
+                let q = out.add(c);
+                _mm512_storeu_ps(q, _mm512_add_ps(_mm512_loadu_ps(q), g));
+                c += 16;
+            }
+        }
+    }
 }
