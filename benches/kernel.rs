@@ -9,6 +9,9 @@ use rand::{Rng, SeedableRng};
 use std::time::Instant;
 use uavtrack::solve::kernel::{accumulate, SimdPath, SliceShape, Warp};
 
+/// One contender: adds every sample's warped slice into the accumulators once.
+type Sweep<'a> = Box<dyn FnMut(&mut [f32]) + 'a>;
+
 fn main() {
     let shape = SliceShape::new(127, 127);
     let p = 127 * 127;
@@ -35,7 +38,7 @@ fn main() {
     samples.sort_by_key(|s| s.0);
     let mut acc = vec![0.0f32; shape.stride * 127];
     // Each contender sweeps all samples over the whole slice once per call.
-    let mut contenders: Vec<(&str, Box<dyn FnMut(&mut [f32])>)> = Vec::new();
+    let mut contenders: Vec<(&str, Sweep)> = Vec::new();
     for path in [SimdPath::Scalar, SimdPath::Avx2, SimdPath::Avx512] {
         if !path.is_available() {
             println!("{:>7}: not available on this CPU", path.name());
