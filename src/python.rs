@@ -221,17 +221,30 @@ fn target_action_set<'py>(
     array2(py, pairs)
 }
 
+/// Builds a parameter struct of `f64` fields from a dict whose keys are the field names; a
+/// missing key is an error naming the section and the key.
+macro_rules! params_from_dict {
+    ($d:expr, $what:literal, $($ty:ident)::+ { $($field:ident),+ $(,)? }) => {
+        $($ty)::+ {
+            $($field: dict_f64($d, $what, stringify!($field))?),+
+        }
+    };
+}
+
 fn stochastic_target(kw: &Bound<'_, PyDict>) -> PyResult<StochasticTargetParams> {
-    let get = |k: &str| dict_f64(kw, "target", k);
-    Ok(StochasticTargetParams {
-        accel_std: get("accel_std")?,
-        max_speed: get("max_speed")?,
-        sigma_bar: get("sigma_bar")?,
-        sigma_f: get("sigma_f")?,
-        nu1: get("nu1")?,
-        nu2: get("nu2")?,
-        min_turn_radius: get("min_turn_radius")?,
-    })
+    Ok(params_from_dict!(
+        kw,
+        "target",
+        StochasticTargetParams {
+            accel_std,
+            max_speed,
+            sigma_bar,
+            sigma_f,
+            nu1,
+            nu2,
+            min_turn_radius
+        }
+    ))
 }
 
 /// Section 3.3: the turn-rate standard deviation h(ν) (rad/s) at normalized speeds ν.
@@ -494,15 +507,18 @@ impl PyStochasticSolver {
         samples: usize,
         seed: u64,
     ) -> PyResult<Self> {
-        let u = |k: &str| dict_f64(uav, "uav", k);
         let inner = StochasticProblem {
             grid: grid_of(axes)?,
             cost: cost_params(cost)?,
-            uav: uav::StochasticUavParams {
-                airspeed_mean: u("airspeed_mean")?,
-                airspeed_std: u("airspeed_std")?,
-                gravity: u("gravity")?,
-            },
+            uav: params_from_dict!(
+                uav,
+                "uav",
+                uav::StochasticUavParams {
+                    airspeed_mean,
+                    airspeed_std,
+                    gravity
+                }
+            ),
             target: stochastic_target(target)?,
             library: library.inner.clone(),
             roll_step,
@@ -661,16 +677,19 @@ struct PyGameSolver {
 }
 
 fn cost_params(cost: &Bound<'_, PyDict>) -> PyResult<CostParams> {
-    let c = |k: &str| dict_f64(cost, "cost", k);
-    Ok(CostParams {
-        azimuth_lo: c("azimuth_lo")?,
-        azimuth_hi: c("azimuth_hi")?,
-        lambda1: c("lambda1")?,
-        lambda2: c("lambda2")?,
-        lambda3: c("lambda3")?,
-        elevation_ref: c("elevation_ref")?,
-        altitude: c("altitude")?,
-    })
+    Ok(params_from_dict!(
+        cost,
+        "cost",
+        CostParams {
+            azimuth_lo,
+            azimuth_hi,
+            lambda1,
+            lambda2,
+            lambda3,
+            elevation_ref,
+            altitude
+        }
+    ))
 }
 
 #[pymethods]
@@ -688,21 +707,27 @@ impl PyGameSolver {
         roll_step: f64,
         period: f64,
     ) -> PyResult<Self> {
-        let u = |k: &str| dict_f64(uav, "uav", k);
-        let t = |k: &str| dict_f64(target, "target", k);
         let inner = GameProblem {
             grid: grid_of(axes)?,
             cost: cost_params(cost)?,
-            uav: uav::UavParams {
-                airspeed: u("airspeed")?,
-                gravity: u("gravity")?,
-                roll_rate: u("roll_rate")?,
-            },
-            target: target::GameTargetParams {
-                max_speed: t("max_speed")?,
-                max_accel: t("max_accel")?,
-                max_turn_rate: t("max_turn_rate")?,
-            },
+            uav: params_from_dict!(
+                uav,
+                "uav",
+                uav::UavParams {
+                    airspeed,
+                    gravity,
+                    roll_rate
+                }
+            ),
+            target: params_from_dict!(
+                target,
+                "target",
+                target::GameTargetParams {
+                    max_speed,
+                    max_accel,
+                    max_turn_rate
+                }
+            ),
             roll_step,
             period,
         };
