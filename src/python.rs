@@ -106,31 +106,15 @@ fn line_of_sight<'py>(
     Ok((array1(py, az), array1(py, el), array1(py, rho)))
 }
 
-/// Eq. (11): (N, 4) columns g, g1, g2, g3 for ζ (N, 5).
+/// Eq. (11): (N, 4) columns g, g1, g2, g3 for ζ (N, 5), with the cost parameters `cost`.
 #[pyfunction]
-#[pyo3(signature = (zeta, *, azimuth_lo, azimuth_hi, lambda1, lambda2, lambda3, elevation_ref, altitude))]
-#[allow(clippy::too_many_arguments)]
 fn cost_terms<'py>(
     py: Python<'py>,
     zeta: PyReadonlyArray2<f64>,
-    azimuth_lo: f64,
-    azimuth_hi: f64,
-    lambda1: f64,
-    lambda2: f64,
-    lambda3: f64,
-    elevation_ref: f64,
-    altitude: f64,
+    cost: &Bound<'_, PyDict>,
 ) -> PyResult<Arr2<'py>> {
     let z = rows::<5>("zeta", &zeta)?;
-    let p = CostParams {
-        azimuth_lo,
-        azimuth_hi,
-        lambda1,
-        lambda2,
-        lambda3,
-        elevation_ref,
-        altitude,
-    };
+    let p = cost_params(cost)?;
     let out = py.detach(|| batch::costs(&z, &p));
     Ok(array2(py, out))
 }

@@ -88,7 +88,9 @@ def line_of_sight(zeta: ArrayLike, altitude: float) -> tuple[Array, Array, Array
     return _core.line_of_sight(as_rows(zeta, 5, "zeta"), float(altitude))
 
 
-def _cost_kwargs(config: Config) -> dict[str, float]:
+def cost_params(config: Config) -> dict[str, float]:
+    """The cost parameters of eqs (11)–(12) as the Rust layer takes them (angles in rad, the
+    altitude in m, the weights λ1–λ3 as configured)."""
     c = config.cost
     return {
         "azimuth_lo": c.azimuth_lo,
@@ -103,7 +105,7 @@ def _cost_kwargs(config: Config) -> dict[str, float]:
 
 def cost_terms(zeta: ArrayLike, config: Config) -> dict[str, Array]:
     """Eqs (11)–(12): g and its terms g1 (azimuth), g2 (elevation), g3 (distance) for ζ (N, 5)."""
-    t = _core.cost_terms(as_rows(zeta, 5, "zeta"), **_cost_kwargs(config))
+    t = _core.cost_terms(as_rows(zeta, 5, "zeta"), cost_params(config))
     return {"g": t[:, 0], "g1": t[:, 1], "g2": t[:, 2], "g3": t[:, 3]}
 
 

@@ -22,20 +22,13 @@ SIMD_ENV = "UAVTRACK_SIMD"
 """Environment variable forcing the kernel path: auto (default), avx512, avx2 or scalar."""
 
 
-def _cost(config: Config) -> dict[str, float]:
-    c = config.cost
-    return {"azimuth_lo": c.azimuth_lo, "azimuth_hi": c.azimuth_hi, "lambda1": c.lambda1,
-            "lambda2": c.lambda2, "lambda3": c.lambda3, "elevation_ref": c.elevation_ref,
-            "altitude": config.uav.altitude}
-
-
 def stochastic_solver(config: Config, seed: int | None = None) -> _core.StochasticSolver:
     """The Rust solver of eqs (25)–(27) for ``config`` (a stochastic-model config)."""
     s = config.seed if seed is None else seed
     u = config.uav
     return _core.StochasticSolver(
         config.axes_si(),
-        cost=_cost(config),
+        cost=model.cost_params(config),
         uav={"airspeed_mean": u.airspeed, "airspeed_std": u.airspeed_std, "gravity": u.gravity},
         target=model.target_params(config),
         library=model.roll_library(config, seed=s),
@@ -51,7 +44,7 @@ def game_solver(config: Config) -> _core.GameSolver:
     u, t = config.uav, config.target
     return _core.GameSolver(
         config.axes_si(),
-        cost=_cost(config),
+        cost=model.cost_params(config),
         uav={"airspeed": u.airspeed, "gravity": u.gravity, "roll_rate": u.roll_rate},
         target={"max_speed": t.max_speed, "max_accel": t.max_accel,
                 "max_turn_rate": t.max_turn_rate},
