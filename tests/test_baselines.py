@@ -11,23 +11,12 @@ import numpy as np
 import pytest
 
 import uavtrack
+from quick import QUICK
 from uavtrack import cli, sim, targets
 from uavtrack.baselines import LGVF, ConstantBank, standoff_sweep
 from uavtrack.evaluate import ProgressLine, evaluate
 
-QUICK = uavtrack.load_preset("quick-stochastic").with_overrides({"solver": {"horizon": 4}})
-QUICK_GAME = uavtrack.load_preset("quick-game").with_overrides({"solver": {"horizon": 4}})
 QUIET = sim.TruthModel(roll_noise_deg=0.0, airspeed_std=0.0)
-
-
-@pytest.fixture(scope="module")
-def mu() -> uavtrack.Policy:
-    return uavtrack.solve(QUICK, progress=False)
-
-
-@pytest.fixture(scope="module")
-def gamma() -> uavtrack.Policy:
-    return uavtrack.solve(QUICK_GAME, progress=False)
 
 
 class Still(targets.TargetModel):

@@ -10,31 +10,19 @@ import numpy as np
 import pytest
 
 import uavtrack
+from quick import QUICK, QUICK_GAME
 from uavtrack import _core
 from uavtrack.cli import main
 from uavtrack.export import PROB_UNIT, check_binary, export_policy, open_binary
 from uavtrack.policy import MIXED
 
-STOCH = uavtrack.load_preset("quick-stochastic").with_overrides({"solver": {"horizon": 4}})
-GAME = uavtrack.load_preset("quick-game").with_overrides({"solver": {"horizon": 3}})
-
-
-@pytest.fixture(scope="module")
-def mu() -> uavtrack.Policy:
-    return uavtrack.solve(STOCH, progress=False, all_stages=True)
-
-
-@pytest.fixture(scope="module")
-def gamma() -> uavtrack.Policy:
-    return uavtrack.solve(GAME, progress=False)
-
 
 def test_every_grid_state_round_trips(mu: uavtrack.Policy, tmp_path: Path) -> None:
     r = export_policy(mu, tmp_path / "mu.bin")
     assert r.bytes == (tmp_path / "mu.bin").stat().st_size
-    assert r.ratio == pytest.approx(STOCH.n_states / r.bytes)
+    assert r.ratio == pytest.approx(QUICK.n_states / r.bytes)
     b = open_binary(tmp_path / "mu.bin")
-    flat = np.arange(STOCH.n_states, dtype=np.uint32)
+    flat = np.arange(QUICK.n_states, dtype=np.uint32)
     cmd, probs = b.lookup_flat(flat)
     assert np.array_equal(cmd, mu.mu[0])
     assert np.array_equal(probs.argmax(axis=1), mu.mu[0])
@@ -53,7 +41,7 @@ def test_continuous_states_agree_with_query(mu: uavtrack.Policy, tmp_path: Path)
     got = np.asarray(b.commands, dtype=np.float64)[cmd]
     want = mu.query(zeta)
     # The reader quantizes in f32: it may differ only within ~1e-4 steps of a rounding boundary.
-    si = STOCH.axes_si()
+    si = QUICK.axes_si()
     near = np.zeros(n, dtype=bool)
     for d, (start, step, _, _) in enumerate(si):
         frac = ((zeta[:, d] - start) / step + 0.5) % 1.0
@@ -67,7 +55,7 @@ def test_all_stages_and_values(mu: uavtrack.Policy, tmp_path: Path) -> None:
     assert r.n_stages == 4
     b = open_binary(tmp_path / "all.bin")
     assert b.stages == [0, 1, 2, 3]
-    flat = np.arange(STOCH.n_states, dtype=np.uint32)
+    flat = np.arange(QUICK.n_states, dtype=np.uint32)
     for slot in range(4):
         cmd, _ = b.lookup_flat(flat, slot)
         assert np.array_equal(cmd, mu.mu[slot])
@@ -81,7 +69,7 @@ def test_game_policy_mixed_within_bound(gamma: uavtrack.Policy, tmp_path: Path) 
     assert r.format == "bin"
     b = open_binary(tmp_path / "g.bin")
     assert b.has_mixed
-    flat = np.arange(GAME.n_states, dtype=np.uint32)
+    flat = np.arange(QUICK_GAME.n_states, dtype=np.uint32)
     cmd, probs = b.lookup_flat(flat)
     assert np.array_equal(cmd, gamma.mu[0])
     mixed = gamma.mu[0] == MIXED

@@ -12,22 +12,11 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import uavtrack
+from quick import QUICK, QUICK_GAME
 from uavtrack import cli, model, sim, targets
 from uavtrack.baselines import ConstantBank
 
-QUICK = uavtrack.load_preset("quick-stochastic").with_overrides({"solver": {"horizon": 4}})
-QUICK_GAME = uavtrack.load_preset("quick-game").with_overrides({"solver": {"horizon": 4}})
 QUIET = sim.TruthModel(roll_noise_deg=0.0, airspeed_std=0.0)
-
-
-@pytest.fixture(scope="module")
-def mu() -> uavtrack.Policy:
-    return uavtrack.solve(QUICK, progress=False)
-
-
-@pytest.fixture(scope="module")
-def gamma() -> uavtrack.Policy:
-    return uavtrack.solve(QUICK_GAME, progress=False)
 
 
 class Still(targets.TargetModel):

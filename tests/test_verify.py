@@ -12,19 +12,6 @@ import uavtrack
 from uavtrack.cli import main
 from uavtrack.verify import verify
 
-STOCH = uavtrack.load_preset("quick-stochastic").with_overrides({"solver": {"horizon": 4}})
-GAME = uavtrack.load_preset("quick-game").with_overrides({"solver": {"horizon": 3}})
-
-
-@pytest.fixture(scope="module")
-def mu() -> uavtrack.Policy:
-    return uavtrack.solve(STOCH, progress=False, all_stages=True)
-
-
-@pytest.fixture(scope="module")
-def gamma() -> uavtrack.Policy:
-    return uavtrack.solve(GAME, progress=False)
-
 
 def _replace(p: uavtrack.Policy, **kw) -> uavtrack.Policy:
     fields = {"config": p.config, "seed": p.seed, "mu": p.mu, "values": p.values,
