@@ -60,6 +60,19 @@ fn array1<'py>(py: Python<'py>, v: Vec<f64>) -> Arr1<'py> {
     Array1::from_vec(v).into_pyarray(py)
 }
 
+/// Sets `dict[prefix + field]` to the 1-D float array of `field` over the records `rows`, for
+/// each named field.
+macro_rules! field_columns {
+    ($py:expr, $dict:expr, $prefix:literal, $rows:expr, [$($field:ident),+ $(,)?]) => {
+        $(
+            $dict.set_item(
+                concat!($prefix, stringify!($field)),
+                array1($py, $rows.iter().map(|s| s.$field).collect()),
+            )?;
+        )+
+    };
+}
+
 /// Eqs (9)–(10): ζ (N, 5) from UAV states (N, 4) [x, y, ψ_a, φ] and target states (N, 4)
 /// [x, y, ψ_g, v].
 #[pyfunction]
@@ -263,14 +276,13 @@ fn sample_target<'py>(
         .detach(|| with_threads(threads, || batch::sample_targets(&v, &p, period, seed)))
         .map_err(to_py)?;
     let d = PyDict::new(py);
-    let col = |f: fn(&target::TargetSample) -> f64| out.iter().map(f).collect::<Vec<_>>();
-    d.set_item("dx", array1(py, col(|s| s.dx)))?;
-    d.set_item("dy", array1(py, col(|s| s.dy)))?;
-    d.set_item("dpsi", array1(py, col(|s| s.dpsi)))?;
-    d.set_item("v_next", array1(py, col(|s| s.v_next)))?;
-    d.set_item("accel", array1(py, col(|s| s.accel)))?;
-    d.set_item("turn_rate_raw", array1(py, col(|s| s.turn_rate_raw)))?;
-    d.set_item("turn_rate", array1(py, col(|s| s.turn_rate)))?;
+    field_columns!(
+        py,
+        d,
+        "",
+        out,
+        [dx, dy, dpsi, v_next, accel, turn_rate_raw, turn_rate]
+    );
     Ok(d)
 }
 
@@ -407,12 +419,7 @@ impl PyRollLibrary {
             .map_err(to_py)?
             .map_err(to_py)?;
         let d = PyDict::new(py);
-        let col = |f: fn(&uav::UavSample) -> f64| out.iter().map(f).collect::<Vec<_>>();
-        d.set_item("dx", array1(py, col(|s| s.dx)))?;
-        d.set_item("dy", array1(py, col(|s| s.dy)))?;
-        d.set_item("dpsi", array1(py, col(|s| s.dpsi)))?;
-        d.set_item("roll_end", array1(py, col(|s| s.roll_end)))?;
-        d.set_item("airspeed", array1(py, col(|s| s.airspeed)))?;
+        field_columns!(py, d, "", out, [dx, dy, dpsi, roll_end, airspeed]);
         Ok(d)
     }
 }
@@ -630,26 +637,11 @@ impl PyStochasticSolver {
             .collect();
         let warps = Array2::from_shape_vec((samples.len(), 6), flat).expect("six columns");
         d.set_item("warp", warps.into_pyarray(py))?;
-        let ucol = |f: fn(&uav::UavSample) -> f64| {
-            samples
-                .iter()
-                .map(|s| f(&uav[s.uav as usize]))
-                .collect::<Vec<_>>()
-        };
-        let tcol = |f: fn(&target::TargetSample) -> f64| {
-            samples
-                .iter()
-                .map(|s| f(&tgt[s.target as usize]))
-                .collect::<Vec<_>>()
-        };
-        d.set_item("uav_dx", array1(py, ucol(|u| u.dx)))?;
-        d.set_item("uav_dy", array1(py, ucol(|u| u.dy)))?;
-        d.set_item("uav_dpsi", array1(py, ucol(|u| u.dpsi)))?;
-        d.set_item("uav_roll_end", array1(py, ucol(|u| u.roll_end)))?;
-        d.set_item("target_dx", array1(py, tcol(|t| t.dx)))?;
-        d.set_item("target_dy", array1(py, tcol(|t| t.dy)))?;
-        d.set_item("target_dpsi", array1(py, tcol(|t| t.dpsi)))?;
-        d.set_item("target_v_next", array1(py, tcol(|t| t.v_next)))?;
+        let uavs: Vec<&uav::UavSample> = samples.iter().map(|s| &uav[s.uav as usize]).collect();
+        let tgts: Vec<&target::TargetSample> =
+            samples.iter().map(|s| &tgt[s.target as usize]).collect();
+        field_columns!(py, d, "uav_", uavs, [dx, dy, dpsi, roll_end]);
+        field_columns!(py, d, "target_", tgts, [dx, dy, dpsi, v_next]);
         Ok(d)
     }
 }
