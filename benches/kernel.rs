@@ -14,7 +14,7 @@ type Sweep<'a> = Box<dyn FnMut(&mut [f32]) + 'a>;
 
 fn main() {
     let shape = SliceShape::new(127, 127);
-    let p = 127 * 127;
+    let p = shape.n1 * shape.n2;
     let slices = 64;
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
     let v: Vec<f32> = (0..p * slices)
@@ -36,7 +36,7 @@ fn main() {
         })
         .collect();
     samples.sort_by_key(|s| s.0);
-    let mut acc = vec![0.0f32; shape.stride * 127];
+    let mut acc = vec![0.0f32; shape.stride * shape.n2];
     // Each contender sweeps all samples over the whole slice once per call.
     let mut contenders: Vec<(&str, Sweep)> = Vec::new();
     for path in [SimdPath::Scalar, SimdPath::Avx2, SimdPath::Avx512] {
@@ -49,8 +49,8 @@ fn main() {
             path.name(),
             Box::new(move |acc: &mut [f32]| {
                 for (ns, w) in samples {
-                    for r0 in (0..127).step_by(8) {
-                        let rows = r0..(r0 + 8).min(127);
+                    for r0 in (0..shape.n2).step_by(8) {
+                        let rows = r0..(r0 + 8).min(shape.n2);
                         accumulate(path, w, &v[ns * p..(ns + 1) * p], acc, shape, rows);
                     }
                 }
@@ -59,17 +59,18 @@ fn main() {
     }
     #[cfg(target_arch = "x86_64")]
     if SimdPath::Avx512.is_available() {
-        // Each sample's source indices of row 63 (the centre row), so that shifts by ±63 rows
-        // reach every row; clamped into the slice as the kernel's are.
+        // Each sample's source indices of the centre row, so that shifts by whole rows reach
+        // every row; clamped into the slice as the kernel's are.
         let probe: Vec<f32> = (0..p).map(|i| i as f32).collect();
+        let mid = ceiling::centre(shape);
         let rows: Vec<Vec<i32>> = samples
             .iter()
             .map(|(_, w)| {
-                let mut a = vec![0.0f32; shape.stride * 127];
-                accumulate(SimdPath::Scalar, w, &probe, &mut a, shape, 63..64);
-                a[63 * shape.stride..64 * shape.stride]
+                let mut a = vec![0.0f32; shape.stride * shape.n2];
+                accumulate(SimdPath::Scalar, w, &probe, &mut a, shape, mid..mid + 1);
+                a[mid * shape.stride..(mid + 1) * shape.stride]
                     .iter()
-                    .map(|&x| x as i32 - 63 * 127)
+                    .map(|&x| x as i32 - (mid * shape.n1) as i32)
                     .collect()
             })
             .collect();
@@ -78,9 +79,9 @@ fn main() {
             "ceiling",
             Box::new(move |acc: &mut [f32]| {
                 for ((ns, _), row) in samples.iter().zip(&rows) {
-                    for r0 in (0..127).step_by(8) {
+                    for r0 in (0..shape.n2).step_by(8) {
                         // SAFETY: AVX-512F is available (checked above); indices are clamped
-                        // into the slice, and `acc` holds 127 rows of `shape.stride` lanes.
+                        // into the slice, and `acc` holds n2 rows of `shape.stride` lanes.
                         unsafe {
                             ceiling::gather_rows(&v[ns * p..(ns + 1) * p], row, acc, shape, r0)
                         };
@@ -130,9 +131,14 @@ mod ceiling {
     use std::arch::x86_64::*;
     use uavtrack::solve::kernel::SliceShape;
 
-    /// Rows r0..r0+8 (at most 127) of `acc` += src[clamp(row[c] + (r − 63)·127)]: per 16 lanes
-    /// one gather, one accumulator load, add and store, as in the kernel, and three integer
-    /// operations for the index where the kernel has ten.
+    /// The centre row of a slice, whose indices `gather_rows` shifts.
+    pub fn centre(shape: SliceShape) -> usize {
+        shape.n2 / 2
+    }
+
+    /// Rows r0..r0+8 (at most n2) of `acc` += src[clamp(row[c] + (r − centre)·n1)]: per 16
+    /// lanes one gather, one accumulator load, add and store, as in the kernel, and three
+    /// integer operations for the index where the kernel has ten.
     #[target_feature(enable = "avx512f")]
     pub unsafe fn gather_rows(
         src: &[f32],
@@ -141,17 +147,16 @@ mod ceiling {
         shape: SliceShape,
         r0: usize,
     ) {
-        for r in r0..(r0 + 8).min(127) {
-            let shift = _mm512_set1_epi32((r as i32 - 63) * 127);
+        let (n1, mid) = (shape.n1 as i32, centre(shape) as i32);
+        let last = _mm512_set1_epi32((shape.n1 * shape.n2) as i32 - 1);
+        for r in r0..(r0 + 8).min(shape.n2) {
+            let shift = _mm512_set1_epi32((r as i32 - mid) * n1);
             let out = acc.as_mut_ptr().add(r * shape.stride);
             let mut c = 0;
             while c < shape.stride {
                 let i =
                     _mm512_add_epi32(_mm512_loadu_si512(row.as_ptr().add(c) as *const _), shift);
-                let i = _mm512_max_epi32(
-                    _mm512_min_epi32(i, _mm512_set1_epi32(127 * 127 - 1)),
-                    _mm512_setzero_si512(),
-                );
+                let i = _mm512_max_epi32(_mm512_min_epi32(i, last), _mm512_setzero_si512());
                 let g = _mm512_i32gather_ps::<4>(i, src.as_ptr());
                 let q = out.add(c);
                 _mm512_storeu_ps(q, _mm512_add_ps(_mm512_loadu_ps(q), g));

@@ -218,14 +218,13 @@ fn target_action_set<'py>(
     array2(py, pairs)
 }
 
-/// Builds a parameter struct of `f64` fields from a dict whose keys are the field names; a
-/// missing key is an error naming the section and the key.
+/// Builds a parameter struct of `f64` fields from a dict whose keys are exactly the field names
+/// (see [`dict_params`] for the errors).
 macro_rules! params_from_dict {
-    ($d:expr, $what:literal, $($ty:ident)::+ { $($field:ident),+ $(,)? }) => {
-        $($ty)::+ {
-            $($field: dict_f64($d, $what, stringify!($field))?),+
-        }
-    };
+    ($d:expr, $what:literal, $($ty:ident)::+ { $($field:ident),+ $(,)? }) => {{
+        let [$($field),+] = dict_params($d, $what, [$(stringify!($field)),+])?;
+        $($ty)::+ { $($field),+ }
+    }};
 }
 
 fn stochastic_target(kw: &Bound<'_, PyDict>) -> PyResult<StochasticTargetParams> {
@@ -451,10 +450,40 @@ fn quantize<'py>(
     ))
 }
 
-fn dict_f64(d: &Bound<'_, PyDict>, what: &str, k: &str) -> PyResult<f64> {
-    d.get_item(k)?
-        .ok_or_else(|| PyValueError::new_err(format!("missing {what} parameter '{k}'")))?
-        .extract()
+/// The numbers `names` of the `what` parameters in `d`, in that order. A missing key, a key not
+/// in `names` or a value that is not a real number is a ValueError naming the key and listing
+/// the accepted ones.
+fn dict_params<const N: usize>(
+    d: &Bound<'_, PyDict>,
+    what: &str,
+    names: [&str; N],
+) -> PyResult<[f64; N]> {
+    let accepted = || names.join(", ");
+    for key in d.keys() {
+        let k: String = key.str()?.extract()?;
+        if !names.contains(&k.as_str()) {
+            return Err(PyValueError::new_err(format!(
+                "unknown {what} parameter '{k}'; expected: {}",
+                accepted()
+            )));
+        }
+    }
+    let mut out = [0.0; N];
+    for (slot, k) in out.iter_mut().zip(names) {
+        let v = d.get_item(k)?.ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "missing {what} parameter '{k}'; expected: {}",
+                accepted()
+            ))
+        })?;
+        *slot = v.extract().map_err(|_| {
+            let shown = v.repr().map(|r| r.to_string()).unwrap_or_default();
+            PyValueError::new_err(format!(
+                "{what} parameter '{k}' = {shown}: expected a real number"
+            ))
+        })?;
+    }
+    Ok(out)
 }
 
 fn grid_of(axes: Vec<(f64, f64, usize, bool)>) -> PyResult<Grid> {

@@ -6,13 +6,13 @@ import io
 from pathlib import Path
 
 import uavtrack
+from quick import QUICK
 from uavtrack.job import run_main_job
 
 
 def test_main_job_solves_exports_verifies_flies_and_plots(tmp_path: Path) -> None:
-    cfg = uavtrack.load_preset("quick-stochastic").with_overrides({"solver": {"horizon": 4}})
     out = io.StringIO()
-    run_main_job(cfg, samples=200, out=out, folder=tmp_path / "out")
+    run_main_job(QUICK, samples=200, out=out, folder=tmp_path / "out")
     text = out.getvalue()
     for phrase in ("Viewing-geometry cost", "Stochastic target", "Stochastic UAV",
                    "Solved the stochastic policy", "all checks passed", "Table 7-style"):
@@ -20,4 +20,4 @@ def test_main_job_solves_exports_verifies_flies_and_plots(tmp_path: Path) -> Non
     names = sorted(p.name for p in (tmp_path / "out").iterdir())
     assert names == ["geometry.png", "policy.bin", "policy.npz", "run.csv", "surface.png",
                      "trajectory.png"]
-    assert uavtrack.load_policy(tmp_path / "out" / "policy.npz").config == cfg
+    assert uavtrack.load_policy(tmp_path / "out" / "policy.npz").config == QUICK

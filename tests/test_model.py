@@ -40,6 +40,19 @@ def test_azimuth_penalty_band_and_pan_limit() -> None:
     )
 
 
+def test_parameter_dicts_are_checked_key_by_key() -> None:
+    z = np.zeros((1, 5))
+    good = model.cost_params(STOCH)
+    assert _core.cost_terms(z, good).shape == (1, 4)
+    missing = {k: v for k, v in good.items() if k != "lambda2"}
+    with pytest.raises(ValueError, match=r"missing cost parameter 'lambda2'; expected: .*altitude"):
+        _core.cost_terms(z, missing)
+    with pytest.raises(ValueError, match=r"unknown cost parameter 'lamda2'; expected: .*lambda2"):
+        _core.cost_terms(z, {**good, "lamda2": 1.0})
+    with pytest.raises(ValueError, match=r"cost parameter 'altitude' = 'high': expected a real"):
+        _core.cost_terms(z, {**good, "altitude": "high"})
+
+
 def test_cost_terms_add_up() -> None:
     z = np.array([[30.0, -80.0, 0.3, -15 * DEG, 8.0], [-200.0, 50.0, 4.0, 30 * DEG, 0.0]])
     t = model.cost_terms(z, STOCH)

@@ -348,6 +348,21 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
+    /// Every available SIMD path accumulates exactly what the scalar path does for `w` over the
+    /// whole slice.
+    fn assert_paths_match_scalar(w: &Warp, src: &[f32], shape: SliceShape) {
+        let (n1, n2) = (shape.n1, shape.n2);
+        let mut want = vec![0.0f32; shape.stride * n2];
+        accumulate(SimdPath::Scalar, w, src, &mut want, shape, 0..n2);
+        for path in [SimdPath::Avx2, SimdPath::Avx512] {
+            if path.is_available() {
+                let mut got = vec![0.0f32; shape.stride * n2];
+                accumulate(path, w, src, &mut got, shape, 0..n2);
+                assert_eq!(got, want, "{path:?} differs from scalar ({n1}×{n2}, {w:?})");
+            }
+        }
+    }
+
     #[test]
     fn every_available_path_matches_scalar_exactly() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
@@ -360,16 +375,7 @@ mod tests {
                 let (s, c) = th.sin_cos();
                 let off = [n1 as f64, n2 as f64].map(|n| rng.random_range(-0.5 * n..1.5 * n));
                 let w = Warp::from_affine([[c, s], [-s, c]], off);
-                let mut want = vec![0.0f32; shape.stride * n2];
-                accumulate(SimdPath::Scalar, &w, &src, &mut want, shape, 0..n2);
-                for path in [SimdPath::Avx2, SimdPath::Avx512] {
-                    if !path.is_available() {
-                        continue;
-                    }
-                    let mut got = vec![0.0f32; shape.stride * n2];
-                    accumulate(path, &w, &src, &mut got, shape, 0..n2);
-                    assert_eq!(got, want, "{path:?} differs from scalar");
-                }
+                assert_paths_match_scalar(&w, &src, shape);
             }
         }
     }
@@ -389,15 +395,7 @@ mod tests {
                 let k: f64 = [1.0, 0.5, 2.0, 1.25][trial % 4];
                 let off = [n1 as f64, n2 as f64].map(|n| rng.random_range(-0.3 * n..0.3 * n));
                 let w = Warp::from_affine([[c * k, s], [-s * k, c]], off);
-                let mut want = vec![0.0f32; shape.stride * n2];
-                accumulate(SimdPath::Scalar, &w, &src, &mut want, shape, 0..n2);
-                for path in [SimdPath::Avx2, SimdPath::Avx512] {
-                    if path.is_available() {
-                        let mut got = vec![0.0f32; shape.stride * n2];
-                        accumulate(path, &w, &src, &mut got, shape, 0..n2);
-                        assert_eq!(got, want, "{path:?} differs from scalar ({n1}×{n2}, {w:?})");
-                    }
-                }
+                assert_paths_match_scalar(&w, &src, shape);
             }
         }
     }
