@@ -240,8 +240,8 @@ def test_same_seed_same_samples_whatever_the_threads() -> None:
     assert all(np.array_equal(a[k], b[k]) for k in a)
     assert not np.array_equal(a["accel"], c["accel"])
     lib = model.roll_library(STOCH)
-    u1 = model.sample_uav(STOCH, 0.0, -15.0, 5000, seed=4, library=lib, threads=1)
-    u2 = model.sample_uav(STOCH, 0.0, -15.0, 5000, seed=4, library=lib, threads=2)
+    u1 = model.sample_uav(0.0, -15.0, STOCH, n=5000, seed=4, library=lib, threads=1)
+    u2 = model.sample_uav(0.0, -15.0, STOCH, n=5000, seed=4, library=lib, threads=2)
     assert all(np.array_equal(u1[k], u2[k]) for k in u1)
     lib2 = model.roll_library(STOCH)
     assert np.array_equal(lib.trajectories(2, 1), lib2.trajectories(2, 1))
@@ -249,7 +249,7 @@ def test_same_seed_same_samples_whatever_the_threads() -> None:
 
 def test_stochastic_uav_samples() -> None:
     n = 20_000
-    d = model.sample_uav(STOCH, 0.0, -15.0, n, seed=1)
+    d = model.sample_uav(0.0, -15.0, STOCH, n=n, seed=1)
     # Airspeed draws follow N(s̄, σ_s²) (Table 5).
     assert d["airspeed"].mean() == pytest.approx(18.0, abs=5 * 0.8 / np.sqrt(n))
     assert d["airspeed"].var() == pytest.approx(16 / 25, rel=0.05)
@@ -257,7 +257,7 @@ def test_stochastic_uav_samples() -> None:
     assert np.all(d["dpsi"] > 0)
     assert np.degrees(d["roll_end"]).mean() == pytest.approx(-15.0, abs=2.0)
     # Straight and level: distance s·T.
-    d0 = model.sample_uav(STOCH, 0.0, 0.0, n, seed=1)
+    d0 = model.sample_uav(0.0, 0.0, STOCH, n=n, seed=1)
     assert d0["dx"].mean() == pytest.approx(36.0, rel=0.01)
 
 
@@ -286,7 +286,7 @@ def test_uav_sample_integration_matches_adaptive_solver() -> None:
         path.write_text("\n".join(rows) + "\n")
         cfg = STOCH.with_overrides({"uav": {"airspeed_std": 0.0, "airspeed": s},
                                     "roll_response": {"source": "csv", "csv_path": str(path)}})
-        d = model.sample_uav(cfg, 0.0, -15.0, 3, seed=1)
+        d = model.sample_uav(0.0, -15.0, cfg, n=3, seed=1)
     assert np.allclose(d["dx"], ref[0], atol=2e-3) and np.allclose(d["dy"], ref[1], atol=2e-3)
     assert np.allclose(d["dpsi"], ref[2], atol=1e-5)
 
@@ -313,9 +313,9 @@ def test_bad_arrays_are_refused() -> None:
     with pytest.raises(ValueError, match="commands"):
         model.uav_step(np.zeros((3, 4)), np.zeros(2), GAME)
     with pytest.raises(ValueError, match="roll_deg"):
-        model.sample_uav(STOCH, 7.0, 0.0, 10)
+        model.sample_uav(7.0, 0.0, STOCH, n=10)
     with pytest.raises(ValueError, match="command"):
-        model.sample_uav(STOCH, -30.0, 30.0, 10)
+        model.sample_uav(-30.0, 30.0, STOCH, n=10)
 
 
 finite = st.floats(-1e3, 1e3, allow_nan=False)

@@ -13,7 +13,8 @@ from uavtrack.config import (
     load_config,
     load_preset,
 )
-from uavtrack.policy import Policy, PolicyFileError, load_policy
+from uavtrack.exceptions import PolicyFileError, PolicyFormatError
+from uavtrack.policy import Policy, load_policy
 from uavtrack.solver import solve
 
 __version__: str = _core.__version__

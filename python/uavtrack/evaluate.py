@@ -13,28 +13,39 @@ from __future__ import annotations
 
 import json
 import math
-import sys
-import time
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, TextIO
+from typing import Any
 
 import numpy as np
 
 from uavtrack import _core
-from uavtrack.metrics import STATISTICS, Metrics, Statistic, aggregate, roll_share_key
+from uavtrack._utils.format import fmt_stat, text_table
+from uavtrack._utils.io import write_atomic
+from uavtrack._utils.progress import Progress
+from uavtrack.config import DEFAULT_PRESET, load_preset
 from uavtrack.policy import Policy
-from uavtrack.sim import Controller, Scenario, as_controller, simulate_batch
-from uavtrack.targets import TargetModel, write_text_atomic
+from uavtrack.sim import (
+    STATISTICS,
+    Controller,
+    Metrics,
+    Scenario,
+    Statistic,
+    TargetModel,
+    aggregate,
+    as_controller,
+    roll_share_key,
+    simulate_batch,
+)
 
 __all__ = [
     "PAPER_TABLE7",
     "PAPER_TABLE8",
     "PAPER_TABLE9",
     "Evaluation",
-    "ProgressLine",
     "RunRecord",
+    "Table",
     "evaluate",
 ]
 
@@ -67,46 +78,6 @@ PAPER_TABLE9: dict[float, dict[str, float]] = {
 """The paper's Table 9: μ* in steady wind (Aviones simulation)."""
 
 
-class ProgressLine:
-    """A one-line progress display on stderr (like the solver's): share done, elapsed, ETA.
-    On a terminal the line is redrawn at most every 0.2 s; otherwise a line per 10 %."""
-
-    def __init__(self, label: str, enabled: bool, out: TextIO | None = None) -> None:
-        self.label, self.enabled = label, enabled
-        self.out = sys.stderr if out is None else out
-        self.t0 = time.perf_counter()
-        self.tty = bool(getattr(self.out, "isatty", lambda: False)())
-        self.last_draw, self.last_decile = -1.0, -1
-
-    def update(self, fraction: float, note: str = "") -> None:
-        """Shows ``fraction`` (0 … 1) done."""
-        if not self.enabled:
-            return
-        f = min(max(fraction, 0.0), 1.0)
-        now = time.perf_counter()
-        el = now - self.t0
-        decile = int(10 * f)
-        if self.tty:
-            if now - self.last_draw < 0.2 and f < 1.0:
-                return
-        elif decile == self.last_decile and f < 1.0:
-            return
-        self.last_draw, self.last_decile = now, decile
-        eta = el / f * (1 - f) if f > 0 else float("nan")
-        bar = "#" * int(30 * f)
-        line = (f"{self.label} [{bar:<30}] {100 * f:5.1f} % elapsed {el:.1f} s, ETA {eta:.1f} s"
-                + (f"  {note}" if note else ""))
-        self.out.write(("\r" + line + "\x1b[K") if self.tty else (line + "\n"))
-        if self.tty and f >= 1.0:
-            self.out.write("\n")
-        self.out.flush()
-
-    def finish(self) -> None:
-        """Draws the final 100 % line (once)."""
-        if self.enabled and self.last_decile < 10:
-            self.update(1.0)
-
-
 @dataclass(frozen=True)
 class RunRecord:
     """The statistics of one run of one controller at one wind speed (m/s)."""
@@ -122,32 +93,22 @@ def _roll_stats(commands_deg: Sequence[float]) -> tuple[Statistic, ...]:
                            "roll 0°", "%", 100.0) for c in commands_deg)
 
 
-def _fmt(x: float) -> str:
-    if not math.isfinite(x):
-        return "nan"
-    a = abs(x)
-    if a >= 1000:
-        return f"{x:,.0f}"
-    if a >= 100:
-        return f"{x:.1f}"
-    if a >= 10:
-        return f"{x:.2f}"
-    return f"{x:.3g}" if a >= 0.01 or a == 0 else f"{x:.2e}"
-
-
 def _cell(mean: float, sd: float) -> str:
-    return f"{_fmt(mean)} ± {_fmt(sd)}"
+    return f"{fmt_stat(mean)} ± {fmt_stat(sd)}"
 
 
-def _text_table(title: str, header: list[str], rows: list[list[str]]) -> str:
-    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
-    out = [title]
-    out.append("  ".join(h.ljust(w) if i == 0 else h.rjust(w)
-                         for i, (h, w) in enumerate(zip(header, widths, strict=True))).rstrip())
-    for r in rows:
-        out.append("  ".join(c.ljust(w) if i == 0 else c.rjust(w)
-                             for i, (c, w) in enumerate(zip(r, widths, strict=True))).rstrip())
-    return "\n".join(out)
+@dataclass(frozen=True)
+class Table:
+    """One table of an evaluation, for any renderer: ``title``, ``header`` and ``rows`` of
+    cells (the first column names the statistic, the others are mean ± sd or the unit)."""
+
+    title: str
+    header: list[str]
+    rows: list[list[str]]
+
+    def text(self) -> str:
+        """The table as plain text (first column left-aligned, the rest right-aligned)."""
+        return text_table(self.header, self.rows, title=self.title)
 
 
 @dataclass
@@ -163,8 +124,14 @@ class Evaluation:
     seed: int
     target: str
     settings: dict[str, Any]
+    commands_deg: tuple[float, ...]
+    """The roll set C of the world config, deg (the roll-share rows)."""
     records: list[RunRecord] = field(default_factory=list)
-    commands_deg: tuple[float, ...] = (-30.0, -15.0, 0.0, 15.0, 30.0)
+
+    def __repr__(self) -> str:
+        return (f"Evaluation(controllers={self.controllers}, target={self.target!r}, "
+                f"winds={self.winds}, runs={self.runs}, minutes={self.minutes:g}, "
+                f"seed={self.seed}, records={len(self.records)})")
 
     @property
     def statistics(self) -> tuple[Statistic, ...]:
@@ -196,7 +163,7 @@ class Evaluation:
         ms = self.runs_of(controller, wind)
         return [_cell(*(v * st.scale for v in aggregate(ms, st.key))) for st in self.statistics]
 
-    def table7(self, wind: float | None = None) -> str:
+    def table7(self, wind: float | None = None) -> Table:
         """Table 7-style: statistics × controllers at ``wind`` (default: the first speed)."""
         w = self.winds[0] if wind is None else wind
         cols = [self._cells(c, w) for c in self.controllers]
@@ -204,25 +171,28 @@ class Evaluation:
                 for i, st in enumerate(self.statistics)]
         title = (f"Table 7-style: {self.target} target, wind {w:g} m/s, {self.runs} runs × "
                  f"{self.minutes:g} min (mean ± sd over runs)")
-        return _text_table(title, ["statistic", *self.controllers, "unit"], rows)
+        return Table(title, ["statistic", *self.controllers, "unit"], rows)
 
-    def wind_table(self, controller: str) -> str:
+    def wind_table(self, controller: str) -> Table:
         """Tables 8/9-style: statistics × wind speeds for one controller."""
         cols = [self._cells(controller, w) for w in self.winds]
         rows = [[st.label, *(col[i] for col in cols), st.unit]
                 for i, st in enumerate(self.statistics)]
         title = (f"Tables 8/9-style: {controller} in steady wind, {self.target} target, "
                  f"{self.runs} runs × {self.minutes:g} min (mean ± sd over runs)")
-        return _text_table(title, ["statistic", *(f"{w:g} m/s" for w in self.winds), "unit"],
-                           rows)
+        return Table(title, ["statistic", *(f"{w:g} m/s" for w in self.winds), "unit"], rows)
 
-    def tables(self) -> str:
+    def table_list(self) -> list[Table]:
         """The Table 7-style table, then (with more than one wind speed) one wind table per
         controller."""
         parts = [self.table7()]
         if len(self.winds) > 1:
             parts += [self.wind_table(c) for c in self.controllers]
-        return "\n\n".join(parts)
+        return parts
+
+    def tables(self) -> str:
+        """:meth:`table_list` as plain text, a blank line between tables."""
+        return "\n\n".join(t.text() for t in self.table_list())
 
     def to_csv(self, path: str | Path) -> Path:
         """The summary as CSV (one row per controller, wind and statistic), atomically."""
@@ -231,7 +201,7 @@ class Evaluation:
             name = r["controller"].replace('"', '""')
             lines.append(f'"{name}",{r["wind_mps"]:g},{r["statistic"]},"{r["unit"]}",'
                          f'{r["mean"]:.10g},{r["sd"]:.10g},{r["runs"]}')
-        return write_text_atomic(path, "\n".join(lines) + "\n")
+        return write_atomic(path, "\n".join(lines) + "\n")
 
     def to_dict(self) -> dict[str, Any]:
         """Everything: settings, the summary and every run's statistics."""
@@ -254,7 +224,7 @@ class Evaluation:
     def to_json(self, path: str | Path) -> Path:
         """:meth:`to_dict` as JSON, atomically."""
         text = json.dumps(self.to_dict(), indent=1, ensure_ascii=False, allow_nan=True)
-        return write_text_atomic(path, text + "\n")
+        return write_atomic(path, text + "\n")
 
 
 def _labels(ctrls: list[Controller]) -> list[str]:
@@ -318,21 +288,21 @@ def evaluate(
     world = sc.config or next((c.config for c in ctrls if c.config is not None), None)
     if world is not None and sc.config is None:
         sc = sc.with_(config=world)
+    commands = (world or load_preset(DEFAULT_PRESET)).uav.roll_commands_deg
     a = math.radians(wind_direction_deg)
     labels = _labels(ctrls)
     # Batches of (wind, run) pairs, vectorized; every pair draws from its run's streams.
     pairs = [(w, r) for w in ws for r in range(runs)]
     batches = [pairs[k : k + batch_size] for k in range(0, len(pairs), batch_size)]
-    bar = ProgressLine("evaluate", progress)
+    bar = Progress("evaluate", progress)
     total = len(ctrls) * len(pairs)
     done = 0
     ev = Evaluation(
         controllers=labels, descriptions=[c.describe() for c in ctrls], winds=ws, runs=runs,
         minutes=float(minutes), seed=int(seed), target=target.describe(),
         settings=_settings(sc, wind_direction_deg, ctrls),
+        commands_deg=tuple(float(c) for c in commands),
     )
-    if world is not None:
-        ev.commands_deg = tuple(float(c) for c in world.uav.roll_commands_deg)
     for label, ctrl in zip(labels, ctrls, strict=True):
         for batch in batches:
             wind_rows = np.array([[w * math.cos(a), w * math.sin(a)] for w, _ in batch])

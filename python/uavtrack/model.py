@@ -7,12 +7,13 @@ UAV (x m, y m, ψ_a rad, φ rad); target (x m, y m, ψ_g rad, v m/s);
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uavtrack import _core
+from uavtrack._utils.checks import check_seed
 
 if TYPE_CHECKING:
     from uavtrack.config import Config
@@ -184,7 +185,7 @@ def turn_rate_std(nu: ArrayLike, config: Config) -> Array:
 
 
 def sample_target(
-    speeds: ArrayLike, config: Config, seed: int | None = None, threads: int | None = None
+    speeds: ArrayLike, config: Config, *, seed: int | None = None, threads: int | None = None
 ) -> dict[str, Array]:
     """Section 3.3: one stochastic target transition per initial speed (m/s).
 
@@ -196,18 +197,12 @@ def sample_target(
         as_vector(speeds, "speeds"),
         target_params(config),
         period=config.solver.period,
-        seed=config.seed if seed is None else _seed(seed),
+        seed=config.seed if seed is None else check_seed(seed),
         threads=threads,
     )
 
 
-def _seed(seed: Any) -> int:
-    if isinstance(seed, bool) or not isinstance(seed, int | np.integer) or not 0 <= seed < 2**64:
-        raise ValueError(f"seed = {seed!r}: expected an integer in [0, 2**64)")
-    return int(seed)
-
-
-def roll_library(config: Config, seed: int | None = None) -> _core.RollLibrary:
+def roll_library(config: Config, *, seed: int | None = None) -> _core.RollLibrary:
     """The roll-response library Φ(φ0, r) of Section 3.2 (our reconstruction, PAPER_NOTES.md).
 
     Measured responses from ``[uav.roll_response] csv_path`` when ``source = "csv"``, otherwise
@@ -230,20 +225,22 @@ def roll_library(config: Config, seed: int | None = None) -> _core.RollLibrary:
         noise_tau=r.noise_tau,
         library_size=r.library_size,
         dt=r.dt,
-        seed=config.seed if seed is None else _seed(seed),
+        seed=config.seed if seed is None else check_seed(seed),
     )
 
 
 def sample_uav(
-    config: Config,
     roll_deg: float,
     command_deg: float,
+    config: Config,
+    *,
     n: int,
     seed: int | None = None,
     library: _core.RollLibrary | None = None,
     threads: int | None = None,
 ) -> dict[str, Array]:
-    """Section 3.2: ``n`` stochastic UAV transitions from roll ``roll_deg`` under ``command_deg``.
+    """Section 3.2: ``n`` stochastic UAV transitions from roll ``roll_deg`` under ``command_deg``
+    (the data first, then the config, as :func:`sample_target`).
 
     Both must be on the roll set C and the command in U(roll). Returns (n,) arrays ``dx``, ``dy``
     (m, forward and left in the UAV's initial frame), ``dpsi`` (rad), ``roll_end`` (rad) and
@@ -267,6 +264,6 @@ def sample_uav(
         airspeed_mean=config.uav.airspeed,
         airspeed_std=config.uav.airspeed_std,
         gravity=config.uav.gravity,
-        seed=config.seed if seed is None else _seed(seed),
+        seed=config.seed if seed is None else check_seed(seed),
         threads=threads,
     )

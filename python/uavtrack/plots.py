@@ -23,8 +23,8 @@ from __future__ import annotations
 import io
 import math
 import os
-import tempfile
 from collections.abc import Mapping, Sequence
+from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -34,6 +34,8 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from uavtrack import model
+from uavtrack._utils.format import fmt_g
+from uavtrack._utils.io import write_atomic
 from uavtrack.config import Config
 
 if TYPE_CHECKING:
@@ -96,8 +98,8 @@ def _figure(nrows: int = 1, ncols: int = 1, **kw: Any) -> tuple[Figure, Any]:
     return fig, axes
 
 
-def _fmt(x: float) -> str:
-    return f"{x:.6g}"
+_g = partial(fmt_g, digits=6)
+"""Numbers in figure titles and messages: six significant digits."""
 
 
 # ------------------------------------------------------------------------------------------------
@@ -117,18 +119,9 @@ def save(fig: Figure, path: str | os.PathLike[str]) -> Path:
         raise ValueError(f"{dest}: folder {folder} does not exist")
     if dest.is_dir():
         raise ValueError(f"{dest}: is a directory; expected a file path")
-    fd, tmp = tempfile.mkstemp(prefix=f".{dest.name}.", suffix=".tmp", dir=folder)
-    try:
-        with os.fdopen(fd, "wb") as f:
-            fig.savefig(f, format=fmt, dpi=fig.dpi, metadata=_metadata(fmt))
-            f.flush()
-            os.fsync(f.fileno())
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, dest)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return dest
+    buf = io.BytesIO()
+    fig.savefig(buf, format=fmt, dpi=fig.dpi, metadata=_metadata(fmt))
+    return write_atomic(dest, buf.getvalue())
 
 
 def _metadata(fmt: str) -> dict[str, Any] | None:
@@ -172,8 +165,8 @@ def snap_slice(config: Config, slice_: Sequence[float]) -> tuple[float, float, f
             lo, hi = ax.start - ax.step / 2, ax.stop + ax.step / 2
             if not lo <= v <= hi:
                 raise ValueError(
-                    f"slice {name} = {_fmt(v)} {ax.unit}: outside the grid's range "
-                    f"[{_fmt(ax.start)}, {_fmt(ax.stop)}] {ax.unit} (step {_fmt(ax.step)}; "
+                    f"slice {name} = {_g(v)} {ax.unit}: outside the grid's range "
+                    f"[{_g(ax.start)}, {_g(ax.stop)}] {ax.unit} (step {_g(ax.step)}; "
                     f"values up to half a step past the ends are snapped)")
             i = min(max(round((v - ax.start) / ax.step), 0), ax.count - 1)
         out.append(ax.start + i * ax.step)
@@ -234,9 +227,9 @@ def surface(policy: Policy, slice_: Sequence[float] = (0.0, 0.0, 8.0), *,
               bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     asked = tuple(float(v) for v in slice_)
     note = "" if asked == (z3, z4, z5) else \
-        f"\n(snapped by q from {_fmt(asked[0])}°, {_fmt(asked[1])}°, {_fmt(asked[2])} m/s)"
-    ax.set_title(f"{symbol} of {cfg.name} (seed {policy.seed}) at ζ3 = {_fmt(z3)}°, "
-                 f"ζ4 = {_fmt(z4)}°, ζ5 = {_fmt(z5)} m/s{note}", fontsize=10)
+        f"\n(snapped by q from {_g(asked[0])}°, {_g(asked[1])}°, {_g(asked[2])} m/s)"
+    ax.set_title(f"{symbol} of {cfg.name} (seed {policy.seed}) at ζ3 = {_g(z3)}°, "
+                 f"ζ4 = {_g(z4)}°, ζ5 = {_g(z5)} m/s{note}", fontsize=10)
     return fig
 
 
@@ -311,7 +304,7 @@ def trajectory(run: Any, *, title: str | None = None) -> Figure:
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", fontsize=9)
     t = c["t"]
-    ax.set_title(title or f"Trajectories of {c['_name']}, {_fmt(t[-1] - t[0])} s")
+    ax.set_title(title or f"Trajectories of {c['_name']}, {_g(t[-1] - t[0])} s")
     return fig
 
 
@@ -375,19 +368,19 @@ def target_samples(config: Config, *, speeds: Sequence[float] = (8.0, 16.0), n: 
     palette = ["#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b"]
     for k, v in enumerate(speeds):
         if not (math.isfinite(v) and 0 <= v <= config.target.max_speed):
-            raise ValueError(f"speed {_fmt(v)} m/s: expected 0 to the target's max speed "
-                             f"{_fmt(config.target.max_speed)} m/s")
+            raise ValueError(f"speed {_g(v)} m/s: expected 0 to the target's max speed "
+                             f"{_g(config.target.max_speed)} m/s")
         s = model.sample_target(np.full(n, float(v)), config,
                                 seed=(config.seed if seed is None else seed) + k)
         ax.scatter(s["dx"], s["dy"], s=6, alpha=0.5, color=palette[k % len(palette)],
-                   label=f"v = {_fmt(v)} m/s", edgecolors="none")
+                   label=f"v = {_g(v)} m/s", edgecolors="none")
     ax.plot([0.0], [0.0], marker="o", color="black", linestyle="none", label="start")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x, along the initial heading (m)")
     ax.set_ylabel("y, to the left (m)")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", markerscale=2)
-    ax.set_title(f"Target positions after T = {_fmt(config.solver.period)} s, {n} samples "
+    ax.set_title(f"Target positions after T = {_g(config.solver.period)} s, {n} samples "
                  f"per speed ({config.name})")
     return fig
 
@@ -399,15 +392,15 @@ def turn_rate_window(config: Config) -> Figure:
     h = model.turn_rate_std(nu, config)
     fig, ax = _figure()
     ax.plot(nu, h, color=UAV_COLOR, lw=2.0, label="h(ν)")
-    for v, lab in ((t.window_nu1, f"ν1 = {_fmt(t.window_nu1)}"),
-                   (t.window_nu2, f"ν2 = {_fmt(t.window_nu2)}")):
+    for v, lab in ((t.window_nu1, f"ν1 = {_g(t.window_nu1)}"),
+                   (t.window_nu2, f"ν2 = {_g(t.window_nu2)}")):
         ax.axvline(v, color="0.4", linestyle="--", lw=1.0)
         ax.annotate(lab, (v, 0.02 * t.turn_rate_peak_std), xytext=(4, 0),
                     textcoords="offset points", fontsize=9)
     ax.axhline(t.turn_rate_peak_std, color="0.6", linestyle=":", lw=1.0,
-               label=f"σ̄ = {_fmt(t.turn_rate_peak_std)} rad/s")
+               label=f"σ̄ = {_g(t.turn_rate_peak_std)} rad/s")
     ax.axhline(t.turn_rate_final_std, color="0.6", linestyle="-.", lw=1.0,
-               label=f"σ_f = {_fmt(t.turn_rate_final_std)} rad/s")
+               label=f"σ_f = {_g(t.turn_rate_final_std)} rad/s")
     ax.set_xlim(0, 1)
     ax.set_ylim(0, 1.15 * max(float(h.max()), t.turn_rate_peak_std))
     ax.set_xlabel("normalized target speed ν = v / v̄")
@@ -417,7 +410,7 @@ def turn_rate_window(config: Config) -> Figure:
     top.set_xlabel("target speed v (m/s)")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper right")
-    ax.set_title(f"Turn-rate window h (v̄ = {_fmt(vmax)} m/s, {config.name})")
+    ax.set_title(f"Turn-rate window h (v̄ = {_g(vmax)} m/s, {config.name})")
     return fig
 
 
@@ -429,10 +422,10 @@ def cost(config: Config) -> Figure:
     ax.plot(deg, g1, color=UAV_COLOR, lw=2.0, label="g1(ϑ)")
     c = config.cost
     ax.axvspan(c.azimuth_lo_deg, c.azimuth_hi_deg, color="#2ca02c", alpha=0.15,
-               label=f"g1 = 0: [{_fmt(c.azimuth_lo_deg)}°, {_fmt(c.azimuth_hi_deg)}°]")
+               label=f"g1 = 0: [{_g(c.azimuth_lo_deg)}°, {_g(c.azimuth_hi_deg)}°]")
     lo, hi = config.camera.pan_limits_deg
     ax.axvline(lo, color="black", linestyle="--", lw=1.0,
-               label=f"pan limits {_fmt(lo)}°, {_fmt(hi)}°")
+               label=f"pan limits {_g(lo)}°, {_g(hi)}°")
     ax.axvline(hi, color="black", linestyle="--", lw=1.0)
     ax.set_xlim(-180, 180)
     ax.set_xticks(np.arange(-180, 181, 45))
@@ -441,5 +434,5 @@ def cost(config: Config) -> Figure:
     ax.set_ylabel("azimuth penalty g1 (cost units)")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper center")
-    ax.set_title(f"Azimuth penalty (eq. 12, λ1 = {_fmt(c.lambda1)}) of {config.name}")
+    ax.set_title(f"Azimuth penalty (eq. 12, λ1 = {_g(c.lambda1)}) of {config.name}")
     return fig

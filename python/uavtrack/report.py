@@ -13,9 +13,9 @@ from pathlib import Path
 from typing import Any
 
 from uavtrack import plots
-from uavtrack._io import write_atomic
+from uavtrack._utils.io import write_atomic
 from uavtrack.config import Config
-from uavtrack.evaluate import Evaluation
+from uavtrack.evaluate import Evaluation, Table
 from uavtrack.policy import Policy
 
 __all__ = ["write_report"]
@@ -23,12 +23,27 @@ __all__ = ["write_report"]
 _STYLE = """body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em}
 pre{background:#f4f4f4;padding:.8em;overflow-x:auto;font-size:13px}
 img{max-width:100%;border:1px solid #ddd;margin:.3em 0}
-h2{border-bottom:1px solid #ccc;padding-bottom:.2em}"""
+h2{border-bottom:1px solid #ccc;padding-bottom:.2em}
+table{border-collapse:collapse;margin:.5em 0 1.5em;font-size:14px}
+caption{text-align:left;font-weight:600;padding:.3em 0}
+th,td{padding:.25em .7em;border-bottom:1px solid #e3e3e3;text-align:right;white-space:nowrap}
+th:first-child,td:first-child{text-align:left}
+thead th{border-bottom:2px solid #999}"""
 
 
 def _img(fig: Any, alt: str) -> str:
     data = base64.b64encode(plots.to_png_bytes(fig)).decode("ascii")
     return f'<img alt="{html.escape(alt)}" src="data:image/png;base64,{data}">'
+
+
+def _html_table(t: Table) -> str:
+    """One evaluation table as an HTML table (caption, header row, one row per statistic)."""
+    e = html.escape
+    head = "".join(f'<th scope="col">{e(h)}</th>' for h in t.header)
+    body = "".join("<tr>" + f'<th scope="row">{e(r[0])}</th>' +
+                   "".join(f"<td>{e(c)}</td>" for c in r[1:]) + "</tr>" for r in t.rows)
+    return (f"<table><caption>{e(t.title)}</caption><thead><tr>{head}</tr></thead>"
+            f"<tbody>{body}</tbody></table>")
 
 
 def write_report(
@@ -57,7 +72,8 @@ def write_report(
         f"<p>{evaluation.runs} runs × {evaluation.minutes:g} min, winds "
         f"{', '.join(f'{w:g}' for w in evaluation.winds)} m/s, seed {evaluation.seed}.</p>",
         "<h2>Reproduce</h2>", f"<pre>{html.escape(cmd)}</pre>",
-        "<h2>Tables</h2>", f"<pre>{html.escape(evaluation.tables())}</pre>",
+        "<h2>Tables</h2>",
+        *(_html_table(t) for t in evaluation.table_list()),
     ]
     for c in controllers:
         if isinstance(c, Policy):

@@ -6,13 +6,14 @@ from __future__ import annotations
 
 import os
 import resource
-import sys
 import time
 from collections.abc import Callable
 
 import numpy as np
 
 from uavtrack import _core, model
+from uavtrack._utils.checks import check_seed
+from uavtrack._utils.progress import Progress
 from uavtrack.config import Config
 from uavtrack.policy import GameTables, Policy, SolveReport
 
@@ -57,33 +58,11 @@ def _peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-class _Progress:
-    """A one-line progress display on stderr: stage k of K, rate, ETA."""
-
-    def __init__(self, total: int, enabled: bool) -> None:
-        self.total, self.enabled, self.t0 = total, enabled, time.perf_counter()
-        self.tty = sys.stderr.isatty()
-
-    def update(self, done: int, work: int, unit: str) -> None:
-        if not self.enabled:
-            return
-        el = time.perf_counter() - self.t0
-        rate = work / el if el > 0 else 0.0
-        eta = el / done * (self.total - done) if done else float("nan")
-        bar = "#" * int(30 * done / self.total)
-        line = (f"stage {done}/{self.total} [{bar:<30}] {rate:.3g} {unit}/s, "
-                f"elapsed {el:.1f} s, ETA {eta:.1f} s")
-        sys.stderr.write(("\r" + line) if self.tty else (line + "\n"))
-        if self.tty and done == self.total:
-            sys.stderr.write("\n")
-        sys.stderr.flush()
-
-
 def solve(
     config: Config,
-    seed: int | None = None,
-    progress: bool = True,
     *,
+    seed: int | None = None,
+    progress: bool = False,
     threads: int | None = None,
     simd: str | None = None,
     all_stages: bool = False,
@@ -99,12 +78,13 @@ def solve(
     ``$UAVTRACK_SIMD`` or auto). ``all_stages`` keeps every stage; otherwise stage 0 (what the
     receding-horizon controller uses) and, with ``keep_v1`` (default), stage 1 too, which lets
     ``uavtrack verify`` recompute eq. (27) or (16) at stage 0 from the stored V_1.
-    ``on_stage(k, stats)`` is called after each stage.
+    ``on_stage(k, figures)`` is called after each stage with its lookups, items, SIMD path and
+    largest value gap. ``progress`` shows a progress line on stderr.
     """
     if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
                                 or threads < 1):
         raise ValueError(f"threads = {threads!r}: expected an integer >= 1 or None")
-    s = config.seed if seed is None else model._seed(seed)
+    s = config.seed if seed is None else check_seed(seed)
     path = simd if simd is not None else os.environ.get(SIMD_ENV, "auto")
     t0 = time.perf_counter()
     game = config.model == "game"
@@ -112,34 +92,25 @@ def solve(
     costs = solver.costs(threads)
     v = costs.copy()
     k_max = config.solver.horizon
-    bar = _Progress(k_max, progress)
+    # Progress in state-samples for μ*; γ* has no samples, so in states.
+    bar = Progress("stage", progress, total=k_max, unit="states" if game else "state-samples")
     kept: list[tuple[np.ndarray, np.ndarray, GameTables | None]] = []
     lookups = 0
     used = "scalar"
     last: tuple[np.ndarray, np.ndarray, GameTables | None] | None = None
     max_gap = 0.0
     for done, k in enumerate(reversed(range(k_max)), start=1):
-        if game:
-            st = solver.stage(costs, v, simd=path, threads=threads)
-            v = st["values"]
-            tables = GameTables(st["target_pure"], st["mixed_states"], st["uav_mixed"],
-                                st["target_mixed"])
-            last = (st["uav_pure"], v, tables)
-            max_gap = max(max_gap, float(st["max_gap"]))
-            stats: dict[str, object] = {"pure_share": tables.pure_share, "simd": st["simd"]}
-        else:
-            v, mu, stats = solver.stage(k, costs, v, simd=path, threads=threads)
-            lookups += int(stats["lookups"])
-            last = (mu, v, None)
-        used = str(stats["simd"])
+        st = solver.stage(k, costs, v, simd=path, threads=threads)
+        v = st["values"]
+        last = (st["actions"], v, GameTables.from_stage(st["tables"]))
+        lookups += int(st["lookups"])
+        max_gap = max(max_gap, float(st["max_gap"]))
+        used = str(st["simd"])
         if all_stages or (keep_v1 and k == 1):
             kept.append(last)
-        if game:
-            bar.update(done, done * config.n_states, "states")
-        else:
-            bar.update(done, lookups, "state-samples")
+        bar.update(done, work=lookups or done * config.n_states)
         if on_stage is not None:
-            on_stage(k, stats)
+            on_stage(k, {key: val for key, val in st.items() if key in _STAGE_FIGURES})
     assert last is not None
     wall = time.perf_counter() - t0
     if all_stages:
@@ -148,13 +119,17 @@ def solve(
         chosen, stages = [last, kept[0]], (0, 1)
     else:
         chosen, stages = [last], (0,)
-    mus = np.stack([c[0] for c in chosen])
-    vals = np.stack([c[1] for c in chosen])
-    tables_all = tuple(c[2] for c in chosen) if game else None
+    tables = tuple(c[2] for c in chosen)
     report = SolveReport(wall, lookups, used, _peak_rss_mb())
     meta: dict[str, object] = {"simd": used, "wall_seconds": wall, "lookups": lookups,
                                "package_version": _core.__version__}
-    if game:
+    if tables[0] is not None:
         meta["max_value_gap"] = max_gap
-    return Policy(config=config, seed=s, mu=mus, values=vals, stages=stages, meta=meta,
-                  report=report, game=tables_all)  # type: ignore[arg-type]
+    return Policy(config=config, seed=s, mu=np.stack([c[0] for c in chosen]),
+                  values=np.stack([c[1] for c in chosen]), stages=stages, meta=meta,
+                  report=report,
+                  game=None if tables[0] is None else tables)  # type: ignore[arg-type]
+
+
+_STAGE_FIGURES = ("lookups", "items", "simd", "max_gap")
+"""The figures of a stage passed to ``on_stage`` (the stage dict without its tables)."""

@@ -1,4 +1,4 @@
-"""The main job behind ``uavtrack run``: what a user runs first on a preset.
+"""``uavtrack run``, the main job: what a user runs first on a preset.
 
 It draws and summarizes samples of the models the solvers use, so a user can see that the
 configured aircraft and target behave as intended, solves the config's policy and shows it on
@@ -8,12 +8,23 @@ LGVF baseline, and plots it. (Paper presets take minutes to solve; the quick pre
 
 from __future__ import annotations
 
+import argparse
+import sys
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, TextIO
 
 import numpy as np
 
 from uavtrack import model
+from uavtrack._utils.format import text_table
+from uavtrack.cli._args import (
+    add_config_arguments,
+    add_seed_argument,
+    int_in,
+    load_from_args,
+    print_config,
+)
 
 if TYPE_CHECKING:
     from uavtrack.config import Config
@@ -21,11 +32,18 @@ if TYPE_CHECKING:
 
 
 def _table(out: TextIO, title: str, header: list[str], rows: list[list[str]]) -> None:
-    widths = [max(len(h), *(len(r[i]) for r in rows)) for i, h in enumerate(header)]
-    out.write(f"\n{title}\n")
-    out.write("  ".join(h.rjust(w) for h, w in zip(header, widths, strict=True)) + "\n")
-    for r in rows:
-        out.write("  ".join(c.rjust(w) for c, w in zip(r, widths, strict=True)) + "\n")
+    out.write("\n" + text_table(header, rows, title=title, left=()) + "\n")
+
+
+def _glyphs(commands_deg: Sequence[float]) -> dict[float, str]:
+    """One character per roll command for the character map: 0 for wings level; on each side
+    the steepest bank an upper-case L (left, negative) or R, the next a lower-case l or r,
+    then k, j, i or s, t, u."""
+    left = sorted(c for c in commands_deg if c < 0)
+    right = sorted((c for c in commands_deg if c > 0), reverse=True)
+    out = {c: "0" for c in commands_deg if c == 0}
+    out |= dict(zip(left, "Llkji", strict=False)) | dict(zip(right, "Rrstu", strict=False))
+    return out
 
 
 def summarize_target(config: Config, samples: int, seed: int, out: TextIO) -> None:
@@ -62,7 +80,7 @@ def summarize_uav(config: Config, samples: int, seed: int, out: TextIO) -> None:
     rows = []
     for phi in config.uav.roll_commands_deg:
         for r in np.degrees(model.uav_actions(np.radians(phi), config)):
-            d = model.sample_uav(config, phi, float(np.round(r, 9)), samples, seed=seed,
+            d = model.sample_uav(phi, float(np.round(r, 9)), config, n=samples, seed=seed,
                                  library=lib)
             rows.append([
                 f"{phi:+.0f}",
@@ -123,9 +141,12 @@ def summarize_policy(config: Config, seed: int, out: TextIO) -> Policy:
     out.write(f"Stage-0 command shares: {shares}\n")
     pos = config.grid.position.values()
     speed = float(config.grid.speed.values()[np.argmin(np.abs(config.grid.speed.values() - 8))])
+    glyph = _glyphs(config.uav.roll_commands_deg)
+    legend = ", ".join(f"{g} = {c:g}°".replace("-", "−") if c <= 0 else f"{g} = +{c:g}°"
+                       for c, g in sorted(glyph.items()))
     out.write(f"\nμ_0 on the slice ζ3 = 0, ζ4 = 0, ζ5 = {speed:g} m/s (rows: ζ2 from +{pos[-1]:g} "
               f"to {pos[0]:g} m, columns: ζ1 from {pos[0]:g} to +{pos[-1]:g} m);\n"
-              "L = −30°, l = −15°, 0 = 0°, r = +15°, R = +30°, * = mixed\n")
+              f"{legend}, * = mixed\n")
     z1, z2 = np.meshgrid(pos, pos[::-1])
     zeta = np.column_stack([z1.ravel(), z2.ravel(), np.zeros(z1.size), np.zeros(z1.size),
                             np.full(z1.size, speed)])
@@ -134,20 +155,20 @@ def summarize_policy(config: Config, seed: int, out: TextIO) -> Policy:
         cmd = np.where(dist.max(axis=1) < 1.0, np.nan, policy.commands[dist.argmax(axis=1)])
     else:
         cmd = policy.query(zeta)
-    glyph = {-30: "L", -15: "l", 0: "0", 15: "r", 30: "R"}
-    for row in np.degrees(cmd).reshape(z1.shape):
-        out.write("  " + "".join("*" if np.isnan(c) else glyph.get(round(c), "?") for c in row)
+    by_index = [glyph[c] for c in config.uav.roll_commands_deg]
+    idx = np.abs(np.degrees(cmd)[:, None] - np.asarray(config.uav.roll_commands_deg)).argmin(1)
+    for row, nan in zip(idx.reshape(z1.shape), np.isnan(cmd).reshape(z1.shape), strict=True):
+        out.write("  " + "".join("*" if m else by_index[i] for i, m in zip(row, nan, strict=True))
                   + "\n")
     return policy
 
 
 def ship_and_check(policy: Policy, folder: Path, seed: int, out: TextIO) -> None:
     """Saves, exports, verifies, flies and plots ``policy`` into ``folder``."""
-    from uavtrack import baselines, plots
+    from uavtrack import plots
     from uavtrack.evaluate import evaluate
-    from uavtrack.export import export_policy
-    from uavtrack.sim import simulate
-    from uavtrack.targets import StochasticTarget
+    from uavtrack.policy import export_policy
+    from uavtrack.sim import LGVF, StochasticTarget, simulate
     from uavtrack.verify import verify
 
     folder.mkdir(parents=True, exist_ok=True)
@@ -157,8 +178,8 @@ def ship_and_check(policy: Policy, folder: Path, seed: int, out: TextIO) -> None
     v = verify(npz, bin=rep.path, states=200, seed=seed)
     out.write("\n" + v.table() + "\n")
     target = StochasticTarget()
-    ev = evaluate([policy, baselines.LGVF()], target, minutes=3.0, runs=3, seed=seed)
-    out.write("\n" + ev.table7() + "\n")
+    ev = evaluate([policy, LGVF()], target, minutes=3.0, runs=3, seed=seed)
+    out.write("\n" + ev.table7().text() + "\n")
     traj = simulate(policy, target, minutes=3.0, seed=seed)
     written = [npz, rep.path, folder / "run.csv"]
     traj.to_csv(written[-1])
@@ -168,13 +189,11 @@ def ship_and_check(policy: Policy, folder: Path, seed: int, out: TextIO) -> None
     out.write(f"\nWrote {folder}/: {', '.join(Path(p).name for p in written)}\n")
 
 
-def run_main_job(config: Config, samples: int = 2000, seed: int | None = None,
+def run_main_job(config: Config, *, samples: int = 2000, seed: int | None = None,
                  out: TextIO | None = None, folder: str | Path | None = None) -> None:
     """Runs the main job on ``config``: model samples and their summaries; the solve of the
     config's policy and a look at it; then, with ``folder``, the policy saved and exported,
     verified, flown in closed loop against the stochastic target beside LGVF, and plotted."""
-    import sys
-
     stream = sys.stdout if out is None else out
     s = config.seed if seed is None else seed
     summarize_cost(config, stream)
@@ -183,3 +202,31 @@ def run_main_job(config: Config, samples: int = 2000, seed: int | None = None,
     policy = summarize_policy(config, s, stream)
     if folder is not None:
         ship_and_check(policy, Path(folder), s, stream)
+
+
+HELP = "run the main job on the resolved configuration"
+DEFAULT_SAMPLES = 2000
+"""Default number of model samples per summary row of ``uavtrack run``."""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_config_arguments(parser)
+    parser.add_argument(
+        "--samples", metavar="N", type=int_in(1, None, ">= 1"), default=DEFAULT_SAMPLES,
+        help=f"model samples drawn per summary row (default: {DEFAULT_SAMPLES})",
+    )
+    add_seed_argument(parser, None, "random seed (default: the config's seed)")
+    parser.add_argument("--out", metavar="DIR", default="out",
+                        help="folder for the policy, its binary, a run and figures (default: out)")
+    parser.add_argument("--no-files", action="store_true",
+                        help="only print: no solve outputs, no closed-loop check")
+
+
+def run(args: argparse.Namespace) -> int:
+    config = load_from_args(args)
+    print_config(config, sys.stdout)
+    sys.stdout.flush()
+    seed = config.seed if args.seed is None else args.seed
+    run_main_job(config, samples=args.samples, seed=seed, out=sys.stdout,
+                 folder=None if args.no_files else args.out)
+    return 0

@@ -1,4 +1,4 @@
-"""Solved policies: lookups from Python, and the self-describing ``.npz`` policy file.
+"""Solved policies and their lookups from Python.
 
 A :class:`Policy` holds the grid, the stage-0 tables the receding-horizon controller uses (μ_0 as
 command indices into the roll set C, and V_0), optionally every stage, and the config and seed
@@ -8,43 +8,23 @@ wrapped, positions, roll and speed clamped to the grid's edge.
 
 from __future__ import annotations
 
-import io
-import json
 import os
-import zipfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uavtrack import _core
-from uavtrack._io import write_atomic
-from uavtrack.config import Config, ConfigError
+from uavtrack._utils.sampling import pick_from_cdf
+from uavtrack.config import Config
 from uavtrack.model import apparent_target, as_rows, as_vector, relative_state
 
-__all__ = [
-    "FORMAT_NAME",
-    "FORMAT_VERSION",
-    "MIXED",
-    "GameTables",
-    "Policy",
-    "PolicyFileError",
-    "SolveReport",
-    "load_policy",
-    "read_policy",
-]
+if TYPE_CHECKING:
+    from uavtrack.policy.binary import ExportReport
 
-FORMAT_NAME = "uavtrack-policy"
-"""The ``format`` field of every policy file."""
-FORMAT_VERSION = 1
-"""Version of the policy file layout; files of another version are refused."""
-
-
-class PolicyFileError(ValueError):
-    """A policy file that is missing, corrupt, truncated or from an incompatible version."""
-
+__all__ = ["MAX_TARGET_ACTIONS", "MIXED", "GameTables", "Policy", "SolveReport"]
 
 @dataclass(frozen=True)
 class SolveReport:
@@ -61,9 +41,9 @@ class SolveReport:
         return self.lookups / self.wall_seconds if self.wall_seconds > 0 else float("nan")
 
 
-MIXED = 255
+MIXED: int = getattr(_core, "MIXED", 255)  # FIXME(restructure): _core.MIXED once rebuilt
 """Entry of the pure-action tables of a game policy where the equilibrium is mixed."""
-MAX_TARGET_ACTIONS = 9
+MAX_TARGET_ACTIONS: int = getattr(_core, "MAX_TARGET_ACTIONS", 9)  # FIXME(restructure)
 """Slots of the target's action set D(v) (eqs 5–7): at most 9 pairs."""
 
 
@@ -81,6 +61,11 @@ class GameTables:
     mixed_states: NDArray[np.uint32]
     uav_mixed: NDArray[np.float32]
     target_mixed: NDArray[np.float32]
+
+    @classmethod
+    def from_stage(cls, tables: dict[str, NDArray[Any]] | None) -> GameTables | None:
+        """The tables of one solver stage (its ``tables`` entry; None for μ*, which has none)."""
+        return None if tables is None else cls(**tables)
 
     @property
     def pure_share(self) -> float:
@@ -205,10 +190,7 @@ class Policy:
         if self.game is None:
             return self.query(zeta, stage=stage)
         dist = self.query(zeta, stage=stage)
-        cdf = np.cumsum(dist, axis=1)
-        u = rng.random(dist.shape[0]) * cdf[:, -1]
-        pick = np.minimum((cdf <= u[:, None]).sum(axis=1), dist.shape[1] - 1)
-        return self.commands[pick]
+        return self.commands[pick_from_cdf(dist, rng.random(dist.shape[0]))]
 
     def target_strategy(
         self, zeta: ArrayLike, *, stage: int = 0
@@ -284,138 +266,20 @@ class Policy:
     # -- files ---------------------------------------------------------------------------------
 
     def export(self, path: str | os.PathLike[str], format: str = "bin", *,
-               all_stages: bool = False, values: bool = False) -> Any:
-        """Writes the policy for the aircraft (see :func:`uavtrack.export.export_policy`)."""
-        from uavtrack.export import export_policy
+               all_stages: bool = False, values: bool = False) -> ExportReport:
+        """Writes the policy for the aircraft (see :func:`uavtrack.policy.export_policy`)."""
+        from uavtrack.policy.binary import export_policy
 
         return export_policy(self, path, format, all_stages=all_stages, values=values)
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Writes the policy to ``path`` (.npz) atomically: a temporary file, then a rename."""
-        dest = Path(path)
-        meta = {
-            "format": FORMAT_NAME,
-            "format_version": FORMAT_VERSION,
-            "package_version": _core.__version__,
-            "model": self.config.model,
-            "seed": self.seed,
-            "stages": list(self.stages),
-            "config": self.config.to_dict(),
-            "config_digest": self.config.digest(),
-            "commands_rad": [float(c) for c in self.commands],
-            "axes": [list(a) for a in self.config.axes_si()],
-            **{k: v for k, v in self.meta.items() if k not in ("config",)},
-        }
-        arrays: dict[str, np.ndarray] = {"mu": self.mu, "values": self.values}
-        if self.game is not None:
-            arrays["target_pure"] = np.stack([t.target_pure for t in self.game])
-            for k, t in enumerate(self.game):
-                arrays[f"mixed_states_{k}"] = t.mixed_states
-                arrays[f"uav_mixed_{k}"] = t.uav_mixed
-                arrays[f"target_mixed_{k}"] = t.target_mixed
-        buf = io.BytesIO()
-        np.savez_compressed(
-            buf, meta=np.frombuffer(json.dumps(meta).encode(), dtype=np.uint8), **arrays
-        )
-        return write_atomic(dest, buf.getvalue())
+        from uavtrack.policy.file import write_policy
 
+        return write_policy(self, path)
 
-def load_policy(path: str | os.PathLike[str]) -> Policy:
-    """Reads a policy file written by :meth:`Policy.save`, refusing corrupt or foreign files."""
-    return read_policy(path)[0]
+    def __repr__(self) -> str:
+        kind = "γ*" if self.game is not None else "μ*"
+        return (f"Policy({kind}, config={self.config.name!r}, seed={self.seed}, "
+                f"states={self.config.n_states:,}, stages={list(self.stages)})")
 
-
-def read_policy(
-    path: str | os.PathLike[str], *, check_digest: bool = True
-) -> tuple[Policy, dict[str, Any]]:
-    """The policy of a file and its metadata. With ``check_digest=False`` a config edited after
-    solving is accepted (``uavtrack verify`` reports it as a failed check instead)."""
-    p = Path(path)
-    if not p.is_file():
-        raise PolicyFileError(f"{p}: no such policy file")
-    try:
-        with np.load(p, allow_pickle=False) as z:
-            names = set(z.files)
-            missing = {"meta", "mu", "values"} - names
-            if missing:
-                raise PolicyFileError(
-                    f"{p}: not a uavtrack policy file (missing {sorted(missing)})"
-                )
-            meta = json.loads(bytes(z["meta"]).decode())
-            mu, values = z["mu"], z["values"]
-            extra_arrays = {k: z[k] for k in names - {"meta", "mu", "values"}}
-    except PolicyFileError:
-        raise
-    except (zipfile.BadZipFile, OSError, ValueError, EOFError, KeyError) as e:
-        raise PolicyFileError(f"{p}: corrupt or truncated policy file ({e})") from None
-    if not isinstance(meta, dict) or meta.get("format") != FORMAT_NAME:
-        raise PolicyFileError(f"{p}: not a uavtrack policy file (format {meta.get('format')!r})")
-    if meta.get("format_version") != FORMAT_VERSION:
-        raise PolicyFileError(
-            f"{p}: policy file format version {meta.get('format_version')!r}; this uavtrack "
-            f"({_core.__version__}) reads version {FORMAT_VERSION}"
-        )
-    try:
-        config = Config.from_dict(meta["config"], source=f"{p} (stored config)")
-    except (ConfigError, KeyError) as e:
-        raise PolicyFileError(f"{p}: the stored config is invalid: {e}") from None
-    if check_digest and config.digest() != meta.get("config_digest"):
-        raise PolicyFileError(f"{p}: the stored config does not match its digest")
-    stages = tuple(int(s) for s in meta.get("stages", [0]))
-    n = config.n_states
-    if mu.dtype != np.uint8 or values.dtype != np.float32:
-        raise PolicyFileError(f"{p}: table dtypes {mu.dtype}, {values.dtype}; expected uint8, "
-                              "float32")
-    if mu.shape != (len(stages), n) or values.shape != (len(stages), n):
-        raise PolicyFileError(
-            f"{p}: tables of shape {mu.shape} and {values.shape}; the stored grid needs "
-            f"({len(stages)}, {n})"
-        )
-    game = _load_game_tables(p, config, stages, mu, extra_arrays)
-    valid = mu < len(config.uav.roll_commands)
-    if game is not None:
-        valid |= mu == MIXED
-    if not valid.all():
-        bad = int(mu[~valid][0])
-        raise PolicyFileError(f"{p}: command index {bad} outside the roll set C")
-    if not np.all(np.isfinite(values)):
-        raise PolicyFileError(f"{p}: non-finite values in V")
-    extra = {k: v for k, v in meta.items()
-             if k in ("simd", "wall_seconds", "package_version", "lookups")}
-    policy = Policy(config=config, seed=int(meta["seed"]), mu=mu, values=values, stages=stages,
-                    meta=extra, game=game)
-    return policy, meta
-
-
-def _load_game_tables(
-    p: Path, config: Config, stages: tuple[int, ...], mu: np.ndarray,
-    arrays: dict[str, np.ndarray],
-) -> tuple[GameTables, ...] | None:
-    if config.model != "game":
-        return None
-    n, nc = config.n_states, len(config.uav.roll_commands)
-    tp = arrays.get("target_pure")
-    if tp is None or tp.dtype != np.uint8 or tp.shape != (len(stages), n):
-        raise PolicyFileError(f"{p}: game policy without a valid target_pure table")
-    out = []
-    for k in range(len(stages)):
-        try:
-            ms, um, tm = (arrays[f"{name}_{k}"] for name in
-                          ("mixed_states", "uav_mixed", "target_mixed"))
-        except KeyError as e:
-            raise PolicyFileError(f"{p}: game policy without its mixed tables ({e})") from None
-        m = ms.shape[0] if ms.ndim == 1 else -1
-        if (ms.dtype != np.uint32 or um.dtype != np.float32 or tm.dtype != np.float32
-                or um.shape != (m, nc) or tm.shape != (m, MAX_TARGET_ACTIONS)):
-            raise PolicyFileError(f"{p}: malformed mixed tables of stage {stages[k]}")
-        if m and (np.any(np.diff(ms.astype(np.int64)) <= 0) or int(ms[-1]) >= n):
-            raise PolicyFileError(f"{p}: mixed state indices not increasing within the grid")
-        uav_mixed_at = np.flatnonzero(mu[k] == MIXED)
-        target_mixed_at = np.flatnonzero(tp[k] == MIXED)
-        if not (np.array_equal(uav_mixed_at, ms) and np.array_equal(target_mixed_at, ms)):
-            raise PolicyFileError(f"{p}: mixed states disagree with the pure tables")
-        for name, t in (("uav", um), ("target", tm)):
-            if m and (np.any(t < 0) or np.any(np.abs(t.sum(axis=1) - 1) > 1e-4)):
-                raise PolicyFileError(f"{p}: {name} mixed strategies are not distributions")
-        out.append(GameTables(tp[k], ms, um, tm))
-    return tuple(out)

@@ -1,6 +1,6 @@
 """Export of policies for the aircraft: the compact binary of embedded_export/FORMAT.md
-(``--format bin``), or the full-precision ``.npz`` (``--format npz``), and the check that a
-binary decodes to its policy (used by ``uavtrack verify --bin``).
+(``--format bin``), or the full-precision ``.npz`` (``--format npz``); opening a binary with the
+no_std reader. (The check that a binary decodes to its policy is :mod:`uavtrack.verify`'s.)
 """
 
 from __future__ import annotations
@@ -8,23 +8,19 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from uavtrack import _core
-from uavtrack._io import write_atomic
-from uavtrack.policy import MIXED, Policy
+from uavtrack._utils.io import write_atomic
+from uavtrack.exceptions import PolicyFileError, PolicyFormatError
+from uavtrack.policy.tables import Policy
 
-if TYPE_CHECKING:
-    from uavtrack.verify import Check
-
-__all__ = ["FORMATS", "PROB_UNIT", "ExportReport", "check_binary", "export_policy",
-           "open_binary"]
+__all__ = ["FORMATS", "PROB_UNIT", "ExportReport", "encode", "export_policy", "open_binary"]
 
 FORMATS = ("bin", "npz")
 """Accepted export formats."""
-PROB_UNIT = 2.0**-15
+PROB_UNIT = 2.0 ** -getattr(_core, "PROB_BITS", 15)  # FIXME(restructure): _core.PROB_BITS
 """Quantization unit of mixed probabilities in the binary (the error bound per entry)."""
 
 
@@ -112,43 +108,10 @@ def open_binary(path: str | os.PathLike[str]) -> _core.PolicyBinary:
     checksum)."""
     p = Path(path)
     try:
-        return _core.PolicyBinary(p.read_bytes())
-    except ValueError as e:
-        raise ValueError(f"{p}: {e}") from None
-
-
-def check_binary(policy: Policy, path: str | os.PathLike[str]) -> Check:
-    """Every grid state of the binary decodes to the policy's stage-0 action (γ*: its mixed
-    distribution within one quantization unit 2⁻¹⁵)."""
-    from uavtrack.verify import Check
-
+        data = p.read_bytes()
+    except OSError as e:
+        raise PolicyFileError(f"{p}: cannot read policy binary: {e.strerror or e}") from None
     try:
-        b = open_binary(path)
-    except (OSError, ValueError) as e:
-        return Check("binary", False, f"cannot open: {e}", "file opens and validates")
-    n = policy.config.n_states
-    if b.n_states != n or 0 not in b.stages:
-        return Check("binary", False, f"{b.n_states:,} states, stages {b.stages}; the policy has "
-                     f"{n:,} states and stage 0", "same grid, stage 0 present")
-    slot = b.stages.index(0)
-    wrong = 0
-    worst = 0.0
-    chunk = 1 << 20
-    for lo in range(0, n, chunk):
-        flat = np.arange(lo, min(lo + chunk, n), dtype=np.uint32)
-        cmd, probs = b.lookup_flat(flat, slot)
-        want = policy.mu[0, lo:lo + flat.size]
-        wrong += int(np.count_nonzero(cmd != want))
-        if policy.game is not None:
-            t = policy.game[0]
-            mixed = want == MIXED
-            if mixed.any():
-                hit, pos = t.mixed_rows(flat[mixed].astype(np.int64))
-                err = np.abs(probs[mixed] - t.uav_mixed[pos]).max() if hit.all() else np.inf
-                worst = max(worst, float(err))
-    ok = wrong == 0 and worst <= PROB_UNIT
-    summary = f"{wrong:,} of {n:,} grid states decode to another action"
-    if policy.game is not None:
-        summary += f"; mixed probabilities within {worst:.2e} (bound {PROB_UNIT:.2e})"
-    return Check("binary", ok, summary, "every state exact; mixed within 2⁻¹⁵",
-                 {"mismatches": wrong, "max_probability_error": worst})
+        return _core.PolicyBinary(data)
+    except PolicyFormatError as e:
+        raise PolicyFormatError(f"{p}: {e}", e.kind) from None
