@@ -1,0 +1,111 @@
+"""Argument pieces the subcommands share: ``--preset``/``--config``, typed number options,
+seeds (one bound everywhere: 0 <= S < 2**64), and printing a resolved config."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Callable
+from typing import TextIO
+
+from uavtrack._utils.checks import SEED_BOUND
+from uavtrack._utils.format import fmt_g, text_table
+from uavtrack.config import DEFAULT_PRESET, PRESETS, Config, ConfigError, resolve
+
+PROG = "uavtrack"
+
+
+def add_config_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add the mutually exclusive ``--preset NAME`` / ``--config FILE`` options."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument(
+        "--preset", metavar="NAME",
+        help=f"a bundled preset: {', '.join(PRESETS)} (default: {DEFAULT_PRESET})",
+    )
+    group.add_argument(
+        "--config", metavar="FILE",
+        help='a TOML config file (complete, or `preset = "NAME"` plus overrides)',
+    )
+
+
+def load_from_args(args: argparse.Namespace) -> Config:
+    """The Config named by ``--preset`` / ``--config`` (the default preset if neither)."""
+    try:
+        return resolve(preset=args.preset, config=args.config)
+    except OSError as exc:
+        raise ConfigError(f"{args.config}: {exc}") from exc
+
+
+def int_in(lo: int, hi: int | None, what: str) -> Callable[[str], int]:
+    """An argparse type: an integer in [lo, hi) (``hi`` None: no upper bound)."""
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected an integer {what}") from None
+        if value < lo or (hi is not None and value >= hi):
+            raise argparse.ArgumentTypeError(f"{text!r}: expected an integer {what}")
+        return value
+
+    return parse
+
+
+def float_in(lo: float | None, what: str, strict: bool = False) -> Callable[[str], float]:
+    """An argparse type: a finite number >= lo (> lo when ``strict``; ``lo`` None: any)."""
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r}: expected a number {what}") from None
+        if not math.isfinite(value) or (
+                lo is not None and (value <= lo if strict else value < lo)):
+            raise argparse.ArgumentTypeError(f"{text!r}: expected a number {what}")
+        return value
+
+    return parse
+
+
+def float_list(text: str) -> list[float]:
+    """An argparse type: comma-separated finite numbers."""
+    try:
+        values = [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"{text!r}: expected comma-separated numbers, e.g. 0,3,4.5") from None
+    if not values or not all(math.isfinite(v) for v in values):
+        raise argparse.ArgumentTypeError(f"{text!r}: expected comma-separated finite numbers")
+    return values
+
+
+def add_seed_argument(parser: argparse.ArgumentParser, default: int | None, help: str) -> None:
+    """``--seed S`` with the one seed range of the package, [0, 2**64)."""
+    parser.add_argument("--seed", metavar="S", type=int_in(0, SEED_BOUND, "with 0 <= S < 2**64"),
+                        default=default, help=help)
+
+
+_AXIS_LABELS = (
+    ("ζ1", "position ahead", "X"),
+    ("ζ2", "position left", "X"),
+    ("ζ3", "heading", "Ψ"),
+    ("ζ4", "roll", "C"),
+    ("ζ5", "target speed", "W"),
+)
+
+
+def axes_table(config: Config) -> str:
+    """A text table of the five grid axes in ζ order (display units)."""
+    header = ("ζ", "name", "set", "count", "first", "last", "step", "unit", "periodic")
+    rows = [(zeta, name, symbol, str(ax.count), fmt_g(ax.start), fmt_g(ax.stop), fmt_g(ax.step),
+             ax.unit, "yes" if ax.periodic else "no")
+            for (zeta, name, symbol), ax in zip(_AXIS_LABELS, config.axes(), strict=True)]
+    return text_table(header, rows, left={0, 1, 2, 7, 8})
+
+
+def print_config(config: Config, out: TextIO) -> None:
+    """Print the resolved config as TOML, the grid axes, the state count and the digest."""
+    out.write(f"# resolved config (source: {config.source})\n")
+    out.write(config.to_toml())
+    out.write("\n")
+    out.write(axes_table(config) + "\n")
+    out.write(f"states: {config.n_states:,}\n")
+    out.write(f"digest: {config.digest()}\n")

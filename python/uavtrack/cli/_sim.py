@@ -1,0 +1,138 @@
+"""The options and objects ``simulate`` and ``evaluate`` share: the target model, the scenario
+and the baselines (imports of the simulator happen inside the functions, so ``--help`` stays
+fast)."""
+
+from __future__ import annotations
+
+import argparse
+from typing import TYPE_CHECKING
+
+from uavtrack.cli._args import add_seed_argument, float_in, float_list, int_in
+
+if TYPE_CHECKING:
+    from uavtrack.policy import Policy
+    from uavtrack.sim import Controller, Scenario, TargetModel
+
+TARGET_CHOICES = ("stochastic", "evasive", "road", "replay")
+"""The ``--target`` models of ``simulate`` and ``evaluate``."""
+BASELINE_CHOICES = ("lgvf", "orbit")
+"""The ``--baseline`` controllers."""
+
+
+def add_sim_arguments(parser: argparse.ArgumentParser, *, evaluate: bool) -> None:
+    """The options ``simulate`` and ``evaluate`` share."""
+    parser.add_argument("--target", choices=TARGET_CHOICES, default="stochastic",
+                        help="target model (default: stochastic, Section 3.3 with Table 4)")
+    parser.add_argument("--track", metavar="CSV", default=None,
+                        help="the recorded track of --target replay (header t,x,y: s, m, m)")
+    parser.add_argument("--target-policy", metavar="FILE", default=None,
+                        help="the game policy γ* whose κ* the evasive target plays (default: "
+                             "the first game policy given with --policy)")
+    parser.add_argument("--minutes", metavar="M", type=float_in(0, "> 0", strict=True),
+                        default=15.0, help="length of the metrics window (default: 15)")
+    parser.add_argument("--warmup", metavar="S", type=float_in(0, ">= 0"), default=60.0,
+                        help="seconds flown before the window (default: 60)")
+    add_seed_argument(parser, 1, "random seed (default: 1)")
+    if evaluate:
+        parser.add_argument("--runs", metavar="N", type=int_in(1, None, ">= 1"), default=20,
+                            help="runs per controller and wind speed (default: 20)")
+        parser.add_argument("--wind", metavar="LIST", type=float_list, default=[0.0],
+                            help="steady wind speeds, m/s, comma-separated (default: 0)")
+    else:
+        parser.add_argument("--run", metavar="R", type=int_in(0, 2**31, ">= 0"), default=0,
+                            help="run index within the seed (default: 0)")
+        parser.add_argument("--wind", metavar="SPEED", type=float_in(0, ">= 0"), default=0.0,
+                            help="steady wind speed, m/s (default: 0)")
+    parser.add_argument("--wind-direction", metavar="DEG", type=float_in(None, "(deg)"),
+                        default=0.0, help="direction the wind blows to, deg counter-clockwise "
+                                          "from +x (default: 0, east as in Tables 8-9)")
+    parser.add_argument("--wind-error", metavar="E1,E2", type=float_list, default=[0.0, 0.0],
+                        help="bias of the controller's wind estimate, m/s (default: 0,0)")
+    parser.add_argument("--wind-error-std", metavar="SD", type=float_in(0, ">= 0"),
+                        default=0.0, help="per-run random error of the wind estimate per axis, "
+                                          "m/s (default: 0)")
+    parser.add_argument("--gusts", metavar="SD", type=float_in(0, ">= 0"), default=0.0,
+                        help="gust standard deviation per axis, m/s (default: 0)")
+    parser.add_argument("--obs-noise", metavar="SD", type=float_in(0, ">= 0"), default=0.0,
+                        help="noise on the target position the controller sees, m (default: 0)")
+    parser.add_argument("--velocity", choices=["truth", "track"], default="truth",
+                        help="target heading/speed the controller uses: true, or estimated "
+                             "from the observed track (default: truth)")
+    parser.add_argument("--truth-model", choices=["default", "planning"], default="default",
+                        help="simulated aircraft: the richer truth model, or the planning "
+                             "model (first-order roll, no disturbances)")
+    parser.add_argument("--standoff", metavar="R", default=None,
+                        help="LGVF standoff radius, m" + (", or 'auto' to sweep it first"
+                                                           if evaluate else "")
+                        + " (default: the documented sweep's choice)")
+    parser.add_argument("--bank", metavar="DEG", type=float_in(None, "(deg)"), default=-15.0,
+                        help="roll command of the constant-bank orbit (default: -15)")
+    parser.add_argument("--no-progress", action="store_true", help="no progress display")
+
+
+def load_target(args: argparse.Namespace, policies: list[Policy]) -> TargetModel:
+    """The target model of ``--target`` (with ``--track`` or ``--target-policy``)."""
+    from uavtrack.policy import load_policy
+    from uavtrack.sim import targets
+
+    if args.track is not None and args.target != "replay":
+        raise ValueError(f"--track {args.track}: only used with --target replay")
+    if args.target_policy is not None and args.target != "evasive":
+        raise ValueError(f"--target-policy {args.target_policy}: only used with --target evasive")
+    if args.target == "stochastic":
+        return targets.StochasticTarget()
+    if args.target == "road":
+        return targets.RoadTarget()
+    if args.target == "replay":
+        if args.track is None:
+            raise ValueError("--target replay: needs --track CSV (header t,x,y)")
+        return targets.ReplayTarget(args.track)
+    if args.target_policy is not None:
+        game = load_policy(args.target_policy)
+    else:
+        found = next((p for p in policies if p.is_game), None)
+        if found is None:
+            raise ValueError("--target evasive: needs a game policy (--target-policy FILE, or a "
+                             "game policy among --policy)")
+        game = found
+    return targets.EvasiveTarget(game)
+
+
+def scenario(args: argparse.Namespace, wind: tuple[float, float]) -> Scenario:
+    """The scenario of the options, with the steady ``wind`` (m/s)."""
+    from uavtrack import sim
+
+    if len(args.wind_error) != 2:
+        raise ValueError(f"--wind-error {args.wind_error}: expected two numbers E1,E2 (m/s)")
+    truth = sim.TruthModel.planning() if args.truth_model == "planning" else \
+        sim.TruthModel(gust_std=args.gusts)
+    if args.truth_model == "planning" and args.gusts:
+        raise ValueError("--gusts: the planning truth model has no gusts")
+    return sim.Scenario(
+        duration=args.warmup + 60.0 * args.minutes, warmup=args.warmup, wind=wind,
+        wind_error=tuple(args.wind_error), wind_error_std=args.wind_error_std,
+        observation=sim.Observation(noise_std=args.obs_noise, velocity=args.velocity),
+        truth=truth,
+    )
+
+
+def standoff(text: str | None) -> float | None:
+    """``--standoff``: a radius (m), or None for 'auto' or the default."""
+    if text is None or text == "auto":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        value = float("nan")
+    if not (value > 0 and value != float("inf")):
+        raise ValueError(f"--standoff {text!r}: expected a radius > 0 (m) or 'auto'")
+    return value
+
+
+def baseline(name: str, args: argparse.Namespace, radius: float | None) -> Controller:
+    """The baseline controller ``name`` (``lgvf`` with ``radius``, or ``orbit``)."""
+    from uavtrack import sim
+
+    if name == "lgvf":
+        return sim.LGVF(sim.DEFAULT_STANDOFF if radius is None else radius)
+    return sim.ConstantBank(args.bank)

@@ -1,0 +1,73 @@
+"""``uavtrack evaluate``: fly policies and baselines over many runs and winds; print and write
+Table 7- and Tables 8/9-style statistics (and, with ``--report``, an HTML report)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from uavtrack.cli import _sim
+
+HELP = ("fly policies and baselines over many runs and winds; print and write Table 7- and "
+        "Tables 8/9-style statistics")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--policy", metavar="FILE", action="append", default=[],
+                        help="a solved policy (.npz); repeat for several")
+    parser.add_argument("--baseline", choices=_sim.BASELINE_CHOICES, action="append", default=[],
+                        help="a baseline controller; repeat for several")
+    _sim.add_sim_arguments(parser, evaluate=True)
+    parser.add_argument("-o", "--output", metavar="PREFIX", default="evaluation",
+                        help="writes PREFIX.csv and PREFIX.json (default: evaluation)")
+    parser.add_argument("--report", metavar="DIR", default=None,
+                        help="also write DIR/report.html: tables, figures, configs, command")
+
+
+def run(args: argparse.Namespace) -> int:
+    from uavtrack import sim
+    from uavtrack._utils.progress import Progress
+    from uavtrack.config import DEFAULT_PRESET, load_preset
+    from uavtrack.evaluate import evaluate
+    from uavtrack.policy import load_policy
+
+    if not args.policy and not args.baseline:
+        raise ValueError("evaluate: give at least one --policy FILE or --baseline NAME")
+    if any(w < 0 for w in args.wind):
+        raise ValueError(f"--wind {args.wind}: expected wind speeds >= 0 (m/s)")
+    prefix = Path(args.output)
+    if not prefix.parent.exists():
+        raise ValueError(f"--output {prefix}: folder {prefix.parent} does not exist")
+    policies = [load_policy(p) for p in args.policy]
+    target = _sim.load_target(args, policies)
+    scenario = _sim.scenario(args, (0.0, 0.0))
+    radius = _sim.standoff(args.standoff)
+    if "lgvf" in args.baseline and args.standoff == "auto":
+        bar = Progress("standoff sweep", not args.no_progress)
+        sweep = sim.standoff_sweep(target, runs=args.runs, minutes=args.minutes,
+                                   seed=args.seed + sim.SWEEP_SEED, scenario=scenario,
+                                   progress=bar.update)
+        bar.finish()
+        print(sweep.table() + "\n")
+        radius = sweep.best
+    ctrls = [*policies, *(_sim.baseline(b, args, radius) for b in args.baseline)]
+    ev = evaluate(ctrls, target, minutes=args.minutes, runs=args.runs, winds=args.wind,
+                  wind_direction_deg=args.wind_direction, seed=args.seed, scenario=scenario,
+                  progress=not args.no_progress)
+    print(ev.tables())
+    csv_path = ev.to_csv(prefix.with_name(prefix.name + ".csv"))
+    json_path = ev.to_json(prefix.with_name(prefix.name + ".json"))
+    print(f"\nwrote {csv_path} and {json_path}")
+    if args.report is not None:
+        from uavtrack.report import write_report
+
+        a = math.radians(args.wind_direction)
+        w0 = args.wind[0] if args.wind else 0.0
+        first = _sim.scenario(args, (w0 * math.cos(a), w0 * math.sin(a)))
+        runs = {label: sim.simulate(c, target, first, seed=args.seed)
+                for label, c in zip(ev.controllers, ctrls, strict=True)}
+        world = policies[0].config if policies else load_preset(DEFAULT_PRESET)
+        path = write_report(args.report, ev, ctrls, runs, world, argv=args.argv)
+        print(f"wrote {path}")
+    return 0

@@ -1,0 +1,55 @@
+"""``uavtrack simulate``: fly one closed-loop run in simulation and write it as CSV."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from uavtrack.cli import _sim
+
+HELP = "fly one closed-loop run in simulation and write it as CSV"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    who = parser.add_mutually_exclusive_group(required=True)
+    who.add_argument("--policy", metavar="FILE", help="a solved policy (.npz) to fly")
+    who.add_argument("--baseline", choices=_sim.BASELINE_CHOICES, help="fly a baseline instead")
+    _sim.add_sim_arguments(parser, evaluate=False)
+    parser.add_argument("-o", "--output", metavar="FILE", required=True,
+                        help="where to write the run (CSV, one row per 0.1 s, written "
+                             "atomically)")
+
+
+def run(args: argparse.Namespace) -> int:
+    from uavtrack import sim
+    from uavtrack._utils.progress import Progress
+    from uavtrack.policy import load_policy
+
+    out = Path(args.output)
+    if out.is_dir():
+        raise ValueError(f"--output {out}: is a directory; expected a file path")
+    if args.standoff == "auto":
+        raise ValueError("--standoff auto: only for evaluate; give a radius (m)")
+    policies = [load_policy(args.policy)] if args.policy else []
+    target = _sim.load_target(args, policies)
+    a = math.radians(args.wind_direction)
+    scenario = _sim.scenario(args, (args.wind * math.cos(a), args.wind * math.sin(a)))
+    ctrl = policies[0] if policies else _sim.baseline(args.baseline, args,
+                                                      _sim.standoff(args.standoff))
+    bar = Progress("simulate", not args.no_progress)
+    traj = sim.simulate(ctrl, target, scenario, seed=args.seed, run=args.run,
+                        progress=bar.update)
+    bar.finish()
+    traj.to_csv(out)
+    m = traj.metrics()
+    print(f"wrote {out} ({traj.t.size} rows, every {scenario.log_dt:g} s)")
+    print(f"{traj.controller} vs {target.describe()}, wind {args.wind:g} m/s, seed {args.seed} "
+          f"run {args.run}; window {m.t0:g}-{m.t1:g} s:")
+    print(f"  ϑ min/max {m.azimuth_min_deg:.1f}/{m.azimuth_max_deg:.1f} deg, var "
+          f"{m.azimuth_var_deg2:.1f} deg²; ρ avg {m.rho_mean:.1f} m, var {m.rho_var:.0f} m²; "
+          f"avg g {m.g_mean:.3f}")
+    print(f"  lost sight {m.lost_count}× ({m.lost_time:.1f} s out of the FOR), in FOV "
+          f"{100 * m.fov_share:.1f} %; roll commands: "
+          + ", ".join(f"{k}: {100 * v:.1f} %" for k, v in m.roll_shares.items()))
+    return 0

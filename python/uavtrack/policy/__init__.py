@@ -1,0 +1,35 @@
+"""Solved policies: the tables and their lookups (:mod:`.tables`), the ``.npz`` policy file
+(:mod:`.file`) and the compact binary for the aircraft (:mod:`.binary`)."""
+
+from uavtrack.exceptions import PolicyFileError, PolicyFormatError
+from uavtrack.policy.binary import (
+    FORMATS,
+    PROB_UNIT,
+    ExportReport,
+    encode,
+    export_policy,
+    open_binary,
+)
+from uavtrack.policy.file import FORMAT_NAME, FORMAT_VERSION, load_policy, read_policy, write_policy
+from uavtrack.policy.tables import MAX_TARGET_ACTIONS, MIXED, GameTables, Policy, SolveReport
+
+__all__ = [
+    "FORMATS",
+    "FORMAT_NAME",
+    "FORMAT_VERSION",
+    "MAX_TARGET_ACTIONS",
+    "MIXED",
+    "PROB_UNIT",
+    "ExportReport",
+    "GameTables",
+    "Policy",
+    "PolicyFileError",
+    "PolicyFormatError",
+    "SolveReport",
+    "encode",
+    "export_policy",
+    "load_policy",
+    "open_binary",
+    "read_policy",
+    "write_policy",
+]

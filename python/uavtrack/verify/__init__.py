@@ -1,0 +1,73 @@
+"""Independent verification of a solved policy (``uavtrack verify``).
+
+Nothing here calls the solvers' stage code: the Bellman backups are recomputed in numpy from
+the stored tables and from fresh model samples (μ*), or the stage matrices are rebuilt from the
+stored values and re-solved with scipy's HiGHS (γ*).
+
+Checks and their tolerances:
+
+- ``config``: the stored config re-validates and matches its digest; the grid matches the tables;
+  the package and file-format versions are compatible.
+- ``table``: every stored action is a command of U(φ) (eq. 3); for γ*, the mixed strategies are
+  distributions.
+- ``bellman`` (μ*): at N grid states, stratified over (ζ3, ζ4, ζ5), eq. (27) is recomputed with
+  N_p fresh samples per action (a different seed), using the stored V_1, or V_1 re-solved with
+  ``resolve_samples`` samples per action when only V_0 is stored. A state passes when the stored
+  command is the best one or within z·√2 Monte Carlo standard errors of it (the solver's choice
+  is itself an N_p-sample estimate). Passes when at least 95 % of the states pass (90 % with a
+  re-solved V_1, whose own Monte Carlo error the standard errors do not include).
+- ``value`` (μ*): the relative residual of V_0 against the recomputed min over actions; a state
+  passes within (z + 1)·√2 standard errors (both are minima of Monte Carlo averages, with
+  heavier tails than one mean). Same shares.
+- ``saddle`` (γ*): at N states, G (eq. 20) is rebuilt from the stored V_1 (or V_1 re-solved,
+  exactly: the game is deterministic) and re-solved by linprog; the largest gain of a pure
+  deviation of either player against the stored strategies, and the value difference, must be
+  below 1e-4 of the value.
+- ``binary`` (with ``bin``): every grid state of the exported file decodes to the policy's
+  action (γ*: its distribution within the format's quantization bound).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from uavtrack import _core
+from uavtrack.policy import FORMAT_VERSION, Policy, read_policy
+from uavtrack.verify.binary import check_binary
+from uavtrack.verify.game import _check_game
+from uavtrack.verify.report import Check, VerifyReport
+from uavtrack.verify.stochastic import _check_stochastic
+from uavtrack.verify.tables import _check_config, _check_table
+
+__all__ = ["Check", "VerifyReport", "check_binary", "verify"]
+
+
+def verify(
+    policy: Policy | str | Path,
+    bin: str | Path | None = None,
+    *,
+    states: int = 1000,
+    seed: int = 20240607,
+    z: float = 3.0,
+    resolve_samples: int = 200,
+) -> VerifyReport:
+    """Verifies a policy (object or .npz path); see the module docstring for the checks."""
+    if isinstance(policy, (str, Path)):
+        source = str(policy)
+        pol, meta = read_policy(policy, check_digest=False)
+    else:
+        source = "<policy>"
+        pol, meta = policy, {"config_digest": policy.config.digest(),
+                             "format_version": FORMAT_VERSION,
+                             "package_version": _core.__version__}
+    if isinstance(states, bool) or not isinstance(states, int) or states < 1:
+        raise ValueError(f"states = {states!r}: expected an integer >= 1")
+    checks = [_check_config(pol, meta), _check_table(pol)]
+    if checks[0].passed:
+        if pol.is_game:
+            checks += _check_game(pol, states, seed)
+        else:
+            checks += _check_stochastic(pol, states, seed, z, resolve_samples)
+    if bin is not None:
+        checks.append(check_binary(pol, bin))
+    return VerifyReport(source, pol.config.model, checks)
