@@ -20,7 +20,7 @@ import zlib
 import numpy as np
 
 import uavtrack
-from uavtrack.export import encode
+from uavtrack.policy import encode
 
 
 def main() -> int:

@@ -52,7 +52,7 @@ def one_stage(simd: str) -> tuple[float, int]:
     solver = stochastic_solver(cfg)
     g = solver.costs(None)
     t = time.perf_counter()
-    _, _, stats = solver.stage(cfg.solver.horizon - 1, g, g, simd=simd)
+    stats = solver.stage(cfg.solver.horizon - 1, g, g, simd=simd)
     return time.perf_counter() - t, int(stats["lookups"])
 
 

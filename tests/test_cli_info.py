@@ -85,9 +85,7 @@ def test_run_calls_main_job(
         out.write("job done\n")
         return seed  # the exit status is 0 whatever the job returns
 
-    fake = types.ModuleType("uavtrack.job")
-    fake.run_main_job = run_main_job  # type: ignore[attr-defined]
-    monkeypatch.setitem(sys.modules, "uavtrack.job", fake)
+    monkeypatch.setattr("uavtrack.cli.run.run_main_job", run_main_job)
     assert cli.main(["run", "--preset", "quick-game"]) == 0
     assert calls[-1]["samples"] == 2000 and calls[-1]["seed"] == 1
     assert calls[-1]["config"] == load_preset("quick-game")

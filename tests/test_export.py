@@ -13,8 +13,8 @@ import uavtrack
 from quick import QUICK, QUICK_GAME
 from uavtrack import _core
 from uavtrack.cli import main
-from uavtrack.export import PROB_UNIT, check_binary, export_policy, open_binary
-from uavtrack.policy import MIXED
+from uavtrack.policy import MIXED, PROB_UNIT, export_policy, open_binary
+from uavtrack.verify import check_binary
 
 
 def test_every_grid_state_round_trips(mu: uavtrack.Policy, tmp_path: Path) -> None:
@@ -129,7 +129,7 @@ def test_cli_export_and_bad_input(mu: uavtrack.Policy, tmp_path: Path,
 
 
 def test_size_summary_says_larger_when_the_file_is_larger() -> None:
-    from uavtrack.export import ExportReport
+    from uavtrack.policy import ExportReport
 
     rep = ExportReport(path=Path("g.bin"), format="bin", bytes=2000, n_states=1000, n_stages=1,
                        bits_per_state=16.0, ratio=0.5)

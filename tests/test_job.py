@@ -7,7 +7,7 @@ from pathlib import Path
 
 import uavtrack
 from quick import QUICK
-from uavtrack.job import run_main_job
+from uavtrack.cli.run import run_main_job
 
 
 def test_main_job_solves_exports_verifies_flies_and_plots(tmp_path: Path) -> None:

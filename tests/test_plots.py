@@ -9,7 +9,8 @@ import pytest
 from matplotlib.image import imread
 
 import uavtrack
-from uavtrack import plots, sim, targets
+from uavtrack import plots, sim
+from uavtrack.sim import targets
 from uavtrack.cli import main
 
 DATA = Path(__file__).parent / "data"

@@ -1,0 +1,81 @@
+"""Packaging: the modules import only the declared runtime dependencies, and a plain
+``pip install .`` (no extras) into a fresh virtualenv runs the CLI end to end."""
+
+from __future__ import annotations
+
+import ast
+import os
+import subprocess
+import sys
+import tomllib
+from pathlib import Path
+
+import pytest
+
+import uavtrack
+
+ROOT = Path(uavtrack.__file__).parent
+REPO = Path(__file__).resolve().parent.parent
+
+def _declared() -> set[str]:
+    """Import names of the declared runtime dependencies (each is imported by its
+    distribution name)."""
+    deps = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["dependencies"]
+    names = set()
+    for d in deps:
+        dist = d.split(";")[0].split("[")[0]
+        for sep in "<>=!~ ":
+            dist = dist.split(sep)[0]
+        names.add(dist.lower())
+    return names
+
+
+def test_modules_import_only_declared_dependencies() -> None:
+    allowed = _declared() | set(sys.stdlib_module_names) | {"uavtrack"}
+    bad = []
+    for path in sorted(ROOT.rglob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+                names = [node.module]
+            else:
+                continue
+            bad += [f"{path.relative_to(ROOT)}:{node.lineno}: {n}" for n in names
+                    if n.split(".")[0] not in allowed]
+    assert not bad, "undeclared runtime dependencies: " + "; ".join(bad)
+    assert {"numpy", "matplotlib", "scipy"} <= _declared()
+
+
+@pytest.mark.skipif(os.environ.get("UAVTRACK_SKIP_INSTALL_TEST") == "1",
+                    reason="UAVTRACK_SKIP_INSTALL_TEST=1")
+def test_plain_install_runs_the_cli(tmp_path: Path) -> None:
+    """``pip install .`` without extras, then the main job on both quick presets and verify,
+    export, evaluate and plot, in a virtualenv that has nothing else."""
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
+    py, exe = venv / "bin" / "python", venv / "bin" / "uavtrack"
+    env = {k: v for k, v in os.environ.items() if k not in ("VIRTUAL_ENV", "PYTHONPATH")}
+    subprocess.run([str(py), "-m", "pip", "install", "-q", "--disable-pip-version-check",
+                    str(REPO)], check=True, env=env, timeout=1800)
+    listed = subprocess.run([str(py), "-m", "pip", "list", "--format=freeze"], check=True,
+                            capture_output=True, text=True, env=env).stdout.lower()
+    for extra in ("pytest", "hypothesis"):
+        assert f"\n{extra}==" not in "\n" + listed, f"{extra} installed by a plain install"
+
+    def cli(*args: str) -> str:
+        r = subprocess.run([str(exe), *args], cwd=tmp_path, capture_output=True, text=True,
+                           env=env, timeout=900)
+        assert r.returncode == 0, f"uavtrack {' '.join(args)}: {r.returncode}\n{r.stderr}"
+        return r.stdout
+
+    for preset in ("quick-stochastic", "quick-game"):
+        out = cli("run", "--preset", preset, "--samples", "200", "--out", preset)
+        assert "all checks passed" in out, out
+    cli("verify", "quick-game/policy.npz", "--states", "20")
+    cli("export", "quick-stochastic/policy.npz", "--format", "bin", "-o", "mu.bin")
+    cli("evaluate", "--policy", "quick-stochastic/policy.npz", "--baseline", "lgvf",
+        "--runs", "2", "--minutes", "1", "-o", "ev", "--no-progress")
+    cli("plot", "surface", "quick-game/policy.npz", "-o", "surface.png")
+    assert (tmp_path / "mu.bin").stat().st_size > 0
+    assert (tmp_path / "surface.png").stat().st_size > 0
