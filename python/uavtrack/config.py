@@ -5,6 +5,11 @@ the UAV, the roll-response library of the stochastic model (our Section 3.2 reco
 target, the cost, the camera, the state grid and the solver. Files are TOML; a user file may start
 from a preset with ``preset = "NAME"`` and override any field. Angles are written in degrees in
 the files (``*_deg`` names) and exposed in radians through properties; everything else is SI.
+
+Each field declares its type, range and unit once, as a :mod:`uavtrack._utils.fields` spec in its
+dataclass metadata; one parser (:class:`_Table`) applies them table by table, and :func:`_build`
+adds only the checks that relate fields (the roll set C and Δ, the grid's circle and speed set W,
+the hold period against the roll-response timings, …).
 """
 
 from __future__ import annotations
@@ -17,13 +22,29 @@ import json
 import math
 import re
 import tomllib
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from uavtrack._utils.checks import SEED_BOUND
+from uavtrack._utils.fields import (
+    Spec,
+    check,
+    choice,
+    describe,
+    integer,
+    interval,
+    number,
+    numbers,
+    specs,
+    string,
+)
+from uavtrack._utils.format import fmt_g
+from uavtrack.exceptions import ConfigError
 
 __all__ = [
     "DEFAULT_PRESET",
@@ -59,18 +80,19 @@ ROLL_SOURCES: tuple[str, ...] = ("generated", "csv")
 _REL_TOL = 1e-9
 _MAX_DT = 0.02  # s, the finest-step bound of the Section 3.2 reconstruction
 
-
-class ConfigError(ValueError):
-    """An invalid, missing or unreadable configuration; the message names source and key."""
-
-    def __init__(self, message: str, *, source: str | None = None, key: str | None = None):
-        super().__init__(message)
-        self.source = source
-        self.key = key
+_C_FORM = (
+    "a strictly increasing, uniformly spaced list of at least 2 roll commands in (-90, 90) deg "
+    "that contains 0"
+)
+_CSV_EXPECTED = (
+    "a non-empty path to an existing roll-response CSV file when source = 'csv' (a relative path "
+    "is resolved against the config file's folder)"
+)
+_NU = "a finite number with 0 < window_nu1 < window_nu2 < 1"
 
 
 # ------------------------------------------------------------------------------------------------
-# Dataclasses
+# Dataclasses (field specs: what each TOML key must hold)
 
 
 @dataclass(frozen=True)
@@ -102,13 +124,13 @@ class Axis:
 class UavConfig:
     """UAV kinematics (Tables 2 and 5): speeds m/s, gravity m/s², roll rate 1/s, altitude m."""
 
-    airspeed: float
-    airspeed_std: float
-    gravity: float
-    roll_rate: float
-    altitude: float
-    roll_commands_deg: tuple[float, ...]
-    roll_step_deg: float
+    airspeed: float = number(gt=0, unit="m/s").field()
+    airspeed_std: float = number(ge=0, unit="m/s").field()
+    gravity: float = number(gt=0, unit="m/s²").field()
+    roll_rate: float = number(gt=0, unit="1/s").field()
+    altitude: float = number(gt=0, unit="m").field()
+    roll_commands_deg: tuple[float, ...] = numbers(expected=_C_FORM).field()
+    roll_step_deg: float = number(gt=0, unit="deg").field()
 
     @property
     def roll_commands(self) -> np.ndarray:
@@ -125,15 +147,16 @@ class UavConfig:
 class RollResponseConfig:
     """Roll-response library of the stochastic UAV (Section 3.2 reconstruction); times in s."""
 
-    source: str
-    csv_path: str
-    library_size: int
-    natural_frequency: tuple[float, float]
-    damping: tuple[float, float]
-    dead_time: tuple[float, float]
-    noise_std_deg: float
-    noise_tau: float
-    dt: float
+    source: str = choice(ROLL_SOURCES).field()
+    csv_path: str = string(note=f"({_CSV_EXPECTED})").field()
+    library_size: int = integer(ge=1).field()
+    natural_frequency: tuple[float, float] = interval(gt=0, unit="rad/s").field()
+    damping: tuple[float, float] = interval(gt=0).field()
+    dead_time: tuple[float, float] = interval(ge=0, note="< solver.period", unit="s").field()
+    noise_std_deg: float = number(ge=0, unit="deg").field()
+    noise_tau: float = number(gt=0, unit="s").field()
+    dt: float = number(gt=0, le=_MAX_DT, chain=True, note="and solver.period/dt an integer",
+                       unit="s").field()
 
     @property
     def noise_std(self) -> float:
@@ -150,15 +173,16 @@ class RollResponseConfig:
 class TargetConfig:
     """Target motion (Tables 2 and 4): m/s, m/s², deg/s (game) and rad/s (stochastic), m."""
 
-    max_speed: float
-    max_accel: float
-    max_turn_rate_deg: float
-    accel_std: float
-    turn_rate_peak_std: float
-    turn_rate_final_std: float
-    window_nu1: float
-    window_nu2: float
-    min_turn_radius: float
+    max_speed: float = number(gt=0, unit="m/s").field()
+    max_accel: float = number(gt=0, unit="m/s²").field()
+    max_turn_rate_deg: float = number(gt=0, unit="deg/s").field()
+    accel_std: float = number(ge=0, unit="m/s²").field()
+    turn_rate_peak_std: float = number(ge=0, unit="rad/s").field()
+    turn_rate_final_std: float = number(ge=0, le="turn_rate_peak_std", unit="rad/s").field()
+    window_nu1: float = number(gt=0, lt=1, expected=_NU).field()
+    window_nu2: float = number(gt="window_nu1", lt=1,
+                               expected=_NU + ", i.e. in ({window_nu1}, 1)").field()
+    min_turn_radius: float = number(gt=0, unit="m").field()
 
     @property
     def max_turn_rate(self) -> float:
@@ -170,12 +194,12 @@ class TargetConfig:
 class CostConfig:
     """Cost weights and references of eqs (11)–(12), Table 1; angles in deg."""
 
-    azimuth_lo_deg: float
-    azimuth_hi_deg: float
-    lambda1: float
-    lambda2: float
-    lambda3: float
-    elevation_ref_deg: float
+    azimuth_lo_deg: float = number(ge=-180, le=180, unit="deg").field()
+    azimuth_hi_deg: float = number(ge="azimuth_lo_deg", le=180, unit="deg").field()
+    lambda1: float = number(ge=0).field()
+    lambda2: float = number(ge=0).field()
+    lambda3: float = number(ge=0).field()
+    elevation_ref_deg: float = number(ge=0, le=90, unit="deg").field()
 
     @property
     def azimuth_lo(self) -> float:
@@ -197,8 +221,13 @@ class CostConfig:
 class CameraConfig:
     """Gimbal pan limits and azimuth field of regard (Section 4.1), deg."""
 
-    pan_limits_deg: tuple[float, float]
-    field_of_regard_deg: tuple[float, float]
+    pan_limits_deg: tuple[float, float] = interval(ge=-180, le=180, strict=True,
+                                                   unit="deg").field()
+    field_of_regard_deg: tuple[float, float] = interval(
+        ge=-180, le=180, strict=True,
+        expected="[lo, hi] with -180 <= lo < hi <= 180 (deg) that contains the pan limits "
+                 "{pan_limits_deg}",
+    ).field()
 
     @property
     def pan_limits(self) -> tuple[float, float]:
@@ -225,19 +254,19 @@ class GridConfig:
 class SolverConfig:
     """Dynamic programming: horizon K (steps), hold period T (s), samples N_p per pair."""
 
-    horizon: int
-    period: float
-    samples: int
+    horizon: int = integer(ge=1).field()
+    period: float = number(gt=0, unit="s").field()
+    samples: int = integer(ge=1).field()
 
 
 @dataclass(frozen=True)
 class Config:
     """A complete, validated configuration (``source`` is excluded from equality and digest)."""
 
-    name: str
-    description: str
-    model: str
-    seed: int
+    name: str = string(nonempty=True).field()
+    description: str = string().field()
+    model: str = choice(MODELS).field()
+    seed: int = integer(ge=0, lt=SEED_BOUND, chain=True).field()
     uav: UavConfig
     roll_response: RollResponseConfig
     target: TargetConfig
@@ -246,6 +275,10 @@ class Config:
     grid: GridConfig
     solver: SolverConfig
     source: str = field(default="<dict>", compare=False)
+
+    def __repr__(self) -> str:
+        return (f"Config(name={self.name!r}, model={self.model!r}, states={self.n_states}, "
+                f"source={self.source!r})")
 
     # -- grid ------------------------------------------------------------------------------------
 
@@ -431,7 +464,7 @@ def _deep_merge(base: Mapping[str, Any], over: Mapping[str, Any], prefix: str = 
 
 
 # ------------------------------------------------------------------------------------------------
-# Validation
+# Validation: one parser applies the field specs; _build adds the checks across fields
 
 
 def _is_number(value: Any) -> bool:
@@ -439,15 +472,20 @@ def _is_number(value: Any) -> bool:
 
 
 class _Table:
-    """One TOML table being validated: typed getters that raise ConfigError naming the key."""
+    """One TOML table being validated: its keys against the fields' specs (``fields``, in order)
+    plus the sub-tables ``extra``; every ConfigError names source and dotted key."""
 
-    def __init__(self, data: Any, source: str, path: str, keys: Sequence[str]):
+    def __init__(
+        self, data: Any, source: str, path: str, fields: Mapping[str, Spec],
+        extra: Sequence[str] = (),
+    ):
         self.source, self.path = source, path
         if not isinstance(data, Mapping):
             what = f"a table [{path}]" if path else "a table at top level"
             raise ConfigError(
                 f"{source}: {path or '<top>'} = {data!r}: expected {what}", source=source, key=path
             )
+        keys = (*fields, *extra)
         where = f"in [{path}]" if path else "at top level"
         for k in data:
             if k not in keys:
@@ -456,7 +494,8 @@ class _Table:
                     f"{source}: unknown key {key!r}; accepted keys {where}: {', '.join(keys)}",
                     source=source, key=key,
                 )
-        self.data = data
+        self.data, self.specs = data, dict(fields)
+        self.values: dict[str, Any] = {}
 
     def key(self, k: str) -> str:
         """The dotted key of field ``k``."""
@@ -477,46 +516,31 @@ class _Table:
             )
         return self.data[k]
 
-    def number(self, k: str, expected: str, ok: Callable[[float], bool]) -> float:
-        """A finite float (an int is accepted) satisfying ``ok``."""
-        v = self.get(k, expected)
-        if not _is_number(v) or not math.isfinite(v) or not ok(float(v)):
-            raise self.fail(k, v, expected)
-        return float(v)
+    def expected(self, k: str, spec: Spec | None = None) -> str:
+        """The text of ``spec`` (default: field ``k``'s), bounds shown with the values so far."""
+        return describe(self.specs[k] if spec is None else spec, k, self.values)
 
-    def integer(self, k: str, expected: str, ok: Callable[[int], bool]) -> int:
-        """An int (never a bool or a float) satisfying ``ok``."""
-        v = self.get(k, expected)
-        if not isinstance(v, int) or isinstance(v, bool) or not ok(v):
-            raise self.fail(k, v, expected)
-        return v
+    def parse(self, through: str | None = None) -> dict[str, Any]:
+        """Check the fields not checked yet, in order (up to ``through`` if given): the checked
+        values so far (a bound naming a field refers to its value here)."""
+        for k, spec in self.specs.items():
+            if k not in self.values:
+                raw = self.get(k, self.expected(k))
+                self.values[k] = check(raw, spec, name=k, refs=self.values, source=self.source,
+                                       key=self.key(k))
+            if k == through:
+                break
+        return self.values
 
-    def string(self, k: str, expected: str, ok: Callable[[str], bool]) -> str:
-        """A str satisfying ``ok``."""
-        v = self.get(k, expected)
-        if not isinstance(v, str) or not ok(v):
-            raise self.fail(k, v, expected)
-        return v
+    def reject(self, k: str, why: str = "", spec: Spec | None = None) -> ConfigError:
+        """A ConfigError for field ``k`` (raw value) with its spec's text (or ``spec``'s)."""
+        return self.fail(k, self.data[k], self.expected(k, spec), why)
 
-    def numbers(self, k: str, expected: str, length: int | None = None) -> tuple[float, ...]:
-        """A list of finite numbers (of ``length`` items if given)."""
-        v = self.get(k, expected)
-        if (
-            not isinstance(v, list)
-            or not all(_is_number(x) and math.isfinite(x) for x in v)
-            or (length is not None and len(v) != length)
-        ):
-            raise self.fail(k, v, expected)
-        return tuple(float(x) for x in v)
-
-    def interval(
-        self, k: str, expected: str, ok: Callable[[float, float], bool]
-    ) -> tuple[float, float]:
-        """A ``[lo, hi]`` pair of finite numbers satisfying ``ok(lo, hi)``."""
-        lo, hi = self.numbers(k, expected, 2)
-        if not ok(lo, hi):
-            raise self.fail(k, self.data[k], expected)
-        return (lo, hi)
+    def table(self, k: str, cls: type | None = None, extra: Sequence[str] = ()) -> _Table:
+        """Sub-table ``k``, its fields declared by dataclass ``cls``."""
+        path = self.key(k)
+        return _Table(self.get(k, f"a table [{path}]"), self.source, path,
+                      {} if cls is None else specs(cls), extra)
 
 
 def _error(source: str, key: str, value: Any, expected: str, why: str = "") -> ConfigError:
@@ -528,10 +552,8 @@ def _fields(cls: type) -> tuple[str, ...]:
     return tuple(f.name for f in dataclasses.fields(cls))
 
 
-_TOP_KEYS = ("name", "description", "model", "seed", "uav", "target", "cost", "camera", "grid",
-             "solver")
-_UAV_KEYS = (*_fields(UavConfig), "roll_response")
-_AXIS_KEYS = ("start", "stop", "step")
+_TABLES = ("uav", "target", "cost", "camera", "grid", "solver")
+_AXIS_SPECS = {"start": number(), "stop": number(ge="start"), "step": number(gt=0)}
 
 
 def _close(a: float, b: float) -> bool:
@@ -553,10 +575,6 @@ def _uniform_step(values: Sequence[float]) -> float | None:
     return step
 
 
-def _fmt(x: float) -> str:
-    return f"{x:.10g}"
-
-
 def _axis(
     t: _Table, k: str, unit: str, *, periodic: bool = False, min_count: int = 1
 ) -> tuple[Axis, Any]:
@@ -567,15 +585,13 @@ def _axis(
     )
     raw = t.get(k, form)
     if isinstance(raw, Mapping):
-        sub = _Table(raw, t.source, t.key(k), _AXIS_KEYS)
-        start = sub.number("start", f"a finite number ({unit})", lambda x: True)
-        stop = sub.number("stop", f"a finite number >= start = {_fmt(start)} ({unit})",
-                          lambda x: x >= start)
-        step = sub.number("step", f"a finite number > 0 ({unit})", lambda x: x > 0)
+        axis_specs = {n: dataclasses.replace(s, unit=unit) for n, s in _AXIS_SPECS.items()}
+        v = _Table(raw, t.source, t.key(k), axis_specs).parse()
+        start, stop, step = v["start"], v["stop"], v["step"]
         n = (stop - start) / step
         if not _near_int(n):
             raise t.fail(k, raw, f"a step that divides stop - start exactly ({unit})",
-                         f"(stop - start)/step = {_fmt(n)} is not an integer")
+                         f"(stop - start)/step = {fmt_g(n)} is not an integer")
         count = round(n) + 1
     elif isinstance(raw, list):
         if not raw:
@@ -600,184 +616,117 @@ def _axis(
 
 
 def _build(data: Mapping[str, Any], source: str, base_dir: Path) -> Config:
-    """Validate a complete TOML-shaped mapping into a Config (first error raised)."""
-    top = _Table(data, source, "", _TOP_KEYS)
-    name = top.string("name", "a non-empty string", lambda s: bool(s.strip()))
-    description = top.string("description", "a string", lambda s: True)
-    model = top.string("model", "one of " + ", ".join(map(repr, MODELS)), lambda s: s in MODELS)
-    seed = top.integer("seed", "an integer with 0 <= seed < 2**64", lambda x: 0 <= x < 2**64)
+    """Validate a complete TOML-shaped mapping into a Config (first error raised): the field
+    specs table by table, in file order, and the checks across fields where they belong."""
+    top = _Table(data, source, "", specs(Config), _TABLES)
+    head = top.parse()
 
-    # [uav]
-    u = _Table(top.get("uav", "a table [uav]"), source, "uav", _UAV_KEYS)
-    airspeed = u.number("airspeed", "a finite number > 0 (m/s)", lambda x: x > 0)
-    airspeed_std = u.number("airspeed_std", "a finite number >= 0 (m/s)", lambda x: x >= 0)
-    gravity = u.number("gravity", "a finite number > 0 (m/s²)", lambda x: x > 0)
-    roll_rate = u.number("roll_rate", "a finite number > 0 (1/s)", lambda x: x > 0)
-    altitude = u.number("altitude", "a finite number > 0 (m)", lambda x: x > 0)
-    c_form = (
-        "a strictly increasing, uniformly spaced list of at least 2 roll commands in (-90, 90) "
-        "deg that contains 0"
-    )
-    commands = u.numbers("roll_commands_deg", c_form)
-    c_raw = u.data["roll_commands_deg"]
+    # [uav]: C strictly increasing, uniform, within (-90, 90), containing 0; Δ its spacing.
+    u = top.table("uav", UavConfig, ("roll_response",))
+    commands = u.parse(through="roll_commands_deg")["roll_commands_deg"]
     if len(commands) < 2:
-        raise u.fail("roll_commands_deg", c_raw, c_form, "fewer than 2 commands")
+        raise u.reject("roll_commands_deg", "fewer than 2 commands")
     c_step = _uniform_step(commands)
     if c_step is None:
-        raise u.fail("roll_commands_deg", c_raw, c_form,
-                     "not strictly increasing and uniformly spaced")
+        raise u.reject("roll_commands_deg", "not strictly increasing and uniformly spaced")
     if not all(-90 < x < 90 for x in commands):
-        raise u.fail("roll_commands_deg", c_raw, c_form, "a command outside (-90, 90) deg")
+        raise u.reject("roll_commands_deg", "a command outside (-90, 90) deg")
     if 0.0 not in commands:
-        raise u.fail("roll_commands_deg", c_raw, c_form, "C does not contain 0")
-    roll_step = u.number("roll_step_deg", "a finite number > 0 (deg)", lambda x: x > 0)
-    if not _close(roll_step, c_step):
-        raise u.fail(
-            "roll_step_deg", u.data["roll_step_deg"],
-            f"the spacing of uav.roll_commands_deg, {_fmt(c_step)} deg",
-            "the roll step Δ does not fit the roll set C",
-        )
-    uav = UavConfig(airspeed, airspeed_std, gravity, roll_rate, altitude, commands, roll_step)
+        raise u.reject("roll_commands_deg", "C does not contain 0")
+    if not _close(u.parse()["roll_step_deg"], c_step):
+        raise u.fail("roll_step_deg", u.data["roll_step_deg"],
+                     f"the spacing of uav.roll_commands_deg, {fmt_g(c_step)} deg",
+                     "the roll step Δ does not fit the roll set C")
+    uav = UavConfig(**u.values)
 
-    # [uav.roll_response]
-    r = _Table(u.get("roll_response", "a table [uav.roll_response]"), source,
-               "uav.roll_response", _fields(RollResponseConfig))
-    rsource = r.string("source", "one of " + ", ".join(map(repr, ROLL_SOURCES)),
-                       lambda s: s in ROLL_SOURCES)
-    csv_expected = (
-        "a non-empty path to an existing roll-response CSV file when source = 'csv' (a relative "
-        "path is resolved against the config file's folder)"
-    )
-    csv_path = r.string("csv_path", "a string (" + csv_expected + ")", lambda s: True)
-    if rsource == "csv":
+    # [uav.roll_response]: the CSV file exists (resolved against the config file's folder).
+    r = u.table("roll_response", RollResponseConfig)
+    rr = r.parse(through="csv_path")
+    if rr["source"] == "csv":
+        csv_path = rr["csv_path"]
         if not csv_path.strip():
-            raise r.fail("csv_path", csv_path, csv_expected, "empty path with source = 'csv'")
+            raise r.fail("csv_path", csv_path, _CSV_EXPECTED, "empty path with source = 'csv'")
         file = Path(csv_path).expanduser()
         if not file.is_absolute():
             file = base_dir / file
         file = file.resolve()
         if not file.is_file():
-            raise r.fail("csv_path", csv_path, csv_expected, f"no such file {str(file)!r}")
-        csv_path = str(file)
-    library_size = r.integer("library_size", "an integer >= 1", lambda x: x >= 1)
-    nat = r.interval("natural_frequency", "[lo, hi] with 0 < lo <= hi (rad/s)",
-                     lambda lo, hi: 0 < lo <= hi)
-    damping = r.interval("damping", "[lo, hi] with 0 < lo <= hi", lambda lo, hi: 0 < lo <= hi)
-    dead_time = r.interval("dead_time", "[lo, hi] with 0 <= lo <= hi < solver.period (s)",
-                           lambda lo, hi: 0 <= lo <= hi)
-    noise_std = r.number("noise_std_deg", "a finite number >= 0 (deg)", lambda x: x >= 0)
-    noise_tau = r.number("noise_tau", "a finite number > 0 (s)", lambda x: x > 0)
-    dt = r.number("dt", f"a finite number with 0 < dt <= {_MAX_DT} and solver.period/dt an "
-                  "integer (s)", lambda x: 0 < x <= _MAX_DT)
-    roll_response = RollResponseConfig(rsource, csv_path, library_size, nat, damping, dead_time,
-                                       noise_std, noise_tau, dt)
+            raise r.fail("csv_path", csv_path, _CSV_EXPECTED, f"no such file {str(file)!r}")
+        rr["csv_path"] = str(file)
+    roll_response = RollResponseConfig(**r.parse())
 
-    # [target]
-    g = _Table(top.get("target", "a table [target]"), source, "target", _fields(TargetConfig))
-    max_speed = g.number("max_speed", "a finite number > 0 (m/s)", lambda x: x > 0)
-    max_accel = g.number("max_accel", "a finite number > 0 (m/s²)", lambda x: x > 0)
-    max_turn = g.number("max_turn_rate_deg", "a finite number > 0 (deg/s)", lambda x: x > 0)
-    accel_std = g.number("accel_std", "a finite number >= 0 (m/s²)", lambda x: x >= 0)
-    peak = g.number("turn_rate_peak_std", "a finite number >= 0 (rad/s)", lambda x: x >= 0)
-    final = g.number("turn_rate_final_std",
-                     f"a finite number in [0, turn_rate_peak_std] = [0, {_fmt(peak)}] (rad/s)",
-                     lambda x: 0 <= x <= peak)
-    nu1 = g.number("window_nu1", "a finite number with 0 < window_nu1 < window_nu2 < 1",
-                   lambda x: 0 < x < 1)
-    nu2 = g.number("window_nu2", f"a finite number with 0 < window_nu1 < window_nu2 < 1, i.e. "
-                   f"in ({_fmt(nu1)}, 1)", lambda x: nu1 < x < 1)
-    radius = g.number("min_turn_radius", "a finite number > 0 (m)", lambda x: x > 0)
-    target = TargetConfig(max_speed, max_accel, max_turn, accel_std, peak, final, nu1, nu2,
-                          radius)
+    g = top.table("target", TargetConfig)
+    target = TargetConfig(**g.parse())
+    cost = CostConfig(**top.table("cost", CostConfig).parse())
 
-    # [cost]
-    c = _Table(top.get("cost", "a table [cost]"), source, "cost", _fields(CostConfig))
-    az_lo = c.number("azimuth_lo_deg", "a finite number in [-180, 180] (deg)",
-                     lambda x: -180 <= x <= 180)
-    az_hi = c.number("azimuth_hi_deg",
-                     f"a finite number in [azimuth_lo_deg, 180] = [{_fmt(az_lo)}, 180] (deg)",
-                     lambda x: az_lo <= x <= 180)
-    lam = [c.number(f"lambda{i}", "a finite number >= 0", lambda x: x >= 0) for i in (1, 2, 3)]
-    el_ref = c.number("elevation_ref_deg", "a finite number in [0, 90] (deg)",
-                      lambda x: 0 <= x <= 90)
-    cost = CostConfig(az_lo, az_hi, lam[0], lam[1], lam[2], el_ref)
+    # [camera]: the field of regard contains the pan limits.
+    m = top.table("camera", CameraConfig)
+    camera = CameraConfig(**m.parse())
+    (pan_lo, pan_hi), (fov_lo, fov_hi) = camera.pan_limits_deg, camera.field_of_regard_deg
+    if not (fov_lo <= pan_lo and pan_hi <= fov_hi):
+        raise m.reject("field_of_regard_deg")
 
-    # [camera]
-    m = _Table(top.get("camera", "a table [camera]"), source, "camera", _fields(CameraConfig))
-    pan = m.interval("pan_limits_deg", "[lo, hi] with -180 <= lo < hi <= 180 (deg)",
-                     lambda lo, hi: -180 <= lo < hi <= 180)
-    fov = m.interval(
-        "field_of_regard_deg",
-        f"[lo, hi] with -180 <= lo < hi <= 180 (deg) that contains the pan limits "
-        f"[{_fmt(pan[0])}, {_fmt(pan[1])}]",
-        lambda lo, hi: -180 <= lo <= pan[0] and pan[1] <= hi <= 180 and lo < hi,
-    )
-    camera = CameraConfig(pan, fov)
-
-    # [grid]
-    gr = _Table(top.get("grid", "a table [grid]"), source, "grid", _fields(GridConfig))
+    # [grid]: Ψ covers the circle once; W starts at 0.
+    gr = top.table("grid", extra=_fields(GridConfig))
     position, _ = _axis(gr, "position", "m")
     heading, h_raw = _axis(gr, "heading", "deg", periodic=True, min_count=2)
     h_form = "a heading axis with values in [0, 360) and count·step = 360 deg (the whole circle)"
     if heading.start < 0 or heading.stop >= 360:
         raise gr.fail("heading", h_raw, h_form,
-                      f"values from {_fmt(heading.start)} to {_fmt(heading.stop)} deg")
+                      f"values from {fmt_g(heading.start)} to {fmt_g(heading.stop)} deg")
     if not _close(heading.count * heading.step, 360.0):
         raise gr.fail("heading", h_raw, h_form,
-                      f"count·step = {heading.count} × {_fmt(heading.step)} = "
-                      f"{_fmt(heading.count * heading.step)} deg does not cover the circle")
+                      f"count·step = {heading.count} × {fmt_g(heading.step)} = "
+                      f"{fmt_g(heading.count * heading.step)} deg does not cover the circle")
     speed, s_raw = _axis(gr, "speed", "m/s")
     if speed.start < 0:
         raise gr.fail("speed", s_raw, "a speed axis with start >= 0 (m/s)")
     grid = GridConfig(position, heading, speed)
 
-    # [solver]
-    s = _Table(top.get("solver", "a table [solver]"), source, "solver", _fields(SolverConfig))
-    horizon = s.integer("horizon", "an integer >= 1", lambda x: x >= 1)
-    period = s.number("period", "a finite number > 0 (s)", lambda x: x > 0)
-    samples = s.integer("samples", "an integer >= 1", lambda x: x >= 1)
-    solver = SolverConfig(horizon, period, samples)
+    solver = SolverConfig(**top.table("solver", SolverConfig).parse())
 
     # Checks across tables.
-    if not dead_time[1] < period:
-        raise r.fail("dead_time", r.data["dead_time"],
-                     f"[lo, hi] with 0 <= lo <= hi < solver.period = {_fmt(period)} (s)")
+    period, dt, airspeed = solver.period, roll_response.dt, uav.airspeed
+    if not roll_response.dead_time[1] < period:
+        raise r.reject("dead_time", spec=dataclasses.replace(
+            r.specs["dead_time"], note=f"< solver.period = {fmt_g(period)}"))
     if not _near_int(period / dt):
         raise r.fail("dt", r.data["dt"],
-                     f"a step that divides solver.period = {_fmt(period)} s, with 0 < dt <= "
-                     f"{_MAX_DT} (s)", f"period/dt = {_fmt(period / dt)} is not an integer")
-    if model == "game":
+                     f"a step that divides solver.period = {fmt_g(period)} s, with 0 < dt <= "
+                     f"{_MAX_DT} (s)", f"period/dt = {fmt_g(period / dt)} is not an integer")
+    max_speed = target.max_speed
+    if head["model"] == "game":
         if not max_speed < airspeed:
             raise g.fail("max_speed", g.data["max_speed"],
-                         f"a finite number < uav.airspeed = {_fmt(airspeed)} (m/s)",
+                         f"a finite number < uav.airspeed = {fmt_g(airspeed)} (m/s)",
                          "target max speed not below the airspeed")
-        a_t = max_accel * period
+        a_t = target.max_accel * period
         n_w = max_speed / a_t
         if not _near_int(n_w) or round(n_w) < 1:
             raise g.fail("max_speed", g.data["max_speed"],
-                         f"a multiple of āT = {_fmt(a_t)} m/s (eq. 5: the game's speed set "
+                         f"a multiple of āT = {fmt_g(a_t)} m/s (eq. 5: the game's speed set "
                          "W = {0, āT, 2āT, …, v̄} must be invariant under the target's actions)",
-                         f"v̄/(āT) = {_fmt(n_w)} is not a positive integer")
+                         f"v̄/(āT) = {fmt_g(n_w)} is not a positive integer")
         if not (speed.start == 0 and _close(speed.step, a_t) and speed.count == round(n_w) + 1):
             raise gr.fail(
                 "speed", s_raw,
-                f"exactly W = {{0, āT, 2āT, …, v̄}} = {{start = 0, stop = {_fmt(max_speed)}, "
-                f"step = {_fmt(a_t)}}} m/s with ā = target.max_accel, T = solver.period, "
+                f"exactly W = {{0, āT, 2āT, …, v̄}} = {{start = 0, stop = {fmt_g(max_speed)}, "
+                f"step = {fmt_g(a_t)}}} m/s with ā = target.max_accel, T = solver.period, "
                 "v̄ = target.max_speed (eq. 5: W must be invariant under the target's "
                 "accelerations)",
                 "the game model's speed axis is not W",
             )
     if not speed.stop < airspeed:
-        raise gr.fail("speed", s_raw, f"a largest value < uav.airspeed = {_fmt(airspeed)} m/s",
-                      f"top speed {_fmt(speed.stop)} m/s: target max speed not below the "
+        raise gr.fail("speed", s_raw, f"a largest value < uav.airspeed = {fmt_g(airspeed)} m/s",
+                      f"top speed {fmt_g(speed.stop)} m/s: target max speed not below the "
                       "airspeed")
-    if model == "stochastic" and not speed.stop <= max_speed * (1 + _REL_TOL):
+    if head["model"] == "stochastic" and not speed.stop <= max_speed * (1 + _REL_TOL):
         raise gr.fail("speed", s_raw,
-                      f"a largest value <= target.max_speed = {_fmt(max_speed)} m/s",
-                      f"top speed {_fmt(speed.stop)} m/s is above the target's max speed")
+                      f"a largest value <= target.max_speed = {fmt_g(max_speed)} m/s",
+                      f"top speed {fmt_g(speed.stop)} m/s is above the target's max speed")
 
-    return Config(name, description, model, seed, uav, roll_response, target, cost, camera,
-                  grid, solver, source)
+    return Config(**head, uav=uav, roll_response=roll_response, target=target, cost=cost,
+                  camera=camera, grid=grid, solver=solver, source=source)
 
 
 # ------------------------------------------------------------------------------------------------
