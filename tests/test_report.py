@@ -23,6 +23,12 @@ def test_evaluate_writes_a_self_contained_report(tmp_path: Path,
     assert main(argv) == 0
     html = (rep / "report.html").read_text()
     assert "Table 7-style" in html and "Tables 8/9-style" in html
+    # The tables are HTML tables (one Table 7-style, one per controller over the winds), with a
+    # header row and one row per statistic, not preformatted text.
+    tables = re.findall(r"<table>.*?</table>", html, flags=re.S)
+    assert len(tables) == 3 and all("<thead>" in t and "<caption>" in t for t in tables)
+    assert "<pre>Table 7" not in html and "avg g" in tables[0]
+    assert (rep / "report.html").stat().st_mode & 0o777 == 0o644  # readable by a web server
     assert "uavtrack evaluate" in html and "--report" in html  # the reproducing command
     assert "[solver]" in html and "seed 1" in html  # the config and seed
     images = re.findall(r'src="data:image/png;base64,([^"]+)"', html)

@@ -34,6 +34,7 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
 from uavtrack import model
+from uavtrack._utils.checks import SEED_BOUND
 from uavtrack._utils.format import fmt_g
 from uavtrack._utils.io import write_atomic
 from uavtrack.config import Config
@@ -371,7 +372,7 @@ def target_samples(config: Config, *, speeds: Sequence[float] = (8.0, 16.0), n: 
             raise ValueError(f"speed {_g(v)} m/s: expected 0 to the target's max speed "
                              f"{_g(config.target.max_speed)} m/s")
         s = model.sample_target(np.full(n, float(v)), config,
-                                seed=(config.seed if seed is None else seed) + k)
+                                seed=((config.seed if seed is None else seed) + k) % SEED_BOUND)
         ax.scatter(s["dx"], s["dy"], s=6, alpha=0.5, color=palette[k % len(palette)],
                    label=f"v = {_g(v)} m/s", edgecolors="none")
     ax.plot([0.0], [0.0], marker="o", color="black", linestyle="none", label="start")

@@ -49,6 +49,7 @@ def _html_table(t: Table) -> str:
 def write_report(
     folder: str | Path,
     evaluation: Evaluation,
+    *,
     controllers: Sequence[Any],
     runs: dict[str, Any],
     config: Config,

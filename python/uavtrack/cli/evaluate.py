@@ -68,6 +68,7 @@ def run(args: argparse.Namespace) -> int:
         runs = {label: sim.simulate(c, target, first, seed=args.seed)
                 for label, c in zip(ev.controllers, ctrls, strict=True)}
         world = policies[0].config if policies else load_preset(DEFAULT_PRESET)
-        path = write_report(args.report, ev, ctrls, runs, world, argv=args.argv)
+        path = write_report(args.report, ev, controllers=ctrls, runs=runs, config=world,
+                            argv=args.argv)
         print(f"wrote {path}")
     return 0

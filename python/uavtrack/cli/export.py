@@ -26,7 +26,7 @@ def run(args: argparse.Namespace) -> int:
     if args.format not in FORMATS:
         raise ConfigError(f"--format {args.format!r}: expected one of {', '.join(FORMATS)}")
     policy = load_policy(args.policy)
-    report = export_policy(policy, args.output, args.format, all_stages=args.all_stages,
+    report = export_policy(policy, args.output, format=args.format, all_stages=args.all_stages,
                            values=args.values)
     print(report.summary())
     return 0

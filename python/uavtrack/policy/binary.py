@@ -74,8 +74,8 @@ def encode(policy: Policy, *, all_stages: bool = False, values: bool = False
 def export_policy(
     policy: Policy,
     path: str | os.PathLike[str],
-    format: str = "bin",
     *,
+    format: str = "bin",
     all_stages: bool = False,
     values: bool = False,
 ) -> ExportReport:

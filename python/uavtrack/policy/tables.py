@@ -231,6 +231,7 @@ class Policy:
         self,
         uav_state: ArrayLike,
         target_state: ArrayLike,
+        *,
         wind: tuple[float, float] = (0.0, 0.0),
         rng: np.random.Generator | None = None,
     ) -> NDArray[np.float64]:
@@ -265,12 +266,12 @@ class Policy:
 
     # -- files ---------------------------------------------------------------------------------
 
-    def export(self, path: str | os.PathLike[str], format: str = "bin", *,
+    def export(self, path: str | os.PathLike[str], *, format: str = "bin",
                all_stages: bool = False, values: bool = False) -> ExportReport:
         """Writes the policy for the aircraft (see :func:`uavtrack.policy.export_policy`)."""
         from uavtrack.policy.binary import export_policy
 
-        return export_policy(self, path, format, all_stages=all_stages, values=values)
+        return export_policy(self, path, format=format, all_stages=all_stages, values=values)
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Writes the policy to ``path`` (.npz) atomically: a temporary file, then a rename."""

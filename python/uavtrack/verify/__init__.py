@@ -32,6 +32,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from uavtrack import _core
+from uavtrack._utils.checks import check_seed
 from uavtrack.policy import FORMAT_VERSION, Policy, read_policy
 from uavtrack.verify.binary import check_binary
 from uavtrack.verify.game import _check_game
@@ -44,8 +45,8 @@ __all__ = ["Check", "VerifyReport", "check_binary", "verify"]
 
 def verify(
     policy: Policy | str | Path,
-    bin: str | Path | None = None,
     *,
+    bin: str | Path | None = None,
     states: int = 1000,
     seed: int = 20240607,
     z: float = 3.0,
@@ -60,6 +61,7 @@ def verify(
         pol, meta = policy, {"config_digest": policy.config.digest(),
                              "format_version": FORMAT_VERSION,
                              "package_version": _core.__version__}
+    seed = check_seed(seed)
     if isinstance(states, bool) or not isinstance(states, int) or states < 1:
         raise ValueError(f"states = {states!r}: expected an integer >= 1")
     checks = [_check_config(pol, meta), _check_table(pol)]

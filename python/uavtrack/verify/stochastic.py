@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from uavtrack import model
+from uavtrack._utils.checks import SEED_BOUND
 from uavtrack.policy import Policy
 from uavtrack.verify.grid import _actions, _flat, _point, _q, _stratified_states, _successors
 from uavtrack.verify.report import Check
@@ -18,7 +19,7 @@ def _check_stochastic(policy: Policy, states: int, seed: int, z: float,
                       resolve_samples: int) -> list[Check]:
     cfg = policy.config
     rng = np.random.default_rng(seed)
-    v1, source = _v1(policy, resolve_samples, seed + 1)
+    v1, source = _v1(policy, resolve_samples, (seed + 1) % SEED_BOUND)
     stored = source == "stored V_1"
     # A re-solved V_1 carries Monte Carlo error of its own that the standard errors below do not
     # include, so its shares are held to a looser bound.
