@@ -124,13 +124,13 @@ class Axis:
 class UavConfig:
     """UAV kinematics (Tables 2 and 5): speeds m/s, gravity m/s², roll rate 1/s, altitude m."""
 
-    airspeed: float = number(gt=0, unit="m/s").field()
-    airspeed_std: float = number(ge=0, unit="m/s").field()
-    gravity: float = number(gt=0, unit="m/s²").field()
-    roll_rate: float = number(gt=0, unit="1/s").field()
-    altitude: float = number(gt=0, unit="m").field()
-    roll_commands_deg: tuple[float, ...] = numbers(expected=_C_FORM).field()
-    roll_step_deg: float = number(gt=0, unit="deg").field()
+    airspeed: float = field(metadata=number(gt=0, unit="m/s").meta)
+    airspeed_std: float = field(metadata=number(ge=0, unit="m/s").meta)
+    gravity: float = field(metadata=number(gt=0, unit="m/s²").meta)
+    roll_rate: float = field(metadata=number(gt=0, unit="1/s").meta)
+    altitude: float = field(metadata=number(gt=0, unit="m").meta)
+    roll_commands_deg: tuple[float, ...] = field(metadata=numbers(expected=_C_FORM).meta)
+    roll_step_deg: float = field(metadata=number(gt=0, unit="deg").meta)
 
     @property
     def roll_commands(self) -> np.ndarray:
@@ -147,16 +147,17 @@ class UavConfig:
 class RollResponseConfig:
     """Roll-response library of the stochastic UAV (Section 3.2 reconstruction); times in s."""
 
-    source: str = choice(ROLL_SOURCES).field()
-    csv_path: str = string(note=f"({_CSV_EXPECTED})").field()
-    library_size: int = integer(ge=1).field()
-    natural_frequency: tuple[float, float] = interval(gt=0, unit="rad/s").field()
-    damping: tuple[float, float] = interval(gt=0).field()
-    dead_time: tuple[float, float] = interval(ge=0, note="< solver.period", unit="s").field()
-    noise_std_deg: float = number(ge=0, unit="deg").field()
-    noise_tau: float = number(gt=0, unit="s").field()
-    dt: float = number(gt=0, le=_MAX_DT, chain=True, note="and solver.period/dt an integer",
-                       unit="s").field()
+    source: str = field(metadata=choice(ROLL_SOURCES).meta)
+    csv_path: str = field(metadata=string(note=f"({_CSV_EXPECTED})").meta)
+    library_size: int = field(metadata=integer(ge=1).meta)
+    natural_frequency: tuple[float, float] = field(metadata=interval(gt=0, unit="rad/s").meta)
+    damping: tuple[float, float] = field(metadata=interval(gt=0).meta)
+    dead_time: tuple[float, float] = field(
+        metadata=interval(ge=0, note="< solver.period", unit="s").meta)
+    noise_std_deg: float = field(metadata=number(ge=0, unit="deg").meta)
+    noise_tau: float = field(metadata=number(gt=0, unit="s").meta)
+    dt: float = field(metadata=number(gt=0, le=_MAX_DT, chain=True, unit="s",
+                                      note="and solver.period/dt an integer").meta)
 
     @property
     def noise_std(self) -> float:
@@ -173,16 +174,17 @@ class RollResponseConfig:
 class TargetConfig:
     """Target motion (Tables 2 and 4): m/s, m/s², deg/s (game) and rad/s (stochastic), m."""
 
-    max_speed: float = number(gt=0, unit="m/s").field()
-    max_accel: float = number(gt=0, unit="m/s²").field()
-    max_turn_rate_deg: float = number(gt=0, unit="deg/s").field()
-    accel_std: float = number(ge=0, unit="m/s²").field()
-    turn_rate_peak_std: float = number(ge=0, unit="rad/s").field()
-    turn_rate_final_std: float = number(ge=0, le="turn_rate_peak_std", unit="rad/s").field()
-    window_nu1: float = number(gt=0, lt=1, expected=_NU).field()
-    window_nu2: float = number(gt="window_nu1", lt=1,
-                               expected=_NU + ", i.e. in ({window_nu1}, 1)").field()
-    min_turn_radius: float = number(gt=0, unit="m").field()
+    max_speed: float = field(metadata=number(gt=0, unit="m/s").meta)
+    max_accel: float = field(metadata=number(gt=0, unit="m/s²").meta)
+    max_turn_rate_deg: float = field(metadata=number(gt=0, unit="deg/s").meta)
+    accel_std: float = field(metadata=number(ge=0, unit="m/s²").meta)
+    turn_rate_peak_std: float = field(metadata=number(ge=0, unit="rad/s").meta)
+    turn_rate_final_std: float = field(
+        metadata=number(ge=0, le="turn_rate_peak_std", unit="rad/s").meta)
+    window_nu1: float = field(metadata=number(gt=0, lt=1, expected=_NU).meta)
+    window_nu2: float = field(
+        metadata=number(gt="window_nu1", lt=1, expected=_NU + ", i.e. in ({window_nu1}, 1)").meta)
+    min_turn_radius: float = field(metadata=number(gt=0, unit="m").meta)
 
     @property
     def max_turn_rate(self) -> float:
@@ -194,12 +196,12 @@ class TargetConfig:
 class CostConfig:
     """Cost weights and references of eqs (11)–(12), Table 1; angles in deg."""
 
-    azimuth_lo_deg: float = number(ge=-180, le=180, unit="deg").field()
-    azimuth_hi_deg: float = number(ge="azimuth_lo_deg", le=180, unit="deg").field()
-    lambda1: float = number(ge=0).field()
-    lambda2: float = number(ge=0).field()
-    lambda3: float = number(ge=0).field()
-    elevation_ref_deg: float = number(ge=0, le=90, unit="deg").field()
+    azimuth_lo_deg: float = field(metadata=number(ge=-180, le=180, unit="deg").meta)
+    azimuth_hi_deg: float = field(metadata=number(ge="azimuth_lo_deg", le=180, unit="deg").meta)
+    lambda1: float = field(metadata=number(ge=0).meta)
+    lambda2: float = field(metadata=number(ge=0).meta)
+    lambda3: float = field(metadata=number(ge=0).meta)
+    elevation_ref_deg: float = field(metadata=number(ge=0, le=90, unit="deg").meta)
 
     @property
     def azimuth_lo(self) -> float:
@@ -221,13 +223,13 @@ class CostConfig:
 class CameraConfig:
     """Gimbal pan limits and azimuth field of regard (Section 4.1), deg."""
 
-    pan_limits_deg: tuple[float, float] = interval(ge=-180, le=180, strict=True,
-                                                   unit="deg").field()
-    field_of_regard_deg: tuple[float, float] = interval(
+    pan_limits_deg: tuple[float, float] = field(
+        metadata=interval(ge=-180, le=180, strict=True, unit="deg").meta)
+    field_of_regard_deg: tuple[float, float] = field(metadata=interval(
         ge=-180, le=180, strict=True,
         expected="[lo, hi] with -180 <= lo < hi <= 180 (deg) that contains the pan limits "
                  "{pan_limits_deg}",
-    ).field()
+    ).meta)
 
     @property
     def pan_limits(self) -> tuple[float, float]:
@@ -254,19 +256,19 @@ class GridConfig:
 class SolverConfig:
     """Dynamic programming: horizon K (steps), hold period T (s), samples N_p per pair."""
 
-    horizon: int = integer(ge=1).field()
-    period: float = number(gt=0, unit="s").field()
-    samples: int = integer(ge=1).field()
+    horizon: int = field(metadata=integer(ge=1).meta)
+    period: float = field(metadata=number(gt=0, unit="s").meta)
+    samples: int = field(metadata=integer(ge=1).meta)
 
 
 @dataclass(frozen=True)
 class Config:
     """A complete, validated configuration (``source`` is excluded from equality and digest)."""
 
-    name: str = string(nonempty=True).field()
-    description: str = string().field()
-    model: str = choice(MODELS).field()
-    seed: int = integer(ge=0, lt=SEED_BOUND, chain=True).field()
+    name: str = field(metadata=string(nonempty=True).meta)
+    description: str = field(metadata=string().meta)
+    model: str = field(metadata=choice(MODELS).meta)
+    seed: int = field(metadata=integer(ge=0, lt=SEED_BOUND, chain=True).meta)
     uav: UavConfig
     roll_response: RollResponseConfig
     target: TargetConfig
@@ -688,8 +690,9 @@ def _build(data: Mapping[str, Any], source: str, base_dir: Path) -> Config:
     # Checks across tables.
     period, dt, airspeed = solver.period, roll_response.dt, uav.airspeed
     if not roll_response.dead_time[1] < period:
-        raise r.reject("dead_time", spec=dataclasses.replace(
-            r.specs["dead_time"], note=f"< solver.period = {fmt_g(period)}"))
+        at_period = dataclasses.replace(r.specs["dead_time"],
+                                        note=f"< solver.period = {fmt_g(period)}")
+        raise r.reject("dead_time", spec=at_period)
     if not _near_int(period / dt):
         raise r.fail("dt", r.data["dt"],
                      f"a step that divides solver.period = {fmt_g(period)} s, with 0 < dt <= "

@@ -10,7 +10,10 @@ for example ``airspeed = -3.0: expected a finite number > 0 (m/s)``. The same sp
 :class:`~uavtrack.exceptions.ConfigError` naming file and key for a config file
 (``check(..., source=, key=)``, what :mod:`uavtrack.config` does for every field).
 
-Declaring the arguments of a function or class (simulator, evaluator, baselines)::
+Declaring the arguments of a function or class (simulator, evaluator, baselines): build each
+spec once, at module level, and check each argument where it enters::
+
+    from dataclasses import dataclass, field
 
     from uavtrack._utils.fields import check_arg, check_fields, choice, integer, interval, number
 
@@ -23,13 +26,19 @@ Declaring the arguments of a function or class (simulator, evaluator, baselines)
 
     @dataclass(frozen=True)
     class Truth:
-        roll_model: str = choice(("second-order", "first-order")).field(default="second-order")
-        dead_time: float = number(ge=0, unit="s").field(default=0.1)
-        rate_limit_deg: float | None = number(gt=0, unit="deg/s", optional=True).field(default=25.0)
-        range_m: tuple[float, float] = interval(ge=0, unit="m").field(default=(50.0, 150.0))
+        roll_model: str = field(default="second-order",
+                                metadata=choice(("second-order", "first-order")).meta)
+        dead_time: float = field(default=0.1, metadata=number(ge=0, unit="s").meta)
+        rate_limit_deg: float | None = field(
+            default=25.0, metadata=number(gt=0, unit="deg/s", optional=True).meta)
+        span: tuple[float, float] = field(default=(50.0, 150.0),
+                                          metadata=interval(ge=0, unit="m").meta)
 
         def __post_init__(self) -> None:
             check_fields(self)  # checks each declared field in order, stores the converted value
+
+The spec goes in the metadata of a plain :func:`dataclasses.field` (``spec.meta``), so type
+checkers still see which fields have defaults; :func:`specs` lists a dataclass's specs.
 
 A bound may name another value instead of giving a number (``number(ge=0, le="peak")``): it is
 resolved from ``refs`` (for :func:`check_fields` and the config tables: the fields checked before
@@ -71,7 +80,7 @@ __all__ = [
 ]
 
 SPEC_KEY = "uavtrack.spec"
-"""The dataclass field-metadata key under which :meth:`Spec.field` stores the spec."""
+"""The dataclass field-metadata key under which :attr:`Spec.meta` holds the spec."""
 
 KINDS: tuple[str, ...] = ("number", "integer", "string", "choice", "numbers", "interval")
 """The kinds of value a :class:`Spec` describes."""
@@ -116,11 +125,10 @@ class Spec:
         if self.kind == "choice" and not self.choices:
             raise ValueError("Spec: a choice needs choices")
 
-    def field(self, default: Any = dataclasses.MISSING, **kwargs: Any) -> Any:
-        """A :func:`dataclasses.field` (``default`` and ``kwargs`` passed on) carrying this spec
-        in its metadata under :data:`SPEC_KEY`."""
-        metadata = {**kwargs.pop("metadata", {}), SPEC_KEY: self}
-        return dataclasses.field(default=default, metadata=metadata, **kwargs)
+    @property
+    def meta(self) -> dict[str, Spec]:
+        """Dataclass field metadata carrying this spec: ``field(metadata=spec.meta)``."""
+        return {SPEC_KEY: self}
 
 
 # ------------------------------------------------------------------------------------------------
