@@ -566,3 +566,248 @@ def test_first_error_is_reported() -> None:
     rejected(d, "unknown key 'zzz'")
     del d["zzz"]
     rejected(d, "uav.airspeed = -1.0")
+
+
+# ------------------------------------------------------------------------------------------------
+# The field-spec vocabulary (uavtrack._utils.fields) and the config's use of it
+
+
+def test_config_error_is_the_exceptions_class() -> None:
+    import uavtrack
+    from uavtrack import config, exceptions
+
+    assert config.ConfigError is exceptions.ConfigError is uavtrack.ConfigError is ConfigError
+    assert issubclass(ConfigError, ValueError)
+    assert config.MODELS == ("stochastic", "game") and config.ROLL_SOURCES == ("generated", "csv")
+
+
+def test_config_repr_is_short() -> None:
+    cfg = load_preset("quick-stochastic")
+    assert repr(cfg) == (
+        "Config(name='quick-stochastic', model='stochastic', states=225000, "
+        "source='preset quick-stochastic')"
+    )
+    other = Config.from_dict(cfg.to_dict())
+    assert repr(other).endswith("source='<dict>')") and other == cfg
+
+
+def test_every_section_field_declares_a_spec() -> None:
+    import dataclasses
+
+    from uavtrack._utils.fields import Spec, specs
+    from uavtrack.config import (
+        CameraConfig,
+        CostConfig,
+        RollResponseConfig,
+        SolverConfig,
+        TargetConfig,
+        UavConfig,
+    )
+
+    for cls in (UavConfig, RollResponseConfig, TargetConfig, CostConfig, CameraConfig,
+                SolverConfig):
+        declared = specs(cls)
+        assert list(declared) == [f.name for f in dataclasses.fields(cls)], cls.__name__
+        assert all(isinstance(s, Spec) for s in declared.values())
+    assert list(specs(Config)) == ["name", "description", "model", "seed"]
+
+
+@pytest.mark.parametrize(
+    ("spec_args", "text"),
+    [
+        (("number", {}), "a finite number"),
+        (("number", {"gt": 0, "unit": "m/s"}), "a finite number > 0 (m/s)"),
+        (("number", {"ge": 0, "unit": "m/s²"}), "a finite number >= 0 (m/s²)"),
+        (("number", {"lt": 1}), "a finite number < 1"),
+        (("number", {"le": 2.5}), "a finite number <= 2.5"),
+        (("number", {"ge": -180, "le": 180, "unit": "deg"}),
+         "a finite number in [-180, 180] (deg)"),
+        (("number", {"gt": 0, "lt": 1}), "a finite number in (0, 1)"),
+        (("number", {"gt": 0, "le": 0.02}), "a finite number in (0, 0.02]"),
+        (("number", {"gt": 0, "le": 0.02, "chain": True, "note": "and x", "unit": "s"}),
+         "a finite number with 0 < dt <= 0.02 and x (s)"),
+        (("integer", {"ge": 1}), "an integer >= 1"),
+        (("integer", {"ge": 0, "lt": 2**64}), "an integer in [0, 2**64)"),
+        (("integer", {"ge": 0, "lt": 2**64, "chain": True}), "an integer with 0 <= dt < 2**64"),
+        (("integer", {"ge": 0, "lt": 4097}), "an integer in [0, 4097)"),
+        (("string", {}), "a string"),
+        (("string", {"nonempty": True}), "a non-empty string"),
+        (("choice", {"choices": ("stochastic", "game")}), "one of 'stochastic', 'game'"),
+        (("numbers", {}), "a list of finite numbers"),
+        (("numbers", {"ge": 0, "min_length": 1, "unit": "m/s"}),
+         "a non-empty list of finite numbers >= 0 (m/s)"),
+        (("numbers", {"length": 3}), "a list of 3 finite numbers"),
+        (("numbers", {"min_length": 2, "gt": -90, "lt": 90}),
+         "a list of at least 2 finite numbers in (-90, 90)"),
+        (("interval", {}), "[lo, hi] with lo <= hi"),
+        (("interval", {"gt": 0, "unit": "rad/s"}), "[lo, hi] with 0 < lo <= hi (rad/s)"),
+        (("interval", {"ge": -180, "le": 180, "strict": True, "unit": "deg"}),
+         "[lo, hi] with -180 <= lo < hi <= 180 (deg)"),
+        (("interval", {"ge": 0, "note": "< solver.period", "unit": "s"}),
+         "[lo, hi] with 0 <= lo <= hi < solver.period (s)"),
+        (("number", {"gt": 0, "optional": True, "unit": "deg/s"}),
+         "a finite number > 0 (deg/s) or None"),
+        (("number", {"expected": "a custom text"}), "a custom text"),
+    ],
+)
+def test_spec_generated_text(spec_args: tuple[str, dict[str, Any]], text: str) -> None:
+    from uavtrack._utils import fields
+
+    kind, kwargs = spec_args
+    spec = getattr(fields, kind)(**kwargs)
+    assert fields.describe(spec, "dt") == text
+
+
+def test_spec_named_bounds_show_their_values() -> None:
+    from uavtrack._utils.fields import check_arg, describe, interval, number
+
+    final = number(ge=0, le="peak", unit="rad/s")
+    assert describe(final, "final") == "a finite number in [0, peak] (rad/s)"
+    assert describe(final, "final", {"peak": 0.5}) == (
+        "a finite number in [0, peak] = [0, 0.5] (rad/s)"
+    )
+    assert describe(number(ge="start"), "stop", {"start": 0.0}) == "a finite number >= start = 0"
+    assert describe(number(gt="a", lt=1, chain=True), "b", {"a": 0.25}) == (
+        "a finite number with a < b < 1, i.e. in (0.25, 1)"
+    )
+    assert describe(interval(ge=0, le="cap"), "w", {"cap": 2.0}) == (
+        "[lo, hi] with 0 <= lo <= hi <= cap, i.e. 0 <= lo <= hi <= 2"
+    )
+    custom = number(expected="x inside {span}, past {lo}")
+    assert describe(custom, "x", {"span": (-135.0, 15.0), "lo": 2}) == (
+        "x inside [-135, 15], past 2"
+    )
+    assert describe(custom, "x") == "x inside {span}, past {lo}"
+    assert check_arg("final", 0.5, final, {"peak": 0.5}) == 0.5
+    with pytest.raises(ValueError, match=r"= \[0, 0\.4\]"):
+        check_arg("final", 0.5, final, {"peak": 0.4})
+    assert check_arg("final", 3.0, final, {"peak": None}) == 3.0  # an unset bound: no bound
+    with pytest.raises(KeyError, match="peak"):
+        check_arg("final", 0.5, final)
+
+
+def test_spec_bounds_open_and_closed() -> None:
+    from uavtrack._utils.fields import check_arg, integer, interval, number, numbers
+
+    def ok(spec: Any, value: Any) -> bool:
+        try:
+            check_arg("v", value, spec)
+        except ValueError:
+            return False
+        return True
+
+    assert ok(number(ge=0), 0) and not ok(number(gt=0), 0)
+    assert ok(number(le=1), 1.0) and not ok(number(lt=1), 1.0)
+    assert ok(number(gt=0, lt=1), 0.5) and not ok(number(gt=0, lt=1), 1)
+    assert ok(integer(ge=0, lt=2**64), 2**64 - 1) and not ok(integer(ge=0, lt=2**64), 2**64)
+    assert not ok(integer(ge=0), -1)
+    assert ok(interval(), [1.0, 1.0]) and not ok(interval(strict=True), [1.0, 1.0])
+    assert not ok(interval(), [2.0, 1.0])
+    assert ok(interval(gt=0), (0.5, 1)) and not ok(interval(gt=0), (0, 1))
+    assert ok(interval(le=180), [-500.0, 180.0]) and not ok(interval(lt=180), [0.0, 180.0])
+    assert not ok(interval(), [1.0]) and not ok(interval(), [1.0, 2.0, 3.0])
+    assert ok(numbers(ge=0), [0, 1.5]) and not ok(numbers(ge=0), [0, -1.5])
+    assert ok(numbers(length=2), [0, 1]) and not ok(numbers(length=2), [0])
+    assert not ok(numbers(min_length=1), []) and ok(numbers(), [])
+
+
+def test_spec_conversions_and_types() -> None:
+    from uavtrack._utils.fields import (
+        check_arg,
+        choice,
+        integer,
+        interval,
+        number,
+        numbers,
+        string,
+    )
+
+    got = check_arg("v", 3, number())
+    assert got == 3.0 and isinstance(got, float)
+    got = check_arg("v", np.float32(0.5), number())
+    assert got == 0.5 and type(got) is float
+    got = check_arg("n", np.int64(7), integer(ge=1))
+    assert got == 7 and type(got) is int
+    assert check_arg("p", [1, 2.5], interval()) == (1.0, 2.5)
+    assert check_arg("p", np.array([1.0, 2.0]), numbers()) == (1.0, 2.0)
+    assert check_arg("s", "", string()) == ""
+    assert check_arg("m", "game", choice(("stochastic", "game"))) == "game"
+    assert check_arg("r", None, number(gt=0, optional=True)) is None
+    for spec, value in [
+        (number(), True), (number(), np.True_), (integer(), False), (integer(), 1.0),
+        (integer(), "1"), (number(), "1"), (number(), None), (string(), 1),
+        (string(nonempty=True), "  "), (choice(("a",)), "b"), (numbers(), "12"),
+        (numbers(), [True, 1.0]), (interval(), [0, False]), (numbers(), np.zeros((2, 2))),
+    ]:
+        with pytest.raises(ValueError):
+            check_arg("v", value, spec)
+
+
+@pytest.mark.parametrize("value", [math.nan, math.inf, -math.inf, np.float64("nan"), 10**400])
+def test_spec_rejects_non_finite(value: Any) -> None:
+    from uavtrack._utils.fields import check_arg, interval, number, numbers
+
+    with pytest.raises(ValueError, match="expected a finite number"):
+        check_arg("v", value, number())
+    with pytest.raises(ValueError, match="finite numbers"):
+        check_arg("v", [0.0, value], numbers())
+    with pytest.raises(ValueError, match=r"\[lo, hi\]"):
+        check_arg("v", [0.0, value], interval())
+
+
+def test_check_arg_message_and_config_message_from_one_spec() -> None:
+    from uavtrack._utils.fields import check, check_arg, number
+
+    spec = number(gt=0, unit="m/s")
+    with pytest.raises(ValueError) as info:
+        check_arg("airspeed", -3.0, spec)
+    assert type(info.value) is ValueError
+    assert str(info.value) == "airspeed = -3.0: expected a finite number > 0 (m/s)"
+    with pytest.raises(ConfigError) as cinfo:
+        check(-3.0, spec, name="airspeed", source="my.toml", key="uav.airspeed")
+    assert str(cinfo.value) == "my.toml: uav.airspeed = -3.0: expected a finite number > 0 (m/s)"
+    assert (cinfo.value.source, cinfo.value.key) == ("my.toml", "uav.airspeed")
+    with pytest.raises(ConfigError) as cinfo:
+        check("x", spec, name="airspeed", source="<dict>")
+    assert cinfo.value.key == "airspeed"
+
+
+def test_check_fields_on_a_dataclass() -> None:
+    from dataclasses import dataclass, field
+
+    from uavtrack._utils.fields import check_fields, choice, integer, number, specs
+
+    @dataclass(frozen=True)
+    class Truth:
+        mode: str = field(default="a", metadata=choice(("a", "b")).meta)
+        peak: float = field(default=1, metadata=number(ge=0, unit="s").meta)
+        final: float = field(default=0, metadata=number(ge=0, le="peak", unit="s").meta)
+        runs: int = field(default=1, metadata=integer(ge=1).meta)
+        plain: object = None
+
+        def __post_init__(self) -> None:
+            check_fields(self)
+
+    t = Truth()
+    assert (t.peak, t.final) == (1.0, 0.0) and isinstance(t.peak, float)
+    assert list(specs(Truth)) == ["mode", "peak", "final", "runs"]
+    with pytest.raises(ValueError) as info:
+        Truth(final=2)
+    assert str(info.value) == "final = 2: expected a finite number in [0, peak] = [0, 1] (s)"
+    with pytest.raises(ValueError, match=r"^runs = 0: expected an integer >= 1$"):
+        Truth(runs=0)
+    with pytest.raises(ValueError, match=r"^mode = 'c': expected one of 'a', 'b'$"):
+        Truth(mode="c")
+
+
+def test_spec_declaration_errors() -> None:
+    from uavtrack._utils.fields import Spec, number
+
+    with pytest.raises(ValueError, match="gt, ge"):
+        number(gt=0, ge=0)
+    with pytest.raises(ValueError, match="lt, le"):
+        number(lt=0, le=0)
+    with pytest.raises(ValueError, match="kind"):
+        Spec("float")
+    with pytest.raises(ValueError, match="choices"):
+        Spec("choice")
