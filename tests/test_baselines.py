@@ -12,9 +12,10 @@ import pytest
 
 import uavtrack
 from quick import QUICK
-from uavtrack import cli, sim, targets
-from uavtrack.baselines import LGVF, ConstantBank, standoff_sweep
-from uavtrack.evaluate import ProgressLine, evaluate
+from uavtrack import cli, sim
+from uavtrack._utils.progress import Progress
+from uavtrack.evaluate import evaluate
+from uavtrack.sim import LGVF, ConstantBank, standoff_sweep, targets
 
 QUIET = sim.TruthModel(roll_noise_deg=0.0, airspeed_std=0.0)
 
@@ -34,7 +35,7 @@ def straight_track(speed: float, seconds: float) -> targets.Track:
 def test_lgvf_converges_to_a_counter_clockwise_standoff_orbit() -> None:
     sc = sim.Scenario(duration=240.0, warmup=0.0, truth=QUIET)
     for rd in (80.0, 150.0):
-        tr = sim.simulate(LGVF(rd), Still(), sc, seed=1)
+        tr = sim.simulate(LGVF(rd), Still(), scenario=sc, seed=1)
         late = tr.t > 150
         assert np.abs(tr.rho[late] - rd).max() < 3.0
         # Counter-clockwise: the target on the left, the heading turning left.
@@ -47,7 +48,8 @@ def test_lgvf_converges_to_a_counter_clockwise_standoff_orbit() -> None:
 
 def test_lgvf_follows_a_moving_target_in_wind() -> None:
     sc = sim.Scenario(duration=300.0, warmup=0.0, wind=(3.0, 2.0), truth=QUIET)
-    tr = sim.simulate(LGVF(150.0), targets.ReplayTarget(straight_track(8.0, 300.0)), sc, seed=2)
+    tr = sim.simulate(LGVF(150.0), targets.ReplayTarget(straight_track(8.0, 300.0)), scenario=sc,
+                      seed=2)
     late = tr.t > 100
     assert abs(tr.rho[late].mean() - 150.0) < 25.0
     assert tr.in_for[late].mean() > 0.95
@@ -59,7 +61,7 @@ def test_lgvf_follows_a_moving_target_in_wind() -> None:
 
 def test_constant_bank_orbit_radius() -> None:
     sc = sim.Scenario(duration=60.0, warmup=0.0, truth=sim.TruthModel.planning())
-    tr = sim.simulate(ConstantBank(-15.0), Still(), sc, seed=1)
+    tr = sim.simulate(ConstantBank(-15.0), Still(), scenario=sc, seed=1)
     assert np.all(tr.roll_command == math.radians(-15.0))
     late = tr.t > 10
     x, y = tr.uav[late, 0], tr.uav[late, 1]
@@ -122,13 +124,13 @@ def test_evaluate_tables_and_files(tmp_path: Path, mu: uavtrack.Policy,
 
 
 def test_progress_line(capsys: pytest.CaptureFixture[str]) -> None:
-    bar = ProgressLine("evaluate", True)
+    bar = Progress("evaluate", True)
     for f in np.linspace(0, 1, 50):
         bar.update(float(f), "μ*")
     bar.finish()
     err = capsys.readouterr().err.splitlines()
     assert 2 <= len(err) <= 12 and "100.0 %" in err[-1] and "ETA" in err[-1]
-    ProgressLine("x", False).update(0.5)
+    Progress("x", False).update(0.5)
     assert capsys.readouterr().err == ""
 
 

@@ -9,8 +9,14 @@ import numpy as np
 import pytest
 
 from uavtrack import load_preset
-from uavtrack.metrics import STATISTICS, aggregate, compute_metrics
 from uavtrack.sim import CAMERA_HALF_FOV_DEG, Gimbal
+from uavtrack.sim.metrics import (
+    STATISTICS,
+    aggregate,
+    compute_metrics,
+    default_commands_deg,
+    roll_share_key,
+)
 
 # Ten samples one second apart.
 T = np.arange(10.0)
@@ -114,3 +120,17 @@ def test_field_of_view_after_pan_saturation() -> None:
     assert gim.in_field_of_view(np.radians([-100.0, 0.0]), np.radians([30.0, 80.0])).all()
     # Behind, in the blind spot.
     assert not gim.in_field_of_view(np.radians([120.0]), np.radians([20.0]))[0]
+
+
+def test_default_roll_set_is_the_default_presets() -> None:
+    """Without a roll set the histogram bins to C of the default preset (no literal copy)."""
+    from uavtrack.config import DEFAULT_PRESET
+    from uavtrack.sim import metrics as metrics_module
+
+    c = load_preset(DEFAULT_PRESET).uav.roll_commands_deg
+    assert default_commands_deg() == tuple(float(x) for x in c)
+    assert list(metrics().roll_shares) == [roll_share_key(x) for x in c]
+    assert metrics(commands_deg=list(c)) == metrics()
+    wide = metrics(commands_deg=[-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0])
+    assert wide.roll_shares["+45"] == 0.0 and wide.roll_shares["-15"] == pytest.approx(0.3)
+    assert not hasattr(metrics_module, "PAPER_COMMANDS_DEG")

@@ -13,8 +13,8 @@ from scipy.integrate import solve_ivp
 
 import uavtrack
 from quick import QUICK, QUICK_GAME
-from uavtrack import cli, model, sim, targets
-from uavtrack.baselines import ConstantBank
+from uavtrack import cli, model, sim
+from uavtrack.sim import ConstantBank, targets
 
 QUIET = sim.TruthModel(roll_noise_deg=0.0, airspeed_std=0.0)
 
@@ -30,7 +30,7 @@ class Still(targets.TargetModel):
 
 def random_uav(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     rng = np.random.default_rng(seed)
-    c = np.radians([-30.0, -15.0, 0.0, 15.0, 30.0])
+    c = np.radians(QUICK.uav.roll_commands_deg)
     u0 = np.column_stack([rng.uniform(-100, 100, n), rng.uniform(-100, 100, n),
                           rng.uniform(-3, 3, n), rng.choice(c, n)])
     return u0, rng.choice(c, (n, 6))
@@ -42,7 +42,8 @@ def test_truth_model_reduces_to_the_planning_model(dt: float) -> None:
     turbulence or wind) the truth model is eq. (1): over six 2-s holds it agrees with
     model.uav_step within 1 cm (dt = 0.01 s: 2 mm), 1e-4 rad of heading and exactly in roll."""
     u0, cmds = random_uav(40, 1)
-    out = sim.fly(u0, cmds, 2.0, QUICK_GAME, sim.TruthModel.planning(), dt=dt)
+    out = sim.fly(u0, cmds, period=2.0, config=QUICK_GAME, truth=sim.TruthModel.planning(),
+                  dt=dt)
     ref = [u0]
     for k in range(cmds.shape[1]):
         ref.append(model.uav_step(ref[-1], cmds[:, k], QUICK_GAME))
@@ -60,7 +61,7 @@ def test_second_order_roll_against_an_independent_integrator() -> None:
     u0 = np.array([[10.0, -20.0, 0.4, math.radians(-15.0)]])
     cmds = np.radians([[0.0, 15.0]])
     wind = (3.0, -1.5)
-    out = sim.fly(u0, cmds, 2.0, QUICK, truth, wind=wind)
+    out = sim.fly(u0, cmds, period=2.0, config=QUICK, truth=truth, wind=wind)
     s, g = QUICK.uav.airspeed, QUICK.uav.gravity
     w, z = truth.natural_frequency, truth.damping
 
@@ -85,7 +86,7 @@ def test_second_order_roll_against_an_independent_integrator() -> None:
 
 def test_roll_rate_limit_and_wind_drift() -> None:
     sc = sim.Scenario(duration=40.0, warmup=0.0, truth=QUIET, wind=(4.0, 0.0))
-    tr = sim.simulate(ConstantBank(-30.0), Still(), sc, seed=3)
+    tr = sim.simulate(ConstantBank(-30.0), Still(), scenario=sc, seed=3)
     lim = math.radians(QUIET.roll_rate_limit_deg)
     assert np.abs(tr.roll_rate).max() <= lim + 1e-12
     assert tr.roll_rate.min() == pytest.approx(-lim)  # the limit is reached on the 30° step
@@ -106,28 +107,28 @@ def test_policy_loop_applies_mu_with_the_wind_estimate(mu: uavtrack.Policy) -> N
     """Each command is μ_0 at ζ from the observed states after eqs (28)–(29) with the wind
     estimate (Policy.command), held T seconds."""
     sc = sim.Scenario(duration=40.0, warmup=0.0, wind=(3.0, 1.0), wind_error=(0.5, -0.5))
-    tr = sim.simulate(mu, targets.StochasticTarget(), sc, seed=5)
+    tr = sim.simulate(mu, targets.StochasticTarget(), scenario=sc, seed=5)
     every = round(QUICK.solver.period / sc.log_dt)
     for i in range(0, tr.t.size - 1, every):
         want = mu.command(tr.uav[i], tr.target[i], wind=(3.5, 0.5))
         assert tr.roll_command[i] == pytest.approx(float(want[0]))
         assert np.all(tr.roll_command[i : i + every] == tr.roll_command[i])
-    assert set(np.round(np.degrees(tr.roll_command))) <= {-30.0, -15.0, 0.0, 15.0, 30.0}
+    assert set(np.round(np.degrees(tr.roll_command))) <= set(mu.config.uav.roll_commands_deg)
 
 
 def test_roll_state_command_and_bad_controllers(mu: uavtrack.Policy) -> None:
     sc = sim.Scenario(duration=10.0, warmup=0.0)
     tr = sim.simulate(sim.PolicyController(mu, roll_state="command"), targets.StochasticTarget(),
-                      sc, seed=1)
+                      scenario=sc, seed=1)
     assert np.isfinite(tr.g).all()
     with pytest.raises(ValueError, match="roll_state = 'x'"):
         sim.PolicyController(mu, roll_state="x")
     with pytest.raises(ValueError, match="expected a Controller or a Policy"):
-        sim.simulate("mu.npz", targets.StochasticTarget(), sc)  # type: ignore[arg-type]
+        sim.simulate("mu.npz", targets.StochasticTarget(), scenario=sc)  # type: ignore[arg-type]
     slow = sc.with_(truth=sim.TruthModel(dead_time=0.5))
-    assert sim.simulate(mu, Still(), slow, seed=1).t.size == 101  # fine every T = 2 s
+    assert sim.simulate(mu, Still(), scenario=slow, seed=1).t.size == 101  # fine every T = 2 s
     with pytest.raises(ValueError, match=r"dead_time = 0\.5 s: expected at most the controller"):
-        sim.simulate(ConstantBank(-15.0, period=0.2), Still(), slow, seed=1)
+        sim.simulate(ConstantBank(-15.0, period=0.2), Still(), scenario=slow, seed=1)
 
 
 def test_determinism_by_seed(mu: uavtrack.Policy, gamma: uavtrack.Policy) -> None:
@@ -135,24 +136,24 @@ def test_determinism_by_seed(mu: uavtrack.Policy, gamma: uavtrack.Policy) -> Non
                       observation=targets.Observation(noise_std=3.0, velocity="track"),
                       truth=sim.TruthModel(gust_std=1.0))
     for pol, tgt in ((mu, targets.StochasticTarget()), (gamma, targets.EvasiveTarget(gamma))):
-        a = sim.simulate_batch(pol, tgt, sc, seed=11, runs=[0, 1, 2])
-        b = sim.simulate_batch(pol, tgt, sc, seed=11, runs=[0, 1, 2])
+        a = sim.simulate_batch(pol, tgt, scenario=sc, seed=11, runs=[0, 1, 2])
+        b = sim.simulate_batch(pol, tgt, scenario=sc, seed=11, runs=[0, 1, 2])
         for x, y in zip(a, b, strict=True):
             for k, v in x.columns().items():
                 assert np.array_equal(v, y.columns()[k]), k
         # A run is the same alone as in a batch, and other seeds and runs differ.
-        alone = sim.simulate(pol, tgt, sc, seed=11, run=1)
+        alone = sim.simulate(pol, tgt, scenario=sc, seed=11, run=1)
         assert np.allclose(alone.uav, a[1].uav, rtol=0, atol=1e-8)
         assert np.array_equal(alone.roll_command, a[1].roll_command)
-        other = sim.simulate(pol, tgt, sc, seed=12, run=1)
+        other = sim.simulate(pol, tgt, scenario=sc, seed=12, run=1)
         assert not np.allclose(other.target, a[1].target)
         assert not np.allclose(a[0].target, a[1].target)
 
 
 def test_common_random_numbers_across_controllers(mu: uavtrack.Policy) -> None:
     sc = sim.Scenario(duration=30.0, warmup=0.0)
-    a = sim.simulate(mu, targets.StochasticTarget(), sc, seed=2, run=4)
-    b = sim.simulate(ConstantBank(-15.0), targets.StochasticTarget(), sc, seed=2, run=4)
+    a = sim.simulate(mu, targets.StochasticTarget(), scenario=sc, seed=2, run=4)
+    b = sim.simulate(ConstantBank(-15.0), targets.StochasticTarget(), scenario=sc, seed=2, run=4)
     assert np.array_equal(a.target, b.target)
     assert np.array_equal(a.uav[0], b.uav[0])
 
@@ -192,7 +193,8 @@ def test_observed_track_velocity() -> None:
 
 
 def test_run_csv(tmp_path: Path, mu: uavtrack.Policy) -> None:
-    tr = sim.simulate(mu, targets.RoadTarget(), sim.Scenario(duration=30.0, warmup=5.0), seed=1)
+    tr = sim.simulate(mu, targets.RoadTarget(), scenario=sim.Scenario(duration=30.0, warmup=5.0),
+                      seed=1)
     path = tr.to_csv(tmp_path / "run.csv")
     header = path.read_text().splitlines()[0].split(",")
     assert header == [c for c, _ in sim.RUN_CSV_COLUMNS]
@@ -233,3 +235,119 @@ def test_cli_simulate(tmp_path: Path, mu: uavtrack.Policy,
     assert cli.main(["simulate", "--baseline", "lgvf", "--standoff", "-5", "-o",
                      str(out)]) == 2
     assert "--standoff '-5'" in capsys.readouterr().err
+
+
+# The names of the four modules the package replaced (uavtrack.sim, .targets, .baselines and
+# .metrics): every one must resolve in uavtrack.sim, and the target models' in uavtrack.sim.targets.
+OLD_SIM = ["CAMERA_HALF_FOV_DEG", "DEFAULT_DT", "DEFAULT_LOG_DT", "RUN_CSV_COLUMNS", "STREAMS",
+           "TILT_LIMITS_DEG", "Controller", "ControllerInput", "Gimbal", "PolicyController",
+           "Scenario", "Trajectory", "TruthModel", "as_controller", "fly", "run_streams",
+           "simulate", "simulate_batch"]
+OLD_TARGETS = ["EvasiveTarget", "Observation", "ReplayTarget", "RoadNetwork", "RoadTarget",
+               "StochasticTarget", "TargetBatch", "TargetModel", "Track", "TrackFileError",
+               "drive_route", "generate_road_network", "read_track_csv", "write_track_csv",
+               "zoh_states"]
+OLD_BASELINES = ["DEFAULT_RADII", "DEFAULT_STANDOFF", "LGVF", "SWEEP_SEED", "ConstantBank",
+                 "SweepResult", "standoff_sweep"]
+OLD_METRICS = ["STATISTICS", "Metrics", "Statistic", "aggregate", "compute_metrics",
+               "roll_share_key"]
+
+
+def test_every_old_public_name_resolves_in_the_package() -> None:
+    from uavtrack.exceptions import TrackFileError
+    from uavtrack.sim import baselines, metrics
+
+    for name in OLD_SIM + OLD_TARGETS + OLD_BASELINES + OLD_METRICS:
+        assert name in sim.__all__ and getattr(sim, name) is not None, name
+    for name in OLD_TARGETS:
+        assert name in targets.__all__ and getattr(targets, name) is getattr(sim, name), name
+    for name in OLD_BASELINES:
+        assert getattr(baselines, name) is getattr(sim, name), name
+    for name in OLD_METRICS:
+        assert getattr(metrics, name) is getattr(sim, name), name
+    assert sim.TrackFileError is TrackFileError and targets.TrackFileError is TrackFileError
+    assert set(sim.__all__) <= set(dir(sim))
+    assert not hasattr(targets, "write_text_atomic")  # files go through _utils.io.write_atomic
+    assert not hasattr(targets.TargetModel, "hold")  # never read; the batch says hold_steps
+
+
+def test_arguments_after_the_data_are_keyword_only(mu: uavtrack.Policy) -> None:
+    sc = sim.Scenario(duration=10.0, warmup=0.0)
+    with pytest.raises(TypeError):
+        sim.simulate(mu, Still(), sc)  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        sim.simulate_batch(mu, Still(), sc)  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        sim.Scenario(10.0, 0.0)  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        sim.TruthModel("first-order")  # type: ignore[misc]
+    u0, cmds = random_uav(2, 0)
+    with pytest.raises(TypeError):
+        sim.fly(u0, cmds, 2.0, QUICK)  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        sim.PolicyController(mu, "command")  # type: ignore[misc]
+    assert sim.simulate(mu, Still(), scenario=sc, seed=1).t.size == 101
+
+
+def test_trajectory_repr_is_short(mu: uavtrack.Policy) -> None:
+    tr = sim.simulate(mu, Still(), scenario=sim.Scenario(duration=30.0, warmup=0.0), seed=1)
+    assert repr(tr) == "Trajectory(n=301, t=0…30 s, controller='μ*', target='still')"
+
+
+def test_world_config_and_the_default_roll_set(mu: uavtrack.Policy) -> None:
+    """The world comes from the scenario, else the controller, else the default preset; the
+    trajectory's roll set C from that world, and without one from the default preset."""
+    from uavtrack.config import DEFAULT_PRESET, load_preset
+
+    default = load_preset(DEFAULT_PRESET)
+    sc = sim.Scenario(duration=10.0, warmup=0.0)
+    assert sim.world_config(mu, sc) is mu.config
+    assert sim.world_config(ConstantBank(-15.0), sc) == default
+    assert sim.world_config(ConstantBank(-15.0)) == default
+    assert sim.world_config(mu, sc.with_(config=QUICK_GAME)) is QUICK_GAME
+    seven = QUICK.with_overrides({"uav": {"roll_commands_deg": [-45, -30, -15, 0, 15, 30, 45]}})
+    tr = sim.simulate(ConstantBank(-15.0), Still(), scenario=sc.with_(config=seven), seed=1)
+    assert tr.commands_deg == (-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0)
+    assert tr.metrics().roll_shares == {"-45": 0.0, "-30": 0.0, "-15": 1.0, "0": 0.0,
+                                        "+15": 0.0, "+30": 0.0, "+45": 0.0}
+    bare = sim.Trajectory(**{k: getattr(tr, k) for k in (
+        "t", "uav", "roll_rate", "target", "roll_command", "airspeed", "wind", "azimuth",
+        "elevation", "rho", "g", "pan", "tilt", "in_for", "in_fov")})
+    assert bare.commands_deg == sim.default_commands_deg() == \
+        tuple(default.uav.roll_commands_deg)
+    assert list(bare.metrics().roll_shares) == ["-30", "-15", "0", "+15", "+30"]
+
+
+def test_run_streams_checks_the_run_too() -> None:
+    with pytest.raises(ValueError, match="run = -2"):
+        sim.run_streams(0, -2)
+    a, b = sim.run_streams(3, 1), sim.run_streams(3, 1)
+    assert set(a) == set(sim.STREAMS)
+    assert all(a[k].random() == b[k].random() for k in sim.STREAMS)
+
+
+def test_gamma_draws_are_the_inverse_cdf_of_the_policy(gamma: uavtrack.Policy) -> None:
+    """γ*'s commands are drawn with the shared inverse-CDF helper, one uniform per run from the
+    run's controller stream: bit for bit the draws of the controller's original per-run loop."""
+    rng = np.random.default_rng(3)
+    n = 40
+    uav = np.column_stack([rng.uniform(-150, 150, n), rng.uniform(-150, 150, n),
+                           rng.uniform(-3, 3, n), np.radians(rng.choice([-15.0, 0.0, 15.0], n))])
+    tgt = np.column_stack([rng.uniform(-50, 50, (n, 2)), rng.uniform(-3, 3, n),
+                           rng.uniform(0, 14, n)])
+    wind = np.tile([2.0, -1.0], (n, 1))
+    ctrl = sim.PolicyController(gamma)
+    ctrl.reset([np.random.default_rng([5, k]) for k in range(n)])
+    mirror = [np.random.default_rng([5, k]) for k in range(n)]
+    inp = sim.ControllerInput(0.0, uav, np.zeros(n), tgt, wind, QUICK_GAME.uav.airspeed,
+                              QUICK_GAME.uav.gravity)
+    for _ in range(3):
+        got = ctrl(inp)
+        dist = gamma.query(model.relative_state(uav, sim.apparent_rows(tgt, wind)))
+        cdf = np.cumsum(dist, axis=1)
+        want = np.empty(n, dtype=np.int64)
+        for r in range(n):
+            u = mirror[r].random() * cdf[r, -1]
+            want[r] = min(int(np.count_nonzero(cdf[r] <= u)), dist.shape[1] - 1)
+        assert np.array_equal(got, gamma.commands[want])
+    assert 0 < np.count_nonzero((dist > 0).sum(axis=1) > 1)  # some states are mixed

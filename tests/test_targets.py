@@ -11,11 +11,14 @@ import numpy as np
 import pytest
 
 import uavtrack
-from uavtrack import _core, sim, targets
-from uavtrack.baselines import ConstantBank
+from uavtrack import _core, sim
+from uavtrack._utils.angles import wrap_angle
+from uavtrack.config import DEFAULT_PRESET
+from uavtrack.sim import ConstantBank, targets
+from uavtrack.sim.targets import road
 
 QUICK_GAME = uavtrack.load_preset("quick-game").with_overrides({"solver": {"horizon": 4}})
-PAPER = uavtrack.load_preset("paper-stochastic")
+WORLD = uavtrack.load_preset(DEFAULT_PRESET)
 
 
 @pytest.fixture(scope="module")
@@ -31,20 +34,20 @@ def test_stochastic_target_follows_eq_4_between_draws() -> None:
     n, log_dt = 301, 0.1
     tr = targets.StochasticTarget().prepare(rngs(1, 3), n, log_dt).track
     assert tr.shape == (3, n, 4) and np.isfinite(tr).all()
-    vmax = PAPER.target.max_speed
+    vmax = WORLD.target.max_speed
     assert tr[..., 3].min() >= 0 and tr[..., 3].max() <= vmax
-    h = round(PAPER.solver.period / log_dt)
+    h = round(WORLD.solver.period / log_dt)
     for r in range(3):
         for k in range(0, n - 1, h):
             start, end = tr[r, k], tr[r, k + h]
-            omega = (end[2] - start[2]) / PAPER.solver.period
+            omega = (end[2] - start[2]) / WORLD.solver.period
             # Turn rate saturated to the minimum turn radius with v' = v + aT clipped.
-            assert abs(omega) <= min(start[3], end[3]) / PAPER.target.min_turn_radius + 1e-9
+            assert abs(omega) <= min(start[3], end[3]) / WORLD.target.min_turn_radius + 1e-9
             seg = tr[r, k : k + h + 1, 3]
             if 0 < seg.min() and seg.max() < vmax:  # no saturation: a constant acceleration
-                a = (end[3] - start[3]) / PAPER.solver.period
+                a = (end[3] - start[3]) / WORLD.solver.period
                 again = _core.target_step(start[None], np.array([omega]), np.array([a]),
-                                          period=PAPER.solver.period, max_speed=vmax)[0]
+                                          period=WORLD.solver.period, max_speed=vmax)[0]
                 assert np.allclose(again, end, atol=1e-9)
                 assert np.allclose(np.diff(seg), a * log_dt, atol=1e-9)
     again = targets.StochasticTarget().prepare(rngs(1, 3), n, log_dt).track
@@ -56,13 +59,13 @@ def test_stochastic_target_draws_match_section_3_3() -> None:
     tr = targets.StochasticTarget(initial_speed=(8.0, 10.0)).prepare(rngs(2, 40), 201, 0.1).track
     dv = tr[:, 20::20, 3] - tr[:, :-20:20, 3]
     mid = (tr[:, :-20:20, 3] > 3) & (tr[:, :-20:20, 3] < 15)
-    assert dv[mid].std() == pytest.approx(PAPER.target.accel_std * 2.0, rel=0.15)
+    assert dv[mid].std() == pytest.approx(WORLD.target.accel_std * 2.0, rel=0.15)
 
 
 def test_evasive_target_plays_kappa(gamma: uavtrack.Policy) -> None:
     tgt = targets.EvasiveTarget(gamma)
     sc = sim.Scenario(duration=60.0, warmup=0.0)
-    tr = sim.simulate(ConstantBank(-15.0), tgt, sc, seed=4)
+    tr = sim.simulate(ConstantBank(-15.0), tgt, scenario=sc, seed=4)
     speeds = tr.target[::20, 3]
     assert np.allclose(speeds, np.round(speeds / 2.0) * 2.0, atol=1e-9)  # on W = {0, 2, …, 14}
     assert speeds.min() >= 0 and speeds.max() <= QUICK_GAME.target.max_speed + 1e-9
@@ -88,10 +91,10 @@ def test_road_network_and_driver() -> None:
     net = targets.generate_road_network(np.random.default_rng(5))
     degree = np.bincount(net.edges.ravel(), minlength=len(net.nodes))
     assert degree.min() >= 2 and len(net.edges) < 2 * 8 * 7
-    assert targets._connected(len(net.nodes), [tuple(e) for e in net.edges])
+    assert road._connected(len(net.nodes), [tuple(e) for e in net.edges])
     again = targets.generate_road_network(np.random.default_rng(5))
     assert np.array_equal(net.nodes, again.nodes) and np.array_equal(net.edges, again.edges)
-    t, x, y, psi, v = targets.drive_route(net, np.random.default_rng(6), 8000.0)
+    t, x, y, psi, v = targets.drive_route(net, np.random.default_rng(6), length=8000.0)
     assert np.all(np.diff(t) >= 0) and t[-1] > 500
     assert v.max() <= net.speed_limits.max() + 1e-9 and v.min() == 0.0  # it stops
     dt = np.diff(t)
@@ -102,7 +105,7 @@ def test_road_network_and_driver() -> None:
     moving = step > 0.5
     heading = np.arctan2(np.diff(y), np.diff(x))[moving]
     mid = 0.5 * (psi[:-1] + psi[1:])[moving]
-    assert np.abs((heading - mid + np.pi) % (2 * np.pi) - np.pi).max() < 0.1
+    assert np.abs(wrap_angle(heading - mid)).max() < 0.1
     tr = targets.RoadTarget().prepare(rngs(3, 2), 6001, 0.1).track
     assert np.isfinite(tr).all() and not np.allclose(tr[0], tr[1])
     # The speed is what the positions say.
@@ -129,15 +132,16 @@ def test_replay_round_trip(tmp_path: Path) -> None:
     tt = np.arange(2001) * 0.1
     assert np.allclose(tr[0, :, 0], 100 * np.cos(0.05 * tt), atol=0.2)
     assert np.allclose(tr[1], tr[0])
-    heading = (tr[0, 10:-10, 2] - (0.05 * tt[10:-10] + math.pi / 2) + np.pi) % (2 * np.pi) - np.pi
+    heading = wrap_angle(tr[0, 10:-10, 2] - (0.05 * tt[10:-10] + math.pi / 2))
     assert np.abs(heading).max() < 1e-3
     with pytest.raises(ValueError, match="covers 300 s; the run needs 400 s"):
         targets.ReplayTarget(track).prepare(rngs(0, 1), 4001, 0.1)
     # A simulated target, written as a track and replayed, is the same target.
     sc = sim.Scenario(duration=40.0, warmup=0.0)
-    a = sim.simulate(ConstantBank(-15.0), targets.StochasticTarget(), sc, seed=9)
+    a = sim.simulate(ConstantBank(-15.0), targets.StochasticTarget(), scenario=sc, seed=9)
     targets.write_track_csv(tmp_path / "sim.csv", a.t, a.target[:, 0], a.target[:, 1])
-    b = sim.simulate(ConstantBank(-15.0), targets.ReplayTarget(tmp_path / "sim.csv"), sc, seed=9)
+    b = sim.simulate(ConstantBank(-15.0), targets.ReplayTarget(tmp_path / "sim.csv"), scenario=sc,
+                     seed=9)
     assert np.allclose(b.target[:, :2], a.target[:, :2], atol=1e-9)
     assert not list(tmp_path.glob(".*tmp"))
 
@@ -175,3 +179,50 @@ def test_track_extra_columns_and_missing_file(tmp_path: Path) -> None:
         targets.read_track_csv(tmp_path / "nope.csv")
     with pytest.raises(ValueError, match=r"t\[1\] = 0 is not after"):
         targets.Track.from_positions([0.0, 0.0], [1.0, 2.0], [0.0, 0.0])
+
+
+def test_short_reprs_and_keyword_only_options() -> None:
+    t, x, y = circle(n=11)
+    track = targets.Track.from_positions(t, x, y, source="circle")
+    assert repr(track) == "Track(n=11, t=3…8 s, source='circle')"
+    net = targets.generate_road_network(np.random.default_rng(5))
+    assert repr(net) == (f"RoadNetwork(nodes=64, edges={len(net.edges)}, speed_limits="
+                         f"{net.speed_limits.min():g}…{net.speed_limits.max():g} m/s)")
+    with pytest.raises(TypeError):
+        targets.drive_route(net, np.random.default_rng(6), 100.0)  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        targets.StochasticTarget(None, (4.0, 8.0))  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        targets.RoadTarget({})  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        targets.zoh_states(np.zeros((1, 4)), [0.0], [0.0], 2.0, 18.0, 4)  # type: ignore[misc]
+    with pytest.raises(TypeError):
+        targets.Track.from_positions(t, x, y, "circle")  # type: ignore[misc]
+
+
+def test_stochastic_target_defaults_to_the_default_preset() -> None:
+    assert targets.StochasticTarget().config == WORLD
+
+
+def test_evasive_draws_are_the_inverse_cdf_of_kappa(gamma: uavtrack.Policy) -> None:
+    """κ* is drawn with the shared inverse-CDF helper, one uniform per run from the run's
+    target stream: the draws are those of a per-run searchsorted of the cumulated weights (the
+    target's original sampler), bit for bit."""
+    tgt = targets.EvasiveTarget(gamma)
+    batch = tgt.prepare(rngs(7, 6), 201, 0.1)
+    uav = np.column_stack([np.linspace(-150, 150, 6), np.linspace(80, -80, 6),
+                           np.linspace(0, 3, 6), np.zeros(6)])
+    mirror = rngs(7, 6)
+    for r in mirror:  # the same streams, past prepare's start draws
+        r.uniform(0.0, 2 * math.pi)
+        r.choice(tgt.speeds)
+    for i in range(0, 200, 20):
+        zeta = uavtrack.model.relative_state(uav, batch.track[:, i])
+        actions, probs = gamma.target_strategy(zeta)
+        want = []
+        for k, r in enumerate(mirror):
+            cdf = np.cumsum(probs[k])
+            want.append(min(int(np.searchsorted(cdf, r.random() * cdf[-1], side="right")),
+                            probs.shape[1] - 1))
+        batch.advance(i, uav)
+        assert np.array_equal(batch.actions_taken[-1], actions[np.arange(6), want])

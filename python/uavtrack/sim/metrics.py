@@ -14,12 +14,16 @@ that begins with the target out of the field of regard counts that as one loss t
 
 from __future__ import annotations
 
+import functools
 import math
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from uavtrack.config import DEFAULT_PRESET, load_preset
 
 __all__ = [
     "STATISTICS",
@@ -27,11 +31,16 @@ __all__ = [
     "Statistic",
     "aggregate",
     "compute_metrics",
+    "default_commands_deg",
     "roll_share_key",
 ]
 
-PAPER_COMMANDS_DEG: tuple[float, ...] = (-30.0, -15.0, 0.0, 15.0, 30.0)
-"""The paper's roll set C (deg): the default bins of the roll-command histogram."""
+
+@functools.cache
+def default_commands_deg() -> tuple[float, ...]:
+    """The roll set C (deg) of the default preset (:data:`uavtrack.config.DEFAULT_PRESET`): the
+    bins of the roll-command histogram where no config is at hand (the paper's C)."""
+    return tuple(float(c) for c in load_preset(DEFAULT_PRESET).uav.roll_commands_deg)
 
 
 @dataclass(frozen=True)
@@ -126,7 +135,7 @@ def compute_metrics(
     roll_command: ArrayLike,
     *,
     window: tuple[float, float] | None = None,
-    commands_deg: tuple[float, ...] = PAPER_COMMANDS_DEG,
+    commands_deg: Sequence[float] | None = None,
 ) -> Metrics:
     """The statistics of one trajectory sampled at uniform times ``t`` (s).
 
@@ -134,7 +143,8 @@ def compute_metrics(
     (booleans: target in the field of regard / the camera's field of view) and
     ``roll_command`` (rad, the command held at each sample) are arrays of the same length.
     ``window`` = (t0, t1) keeps the samples with t0 ≤ t < t1 (default: all). The roll-command
-    histogram bins each command to the nearest of ``commands_deg``.
+    histogram bins each command to the nearest of ``commands_deg`` (the roll set C, deg;
+    default: the default preset's, :func:`default_commands_deg`).
     """
     tt = _vector(t, "t", None)
     n = tt.shape[0]
@@ -170,6 +180,8 @@ def compute_metrics(
     az_deg = np.degrees(az[sel])
     out = ~fr[sel]
     exits = int(np.count_nonzero(out[1:] & ~out[:-1])) + int(out[0])
+    if commands_deg is None:
+        commands_deg = default_commands_deg()
     cmds = np.asarray(commands_deg, dtype=np.float64)
     if cmds.ndim != 1 or cmds.size == 0:
         raise ValueError(f"commands_deg = {commands_deg!r}: expected a non-empty sequence")

@@ -1,0 +1,129 @@
+"""Closed-loop simulation: a controller flies the UAV after a ground target (Section 4.1).
+
+The package, bottom up (each module imports only those above it, and none imports this
+``__init__``):
+
+- :mod:`.metrics`: the closed-loop statistics (Table 7 and additions) of one trajectory;
+- :mod:`.streams`: the seeded random streams of a run (:func:`run_streams`);
+- :mod:`.truth`: the simulated aircraft (:class:`TruthModel`; :func:`fly` flies it alone);
+- :mod:`.gimbal`: the pan-tilt gimbal and the camera's field of view (:class:`Gimbal`);
+- :mod:`.trajectory`: a simulated run (:class:`Trajectory`, its run CSV) and a recorded target
+  track (:class:`Track`, its CSV file);
+- :mod:`.targets`: the target models, one module each, and what the controller sees of them
+  (:class:`Observation`);
+- :mod:`.controllers`: the controller interface, policies flown in receding horizon
+  (:class:`PolicyController`) and the baselines (:class:`LGVF`, :class:`ConstantBank`);
+- :mod:`.run`: the loop itself (:class:`Scenario`, :func:`simulate`, :func:`simulate_batch`);
+- :mod:`.baselines`: the baselines with the LGVF standoff sweep (:func:`standoff_sweep`).
+
+Every public name of those modules is importable from here.
+"""
+
+from uavtrack.exceptions import TrackFileError
+from uavtrack.sim import baselines, metrics, targets
+from uavtrack.sim.baselines import DEFAULT_RADII, SWEEP_SEED, SweepResult, standoff_sweep
+from uavtrack.sim.controllers import (
+    DEFAULT_STANDOFF,
+    LGVF,
+    ROLL_STATES,
+    ConstantBank,
+    Controller,
+    ControllerInput,
+    PolicyController,
+    apparent_rows,
+    as_controller,
+)
+from uavtrack.sim.gimbal import CAMERA_HALF_FOV_DEG, TILT_LIMITS_DEG, Gimbal
+from uavtrack.sim.metrics import (
+    STATISTICS,
+    Metrics,
+    Statistic,
+    aggregate,
+    compute_metrics,
+    default_commands_deg,
+    roll_share_key,
+)
+from uavtrack.sim.run import DEFAULT_LOG_DT, Scenario, simulate, simulate_batch, world_config
+from uavtrack.sim.streams import STREAMS, run_streams
+from uavtrack.sim.targets import (
+    STOPPED_SPEED,
+    VELOCITY_ESTIMATES,
+    EvasiveTarget,
+    Observation,
+    ReplayTarget,
+    RoadNetwork,
+    RoadTarget,
+    StochasticTarget,
+    TargetBatch,
+    TargetModel,
+    drive_route,
+    generate_road_network,
+    zoh_states,
+)
+from uavtrack.sim.trajectory import (
+    RUN_CSV_COLUMNS,
+    Track,
+    Trajectory,
+    read_track_csv,
+    write_track_csv,
+)
+from uavtrack.sim.truth import DEFAULT_DT, ROLL_MODELS, TruthModel, fly
+
+__all__ = [
+    "CAMERA_HALF_FOV_DEG",
+    "DEFAULT_DT",
+    "DEFAULT_LOG_DT",
+    "DEFAULT_RADII",
+    "DEFAULT_STANDOFF",
+    "LGVF",
+    "ROLL_MODELS",
+    "ROLL_STATES",
+    "RUN_CSV_COLUMNS",
+    "STATISTICS",
+    "STOPPED_SPEED",
+    "STREAMS",
+    "SWEEP_SEED",
+    "TILT_LIMITS_DEG",
+    "VELOCITY_ESTIMATES",
+    "ConstantBank",
+    "Controller",
+    "ControllerInput",
+    "EvasiveTarget",
+    "Gimbal",
+    "Metrics",
+    "Observation",
+    "PolicyController",
+    "ReplayTarget",
+    "RoadNetwork",
+    "RoadTarget",
+    "Scenario",
+    "Statistic",
+    "StochasticTarget",
+    "SweepResult",
+    "TargetBatch",
+    "TargetModel",
+    "Track",
+    "TrackFileError",
+    "Trajectory",
+    "TruthModel",
+    "aggregate",
+    "apparent_rows",
+    "as_controller",
+    "baselines",
+    "compute_metrics",
+    "default_commands_deg",
+    "drive_route",
+    "fly",
+    "generate_road_network",
+    "metrics",
+    "read_track_csv",
+    "roll_share_key",
+    "run_streams",
+    "simulate",
+    "simulate_batch",
+    "standoff_sweep",
+    "targets",
+    "world_config",
+    "write_track_csv",
+    "zoh_states",
+]

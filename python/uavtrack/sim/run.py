@@ -1,0 +1,252 @@
+"""The closed loop (Section 4.1): a controller flies the UAV after a ground target.
+
+The receding-horizon loop applies the controller every ``period`` seconds (μ*_0 or γ*_0 every T,
+Section 4.1); between decisions the UAV is integrated in continuous time on a fine step ``dt``
+with the truth model (:class:`uavtrack.sim.truth.TruthModel`), and a pan-tilt gimbal
+(:class:`uavtrack.sim.gimbal.Gimbal`) points the camera. The controller sees the target
+through :class:`uavtrack.sim.targets.Observation` and the wind through its estimate (the true
+steady wind plus a settable error), which a policy uses in eqs (28)–(29). Recorded samples are
+every ``log_dt`` seconds (:class:`uavtrack.sim.trajectory.Trajectory`).
+
+Everything random is seeded: run ``r`` of seed ``s`` draws from its own streams
+(:func:`uavtrack.sim.streams.run_streams`), so a run is the same whether simulated alone or in
+a batch, and the same (seed, run) gives every controller the same target track, start and
+disturbances.
+
+The world (airspeed, gravity, altitude, cost, camera and the roll set C) comes from the
+scenario's config, else the controller's, else the default preset
+(:data:`uavtrack.config.DEFAULT_PRESET`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import KW_ONLY, dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from uavtrack import model
+from uavtrack.config import DEFAULT_PRESET, Config, load_preset
+from uavtrack.policy import Policy
+from uavtrack.sim._checks import pair, positive, whole_steps
+from uavtrack.sim.controllers import Controller, ControllerInput, as_controller
+from uavtrack.sim.gimbal import Gimbal
+from uavtrack.sim.streams import run_streams
+from uavtrack.sim.targets.base import Observation, TargetModel
+from uavtrack.sim.trajectory import Trajectory
+from uavtrack.sim.truth import DEFAULT_DT, TruthModel, _Aircraft
+
+__all__ = ["DEFAULT_LOG_DT", "Scenario", "simulate", "simulate_batch", "world_config"]
+
+Array = NDArray[np.float64]
+
+DEFAULT_LOG_DT = 0.1
+"""Sampling interval of the recorded trajectory (and of the metrics), s."""
+
+@dataclass(frozen=True)
+class Scenario:
+    """One simulated situation.
+
+    ``duration`` (s, warm-up included) and ``warmup`` (s, left out of the metrics); ``wind``
+    (w1, w2) m/s, the steady wind (the direction it blows to); the controller's wind estimate is
+    ``wind + wind_error`` plus, per run, independent N(0, ``wind_error_std``²) errors per axis;
+    ``observation``: what the controller sees of the target; ``truth``: the aircraft;
+    ``dt`` and ``log_dt``: integration and sampling steps (s); the UAV starts level at a distance
+    uniform on ``initial_range`` (m) from the target, at a uniform bearing and heading.
+    ``config`` supplies the airspeed, gravity, altitude, cost, camera and roll set C (default:
+    the controller's config, else the default preset; :func:`world_config`). Every field but
+    ``duration`` is keyword-only.
+    """
+
+    duration: float
+    _: KW_ONLY
+    warmup: float = 60.0
+    wind: tuple[float, float] = (0.0, 0.0)
+    wind_error: tuple[float, float] = (0.0, 0.0)
+    wind_error_std: float = 0.0
+    observation: Observation = field(default_factory=Observation)
+    truth: TruthModel = field(default_factory=TruthModel)
+    dt: float = DEFAULT_DT
+    log_dt: float = DEFAULT_LOG_DT
+    initial_range: tuple[float, float] = (80.0, 200.0)
+    config: Config | None = None
+
+    def __post_init__(self) -> None:
+        positive("duration", self.duration)
+        positive("warmup", self.warmup, zero=True)
+        if self.warmup >= self.duration:
+            raise ValueError(f"warmup = {self.warmup:g} s: expected less than the duration "
+                             f"{self.duration:g} s")
+        object.__setattr__(self, "wind", pair("wind", self.wind))
+        object.__setattr__(self, "wind_error", pair("wind_error", self.wind_error))
+        positive("wind_error_std", self.wind_error_std, zero=True)
+        positive("dt", self.dt)
+        positive("log_dt", self.log_dt)
+        whole_steps(self.log_dt, self.dt, "log_dt")
+        whole_steps(self.duration, self.log_dt, "duration")
+        lo, hi = pair("initial_range", self.initial_range)
+        if not 0 <= lo <= hi:
+            raise ValueError(f"initial_range = {self.initial_range!r}: expected 0 <= lo <= hi")
+        if not isinstance(self.observation, Observation):
+            raise ValueError("observation: expected a uavtrack.sim.targets.Observation")
+        if not isinstance(self.truth, TruthModel):
+            raise ValueError("truth: expected a uavtrack.sim.TruthModel")
+
+    def with_(self, **changes: Any) -> Scenario:
+        """A copy with some fields changed."""
+        return replace(self, **changes)
+
+
+def world_config(controller: Controller | Policy, scenario: Scenario | None = None) -> Config:
+    """The config of the simulated world: the scenario's, else the controller's (a policy's
+    own), else the default preset (:data:`uavtrack.config.DEFAULT_PRESET`)."""
+    if scenario is not None and scenario.config is not None:
+        return scenario.config
+    config = as_controller(controller).config
+    return load_preset(DEFAULT_PRESET) if config is None else config
+
+
+def simulate_batch(
+    controller: Controller | Policy,
+    target: TargetModel,
+    *,
+    scenario: Scenario,
+    seed: int = 0,
+    runs: Sequence[int] | int = 1,
+    winds: ArrayLike | None = None,
+    progress: Callable[[float], None] | None = None,
+) -> list[Trajectory]:
+    """Simulates the runs ``runs`` (indices, or a count: 0 … n − 1) of ``seed`` together,
+    vectorized across runs. ``winds`` (len(runs), 2), m/s, gives each run its own steady wind
+    in place of the scenario's (the estimate errors apply to each). ``progress(fraction)`` is
+    called as simulated time passes."""
+    ctrl = as_controller(controller)
+    if not isinstance(target, TargetModel):
+        raise ValueError(f"target: {type(target).__name__}; expected a uavtrack.sim.targets "
+                         "model")
+    if not isinstance(scenario, Scenario):
+        raise ValueError(f"scenario: {type(scenario).__name__}; expected a Scenario")
+    run_ids = list(range(runs)) if isinstance(runs, int) else [int(r) for r in runs]
+    if not run_ids:
+        raise ValueError(f"runs = {runs!r}: expected at least one run")
+    streams = [run_streams(seed, r) for r in run_ids]
+    cfg = world_config(ctrl, scenario)
+    sc, tr = scenario, scenario.truth
+    n_runs = len(run_ids)
+    n = round(sc.duration / sc.log_dt) + 1
+    sub = whole_steps(sc.log_dt, sc.dt, "log_dt")
+    c_steps = whole_steps(ctrl.period, sc.log_dt, f"controller period of {ctrl.name}")
+    if tr.dead_time > ctrl.period + 1e-12:
+        raise ValueError(f"truth dead_time = {tr.dead_time:g} s: expected at most the "
+                         f"controller period {ctrl.period:g} s")
+    batch = target.prepare([s["target"] for s in streams], n, sc.log_dt)
+    h_steps = batch.hold_steps
+    chunk = math.gcd(c_steps, h_steps) if h_steps else c_steps
+
+    # Start: the UAV level, at a random range and bearing from the target, random heading.
+    tgt0 = batch.track[:, 0]
+    start = np.empty((n_runs, 4))
+    for k, s in enumerate(streams):
+        rng = s["start"]
+        rng_r = rng.uniform(*sc.initial_range)
+        bearing = rng.uniform(0.0, 2 * math.pi)
+        start[k] = (tgt0[k, 0] + rng_r * math.cos(bearing),
+                    tgt0[k, 1] + rng_r * math.sin(bearing), rng.uniform(0.0, 2 * math.pi), 0.0)
+    ac = _Aircraft(tr, cfg, sc.dt, start, [s["truth"] for s in streams])
+    if winds is None:
+        wind = np.tile(np.asarray(sc.wind), (n_runs, 1))
+    else:
+        wind = np.array(winds, dtype=np.float64)
+        if wind.shape != (n_runs, 2) or not np.all(np.isfinite(wind)):
+            raise ValueError(f"winds: shape {wind.shape}; expected finite ({n_runs}, 2) m/s")
+    est = wind + np.asarray(sc.wind_error)
+    if sc.wind_error_std > 0:
+        est = est + np.stack([s["wind"].normal(0.0, sc.wind_error_std, 2) for s in streams])
+    noise = sc.observation.noise([s["observation"] for s in streams], n)
+    ctrl.reset([s["controller"] for s in streams])
+
+    uav = np.empty((n_runs, n, 4))
+    rate = np.empty((n_runs, n))
+    speed = np.empty((n_runs, n))
+    gust_wind = np.empty((n_runs, n, 2))
+    held = np.empty((n_runs, n))
+    uav[:, 0], rate[:, 0] = ac.state(), ac.p
+    speed[:, 0] = cfg.uav.airspeed + ac.ou[:, 1]
+    gust_wind[:, 0] = wind + ac.ou[:, 2:4]
+    last_cmd = np.zeros(n_runs)
+    seen: Array | None = None
+    for i in range(0, n - 1, chunk):
+        now = ac.state()
+        if batch.reactive and i % (h_steps or 1) == 0:
+            batch.advance(i, now)
+        if i % c_steps == 0:
+            seen = sc.observation.observe(batch.track, noise, i, sc.log_dt, seen)
+            cmd = np.asarray(ctrl(ControllerInput(i * sc.log_dt, now, last_cmd.copy(), seen,
+                                                  est.copy(), cfg.uav.airspeed,
+                                                  cfg.uav.gravity)), dtype=np.float64)
+            if cmd.shape != (n_runs,) or not np.all(np.isfinite(cmd)):
+                raise ValueError(f"controller {ctrl.name}: returned {cmd.shape} commands "
+                                 f"(finite: {bool(np.all(np.isfinite(cmd)))}); expected "
+                                 f"({n_runs},) finite roll commands")
+            ac.command(cmd)
+            last_cmd = cmd
+        m = min(chunk, n - 1 - i)
+        held[:, i] = last_cmd
+        got = ac.advance(m * sub, wind, sub)
+        uav[:, i + 1 : i + 1 + m] = got["uav"]
+        rate[:, i + 1 : i + 1 + m] = got["roll_rate"]
+        speed[:, i + 1 : i + 1 + m] = got["airspeed"]
+        gust_wind[:, i + 1 : i + 1 + m] = got["wind"]
+        held[:, i + 1 : i + 1 + m] = last_cmd[:, None]
+        if progress is not None:
+            progress((i + m) / (n - 1))
+    track = batch.track
+    if not np.all(np.isfinite(track)):
+        raise ValueError(f"target {target.name}: produced non-finite states")
+    zeta = model.relative_state(uav.reshape(-1, 4), track.reshape(-1, 4))
+    az, el, rho = model.line_of_sight(zeta, cfg.uav.altitude)
+    g = model.cost(zeta, cfg)
+    gim = Gimbal.from_config(cfg)
+    pan, tilt = gim.pan(az), gim.tilt(el)
+    in_for, in_fov = gim.in_field_of_regard(az), gim.in_field_of_view(az, el)
+    t = np.arange(n, dtype=np.float64) * sc.log_dt
+    shape = (n_runs, n)
+    out = []
+    for k, r in enumerate(run_ids):
+        out.append(Trajectory(
+            t=t, uav=uav[k], roll_rate=rate[k], target=track[k], roll_command=held[k],
+            airspeed=speed[k], wind=gust_wind[k],
+            azimuth=az.reshape(shape)[k], elevation=el.reshape(shape)[k],
+            rho=rho.reshape(shape)[k], g=g.reshape(shape)[k], pan=pan.reshape(shape)[k],
+            tilt=tilt.reshape(shape)[k], in_for=in_for.reshape(shape)[k],
+            in_fov=in_fov.reshape(shape)[k], controller=ctrl.name, target_name=target.name,
+            seed=int(seed), run=r, warmup=sc.warmup,
+            commands_deg=tuple(float(c) for c in cfg.uav.roll_commands_deg),
+        ))
+    return out
+
+
+def simulate(
+    controller: Controller | Policy,
+    target: TargetModel,
+    *,
+    scenario: Scenario | None = None,
+    minutes: float | None = None,
+    seed: int = 0,
+    run: int = 0,
+    progress: Callable[[float], None] | None = None,
+) -> Trajectory:
+    """One run: ``scenario`` or, with ``minutes``, a default scenario of a 60-s warm-up plus
+    that many minutes. See :func:`simulate_batch`."""
+    if scenario is None:
+        if minutes is None:
+            raise ValueError("simulate: give a scenario or minutes")
+        positive("minutes", minutes)
+        scenario = Scenario(duration=60.0 + 60.0 * float(minutes))
+    elif minutes is not None:
+        raise ValueError("simulate: give a scenario or minutes, not both")
+    return simulate_batch(controller, target, scenario=scenario, seed=seed, runs=[run],
+                          progress=progress)[0]

@@ -1,0 +1,139 @@
+"""What every target model shares: the :class:`TargetModel` interface and its
+:class:`TargetBatch` of states, eq. (4) with held (ω, a) (:func:`zoh_states`), and the
+controller's view of the target (:class:`Observation`)."""
+
+from __future__ import annotations
+
+import math
+from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from uavtrack import _core, model
+
+__all__ = [
+    "VELOCITY_ESTIMATES",
+    "Observation",
+    "TargetBatch",
+    "TargetModel",
+    "zoh_states",
+]
+
+Array = NDArray[np.float64]
+
+
+def zoh_states(
+    start: ArrayLike, omega: ArrayLike, accel: ArrayLike, *, period: float, max_speed: float,
+    n_out: int,
+) -> Array:
+    """Eq. (4) with (ω, a) held from each start state: the states (H, n_out, 4) at
+    τ = period·j/n_out, j = 1 … n_out (exact; speed saturated at 0 and ``max_speed``)."""
+    s = model.as_rows(start, 4, "start")
+    h = s.shape[0]
+    w = model.as_vector(omega, "omega", h)
+    a = model.as_vector(accel, "accel", h)
+    out = np.empty((h, n_out, 4))
+    for j in range(1, n_out + 1):
+        out[:, j - 1] = _core.target_step(s, w, a, period=period * j / n_out,
+                                          max_speed=max_speed)
+    return out
+
+
+class TargetBatch:
+    """States of N targets on the sampling grid: ``track`` (N, n, 4) = (x, y, ψ_g, v).
+
+    An open-loop target fills ``track`` at once; a reactive one (the evasive target) fills it
+    hold by hold from :meth:`advance`, called by the simulator at every multiple of
+    ``hold_steps`` with the UAV states at that sample.
+    """
+
+    def __init__(self, track: Array, *, hold_steps: int | None = None) -> None:
+        self.track = track
+        self.hold_steps = hold_steps
+
+    @property
+    def reactive(self) -> bool:
+        """Whether the target's motion depends on the UAV (then :meth:`advance` must be called)."""
+        return self.hold_steps is not None
+
+    def advance(self, i: int, uav: Array) -> None:
+        """Fill the samples after ``i`` up to the next decision, given the UAV states (N, 4) at
+        sample ``i`` (no-op for an open-loop target)."""
+
+
+class TargetModel(ABC):
+    """A target model: :meth:`prepare` returns the states of one run per generator (a reactive
+    target says how often it decides through its batch's ``hold_steps``)."""
+
+    name: str = "target"
+
+    @abstractmethod
+    def prepare(self, rngs: Sequence[np.random.Generator], n: int, log_dt: float) -> TargetBatch:
+        """Targets for ``len(rngs)`` runs sampled at t = 0, log_dt, …, (n − 1)·log_dt."""
+
+    def describe(self) -> str:
+        """A one-line description for tables and files."""
+        return self.name
+
+
+# ------------------------------------------------------------------------------------------------
+# What the controller sees
+
+VELOCITY_ESTIMATES: tuple[str, ...] = ("truth", "track")
+"""Accepted values of :attr:`Observation.velocity`."""
+
+
+@dataclass(frozen=True, kw_only=True)
+class Observation:
+    """The controller's view of the target.
+
+    ``noise_std`` (m): standard deviation of independent Gaussian errors on each coordinate of
+    the target position at every sample (GPS-like). ``velocity``: ``"truth"`` gives the
+    controller the true heading and speed; ``"track"`` estimates them from the observed
+    positions ``window`` seconds apart (a finite difference; the heading is held while the
+    estimated speed is below ``0.5`` m/s).
+    """
+
+    noise_std: float = 0.0
+    velocity: str = "truth"
+    window: float = 2.0
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.noise_std) and self.noise_std >= 0):
+            raise ValueError(f"noise_std = {self.noise_std!r}: expected a finite value >= 0 m")
+        if self.velocity not in VELOCITY_ESTIMATES:
+            raise ValueError(f"velocity = {self.velocity!r}: expected one of "
+                             f"{', '.join(VELOCITY_ESTIMATES)}")
+        if not (math.isfinite(self.window) and self.window > 0):
+            raise ValueError(f"window = {self.window!r}: expected a positive number of seconds")
+
+    def noise(self, rngs: Sequence[np.random.Generator], n: int) -> Array:
+        """Position errors (N, n, 2) for every run and sample."""
+        if self.noise_std == 0.0:
+            return np.zeros((len(rngs), n, 2))
+        return np.stack([rng.normal(0.0, self.noise_std, (n, 2)) for rng in rngs])
+
+    def observe(self, track: Array, noise: Array, i: int, log_dt: float,
+                last: Array | None) -> Array:
+        """The target states (N, 4) the controller sees at sample ``i``; ``last`` is the
+        previous estimate (for holding the heading when stopped)."""
+        true = track[:, i]
+        seen = true.copy()
+        seen[:, :2] += noise[:, i]
+        if self.velocity == "truth":
+            return seen
+        m = max(1, round(self.window / log_dt))
+        j = max(0, i - m)
+        if j == i:
+            return seen
+        back = track[:, j, :2] + noise[:, j]
+        d = (seen[:, :2] - back) / ((i - j) * log_dt)
+        speed = np.hypot(d[:, 0], d[:, 1])
+        heading = np.arctan2(d[:, 1], d[:, 0])
+        prev = true[:, 2] if last is None else last[:, 2]
+        seen[:, 2] = np.where(speed >= 0.5, heading, prev)
+        seen[:, 3] = speed
+        return seen
