@@ -1,4 +1,5 @@
-//! Typed errors of the core; `python.rs` converts them into Python exceptions in one place.
+//! Typed errors of the core; the bindings (`python/error.rs`) convert them into Python
+//! exceptions in one place.
 
 use thiserror::Error;
 
@@ -16,9 +17,34 @@ pub enum Error {
     /// Array arguments whose lengths or shapes disagree.
     #[error("shape mismatch: {0}")]
     Shape(String),
+    /// An array argument whose shape is not one the function accepts.
+    #[error("{name}: shape {shape:?}; expected {expected}")]
+    ArrayShape {
+        name: String,
+        shape: Vec<usize>,
+        expected: String,
+    },
+    /// An array argument with NaN or infinite entries where only finite ones are accepted.
+    #[error("{name}: NaN or infinity; expected {expected}")]
+    NotFinite { name: String, expected: String },
+    /// A (ζ3, ζ4, ζ5) slice index outside the grid.
+    #[error("slice {slice:?}: expected indices below {counts:?}")]
+    SliceOutOfRange {
+        slice: (usize, usize, usize),
+        counts: (usize, usize, usize),
+    },
     /// A data file (for example measured roll responses) that cannot be used.
     #[error("{path}: {message}")]
     File { path: String, message: String },
+    /// A file that cannot be read at all (the operating system's error in `message`).
+    #[error("{path}: {message}")]
+    Read { path: String, message: String },
+    /// Policy tables that the encoder of the compact binary refuses.
+    #[error(transparent)]
+    Encode(#[from] uavtrack_policy::encode::EncodeError),
+    /// A compact policy binary that the reader refuses (or a lookup in it that fails).
+    #[error("policy binary: {0}")]
+    PolicyFormat(#[from] uavtrack_policy::Error),
 }
 
 /// Result alias of the core.

@@ -1,5 +1,5 @@
 //! uavtrack: optimal roll-command policies for vision-based target tracking with a small UAV
-//! (Quintero & Hespanha). The core is pure Rust; `python.rs` is the only PyO3 seam.
+//! (Quintero & Hespanha). The core is pure Rust; `python/` is the only PyO3 seam.
 
 pub mod error;
 pub mod export;

@@ -5,20 +5,17 @@
 //! command boundaries that drift with ζ2, ragged by ±1 column here and there, with a few
 //! isolated states near them, so that about half the rows repeat the previous one and a coded
 //! row has about three runs (as in a solved paper-stochastic μ_0). It encodes the table with
-//! the real encoder (`src/export/codec.rs` of the main crate, included below), checks lookups
-//! against the table, then prints the file size, the bits per state and the lookup times.
+//! the crate's encoder (`uavtrack_policy::encode`, feature `alloc`), checks lookups against the
+//! table, then prints the file size, the bits per state and the lookup times.
 //!
 //! `-- FILE.bin` benchmarks an existing policy file instead (no correctness check);
 //! `UAVTRACK_BENCH_R=32` picks another checkpoint spacing for the synthetic table.
 
-#[allow(dead_code)]
-#[path = "../../src/export/codec.rs"]
-mod codec;
-
 use std::hint::black_box;
 use std::time::Instant;
 
-use uavtrack_policy::{Action, PolicyFile};
+use uavtrack_policy::encode::{encode_with_report, EncodeInput, EncodeOptions, EncodeStage};
+use uavtrack_policy::{Action, Axis, PolicyFile};
 
 /// SplitMix64.
 struct Mix(u64);
@@ -140,27 +137,36 @@ fn main() {
                 .ok()
                 .and_then(|s| s.parse().ok())
                 .unwrap_or(16);
-            let input = codec::CodecInput {
-                counts: COUNTS,
-                starts: [-252.0, -252.0, 0.0, -30f64.to_radians(), 0.0],
-                steps: [4.0, 4.0, 15f64.to_radians(), 15f64.to_radians(), 1.0],
-                periodic: [false, false, true, false, false],
-                commands: [-30.0f64, -15.0, 0.0, 15.0, 30.0]
-                    .iter()
-                    .map(|d| d.to_radians() as f32)
-                    .collect(),
-                stages: vec![codec::CodecStage {
-                    number: 0,
-                    actions: &table,
-                    mixed_states: &[],
-                    mixed_probs: &[],
-                    values: None,
-                }],
-                checkpoint_rows: r,
-                length_k: None,
+            let starts = [-252.0, -252.0, 0.0, -30f64.to_radians(), 0.0];
+            let steps = [4.0, 4.0, 15f64.to_radians(), 15f64.to_radians(), 1.0];
+            let periodic = [false, false, true, false, false];
+            let commands: Vec<f64> = [-30.0f64, -15.0, 0.0, 15.0, 30.0]
+                .iter()
+                .map(|d| d.to_radians())
+                .collect();
+            let stages = [EncodeStage {
+                stage: 0,
+                actions: &table,
+                mixed_states: &[],
+                mixed_probs: &[],
+                values: None,
+            }];
+            let input = EncodeInput {
+                axes: std::array::from_fn(|d| Axis {
+                    count: COUNTS[d],
+                    start: starts[d],
+                    step: steps[d],
+                    periodic: periodic[d],
+                }),
+                commands: &commands,
+                stages: &stages,
+                options: EncodeOptions {
+                    checkpoint_rows: Some(r),
+                    length_k: None,
+                },
             };
             let t0 = Instant::now();
-            let enc = codec::encode(&input).expect("encode");
+            let (bytes, enc) = encode_with_report(&input).expect("encode");
             println!(
                 "synthetic paper-scale μ_0: {} states (synthesized in {:.2?}, encoded in {:.2?})",
                 table.len(),
@@ -182,7 +188,7 @@ fn main() {
                 "  bytes: tables {}, block index {}, checkpoints {}, body {}",
                 s.tables, s.block_index, s.checkpoints, s.body
             );
-            (enc.bytes, Some(table))
+            (bytes, Some(table))
         }
     };
     let t0 = Instant::now();

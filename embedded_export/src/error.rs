@@ -3,7 +3,8 @@
 use core::fmt;
 
 /// Everything that can go wrong when opening a file or looking something up. Fieldless, so it
-/// is `Copy` and costs one byte; [`Error::message`] gives a short description.
+/// is `Copy` and costs one byte; [`Error::message`] gives a short description and
+/// [`Error::name`] the variant's name.
 #[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Error {
@@ -78,6 +79,33 @@ impl Error {
             Error::NonFiniteState => "state coordinate is not finite",
         }
     }
+
+    /// The variant's name, for example `"Checksum"` or `"Truncated"`: a stable identifier of
+    /// the kind of error (bindings expose it, say as an exception attribute).
+    pub const fn name(self) -> &'static str {
+        match self {
+            Error::Truncated => "Truncated",
+            Error::BadMagic => "BadMagic",
+            Error::UnsupportedVersion => "UnsupportedVersion",
+            Error::BadHeader => "BadHeader",
+            Error::UnknownFlags => "UnknownFlags",
+            Error::Checksum => "Checksum",
+            Error::BadAxis => "BadAxis",
+            Error::BadDimensions => "BadDimensions",
+            Error::BadCommands => "BadCommands",
+            Error::BadStageTable => "BadStageTable",
+            Error::OffsetOutOfRange => "OffsetOutOfRange",
+            Error::BadBlockIndex => "BadBlockIndex",
+            Error::BadCheckpoints => "BadCheckpoints",
+            Error::BadMixedTable => "BadMixedTable",
+            Error::BadValues => "BadValues",
+            Error::Corrupt => "Corrupt",
+            Error::MixedMissing => "MixedMissing",
+            Error::StageOutOfRange => "StageOutOfRange",
+            Error::IndexOutOfRange => "IndexOutOfRange",
+            Error::NonFiniteState => "NonFiniteState",
+        }
+    }
 }
 
 impl fmt::Display for Error {
@@ -86,5 +114,39 @@ impl fmt::Display for Error {
     }
 }
 
-#[cfg(feature = "std")]
-impl std::error::Error for Error {}
+impl core::error::Error for Error {}
+
+#[cfg(test)]
+mod tests {
+    use super::Error;
+
+    #[test]
+    fn names_are_the_variant_names() {
+        let all = [
+            Error::Truncated,
+            Error::BadMagic,
+            Error::UnsupportedVersion,
+            Error::BadHeader,
+            Error::UnknownFlags,
+            Error::Checksum,
+            Error::BadAxis,
+            Error::BadDimensions,
+            Error::BadCommands,
+            Error::BadStageTable,
+            Error::OffsetOutOfRange,
+            Error::BadBlockIndex,
+            Error::BadCheckpoints,
+            Error::BadMixedTable,
+            Error::BadValues,
+            Error::Corrupt,
+            Error::MixedMissing,
+            Error::StageOutOfRange,
+            Error::IndexOutOfRange,
+            Error::NonFiniteState,
+        ];
+        for e in all {
+            assert_eq!(e.name(), format!("{e:?}"));
+            assert!(!e.message().is_empty());
+        }
+    }
+}

@@ -1,5 +1,6 @@
 //! The constants of the format (FORMAT.md) and the few pure helpers that the encoder
-//! (`uavtrack::export`) shares with this reader, so that the two cannot drift apart.
+//! (the module `encode`, feature `alloc`) shares with the reader, so that the two cannot drift
+//! apart.
 //!
 //! Every multi-byte integer and float in a file is little-endian. Offsets named `*_OFFSET` or
 //! `*_AT` are byte offsets; the field offsets of the fixed records are in the submodules

@@ -8,7 +8,7 @@
 //! The tables are run-length coded per (ζ1, ζ2) slice with checkpoints, so a lookup decodes at
 //! most R rows of one slice (R is the file's checkpoint spacing, typically 16).
 //!
-//! The crate is `no_std`, has no dependencies, never allocates, and reads the file in place
+//! The reader is `no_std`, has no dependencies, never allocates, and reads the file in place
 //! (`&[u8]`, for instance a table in flash): [`PolicyFile::open`] validates everything it can
 //! without decoding the bodies (magic, version, sizes, every offset and length, the CRC-32),
 //! and every later read is bounds-checked, so no byte string makes it panic.
@@ -29,9 +29,10 @@
 //! # Ok(()) }
 //! ```
 //!
-//! The feature `std` only adds `impl std::error::Error for Error`.
+//! The feature `alloc` adds the encoder, the module `encode` (it needs `alloc` for its output and
+//! working buffers; the reader never does). Without features the crate uses only `core`.
 
-#![cfg_attr(not(any(test, feature = "std")), no_std)]
+#![cfg_attr(not(test), no_std)]
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 #![deny(
@@ -47,9 +48,14 @@
     allow(clippy::indexing_slicing, clippy::unwrap_used, clippy::panic)
 )]
 
+#[cfg(feature = "alloc")]
+extern crate alloc;
+
 mod bits;
 mod bytes;
 mod crc;
+#[cfg(feature = "alloc")]
+pub mod encode;
 mod error;
 mod file;
 pub mod format;
@@ -62,4 +68,4 @@ pub use format::{
     CHECKSUM_SIZE, FLAG_MIXED, FLAG_VALUES, HEADER_SIZE, MAGIC, MAX_COMMANDS, PROB_BITS, PROB_ONE,
     VERSION,
 };
-pub use types::{Action, Axis, Distribution, StageInfo};
+pub use types::{Action, Axis, Distribution, StageInfo, MIXED_ACTION};

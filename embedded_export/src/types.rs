@@ -138,6 +138,12 @@ impl Distribution {
     }
 }
 
+/// The code of a mixed state where actions are written as one byte per state: the value of
+/// [`Action::code`] for [`Action::Mixed`], and what the encoder's action tables hold at mixed
+/// states (`encode::EncodeStage::actions`, feature `alloc`). Command indices are below
+/// [`MAX_COMMANDS`], so the two never meet.
+pub const MIXED_ACTION: u8 = u8::MAX;
+
 /// The UAV's action at a state.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Action {
@@ -163,6 +169,35 @@ impl Action {
             Action::Command(_) => None,
             Action::Mixed(d) => Some(d),
         }
+    }
+
+    /// The action as one byte: the command index, or [`MIXED_ACTION`] for a mixed strategy.
+    pub const fn code(&self) -> u8 {
+        match self {
+            Action::Command(c) => *c,
+            Action::Mixed(_) => MIXED_ACTION,
+        }
+    }
+
+    /// Writes the action's distribution over C into `out` (entry i: the probability of command
+    /// i; 1 at the command of a pure action, units / 32768 for a mixed one, 0 elsewhere) and
+    /// returns [`Action::code`]. Entries past `out`'s length are dropped, so an `out` of
+    /// [`MAX_COMMANDS`] entries holds every distribution; no allocation.
+    pub fn fill_distribution(&self, out: &mut [f32]) -> u8 {
+        out.fill(0.0);
+        match self {
+            Action::Command(c) => {
+                if let Some(p) = out.get_mut(*c as usize) {
+                    *p = 1.0;
+                }
+            }
+            Action::Mixed(d) => {
+                for (p, &u) in out.iter_mut().zip(d.units()) {
+                    *p = u as f32 / PROB_ONE as f32;
+                }
+            }
+        }
+        self.code()
     }
 }
 
@@ -231,5 +266,25 @@ mod tests {
         assert_eq!(d.most_likely(), 3);
         assert_eq!(d.probability(1), Some(0.25));
         assert_eq!(d.probability(5), None);
+    }
+
+    #[test]
+    fn action_codes_and_distributions() {
+        let mut u = [0u16; MAX_COMMANDS];
+        u[0] = 8192;
+        u[2] = 24576;
+        let mixed = Action::Mixed(Distribution::new(3, u));
+        let mut out = [7.0f32; MAX_COMMANDS];
+        assert_eq!(mixed.fill_distribution(&mut out), MIXED_ACTION);
+        assert_eq!(out[..4], [0.25, 0.0, 0.75, 0.0]);
+        assert!(out[3..].iter().all(|&p| p == 0.0));
+        assert_eq!(Action::Command(4).fill_distribution(&mut out), 4);
+        assert_eq!(out[..6], [0.0, 0.0, 0.0, 0.0, 1.0, 0.0]);
+        let mut short = [5.0f32; 2];
+        assert_eq!(Action::Command(4).fill_distribution(&mut short), 4);
+        assert_eq!(short, [0.0, 0.0]);
+        assert_eq!(mixed.fill_distribution(&mut short), MIXED_ACTION);
+        assert_eq!(short, [0.25, 0.0]);
+        assert_eq!(Action::Command(2).code(), 2);
     }
 }

@@ -275,6 +275,28 @@ impl RollLibrary {
         })
     }
 
+    /// Loads measured roll responses from the CSV file `path` ([`parse_roll_csv`]) and builds
+    /// the library from them ([`RollLibrary::from_series`]); every error names the file. A file
+    /// that cannot be read is [`Error::Read`].
+    pub fn from_csv(
+        path: &std::path::Path,
+        commands: &[f64],
+        delta: f64,
+        period: f64,
+        dt: f64,
+    ) -> Result<Self> {
+        let label = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| Error::Read {
+            path: label.clone(),
+            message: format!("cannot read roll responses: {e}"),
+        })?;
+        let series = parse_roll_csv(&text, &label)?;
+        RollLibrary::from_series(commands, delta, period, dt, &series).map_err(|e| Error::File {
+            path: label,
+            message: e.to_string(),
+        })
+    }
+
     /// The roll set C (rad).
     pub fn commands(&self) -> &[f64] {
         &self.commands

@@ -16,12 +16,15 @@ use crate::model::uav::{self, UavParams};
 use crate::model::CostParams;
 use crate::solve::kernel::{accumulate, SimdPath, SliceShape, Warp};
 use crate::solve::matrix_game::{self, MAX_COLS, MAX_ROWS};
+use crate::solve::output::StageOutput;
 use crate::solve::transition::{check_grid, grid_costs, rigid_successor, Motion};
 use crate::{Error, Result};
 use rayon::prelude::*;
 
-/// Marks a mixed state in the pure-action tables.
-pub const MIXED: u8 = u8::MAX;
+/// Marks a mixed state in the pure-action tables (255): the code the policy binary's encoder
+/// and reader use for "mixed" (`uavtrack_policy::MIXED_ACTION`), so tables go to the encoder
+/// as they are.
+pub const MIXED: u8 = uavtrack_policy::MIXED_ACTION;
 
 /// Everything that defines a game solve.
 #[derive(Debug, Clone)]
@@ -140,6 +143,14 @@ impl GameProblem {
             }
         }
         (ua.len(), ta.len(), out)
+    }
+
+    /// [`GameProblem::solve_stage`] as a [`StageOutput`], the shape both solvers return. The
+    /// game stage is deterministic: unlike the stochastic one it takes no stage number (its
+    /// result does not depend on k).
+    pub fn stage(&self, costs: &[f32], v_next: &[f32], path: SimdPath) -> Result<StageOutput> {
+        let st = self.solve_stage(costs, v_next, path)?;
+        Ok(StageOutput::game(st, self.grid.axes[3].count, path))
     }
 
     /// One backward stage of eq. (16) with G from eq. (20): V_k and the equilibrium strategies

@@ -148,7 +148,7 @@ impl SimdPath {
                 return Err(Error::invalid(
                     "simd",
                     format!("'{other}'"),
-                    "one of auto, avx512, avx2, scalar",
+                    &format!("one of {}", Self::NAMES.join(", ")),
                 ))
             }
         };

@@ -17,6 +17,9 @@
 //! best wins (first in enumeration order on exact ties). The column player is the row player of
 //! −Gᵀ. Both methods are exact up to rounding.
 
+use crate::parallel::map_indices;
+use crate::{Error, Result};
+
 /// Most rows (minimizer actions) of a game: |U(φ)| ≤ 3.
 pub const MAX_ROWS: usize = 3;
 /// Most columns (maximizer actions) of a game: |D(v)| ≤ 9.
@@ -35,6 +38,55 @@ pub struct GameSolution {
     pub col: [f64; MAX_COLS],
     /// Whether eq. (21) holds (a pure saddle point).
     pub pure: bool,
+}
+
+/// The solutions of a batch of B games of one shape m × n, one entry (or row) per game.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GameBatch {
+    /// (B,): the values [`GameSolution::value`].
+    pub value: Vec<f64>,
+    /// (B,): the values [`GameSolution::lower_value`].
+    pub lower_value: Vec<f64>,
+    /// (B, m) row-major: the minimizer's strategies.
+    pub row: Vec<f64>,
+    /// (B, n) row-major: the maximizer's strategies.
+    pub col: Vec<f64>,
+    /// (B,): whether each game has a pure saddle point.
+    pub pure: Vec<bool>,
+}
+
+/// Solves B games of one shape in parallel: `games` holds them one after the other (game k at
+/// `games[k·m·n .. (k+1)·m·n]`, each row-major), `shape` is (B, m, n) with 1 ≤ m ≤
+/// [`MAX_ROWS`], 1 ≤ n ≤ [`MAX_COLS`], and every payoff must be finite.
+pub fn solve_batch(games: &[f64], shape: [usize; 3]) -> Result<GameBatch> {
+    let [b, m, n] = shape;
+    if !(1..=MAX_ROWS).contains(&m) || !(1..=MAX_COLS).contains(&n) {
+        return Err(Error::ArrayShape {
+            name: "games".into(),
+            shape: shape.to_vec(),
+            expected: format!("(B, m, n) with 1 <= m <= {MAX_ROWS}, 1 <= n <= {MAX_COLS}"),
+        });
+    }
+    if games.len() != b * m * n {
+        return Err(Error::Shape(format!(
+            "games: {} payoffs for shape {shape:?}",
+            games.len()
+        )));
+    }
+    if games.iter().any(|x| !x.is_finite()) {
+        return Err(Error::NotFinite {
+            name: "games".into(),
+            expected: "finite payoffs".into(),
+        });
+    }
+    let sols = map_indices(b, |k| solve(&games[k * m * n..(k + 1) * m * n], m, n));
+    Ok(GameBatch {
+        value: sols.iter().map(|s| s.value).collect(),
+        lower_value: sols.iter().map(|s| s.lower_value).collect(),
+        row: sols.iter().flat_map(|s| s.row[..m].to_vec()).collect(),
+        col: sols.iter().flat_map(|s| s.col[..n].to_vec()).collect(),
+        pure: sols.iter().map(|s| s.pure).collect(),
+    })
 }
 
 /// Solves the m × n game `g` (row-major, `g[i * n + j]`), minimizer on rows.
@@ -436,5 +488,30 @@ mod tests {
     fn all_equal_matrix() {
         let s = solve(&[5.0; 27], 3, 9);
         assert!(s.pure && s.value == 5.0);
+    }
+
+    #[test]
+    fn batches_solve_each_game_and_check_their_input() {
+        let games = [1.0, -1.0, -1.0, 1.0, 2.0, 3.0, 0.0, 1.0];
+        let b = solve_batch(&games, [2, 2, 2]).unwrap();
+        for k in 0..2 {
+            let s = solve(&games[4 * k..4 * (k + 1)], 2, 2);
+            assert_eq!(b.value[k], s.value);
+            assert_eq!(b.lower_value[k], s.lower_value);
+            assert_eq!(b.row[2 * k..2 * k + 2], s.row[..2]);
+            assert_eq!(b.col[2 * k..2 * k + 2], s.col[..2]);
+            assert_eq!(b.pure[k], s.pure);
+        }
+        assert!(solve_batch(&[], [0, 3, 9]).unwrap().value.is_empty());
+        assert_eq!(
+            solve_batch(&[0.0; 24], [2, 4, 3]).unwrap_err().to_string(),
+            "games: shape [2, 4, 3]; expected (B, m, n) with 1 <= m <= 3, 1 <= n <= 9"
+        );
+        assert_eq!(
+            solve_batch(&[f64::NAN; 4], [1, 2, 2])
+                .unwrap_err()
+                .to_string(),
+            "games: NaN or infinity; expected finite payoffs"
+        );
     }
 }

@@ -4,9 +4,11 @@
 pub mod game;
 pub mod kernel;
 pub mod matrix_game;
+pub mod output;
 pub mod stochastic;
 pub mod transition;
 
-pub use game::{GameProblem, GameStage};
+pub use game::{GameProblem, GameStage, MIXED};
 pub use kernel::{SimdPath, Warp};
-pub use stochastic::{StageStats, StochasticProblem};
+pub use output::{GameTables, StageOutput};
+pub use stochastic::{ItemDetail, StageStats, StochasticProblem};

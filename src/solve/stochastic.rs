@@ -26,6 +26,7 @@ use crate::model::CostParams;
 use crate::parallel::map_indices;
 use crate::rng::rng_for;
 use crate::solve::kernel::{accumulate, SimdPath, SliceShape, Warp};
+use crate::solve::output::StageOutput;
 use crate::solve::transition::{check_grid, grid_costs, rigid_successor, Motion};
 use crate::{Error, Result};
 use rand::Rng;
@@ -87,6 +88,17 @@ pub struct StagePools {
     pub target: Vec<Vec<TargetSample>>,
 }
 
+/// The samples of one item with the raw transitions behind each warp, in the item's order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ItemDetail {
+    /// The ordered samples, as the stage uses them.
+    pub samples: Vec<ItemSample>,
+    /// Per sample: its UAV transition.
+    pub uav: Vec<UavSample>,
+    /// Per sample: its target transition.
+    pub target: Vec<TargetSample>,
+}
+
 /// Work done by one stage.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct StageStats {
@@ -131,6 +143,19 @@ impl StochasticProblem {
     /// Number of (ζ3, ζ4, ζ5) slices.
     pub fn n_slices(&self) -> usize {
         self.grid.n_slices()
+    }
+
+    /// [`StochasticProblem::actions`] for a roll index that may lie outside C.
+    pub fn checked_actions(&self, roll_index: usize) -> Result<Vec<usize>> {
+        let n = self.grid.axes[3].count;
+        if roll_index >= n {
+            return Err(Error::invalid(
+                "roll_index",
+                roll_index,
+                &format!("expected an index below {n}"),
+            ));
+        }
+        Ok(self.actions(roll_index))
     }
 
     /// Command indices of U(C[i4]) (eq. 3) in tie-breaking order: keep the current roll first,
@@ -244,6 +269,53 @@ impl StochasticProblem {
             .collect();
         out.sort_by_key(|s| s.next_slice);
         out
+    }
+
+    /// The samples of item (stage, slice (i3, i4, i5), command) with their raw transitions,
+    /// after checking that the slice lies in the grid and the command in U(C[i4]).
+    pub fn item_detail(&self, stage: usize, idx: [usize; 3], command: usize) -> Result<ItemDetail> {
+        let [i3, i4, i5] = idx;
+        let ax = &self.grid.axes;
+        if i3 >= ax[2].count || i4 >= ax[3].count || i5 >= ax[4].count {
+            return Err(Error::SliceOutOfRange {
+                slice: (i3, i4, i5),
+                counts: (ax[2].count, ax[3].count, ax[4].count),
+            });
+        }
+        let actions = self.actions(i4);
+        if !actions.contains(&command) {
+            return Err(Error::invalid(
+                "command",
+                command,
+                &format!("expected one of U = {actions:?}"),
+            ));
+        }
+        let pools = self.pools(stage)?;
+        let samples = self.item_samples(&pools, stage, idx, command);
+        let n = self.library.commands().len();
+        let uav = &pools.uav[i4 * n + command];
+        let tgt = &pools.target[i5];
+        Ok(ItemDetail {
+            uav: samples.iter().map(|s| uav[s.uav as usize]).collect(),
+            target: samples.iter().map(|s| tgt[s.target as usize]).collect(),
+            samples,
+        })
+    }
+
+    /// [`StochasticProblem::solve_stage`] into new tables, as a [`StageOutput`] (the shape both
+    /// solvers return).
+    pub fn stage(
+        &self,
+        stage: usize,
+        costs: &[f32],
+        v_next: &[f32],
+        path: SimdPath,
+    ) -> Result<StageOutput> {
+        let n = self.grid.len();
+        let mut values = vec![0.0f32; n];
+        let mut actions = vec![0u8; n];
+        let stats = self.solve_stage(stage, costs, v_next, &mut values, &mut actions, path)?;
+        Ok(StageOutput::stochastic(values, actions, stats, path))
     }
 
     /// One backward stage of eq. (27): from V_{k+1} (`v_next`) and g (`costs`) to V_k (`v_out`)

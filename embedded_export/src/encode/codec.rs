@@ -1,24 +1,19 @@
-//! The encoder proper, over already validated input.
-//!
-//! This file depends only on `std` and `uavtrack_policy` (never on `crate::` or `super::`), so
-//! the reader crate's benchmark can include it with `#[path]` and measure files exactly as
-//! `uavtrack::export` writes them. Every format constant comes from `uavtrack_policy::format`.
+//! The encoder proper, over already validated input ([`super::validate`]). Every format
+//! constant comes from [`crate::format`].
 
-use uavtrack_policy::format::{self as fmt, axis, header, stage};
+use alloc::vec;
+use alloc::vec::Vec;
 
-/// The "mixed" entry of the per-state action tables (`uavtrack::solve::game::MIXED`).
-pub const MIXED_ACTION: u8 = u8::MAX;
+use super::EncodeError;
+use crate::format::{self as fmt, axis, header, stage};
+use crate::{Axis, MIXED_ACTION};
 
 /// Validated input of [`encode`].
-pub struct CodecInput<'a> {
+pub(crate) struct CodecInput<'a> {
+    /// The axes ζ1 … ζ5.
+    pub axes: [Axis; 5],
     /// Axis counts n1 … n5.
     pub counts: [u32; 5],
-    /// Axis starts.
-    pub starts: [f64; 5],
-    /// Axis steps.
-    pub steps: [f64; 5],
-    /// Which axes wrap.
-    pub periodic: [bool; 5],
     /// The roll commands C, rad.
     pub commands: Vec<f32>,
     /// The stages, stage numbers increasing.
@@ -30,7 +25,7 @@ pub struct CodecInput<'a> {
 }
 
 /// One validated stage.
-pub struct CodecStage<'a> {
+pub(crate) struct CodecStage<'a> {
     /// Stage number.
     pub number: u32,
     /// Per state: a command index, or [`MIXED_ACTION`].
@@ -74,7 +69,7 @@ pub struct RowModes {
 }
 
 /// The output of [`encode`].
-pub struct Encoded {
+pub(crate) struct Encoded {
     /// The file.
     pub bytes: Vec<u8>,
     /// Where its bytes went.
@@ -161,7 +156,8 @@ struct Cost {
 
 impl Cost {
     fn at(&self, k: u32) -> u64 {
-        self.fixed + self.eg[k as usize]
+        // k ≤ MAX_LENGTH_K < N_K.
+        self.fixed + self.eg.get(k as usize).copied().unwrap_or(0)
     }
 }
 
@@ -196,7 +192,13 @@ impl Alphabet {
         for prev in 0..n_symbols {
             for j in 0..n_symbols.saturating_sub(1) {
                 let s = fmt::delta_symbol(prev, j, n_symbols);
-                delta_index[prev as usize][s as usize] = j as u8;
+                // prev and s are below n_symbols ≤ MAX_SYMBOLS.
+                if let Some(slot) = delta_index
+                    .get_mut(prev as usize)
+                    .and_then(|r| r.get_mut(s as usize))
+                {
+                    *slot = j as u8;
+                }
             }
         }
         Alphabet {
@@ -211,7 +213,11 @@ impl Alphabet {
     /// The delta code of `s` after `prev` (they differ).
     fn put_delta_symbol(&self, sink: &mut impl Sink, prev: u8, s: u8) {
         debug_assert_ne!(prev, s);
-        let j = self.delta_index[prev as usize][s as usize] as u32;
+        let j = self
+            .delta_index
+            .get(prev as usize)
+            .and_then(|r| r.get(s as usize))
+            .map_or(0, |&j| j as u32);
         if j < self.tb_u {
             sink.bits(j, self.tb_t);
         } else {
@@ -237,15 +243,20 @@ impl Row<'_> {
 
 /// A LITERAL row (without its mode bits).
 fn literal_row(sink: &mut impl Sink, abc: &Alphabet, row: Row<'_>) {
-    sink.bits(row.syms[0] as u32, abc.symbol_bits);
+    // A row has at least one run, and one symbol per run.
+    let mut syms = row.syms.iter().copied();
+    let Some(mut s) = syms.next() else { return };
+    sink.bits(s as u32, abc.symbol_bits);
     let mut a = 0;
-    for (i, &e) in row.ends.iter().enumerate() {
+    for &e in row.ends {
         if e == abc.n1 {
             sink.exp_golomb(0);
             return;
         }
         sink.exp_golomb(e - a);
-        abc.put_delta_symbol(sink, row.syms[i], row.syms[i + 1]);
+        let Some(next) = syms.next() else { return };
+        abc.put_delta_symbol(sink, s, next);
+        s = next;
         a = e;
     }
 }
@@ -253,17 +264,24 @@ fn literal_row(sink: &mut impl Sink, abc: &Alphabet, row: Row<'_>) {
 /// A PREDICTED row (without its mode bits) from the reference row `r`.
 fn predicted_row(sink: &mut impl Sink, abc: &Alphabet, row: Row<'_>, r: Row<'_>) {
     let m = r.ends.len();
-    let mut s = row.syms[0];
-    if s == r.syms[0] {
+    // Both rows have at least one run; `i` (the reference run) stays below m.
+    let mut syms = row.syms.iter().copied();
+    let (Some(mut s), Some(&r0)) = (syms.next(), r.syms.first()) else {
+        return;
+    };
+    if s == r0 {
         sink.bits(1, 1);
     } else {
         sink.bits(0, 1);
-        abc.put_delta_symbol(sink, r.syms[0], s);
+        abc.put_delta_symbol(sink, r0, s);
     }
     let mut i = 0usize;
     let mut a = 0u32;
-    for (idx, &e) in row.ends.iter().enumerate() {
-        let delta = e as i64 - r.ends[i] as i64;
+    for &e in row.ends {
+        let Some(&ref_end) = r.ends.get(i) else {
+            return;
+        };
+        let delta = e as i64 - ref_end as i64;
         let matched = delta.unsigned_abs() <= fmt::MAX_DELTA as u64;
         if matched {
             let z = delta.unsigned_abs() as u32;
@@ -283,11 +301,12 @@ fn predicted_row(sink: &mut impl Sink, abc: &Alphabet, row: Row<'_>, r: Row<'_>)
         if matched && i + 1 < m {
             i += 1;
         }
-        while i + 1 < m && r.ends[i] <= e {
+        while i + 1 < m && r.ends.get(i).is_some_and(|&re| re <= e) {
             i += 1;
         }
-        let p = r.syms[i];
-        let next = row.syms[idx + 1];
+        let (Some(&p), Some(next)) = (r.syms.get(i), syms.next()) else {
+            return;
+        };
         if p != s {
             if next == p {
                 sink.bits(1, 1);
@@ -328,7 +347,8 @@ impl BlockRuns {
         let sym = |a: u8| if a == MIXED_ACTION { n_commands } else { a };
         for row in actions.chunks_exact(n1) {
             self.row_at.push(self.ends.len());
-            let mut cur = sym(row[0]);
+            // Rows are n1 ≥ 1 states long.
+            let mut cur = row.first().map_or(0, |&a| sym(a));
             for (i, &a) in row.iter().enumerate().skip(1) {
                 let s = sym(a);
                 if s != cur {
@@ -347,11 +367,15 @@ impl BlockRuns {
         self.row_at.len().saturating_sub(1)
     }
 
+    /// Row `r` (< [`BlockRuns::rows`]; empty past the last row).
     fn row(&self, r: usize) -> Row<'_> {
-        let (a, b) = (self.row_at[r], self.row_at[r + 1]);
+        let runs = match (self.row_at.get(r), self.row_at.get(r + 1)) {
+            (Some(&a), Some(&b)) => a..b,
+            _ => 0..0,
+        };
         Row {
-            ends: &self.ends[a..b],
-            syms: &self.syms[a..b],
+            ends: self.ends.get(runs.clone()).unwrap_or(&[]),
+            syms: self.syms.get(runs).unwrap_or(&[]),
         }
     }
 }
@@ -457,22 +481,27 @@ fn block_bytes(
 pub fn quantize_distribution(p: &[f32]) -> Vec<u16> {
     let one = fmt::PROB_ONE as f64;
     let sum: f64 = p.iter().map(|&x| x.max(0.0) as f64).sum();
-    let exact: Vec<f64> = p.iter().map(|&x| x.max(0.0) as f64 / sum * one).collect();
-    let mut q: Vec<u32> = exact.iter().map(|&x| x.floor() as u32).collect();
-    let mut rest = fmt::PROB_ONE.saturating_sub(q.iter().sum::<u32>());
-    let mut order: Vec<usize> = (0..p.len()).collect();
+    // Per entry ⌊x⌋ and the fractional part of x = p / Σp · 2^15. x ≥ 0 (NaN only for a row of
+    // zeros), so the cast truncates to ⌊x⌋ (`core` has no `f64::floor`).
+    let mut q: Vec<u32> = Vec::with_capacity(p.len());
+    let mut order: Vec<(usize, f64)> = Vec::with_capacity(p.len());
+    for (i, &x) in p.iter().enumerate() {
+        let exact = x.max(0.0) as f64 / sum * one;
+        let floor = exact as u32;
+        q.push(floor);
+        order.push((i, exact - floor as f64));
+    }
+    let rest = fmt::PROB_ONE.saturating_sub(q.iter().sum::<u32>());
     // Largest fractional part first, lower index first among equals: deterministic.
-    order.sort_by(|&a, &b| {
-        let fa = exact[a] - q[a] as f64;
-        let fb = exact[b] - q[b] as f64;
-        fb.total_cmp(&fa).then(a.cmp(&b))
-    });
-    for &i in order.iter().cycle() {
-        if rest == 0 {
-            break;
+    order.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    // The missing units go one each in that order, round after round.
+    let n = order.len() as u32;
+    if let (Some(rounds), Some(left)) = (rest.checked_div(n), rest.checked_rem(n)) {
+        for (rank, &(i, _)) in order.iter().enumerate() {
+            if let Some(u) = q.get_mut(i) {
+                *u += rounds + u32::from((rank as u32) < left);
+            }
         }
-        q[i] += 1;
-        rest -= 1;
     }
     q.into_iter().map(|x| x as u16).collect()
 }
@@ -503,27 +532,55 @@ pub fn quantize_values(v: &[f32]) -> (f32, f32, Vec<u16>) {
             if scale == 0.0 {
                 0
             } else {
-                ((x as f64 - offset as f64) / scale as f64)
-                    .round()
-                    .clamp(0.0, qmax) as u16
+                value_code((x as f64 - offset as f64) / scale as f64, qmax)
             }
         })
         .collect();
     (offset, scale, q)
 }
 
+/// `u.round().clamp(0.0, qmax) as u16` (rounding half away from zero) with `core` only, which
+/// has no `f64::round`: for |u| < 2^52 the truncation t and u − t are exact; larger magnitudes,
+/// infinities and NaN are integral or clamp the same way.
+fn value_code(u: f64, qmax: f64) -> u16 {
+    let rounded = if u.abs() < 4_503_599_627_370_496.0 {
+        let t = u as i64 as f64;
+        let d = u - t;
+        if d >= 0.5 {
+            t + 1.0
+        } else if d <= -0.5 {
+            t - 1.0
+        } else {
+            t
+        }
+    } else {
+        u
+    };
+    rounded.clamp(0.0, qmax) as u16
+}
+
 // -- the file --------------------------------------------------------------------------------
 
+/// Writes `bytes` at offset `at` of the tables at the start of the file (every offset written
+/// lies within them: the header, axis, command and stage tables are allocated first).
+fn put(b: &mut [u8], at: usize, bytes: &[u8]) {
+    let dst = b.get_mut(at..at + bytes.len());
+    debug_assert!(dst.is_some(), "table offset {at} outside the tables");
+    if let Some(dst) = dst {
+        dst.copy_from_slice(bytes);
+    }
+}
+
 fn put_u16(b: &mut [u8], at: usize, v: u16) {
-    b[at..at + 2].copy_from_slice(&v.to_le_bytes());
+    put(b, at, &v.to_le_bytes());
 }
 
 fn put_u32(b: &mut [u8], at: usize, v: u32) {
-    b[at..at + 4].copy_from_slice(&v.to_le_bytes());
+    put(b, at, &v.to_le_bytes());
 }
 
 fn put_f64(b: &mut [u8], at: usize, v: f64) {
-    b[at..at + 8].copy_from_slice(&v.to_le_bytes());
+    put(b, at, &v.to_le_bytes());
 }
 
 fn pad(out: &mut Vec<u8>) {
@@ -538,7 +595,7 @@ fn offset32(x: usize) -> u32 {
 
 /// Encodes validated input. The output depends on nothing but the input. Fails only when the
 /// file would exceed 4 GiB (the offsets are u32).
-pub fn encode(input: &CodecInput<'_>) -> Result<Encoded, String> {
+pub(crate) fn encode(input: &CodecInput<'_>) -> Result<Encoded, EncodeError> {
     let [n1, n2, ..] = input.counts;
     let n_states: usize = input.counts.iter().map(|&c| c as usize).product();
     let slice = (n1 * n2) as usize;
@@ -562,9 +619,11 @@ pub fn encode(input: &CodecInput<'_>) -> Result<Encoded, String> {
                 block_cost(&abc, &runs, r, &mut total);
             }
         }
-        (0..N_K)
-            .min_by_key(|&k| (total[k], k))
-            .map_or(0, |k| k as u32)
+        total
+            .iter()
+            .enumerate()
+            .min_by_key(|&(k, &bits)| (bits, k))
+            .map_or(0, |(k, _)| k as u32)
     });
 
     let n_stages = input.stages.len();
@@ -643,13 +702,11 @@ pub fn encode(input: &CodecInput<'_>) -> Result<Encoded, String> {
     pad(&mut out);
     let file_size = out.len() + fmt::CHECKSUM_SIZE;
     if file_size > u32::MAX as usize {
-        return Err(format!(
-            "{file_size} bytes: the format's offsets are u32, so a file is at most 4 GiB"
-        ));
+        return Err(EncodeError::FileTooLarge { bytes: file_size });
     }
 
     // Header, axes, commands.
-    out[header::MAGIC..header::MAGIC + 8].copy_from_slice(&fmt::MAGIC);
+    put(&mut out, header::MAGIC, &fmt::MAGIC);
     put_u16(&mut out, header::VERSION, fmt::VERSION);
     put_u16(&mut out, header::HEADER_SIZE, fmt::HEADER_SIZE as u16);
     let flags =
@@ -657,27 +714,27 @@ pub fn encode(input: &CodecInput<'_>) -> Result<Encoded, String> {
     put_u32(&mut out, header::FLAGS, flags);
     put_u32(&mut out, header::FILE_SIZE, offset32(file_size));
     put_u32(&mut out, header::N_STATES, n_states as u32);
-    out[header::N_COMMANDS] = n_commands;
-    out[header::CHECKPOINT_ROWS] = input.checkpoint_rows as u8;
-    out[header::LENGTH_K] = k as u8;
+    put(&mut out, header::N_COMMANDS, &[n_commands]);
+    put(
+        &mut out,
+        header::CHECKPOINT_ROWS,
+        &[input.checkpoint_rows as u8],
+    );
+    put(&mut out, header::LENGTH_K, &[k as u8]);
     put_u16(&mut out, header::N_STAGES, n_stages as u16);
-    for d in 0..fmt::N_AXES {
+    for (d, a) in input.axes.iter().enumerate() {
         let base = fmt::AXES_AT + fmt::AXIS_RECORD_SIZE * d;
-        put_u32(&mut out, base + axis::COUNT, input.counts[d]);
-        let f = if input.periodic[d] {
-            fmt::AXIS_PERIODIC
-        } else {
-            0
-        };
+        put_u32(&mut out, base + axis::COUNT, a.count);
+        let f = if a.periodic { fmt::AXIS_PERIODIC } else { 0 };
         put_u32(&mut out, base + axis::FLAGS, f);
-        put_f64(&mut out, base + axis::START, input.starts[d]);
-        put_f64(&mut out, base + axis::STEP, input.steps[d]);
+        put_f64(&mut out, base + axis::START, a.start);
+        put_f64(&mut out, base + axis::STEP, a.step);
     }
     for (i, c) in input.commands.iter().enumerate() {
         let at = fmt::COMMANDS_AT + fmt::COMMAND_SIZE * i;
-        out[at..at + 4].copy_from_slice(&c.to_le_bytes());
+        put(&mut out, at, &c.to_le_bytes());
     }
-    let crc = uavtrack_policy::crc32(&out);
+    let crc = crate::crc32(&out);
     out.extend(crc.to_le_bytes());
     sections.padding_and_checksum = out.len()
         - sections.tables

@@ -1,45 +1,42 @@
-//! The compact embedded policy format: the encoder.
-//!
-//! [`encode`] turns a solved policy (the grid Z, the roll set C and one table per stored stage)
-//! into the byte format that the dependency-free, `no_std` reader crate `uavtrack-policy`
-//! (`embedded_export/`, specification in `embedded_export/FORMAT.md`) opens in place. Every
-//! constant of the format is taken from that crate, so the two cannot drift apart.
+//! The encoder of the format (feature `alloc`): [`encode`] turns a solved policy (the grid Z,
+//! the roll set C and one table per stored stage) into the bytes that [`crate::PolicyFile`]
+//! opens in place (specification: `FORMAT.md`). It takes every constant of the format from
+//! [`crate::format`], so the encoder and the reader cannot drift apart.
 //!
 //! Lossless for the actions: every state decodes to exactly its command index (or, for a game
 //! policy, to "mixed"). Mixed distributions are stored in units of 2^-15 (largest-remainder
 //! rounding, sum exactly 2^15, error < 2^-15 per entry); values V_k as u16 with an f32 offset
 //! and scale (error ≤ scale/2).
+//!
+//! The encoder runs on the host, with `alloc` (its output and working buffers), never on the
+//! flight computer; it keeps the reader's lints (no indexing, no panics).
 
 mod codec;
+mod error;
 
 #[cfg(test)]
 mod tests;
 
-use std::fmt;
+use alloc::vec::Vec;
+use core::fmt;
 
-use uavtrack_policy::format as pf;
+use crate::format as pf;
+use crate::{Axis, MIXED_ACTION};
 
-use crate::grid::Axis;
-use crate::solve::game::MIXED;
-use crate::{Error, Result};
-
-pub use codec::{RowModes, Sections};
-
-// The encoder core cannot name `crate::` (the reader's benchmark includes it), so it has its
-// own copy of the "mixed" action; this keeps the two equal.
-const _: () = assert!(codec::MIXED_ACTION == MIXED);
+pub use codec::{quantize_distribution, quantize_values, RowModes, Sections};
+pub use error::EncodeError;
 
 /// One stored stage of a policy.
 #[derive(Debug, Clone, Copy)]
-pub struct ExportStage<'a> {
+pub struct EncodeStage<'a> {
     /// The stage number k (0: the receding-horizon controller's stage). Strictly increasing
     /// over the stages of one file.
     pub stage: u32,
-    /// Per state (flat order, ζ1 fastest): a command index into C, or [`MIXED`] (255) where a
-    /// game policy's equilibrium is mixed.
+    /// Per state (flat order, ζ1 fastest): a command index into C, or [`MIXED_ACTION`] (255)
+    /// where a game policy's equilibrium is mixed.
     pub actions: &'a [u8],
     /// Increasing flat indices of the mixed states: exactly the states whose action is
-    /// [`MIXED`].
+    /// [`MIXED_ACTION`].
     pub mixed_states: &'a [u32],
     /// (M, |C|) row-major: the UAV's distribution over C at each mixed state (non-negative,
     /// each row summing to 1 within 10^-3; rows are renormalized before rounding).
@@ -50,9 +47,9 @@ pub struct ExportStage<'a> {
 
 /// Options of [`encode`].
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub struct ExportOptions {
+pub struct EncodeOptions {
     /// Checkpoint spacing R in rows (a lookup decodes at most R rows). Default: 16, or the
-    /// largest the row length allows (`uavtrack_policy::format::max_checkpoint_rows`).
+    /// largest the row length allows ([`crate::format::max_checkpoint_rows`]).
     pub checkpoint_rows: Option<u32>,
     /// Exp-Golomb parameter k (0..=4) of the run lengths. Default: the one giving the
     /// smallest file.
@@ -64,15 +61,15 @@ pub const DEFAULT_CHECKPOINT_ROWS: u32 = 16;
 
 /// What [`encode`] turns into a file.
 #[derive(Debug, Clone)]
-pub struct ExportInput<'a> {
-    /// The grid axes ζ1 … ζ5 (as in [`crate::grid::Grid`]).
+pub struct EncodeInput<'a> {
+    /// The grid axes ζ1 … ζ5 (SI units; ζ3 periodic, ζ4 the roll set C).
     pub axes: [Axis; 5],
     /// The roll command set C, rad (1 to 15 commands).
     pub commands: &'a [f64],
     /// The stored stages (at least one).
-    pub stages: &'a [ExportStage<'a>],
+    pub stages: &'a [EncodeStage<'a>],
     /// Coding options.
-    pub options: ExportOptions,
+    pub options: EncodeOptions,
 }
 
 /// Sizes of an encoded file.
@@ -138,14 +135,14 @@ impl fmt::Display for SizeReport {
 
 /// Encodes a policy into the embedded format. Deterministic: the same input gives the same
 /// bytes.
-pub fn encode(input: &ExportInput<'_>) -> Result<Vec<u8>> {
+pub fn encode(input: &EncodeInput<'_>) -> Result<Vec<u8>, EncodeError> {
     encode_with_report(input).map(|(bytes, _)| bytes)
 }
 
 /// [`encode`] and the sizes of the result.
-pub fn encode_with_report(input: &ExportInput<'_>) -> Result<(Vec<u8>, SizeReport)> {
+pub fn encode_with_report(input: &EncodeInput<'_>) -> Result<(Vec<u8>, SizeReport), EncodeError> {
     let codec_input = validate(input)?;
-    let enc = codec::encode(&codec_input).map_err(|e| Error::invalid("policy", e, "< 4 GiB"))?;
+    let enc = codec::encode(&codec_input)?;
     let n_states = codec_input
         .counts
         .iter()
@@ -167,92 +164,77 @@ pub fn encode_with_report(input: &ExportInput<'_>) -> Result<(Vec<u8>, SizeRepor
     Ok((enc.bytes, report))
 }
 
-const AXIS_NAMES: [&str; 5] = ["zeta1", "zeta2", "zeta3", "zeta4", "zeta5"];
+/// The names of the axes in messages.
+pub(crate) const AXIS_NAMES: [&str; 5] = ["zeta1", "zeta2", "zeta3", "zeta4", "zeta5"];
 
-fn validate<'a>(input: &ExportInput<'a>) -> Result<codec::CodecInput<'a>> {
-    let mut counts = [0u32; 5];
+/// The largest count the format allows on axis `axis` (0 … 4): [`pf::MAX_ROW_LEN`] for ζ1,
+/// `u32::MAX` for the others (their product is bounded separately).
+pub const fn max_axis_count(axis: usize) -> u32 {
+    if axis == 0 {
+        pf::MAX_ROW_LEN
+    } else {
+        u32::MAX
+    }
+}
+
+fn validate<'a>(input: &EncodeInput<'a>) -> Result<codec::CodecInput<'a>, EncodeError> {
     let mut n_states: u64 = 1;
     for (d, a) in input.axes.iter().enumerate() {
-        let name = format!("axes[{d}] ({})", AXIS_NAMES[d]);
-        let max = if d == 0 {
-            pf::MAX_ROW_LEN as usize
-        } else {
-            u32::MAX as usize
-        };
-        if a.count == 0 || a.count > max {
-            return Err(Error::invalid(
-                &format!("{name}.count"),
-                a.count,
-                &format!("1..={max}"),
-            ));
+        if a.count == 0 || a.count > max_axis_count(d) {
+            return Err(EncodeError::AxisCount {
+                axis: d,
+                count: a.count as u64,
+            });
         }
         let (s, h) = (a.start as f32, a.step as f32);
         if !s.is_finite() || !h.is_finite() {
-            return Err(Error::invalid(
-                &name,
-                format!("start {}, step {}", a.start, a.step),
-                "finite values within the f32 range",
-            ));
+            return Err(EncodeError::AxisNotFinite {
+                axis: d,
+                start: a.start,
+                step: a.step,
+            });
         }
         if (a.count > 1 || a.periodic) && h <= 0.0 {
-            return Err(Error::invalid(
-                &format!("{name}.step"),
-                a.step,
-                "> 0 (and not below the f32 range) when count > 1 or the axis is periodic",
-            ));
+            return Err(EncodeError::AxisStep {
+                axis: d,
+                step: a.step,
+            });
         }
-        counts[d] = a.count as u32;
         n_states *= a.count as u64;
         if n_states > u32::MAX as u64 {
-            return Err(Error::invalid(
-                "axes",
-                format!("at least {n_states} states"),
-                "at most 2^32 - 1 states (flat indices are u32)",
-            ));
+            return Err(EncodeError::TooManyStates { at_least: n_states });
         }
     }
+    let counts = input.axes.map(|a| a.count);
     let n = n_states as usize;
 
     let nc = input.commands.len();
     if nc == 0 || nc > pf::MAX_COMMANDS {
-        return Err(Error::invalid(
-            "commands",
-            format!("{nc} commands"),
-            &format!("1..={} roll commands", pf::MAX_COMMANDS),
-        ));
+        return Err(EncodeError::CommandCount { count: nc });
     }
     let mut commands = Vec::with_capacity(nc);
     for (i, &c) in input.commands.iter().enumerate() {
         if !(c as f32).is_finite() {
-            return Err(Error::invalid(
-                &format!("commands[{i}]"),
-                c,
-                "a finite angle in rad",
-            ));
+            return Err(EncodeError::CommandNotFinite { index: i, value: c });
         }
         commands.push(c as f32);
     }
 
     let ns = input.stages.len();
     if ns == 0 || ns > pf::MAX_STAGES as usize {
-        return Err(Error::invalid(
-            "stages",
-            format!("{ns} stages"),
-            &format!("1..={} stages", pf::MAX_STAGES),
-        ));
+        return Err(EncodeError::StageCount { count: ns });
     }
     let mut stages = Vec::with_capacity(ns);
+    let mut previous: Option<u32> = None;
     for (si, st) in input.stages.iter().enumerate() {
-        if si > 0 && st.stage <= input.stages[si - 1].stage {
-            return Err(Error::invalid(
-                &format!("stages[{si}].stage"),
-                st.stage,
-                &format!(
-                    "stage numbers strictly increasing (after {})",
-                    input.stages[si - 1].stage
-                ),
-            ));
+        if let Some(prev) = previous.filter(|&p| st.stage <= p) {
+            return Err(EncodeError::StageOrder {
+                stage: si,
+                number: st.stage,
+                previous: prev,
+            });
         }
+        previous = Some(st.stage);
         validate_stage(si, st, n, nc)?;
         stages.push(codec::CodecStage {
             number: st.stage,
@@ -263,36 +245,27 @@ fn validate<'a>(input: &ExportInput<'a>) -> Result<codec::CodecInput<'a>> {
         });
     }
 
-    let r_max = pf::max_checkpoint_rows(counts[0]);
+    let [n1, ..] = counts;
+    let r_max = pf::max_checkpoint_rows(n1);
     let checkpoint_rows = match input.options.checkpoint_rows {
         None => DEFAULT_CHECKPOINT_ROWS.min(r_max),
         Some(r) if (1..=r_max).contains(&r) => r,
         Some(r) => {
-            return Err(Error::invalid(
-                "options.checkpoint_rows",
-                r,
-                &format!(
-                    "1..={r_max} for rows of {} states (a segment of R rows must fit in {} bits)",
-                    counts[0],
-                    pf::MAX_SEGMENT_BITS
-                ),
-            ))
+            return Err(EncodeError::CheckpointRows {
+                value: r,
+                max: r_max,
+                row_len: n1,
+            })
         }
     };
     if let Some(k) = input.options.length_k {
         if k > pf::MAX_LENGTH_K {
-            return Err(Error::invalid(
-                "options.length_k",
-                k,
-                &format!("0..={}", pf::MAX_LENGTH_K),
-            ));
+            return Err(EncodeError::LengthK { value: k });
         }
     }
     Ok(codec::CodecInput {
+        axes: input.axes,
         counts,
-        starts: input.axes.map(|a| a.start),
-        steps: input.axes.map(|a| a.step),
-        periodic: input.axes.map(|a| a.periodic),
         commands,
         stages,
         checkpoint_rows,
@@ -300,85 +273,93 @@ fn validate<'a>(input: &ExportInput<'a>) -> Result<codec::CodecInput<'a>> {
     })
 }
 
-fn validate_stage(si: usize, st: &ExportStage<'_>, n: usize, nc: usize) -> Result<()> {
-    let name = |field: &str| format!("stages[{si}].{field}");
+fn validate_stage(si: usize, st: &EncodeStage<'_>, n: usize, nc: usize) -> Result<(), EncodeError> {
     if st.actions.len() != n {
-        return Err(Error::invalid(
-            &name("actions"),
-            format!("{} entries", st.actions.len()),
-            &format!("one per state ({n})"),
-        ));
+        return Err(EncodeError::ActionsLength {
+            stage: si,
+            len: st.actions.len(),
+            n_states: n,
+        });
     }
-    if let Some(i) = st
+    if let Some((i, &a)) = st
         .actions
         .iter()
-        .position(|&a| a as usize >= nc && a != MIXED)
+        .enumerate()
+        .find(|&(_, &a)| a as usize >= nc && a != MIXED_ACTION)
     {
-        return Err(Error::invalid(
-            &format!("stages[{si}].actions[{i}]"),
-            st.actions[i],
-            &format!("a command index 0..{nc} or {MIXED} (mixed)"),
-        ));
+        return Err(EncodeError::BadAction {
+            stage: si,
+            state: i,
+            action: a,
+            n_commands: nc,
+        });
     }
     let m = st.mixed_states.len();
-    let mut expected = st.actions.iter().enumerate().filter(|(_, &a)| a == MIXED);
+    let mut expected = st
+        .actions
+        .iter()
+        .enumerate()
+        .filter(|(_, &a)| a == MIXED_ACTION);
+    let mut previous: Option<u32> = None;
     for (j, &s) in st.mixed_states.iter().enumerate() {
-        if j > 0 && s <= st.mixed_states[j - 1] {
-            return Err(Error::invalid(
-                &format!("stages[{si}].mixed_states[{j}]"),
-                s,
-                "strictly increasing flat indices",
-            ));
+        if previous.is_some_and(|p| s <= p) {
+            return Err(EncodeError::MixedOrder {
+                stage: si,
+                index: j,
+                state: s,
+            });
         }
+        previous = Some(s);
         match expected.next() {
             Some((i, _)) if i == s as usize => {}
             _ => {
-                return Err(Error::invalid(
-                    &format!("stages[{si}].mixed_states[{j}]"),
-                    s,
-                    "exactly the states whose action is 255 (mixed), in increasing order",
-                ))
+                return Err(EncodeError::MixedNotMixed {
+                    stage: si,
+                    index: j,
+                    state: s,
+                })
             }
         }
     }
     if let Some((i, _)) = expected.next() {
-        return Err(Error::invalid(
-            &name("mixed_states"),
-            format!("{m} states, without state {i}"),
-            "every state whose action is 255 (mixed)",
-        ));
+        return Err(EncodeError::MixedMissing {
+            stage: si,
+            n_mixed: m,
+            state: i,
+        });
     }
     if st.mixed_probs.len() != m * nc {
-        return Err(Error::invalid(
-            &name("mixed_probs"),
-            format!("{} entries", st.mixed_probs.len()),
-            &format!("(M, |C|) = ({m}, {nc}) probabilities"),
-        ));
+        return Err(EncodeError::MixedProbsLength {
+            stage: si,
+            len: st.mixed_probs.len(),
+            n_mixed: m,
+            n_commands: nc,
+        });
     }
     for (j, row) in st.mixed_probs.chunks_exact(nc).enumerate() {
         let sum: f64 = row.iter().map(|&p| p as f64).sum();
         if row.iter().any(|&p| !p.is_finite() || p < -1e-6) || (sum - 1.0).abs() > 1e-3 {
-            return Err(Error::invalid(
-                &format!("stages[{si}].mixed_probs[{j}]"),
-                format!("{row:?}"),
-                "a distribution over C: entries >= 0 summing to 1 (within 1e-3)",
-            ));
+            return Err(EncodeError::BadDistribution {
+                stage: si,
+                index: j,
+                row: row.to_vec(),
+            });
         }
     }
     if let Some(v) = st.values {
         if v.len() != n {
-            return Err(Error::invalid(
-                &name("values"),
-                format!("{} entries", v.len()),
-                &format!("one per state ({n})"),
-            ));
+            return Err(EncodeError::ValuesLength {
+                stage: si,
+                len: v.len(),
+                n_states: n,
+            });
         }
-        if let Some(i) = v.iter().position(|x| !x.is_finite()) {
-            return Err(Error::invalid(
-                &format!("stages[{si}].values[{i}]"),
-                v[i],
-                "finite values",
-            ));
+        if let Some((i, &x)) = v.iter().enumerate().find(|(_, x)| !x.is_finite()) {
+            return Err(EncodeError::ValueNotFinite {
+                stage: si,
+                state: i,
+                value: x,
+            });
         }
     }
     Ok(())

@@ -1,9 +1,10 @@
-//! Round trips through the reader crate, validation errors, and the committed fixtures of
-//! `embedded_export/tests/fixtures/` (regenerated here and compared byte for byte).
+//! Round trips through the reader, validation errors, and the committed fixtures of
+//! `tests/fixtures/` (regenerated here and compared byte for byte).
 
 use super::*;
-use crate::grid::Grid;
-use uavtrack_policy::{Action, PolicyFile, PROB_ONE};
+use crate::{Action, PolicyFile, PROB_ONE};
+
+const MIXED: u8 = MIXED_ACTION;
 
 /// SplitMix64: a tiny, stable generator, so that the fixtures never depend on a crate version.
 pub(crate) struct Mix(u64);
@@ -31,8 +32,13 @@ impl Mix {
     }
 }
 
-fn axis(name: &str, start: f64, step: f64, count: usize, periodic: bool) -> Axis {
-    Axis::new(name, start, step, count, periodic).unwrap()
+fn axis(_name: &str, start: f64, step: f64, count: usize, periodic: bool) -> Axis {
+    Axis {
+        count: count as u32,
+        start,
+        step,
+        periodic,
+    }
 }
 
 /// A paper-like grid scaled down: positions, periodic heading, roll = C, speed.
@@ -164,10 +170,10 @@ impl Owned {
         }
     }
 
-    fn stages(&self) -> Vec<ExportStage<'_>> {
+    fn stages(&self) -> Vec<EncodeStage<'_>> {
         self.stages
             .iter()
-            .map(|s| ExportStage {
+            .map(|s| EncodeStage {
                 stage: s.number,
                 actions: &s.actions,
                 mixed_states: &s.mixed,
@@ -177,9 +183,9 @@ impl Owned {
             .collect()
     }
 
-    fn encode(&self, options: ExportOptions) -> Result<(Vec<u8>, SizeReport)> {
+    fn encode(&self, options: EncodeOptions) -> Result<(Vec<u8>, SizeReport), EncodeError> {
         let stages = self.stages();
-        encode_with_report(&ExportInput {
+        encode_with_report(&EncodeInput {
             axes: self.axes,
             commands: &self.commands,
             stages: &stages,
@@ -248,7 +254,7 @@ fn check_round_trip(p: &Owned, bytes: &[u8]) {
 fn round_trip_stochastic_tables() {
     for (seed, noise) in [(1u64, 0.0), (2, 0.01), (3, 0.2)] {
         let p = Owned::random([23, 19, 6, 5, 3], 5, &[0], noise, 0.0, seed == 2, seed);
-        let (bytes, report) = p.encode(ExportOptions::default()).unwrap();
+        let (bytes, report) = p.encode(EncodeOptions::default()).unwrap();
         check_round_trip(&p, &bytes);
         assert_eq!(report.bytes, bytes.len());
         assert!(report.rows.literal > 0);
@@ -265,7 +271,7 @@ fn round_trip_stochastic_tables() {
 fn round_trip_game_tables_with_every_stage() {
     let p = Owned::random([17, 15, 4, 5, 2], 5, &[0, 1, 2, 7], 0.02, 0.3, true, 11);
     assert!(p.stages.iter().all(|s| !s.mixed.is_empty()));
-    let (bytes, _) = p.encode(ExportOptions::default()).unwrap();
+    let (bytes, _) = p.encode(EncodeOptions::default()).unwrap();
     check_round_trip(&p, &bytes);
     let f = PolicyFile::open(&bytes).unwrap();
     assert!(f.has_mixed());
@@ -300,8 +306,8 @@ fn round_trip_every_option_and_edge_shape() {
                 &options[..]
             };
             for &(r, k) in chosen {
-                let r_max = uavtrack_policy::format::max_checkpoint_rows(counts[0] as u32);
-                let opts = ExportOptions {
+                let r_max = crate::format::max_checkpoint_rows(counts[0] as u32);
+                let opts = EncodeOptions {
                     checkpoint_rows: r.map(|r: u32| r.min(r_max)),
                     length_k: k,
                 };
@@ -328,18 +334,18 @@ fn repeats_of_rows_with_too_many_runs() {
     }
     let axes = grid(80, 16, 1, 3, 1);
     let cmds = commands(3);
-    let stages = [ExportStage {
+    let stages = [EncodeStage {
         stage: 0,
         actions: &actions,
         mixed_states: &[],
         mixed_probs: &[],
         values: None,
     }];
-    let input = ExportInput {
+    let input = EncodeInput {
         axes,
         commands: &cmds,
         stages: &stages,
-        options: ExportOptions::default(),
+        options: EncodeOptions::default(),
     };
     let (bytes, rep) = encode_with_report(&input).unwrap();
     assert!(rep.rows.repeat > 0);
@@ -352,80 +358,37 @@ fn repeats_of_rows_with_too_many_runs() {
 #[test]
 fn deterministic_output() {
     let p = Owned::random([31, 27, 4, 5, 2], 5, &[0], 0.05, 0.2, true, 5);
-    let a = p.encode(ExportOptions::default()).unwrap().0;
-    let b = p.encode(ExportOptions::default()).unwrap().0;
+    let a = p.encode(EncodeOptions::default()).unwrap().0;
+    let b = p.encode(EncodeOptions::default()).unwrap().0;
     assert_eq!(a, b);
-}
-
-#[test]
-fn continuous_states_quantize_like_the_grid() {
-    // Paper-size position and heading axes (fewer rows: a debug build looks up slowly).
-    let p = Owned::random([127, 33, 24, 5, 3], 5, &[0], 0.0, 0.0, false, 9);
-    let (bytes, _) = p.encode(ExportOptions::default()).unwrap();
-    let f = PolicyFile::open(&bytes).unwrap();
-    let g = Grid { axes: p.axes };
-    let mut rng = Mix::new(77);
-    let mut checked = 0;
-    for _ in 0..100_000 {
-        let z: [f32; 5] = std::array::from_fn(|d| {
-            let a = g.axes[d];
-            let (lo, hi) = if a.periodic {
-                (-4.0 * std::f64::consts::PI, 4.0 * std::f64::consts::PI)
-            } else {
-                let span = a.step * a.count as f64;
-                (a.start - 0.2 * span, a.start + 1.2 * span)
-            };
-            (lo + (hi - lo) * rng.unit()) as f32
-        });
-        let z64 = z.map(|x| x as f64);
-        let near = (0..5).any(|d| {
-            let a = g.axes[d];
-            let u = (z64[d] - a.start) / a.step + 0.5;
-            (u - u.round()).abs() < 1e-4
-        });
-        if near {
-            continue;
-        }
-        let want = g.quantize(&z64).map(|i| i as u32);
-        assert_eq!(f.quantize(z).unwrap(), want, "zeta {z:?}");
-        let flat = g.flat(g.quantize(&z64));
-        assert_eq!(
-            f.lookup(0, z).unwrap(),
-            Action::Command(p.stages[0].actions[flat])
-        );
-        checked += 1;
-    }
-    assert!(checked > 95_000);
-    // Exact grid points and ties round like the reference.
-    for idx in [[0usize, 0, 0, 0, 0], [126, 32, 23, 4, 2], [63, 1, 12, 2, 1]] {
-        let pt = g.point(idx).map(|x| x as f32);
-        assert_eq!(f.quantize(pt).unwrap(), idx.map(|i| i as u32));
-    }
-    assert_eq!(
-        f.lookup(0, [f32::NAN, 0.0, 0.0, 0.0, 0.0]),
-        Err(uavtrack_policy::Error::NonFiniteState)
-    );
 }
 
 #[test]
 fn validation_errors_name_the_argument() {
     let p = Owned::random([9, 8, 2, 3, 1], 3, &[0], 0.0, 0.5, true, 3);
     let good = p.stages();
-    let run = |axes: [Axis; 5], cmds: &[f64], stages: &[ExportStage<'_>], options| {
-        encode(&ExportInput {
+    let run = |axes: [Axis; 5], cmds: &[f64], stages: &[EncodeStage<'_>], options| {
+        encode(&EncodeInput {
             axes,
             commands: cmds,
             stages,
             options,
         })
     };
-    let msg = |r: Result<Vec<u8>>| r.unwrap_err().to_string();
+    let msg = |r: Result<Vec<u8>, EncodeError>| r.unwrap_err().to_string();
     let cmds = p.commands.clone();
-    let o = ExportOptions::default();
+    let o = EncodeOptions::default();
     assert!(run(p.axes, &cmds, &good, o).is_ok());
 
     let mut big = p.axes;
     big[0].count = 5000;
+    assert_eq!(
+        run(big, &cmds, &good, o),
+        Err(EncodeError::AxisCount {
+            axis: 0,
+            count: 5000
+        })
+    );
     assert!(msg(run(big, &cmds, &good, o)).contains("zeta1"));
     assert!(msg(run(p.axes, &[], &good, o)).starts_with("commands"));
     assert!(msg(run(p.axes, &[0.0; 16], &good, o)).starts_with("commands"));
@@ -464,16 +427,177 @@ fn validation_errors_name_the_argument() {
     let two = [good[0], good[0]];
     assert!(msg(run(p.axes, &cmds, &two, o)).starts_with("stages[1].stage"));
 
-    let r = ExportOptions {
+    let r = EncodeOptions {
         checkpoint_rows: Some(0),
         length_k: None,
     };
     assert!(msg(run(p.axes, &cmds, &good, r)).starts_with("options.checkpoint_rows"));
-    let k = ExportOptions {
+    let k = EncodeOptions {
         checkpoint_rows: None,
         length_k: Some(5),
     };
     assert!(msg(run(p.axes, &cmds, &good, k)).starts_with("options.length_k"));
+}
+
+/// The messages reach users verbatim: each variant's text, pinned.
+#[test]
+fn error_messages_are_stable() {
+    use EncodeError as E;
+    let cases: [(E, &str); 22] = [
+        (
+            E::AxisCount {
+                axis: 0,
+                count: 5000,
+            },
+            "axes[0] (zeta1).count = 5000: 1..=4096",
+        ),
+        (
+            E::AxisCount { axis: 2, count: 0 },
+            "axes[2] (zeta3).count = 0: 1..=4294967295",
+        ),
+        (
+            E::AxisNotFinite {
+                axis: 1,
+                start: f64::INFINITY,
+                step: 1.0,
+            },
+            "axes[1] (zeta2) = start inf, step 1: finite values within the f32 range",
+        ),
+        (
+            E::AxisStep { axis: 2, step: 0.0 },
+            "axes[2] (zeta3).step = 0: > 0 (and not below the f32 range) when count > 1 or the \
+             axis is periodic",
+        ),
+        (
+            E::TooManyStates { at_least: 1 << 32 },
+            "axes = at least 4294967296 states: at most 2^32 - 1 states (flat indices are u32)",
+        ),
+        (
+            E::CommandCount { count: 16 },
+            "commands = 16 commands: 1..=15 roll commands",
+        ),
+        (
+            E::CommandNotFinite {
+                index: 1,
+                value: f64::NAN,
+            },
+            "commands[1] = NaN: a finite angle in rad",
+        ),
+        (
+            E::StageCount { count: 0 },
+            "stages = 0 stages: 1..=65535 stages",
+        ),
+        (
+            E::StageOrder {
+                stage: 1,
+                number: 0,
+                previous: 0,
+            },
+            "stages[1].stage = 0: stage numbers strictly increasing (after 0)",
+        ),
+        (
+            E::ActionsLength {
+                stage: 0,
+                len: 143,
+                n_states: 144,
+            },
+            "stages[0].actions = 143 entries: one per state (144)",
+        ),
+        (
+            E::BadAction {
+                stage: 0,
+                state: 7,
+                action: 3,
+                n_commands: 3,
+            },
+            "stages[0].actions[7] = 3: a command index 0..3 or 255 (mixed)",
+        ),
+        (
+            E::MixedOrder {
+                stage: 0,
+                index: 2,
+                state: 5,
+            },
+            "stages[0].mixed_states[2] = 5: strictly increasing flat indices",
+        ),
+        (
+            E::MixedNotMixed {
+                stage: 0,
+                index: 1,
+                state: 9,
+            },
+            "stages[0].mixed_states[1] = 9: exactly the states whose action is 255 (mixed), in \
+             increasing order",
+        ),
+        (
+            E::MixedMissing {
+                stage: 0,
+                n_mixed: 4,
+                state: 12,
+            },
+            "stages[0].mixed_states = 4 states, without state 12: every state whose action is \
+             255 (mixed)",
+        ),
+        (
+            E::MixedProbsLength {
+                stage: 0,
+                len: 11,
+                n_mixed: 4,
+                n_commands: 3,
+            },
+            "stages[0].mixed_probs = 11 entries: (M, |C|) = (4, 3) probabilities",
+        ),
+        (
+            E::BadDistribution {
+                stage: 0,
+                index: 0,
+                row: vec![0.5, 0.25, 0.75],
+            },
+            "stages[0].mixed_probs[0] = [0.5, 0.25, 0.75]: a distribution over C: entries >= 0 \
+             summing to 1 (within 1e-3)",
+        ),
+        (
+            E::ValuesLength {
+                stage: 0,
+                len: 10,
+                n_states: 144,
+            },
+            "stages[0].values = 10 entries: one per state (144)",
+        ),
+        (
+            E::ValueNotFinite {
+                stage: 0,
+                state: 5,
+                value: f32::INFINITY,
+            },
+            "stages[0].values[5] = inf: finite values",
+        ),
+        (
+            E::CheckpointRows {
+                value: 0,
+                max: 255,
+                row_len: 9,
+            },
+            "options.checkpoint_rows = 0: 1..=255 for rows of 9 states (a segment of R rows must \
+             fit in 65535 bits)",
+        ),
+        (E::LengthK { value: 5 }, "options.length_k = 5: 0..=4"),
+        (
+            E::FileTooLarge { bytes: 4294967300 },
+            "policy = 4294967300 bytes: the format's offsets are u32, so a file is at most 4 GiB: \
+             < 4 GiB",
+        ),
+        (
+            E::AxisCount {
+                axis: 4,
+                count: 1 << 33,
+            },
+            "axes[4] (zeta5).count = 8589934592: 1..=4294967295",
+        ),
+    ];
+    for (e, text) in cases {
+        assert_eq!(e.to_string(), text);
+    }
 }
 
 #[test]
@@ -486,7 +610,7 @@ fn quantized_distributions_sum_to_one_unit_exactly() {
         if sum == 0.0 {
             continue;
         }
-        let q = codec::quantize_distribution(&p);
+        let q = quantize_distribution(&p);
         assert_eq!(q.iter().map(|&u| u as u32).sum::<u32>(), PROB_ONE);
         for (u, x) in q.iter().zip(&p) {
             let err = (*u as f64 - *x as f64 / sum * PROB_ONE as f64).abs();
@@ -494,7 +618,7 @@ fn quantized_distributions_sum_to_one_unit_exactly() {
         }
     }
     assert_eq!(
-        codec::quantize_distribution(&[0.1, 0.2, 0.7]),
+        quantize_distribution(&[0.1, 0.2, 0.7]),
         vec![3277, 6554, 22937]
     );
 }
@@ -522,7 +646,7 @@ pub(crate) fn tiny_fixture() -> Vec<u8> {
         0, 0, 0, 0, 0, 0, //  row 2: checkpoint
     ];
     let values: Vec<f32> = (0..36).map(|i| 2.5 * i as f32).collect();
-    let stages = [ExportStage {
+    let stages = [EncodeStage {
         stage: 0,
         actions: &actions,
         mixed_states: &[21, 26],
@@ -530,11 +654,11 @@ pub(crate) fn tiny_fixture() -> Vec<u8> {
         values: Some(&values),
     }];
     let cmds = [-15f64.to_radians(), 0.0, 15f64.to_radians()];
-    encode(&ExportInput {
+    encode(&EncodeInput {
         axes,
         commands: &cmds,
         stages: &stages,
-        options: ExportOptions {
+        options: EncodeOptions {
             checkpoint_rows: Some(2),
             length_k: Some(0),
         },
@@ -545,7 +669,7 @@ pub(crate) fn tiny_fixture() -> Vec<u8> {
 /// A stochastic-policy fixture: 40 × 37 × 6 × 5 × 3 states, stage 0, no values.
 pub(crate) fn stochastic_fixture() -> Vec<u8> {
     let p = Owned::random([40, 37, 6, 5, 3], 5, &[0], 0.003, 0.0, false, 2024);
-    p.encode(ExportOptions::default()).unwrap().0
+    p.encode(EncodeOptions::default()).unwrap().0
 }
 
 /// The policy of [`game_fixture`].
@@ -558,7 +682,7 @@ fn game_policy() -> Owned {
 /// A game-policy fixture: 13 × 11 × 4 × 5 × 2 states, stages 0 (with values) and 1 (without),
 /// both with mixed states; R = 4.
 pub(crate) fn game_fixture() -> Vec<u8> {
-    let options = ExportOptions {
+    let options = EncodeOptions {
         checkpoint_rows: Some(4),
         length_k: None,
     };
@@ -576,8 +700,7 @@ fn fixtures_round_trip() {
 /// `UAVTRACK_REGEN_FIXTURES=1` to rewrite them after a deliberate format or fixture change).
 #[test]
 fn committed_fixtures_are_current() {
-    let dir =
-        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("embedded_export/tests/fixtures");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fixtures");
     let regen = std::env::var_os("UAVTRACK_REGEN_FIXTURES").is_some();
     for (name, bytes) in [
         ("tiny.bin", tiny_fixture()),

@@ -1,0 +1,312 @@
+//! The compact embedded policy binary, seen from the core: solved tables go through the encoder
+//! of the `uavtrack-policy` crate (`embedded_export/`, feature `alloc`; the format is specified
+//! in `embedded_export/FORMAT.md`), and batches of lookups through its no_std reader. Both
+//! live in that crate; this module only adapts the core's types (the grid, f64 states) and
+//! collects batch results.
+
+use uavtrack_policy::encode::{self, EncodeError, EncodeInput, EncodeOptions, SizeReport};
+use uavtrack_policy::{PolicyFile, MAX_COMMANDS};
+
+use crate::grid::Grid;
+use crate::Result;
+
+pub use uavtrack_policy::encode::EncodeStage;
+
+/// The grid's axes as the format stores them (counts as u32: a count the format cannot hold
+/// is the encoder's [`EncodeError::AxisCount`]).
+pub fn policy_axes(grid: &Grid) -> std::result::Result<[uavtrack_policy::Axis; 5], EncodeError> {
+    let mut out = [uavtrack_policy::Axis {
+        count: 1,
+        start: 0.0,
+        step: 1.0,
+        periodic: false,
+    }; 5];
+    for (d, (a, o)) in grid.axes.iter().zip(out.iter_mut()).enumerate() {
+        *o = uavtrack_policy::Axis {
+            count: u32::try_from(a.count).map_err(|_| EncodeError::AxisCount {
+                axis: d,
+                count: a.count as u64,
+            })?,
+            start: a.start,
+            step: a.step,
+            periodic: a.periodic,
+        };
+    }
+    Ok(out)
+}
+
+/// Encodes the stages `stages` of a policy on `grid` with the roll set `commands` (rad) into
+/// the embedded format, and reports the sizes. Deterministic.
+pub fn encode(
+    grid: &Grid,
+    commands: &[f64],
+    stages: &[EncodeStage<'_>],
+    options: EncodeOptions,
+) -> Result<(Vec<u8>, SizeReport)> {
+    let input = EncodeInput {
+        axes: policy_axes(grid)?,
+        commands,
+        stages,
+        options,
+    };
+    Ok(encode::encode_with_report(&input)?)
+}
+
+/// Decoded actions of a batch of states.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Decoded {
+    /// Per state: the command index, or [`crate::solve::game::MIXED`] where the action is
+    /// mixed.
+    pub actions: Vec<u8>,
+    /// (N, |C|) row-major: per state the distribution over C (one-hot where pure).
+    pub probabilities: Vec<f32>,
+    /// |C|.
+    pub n_commands: usize,
+}
+
+/// A policy binary held in memory, validated once (magic, version, sizes, every offset, the
+/// checksum) by the reader of `uavtrack-policy`.
+#[derive(Debug, Clone)]
+pub struct PolicyBinary {
+    data: Vec<u8>,
+}
+
+impl PolicyBinary {
+    /// Opens and validates `data` (the file's bytes).
+    pub fn open(data: Vec<u8>) -> Result<Self> {
+        PolicyFile::open(&data)?;
+        Ok(PolicyBinary { data })
+    }
+
+    /// The reader over the bytes.
+    pub fn file(&self) -> Result<PolicyFile<'_>> {
+        // Validated with the checksum in `open`; the bytes are immutable since.
+        Ok(PolicyFile::open_without_checksum(&self.data)?)
+    }
+
+    /// The stored stage numbers, in file order (slot order).
+    pub fn stage_numbers(&self) -> Result<Vec<u32>> {
+        let f = self.file()?;
+        Ok((0..f.n_stages())
+            .map(|k| f.stage(k).map(|s| s.number))
+            .collect::<std::result::Result<_, _>>()?)
+    }
+
+    /// The roll set C (rad, as stored: f32).
+    pub fn commands(&self) -> Result<Vec<f32>> {
+        let f = self.file()?;
+        Ok((0..f.n_commands())
+            .filter_map(|i| f.command_rad(i))
+            .collect())
+    }
+
+    /// The actions of the flat states `flat` at stage slot `slot`.
+    pub fn lookup_flat(&self, slot: usize, flat: &[u32]) -> Result<Decoded> {
+        let f = self.file()?;
+        decode(&f, flat.iter().map(|&s| f.lookup_flat(slot, s)))
+    }
+
+    /// The actions at the continuous states `zeta` (quantized as the reader does, in f32) at
+    /// stage slot `slot`.
+    pub fn lookup(&self, slot: usize, zeta: &[[f64; 5]]) -> Result<Decoded> {
+        let f = self.file()?;
+        decode(&f, zeta.iter().map(|z| f.lookup(slot, z.map(|x| x as f32))))
+    }
+
+    /// The decoded values V_k at the flat states `flat` (NaN where the stage stores none).
+    pub fn values(&self, slot: usize, flat: &[u32]) -> Result<Vec<f32>> {
+        let f = self.file()?;
+        Ok(flat
+            .iter()
+            .map(|&s| f.value(slot, s).map(|v| v.unwrap_or(f32::NAN)))
+            .collect::<std::result::Result<_, _>>()?)
+    }
+}
+
+/// Collects lookups (stopping at the first error) into a [`Decoded`].
+fn decode(
+    f: &PolicyFile<'_>,
+    lookups: impl ExactSizeIterator<
+        Item = std::result::Result<uavtrack_policy::Action, uavtrack_policy::Error>,
+    >,
+) -> Result<Decoded> {
+    let nc = f.n_commands();
+    let mut out = Decoded {
+        actions: Vec::with_capacity(lookups.len()),
+        probabilities: Vec::with_capacity(lookups.len() * nc),
+        n_commands: nc,
+    };
+    let mut row = [0.0f32; MAX_COMMANDS];
+    for action in lookups {
+        out.actions.push(action?.fill_distribution(&mut row));
+        out.probabilities.extend_from_slice(&row[..nc]);
+    }
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Axis;
+    use crate::solve::game::MIXED;
+    use uavtrack_policy::Action;
+
+    /// SplitMix64.
+    struct Mix(u64);
+
+    impl Mix {
+        fn next(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        }
+
+        fn unit(&mut self) -> f64 {
+            (self.next() >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// A paper-like grid: positions, a periodic heading, roll = C, speed.
+    fn grid(counts: [usize; 5]) -> Grid {
+        let roll = 15f64.to_radians();
+        let nc = counts[3];
+        Grid {
+            axes: [
+                Axis::new("x", -252.0, 4.0, counts[0], false).unwrap(),
+                Axis::new("y", -64.0, 4.0, counts[1], false).unwrap(),
+                Axis::new(
+                    "psi",
+                    0.0,
+                    std::f64::consts::TAU / counts[2] as f64,
+                    counts[2],
+                    true,
+                )
+                .unwrap(),
+                Axis::new("phi", -roll * (nc as f64 - 1.0) / 2.0, roll, nc, false).unwrap(),
+                Axis::new("v", 0.0, 1.0, counts[4], false).unwrap(),
+            ],
+        }
+    }
+
+    fn commands(g: &Grid) -> Vec<f64> {
+        (0..g.axes[3].count).map(|k| g.axes[3].value(k)).collect()
+    }
+
+    /// Rows of a few runs: a boundary or two per row that drift from row to row.
+    fn table(g: &Grid, nc: usize, rng: &mut Mix) -> Vec<u8> {
+        let n1 = g.axes[0].count;
+        let mut t = vec![0u8; g.len()];
+        for (r, row) in t.chunks_exact_mut(n1).enumerate() {
+            let cut = (n1 as f64 * (0.3 + 0.2 * ((r as f64) * 0.1).sin())) as usize;
+            let cut2 = cut + (rng.unit() * (n1 - cut) as f64) as usize;
+            for (i, a) in row.iter_mut().enumerate() {
+                *a = ((r / 7 + usize::from(i >= cut) + usize::from(i >= cut2)) % nc) as u8;
+            }
+        }
+        t
+    }
+
+    #[test]
+    fn continuous_states_quantize_like_the_grid() {
+        // Paper-size position and heading axes (fewer rows: a debug build looks up slowly).
+        let g = grid([127, 33, 24, 5, 3]);
+        let mut rng = Mix(9);
+        let actions = table(&g, 5, &mut rng);
+        let stages = [EncodeStage {
+            stage: 0,
+            actions: &actions,
+            mixed_states: &[],
+            mixed_probs: &[],
+            values: None,
+        }];
+        let (bytes, _) = encode(&g, &commands(&g), &stages, EncodeOptions::default()).unwrap();
+        let f = PolicyFile::open(&bytes).unwrap();
+        let mut checked = 0;
+        for _ in 0..100_000 {
+            let z: [f32; 5] = std::array::from_fn(|d| {
+                let a = g.axes[d];
+                let (lo, hi) = if a.periodic {
+                    (-4.0 * std::f64::consts::PI, 4.0 * std::f64::consts::PI)
+                } else {
+                    let span = a.step * a.count as f64;
+                    (a.start - 0.2 * span, a.start + 1.2 * span)
+                };
+                (lo + (hi - lo) * rng.unit()) as f32
+            });
+            let z64 = z.map(|x| x as f64);
+            let near = (0..5).any(|d| {
+                let a = g.axes[d];
+                let u = (z64[d] - a.start) / a.step + 0.5;
+                (u - u.round()).abs() < 1e-4
+            });
+            if near {
+                continue;
+            }
+            let want = g.quantize(&z64).map(|i| i as u32);
+            assert_eq!(f.quantize(z).unwrap(), want, "zeta {z:?}");
+            let flat = g.flat(g.quantize(&z64));
+            assert_eq!(f.lookup(0, z).unwrap(), Action::Command(actions[flat]));
+            checked += 1;
+        }
+        assert!(checked > 95_000);
+        // Exact grid points and ties round like the reference.
+        for idx in [[0usize, 0, 0, 0, 0], [126, 32, 23, 4, 2], [63, 1, 12, 2, 1]] {
+            let pt = g.point(idx).map(|x| x as f32);
+            assert_eq!(f.quantize(pt).unwrap(), idx.map(|i| i as u32));
+        }
+        assert_eq!(
+            f.lookup(0, [f32::NAN, 0.0, 0.0, 0.0, 0.0]),
+            Err(uavtrack_policy::Error::NonFiniteState)
+        );
+    }
+
+    #[test]
+    fn binaries_decode_in_batches() {
+        let g = grid([6, 3, 2, 3, 1]);
+        let mut actions = table(&g, 3, &mut Mix(1));
+        actions[4] = MIXED;
+        let values: Vec<f32> = (0..g.len()).map(|i| i as f32).collect();
+        let stages = [EncodeStage {
+            stage: 2,
+            actions: &actions,
+            mixed_states: &[4],
+            mixed_probs: &[0.5, 0.25, 0.25],
+            values: Some(&values),
+        }];
+        let (bytes, report) = encode(&g, &commands(&g), &stages, EncodeOptions::default()).unwrap();
+        assert_eq!(report.bytes, bytes.len());
+        let b = PolicyBinary::open(bytes.clone()).unwrap();
+        assert_eq!(b.stage_numbers().unwrap(), vec![2]);
+        assert_eq!(b.commands().unwrap().len(), 3);
+        let d = b.lookup_flat(0, &[3, 4, 5]).unwrap();
+        assert_eq!(d.actions, vec![actions[3], MIXED, actions[5]]);
+        assert_eq!(d.n_commands, 3);
+        assert_eq!(&d.probabilities[3..6], &[0.5, 0.25, 0.25]);
+        assert_eq!(d.probabilities[actions[3] as usize], 1.0);
+        let v = b.values(0, &[7]).unwrap();
+        assert!((v[0] - 7.0).abs() <= 53.0 / 65535.0, "{v:?}"); // within half a step
+
+        let at = b.lookup(0, &[g.point(g.unflat(5))]).unwrap();
+        assert_eq!(at.actions, vec![actions[5]]);
+        assert_eq!(
+            b.lookup_flat(1, &[0]),
+            Err(crate::Error::PolicyFormat(
+                uavtrack_policy::Error::StageOutOfRange
+            ))
+        );
+        let err = PolicyBinary::open(bytes[..40].to_vec()).unwrap_err();
+        assert_eq!(err.to_string(), "policy binary: file truncated");
+        // The encoder's errors keep their messages.
+        let short = [EncodeStage {
+            actions: &actions[1..],
+            ..stages[0]
+        }];
+        let err = encode(&g, &commands(&g), &short, EncodeOptions::default()).unwrap_err();
+        assert_eq!(
+            err.to_string(),
+            "stages[0].actions = 107 entries: one per state (108)"
+        );
+    }
+}

@@ -1,0 +1,196 @@
+//! Bindings of the compact policy binary (`crate::export`, over the `uavtrack-policy` crate):
+//! encoding solved tables, and lookups in an opened binary.
+
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray2};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
+use uavtrack_policy::encode::EncodeOptions;
+
+use super::convert::{grid_of, matrix, rows, AxisTuple};
+use super::error::value_error;
+use crate::export::{self, Decoded, EncodeStage};
+
+type DecodedPy<'py> = (Bound<'py, PyArray1<u8>>, Bound<'py, PyArray2<f32>>);
+
+/// Decoded actions as (command index (N,) u8, MIXED where mixed; distributions (N, |C|) f32).
+fn decoded_to_py(py: Python<'_>, d: Decoded) -> PyResult<DecodedPy<'_>> {
+    let n = d.actions.len();
+    Ok((
+        d.actions.into_pyarray(py),
+        matrix(py, n, d.n_commands, d.probabilities)?,
+    ))
+}
+
+/// One stage's tables, owned (the encoder borrows them).
+struct OwnedStage {
+    stage: u32,
+    actions: Vec<u8>,
+    mixed_states: Vec<u32>,
+    mixed_probs: Vec<f32>,
+    values: Option<Vec<f32>>,
+}
+
+impl OwnedStage {
+    fn from_dict<'py>(d: &Bound<'py, PyDict>) -> PyResult<Self> {
+        let item = |k: &str| -> PyResult<Bound<'py, PyAny>> {
+            d.get_item(k)?
+                .ok_or_else(|| value_error(format!("stages: missing key '{k}'")))
+        };
+        let actions: PyReadonlyArray1<u8> = item("actions")?.extract()?;
+        let mixed: PyReadonlyArray1<u32> = item("mixed_states")?.extract()?;
+        let probs: PyReadonlyArray2<f32> = item("mixed_probs")?.extract()?;
+        let values = match d.get_item("values")? {
+            Some(v) if !v.is_none() => {
+                let a: PyReadonlyArray1<f32> = v.extract()?;
+                Some(a.as_array().iter().copied().collect())
+            }
+            _ => None,
+        };
+        Ok(OwnedStage {
+            stage: item("stage")?.extract()?,
+            actions: actions.as_array().iter().copied().collect(),
+            mixed_states: mixed.as_array().iter().copied().collect(),
+            mixed_probs: probs.as_array().iter().copied().collect(),
+            values,
+        })
+    }
+
+    fn borrow(&self) -> EncodeStage<'_> {
+        EncodeStage {
+            stage: self.stage,
+            actions: &self.actions,
+            mixed_states: &self.mixed_states,
+            mixed_probs: &self.mixed_probs,
+            values: self.values.as_deref(),
+        }
+    }
+}
+
+/// Encodes policy tables into the embedded binary format (embedded_export/FORMAT.md).
+/// `stages` is a list of dicts: stage (int), actions (u8 (N,)), mixed_states (u32 (M,)),
+/// mixed_probs (f32 (M, |C|)), values (f32 (N,) or None). Returns (bytes, size report dict).
+#[pyfunction]
+#[pyo3(signature = (axes, commands, stages, *, checkpoint_rows=None, length_k=None))]
+fn encode_policy<'py>(
+    py: Python<'py>,
+    axes: Vec<AxisTuple>,
+    commands: Vec<f64>,
+    stages: Vec<Bound<'py, PyDict>>,
+    checkpoint_rows: Option<u32>,
+    length_k: Option<u32>,
+) -> PyResult<(Bound<'py, PyBytes>, Bound<'py, PyDict>)> {
+    let grid = grid_of(axes)?;
+    let owned = stages
+        .iter()
+        .map(OwnedStage::from_dict)
+        .collect::<PyResult<Vec<_>>>()?;
+    let options = EncodeOptions {
+        checkpoint_rows,
+        length_k,
+    };
+    let (bytes, report) = py.detach(|| {
+        let st: Vec<EncodeStage<'_>> = owned.iter().map(OwnedStage::borrow).collect();
+        export::encode(&grid, &commands, &st, options)
+    })?;
+    let r = PyDict::new(py);
+    r.set_item("bytes", report.bytes)?;
+    r.set_item("n_states", report.n_states)?;
+    r.set_item("n_stages", report.n_stages)?;
+    r.set_item("bits_per_state", report.bits_per_state)?;
+    r.set_item("ratio", report.ratio)?;
+    r.set_item("checkpoint_rows", report.checkpoint_rows)?;
+    r.set_item("length_k", report.length_k)?;
+    Ok((PyBytes::new(py, &bytes), r))
+}
+
+/// A policy binary opened (and validated: magic, version, sizes, checksum) with the no_std
+/// reader crate `uavtrack-policy`, for lookups from Python. A binary the reader refuses raises
+/// `uavtrack.exceptions.PolicyFormatError`.
+#[pyclass(name = "PolicyBinary", module = "uavtrack._core", frozen)]
+struct PyPolicyBinary {
+    inner: export::PolicyBinary,
+}
+
+#[pymethods]
+impl PyPolicyBinary {
+    /// Opens and validates `data` (the file's bytes).
+    #[new]
+    fn new(data: Vec<u8>) -> PyResult<Self> {
+        Ok(PyPolicyBinary {
+            inner: export::PolicyBinary::open(data)?,
+        })
+    }
+
+    /// Number of states per stage.
+    #[getter]
+    fn n_states(&self) -> PyResult<u32> {
+        Ok(self.inner.file()?.n_states())
+    }
+
+    /// The stored stage numbers, in file order (slot order).
+    #[getter]
+    fn stages(&self) -> PyResult<Vec<u32>> {
+        Ok(self.inner.stage_numbers()?)
+    }
+
+    /// The roll set C (rad, as stored: f32).
+    #[getter]
+    fn commands(&self) -> PyResult<Vec<f32>> {
+        Ok(self.inner.commands()?)
+    }
+
+    /// Whether the file holds mixed strategies (a game policy).
+    #[getter]
+    fn has_mixed(&self) -> PyResult<bool> {
+        Ok(self.inner.file()?.has_mixed())
+    }
+
+    /// Decodes the actions of flat states `flat` at stage slot `slot`: (command index (N,) u8,
+    /// MIXED where mixed; distributions (N, |C|) f32, one-hot where pure).
+    #[pyo3(signature = (flat, slot=0))]
+    fn lookup_flat<'py>(
+        &self,
+        py: Python<'py>,
+        flat: PyReadonlyArray1<u32>,
+        slot: usize,
+    ) -> PyResult<DecodedPy<'py>> {
+        let idx: Vec<u32> = flat.as_array().iter().copied().collect();
+        let b = &self.inner;
+        decoded_to_py(py, py.detach(|| b.lookup_flat(slot, &idx))?)
+    }
+
+    /// Quantizes ζ (N, 5) as the reader does (f32) and decodes the actions at stage slot `slot`.
+    #[pyo3(signature = (zeta, slot=0))]
+    fn lookup<'py>(
+        &self,
+        py: Python<'py>,
+        zeta: PyReadonlyArray2<f64>,
+        slot: usize,
+    ) -> PyResult<DecodedPy<'py>> {
+        let z = rows::<5>("zeta", &zeta)?;
+        let b = &self.inner;
+        decoded_to_py(py, py.detach(|| b.lookup(slot, &z))?)
+    }
+
+    /// The decoded values V_k at flat states (NaN where the stage stores none).
+    #[pyo3(signature = (flat, slot=0))]
+    fn values<'py>(
+        &self,
+        py: Python<'py>,
+        flat: PyReadonlyArray1<u32>,
+        slot: usize,
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let idx: Vec<u32> = flat.as_array().iter().copied().collect();
+        let b = &self.inner;
+        Ok(py.detach(|| b.values(slot, &idx))?.into_pyarray(py))
+    }
+}
+
+/// Adds this module's functions, classes and constants to `_core`.
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(encode_policy, m)?)?;
+    m.add_class::<PyPolicyBinary>()?;
+    m.add("MAX_COMMANDS", uavtrack_policy::MAX_COMMANDS)?;
+    m.add("PROB_BITS", uavtrack_policy::PROB_BITS)?;
+    Ok(())
+}

@@ -1,0 +1,302 @@
+//! Bindings of the solvers (`crate::solve`): one backward stage per call (Python drives the
+//! loop), the item samples of the stochastic solve, and batches of matrix games.
+
+use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray3};
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use super::convert::{
+    array1, cost_params, field_columns, grid_of, matrix, params_from_dict, stochastic_target, Arr1,
+    Arr2, AxisTuple,
+};
+use super::model::PyRollLibrary;
+use crate::model::{target, uav};
+use crate::parallel::with_threads;
+use crate::solve::matrix_game::{self, MAX_COLS};
+use crate::solve::{GameProblem, SimdPath, StageOutput, StochasticProblem};
+
+/// A stage's result as the dict both solvers' `stage` return: values, actions, simd, lookups,
+/// items, max_gap, tables (None for μ*; for γ* target_pure, mixed_states, uav_mixed,
+/// target_mixed).
+fn stage_dict(py: Python<'_>, out: StageOutput) -> PyResult<Bound<'_, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("values", out.values.into_pyarray(py))?;
+    d.set_item("actions", out.actions.into_pyarray(py))?;
+    d.set_item("simd", out.simd.name())?;
+    d.set_item("lookups", out.lookups)?;
+    d.set_item("items", out.items)?;
+    d.set_item("max_gap", out.max_gap)?;
+    match out.tables {
+        None => d.set_item("tables", py.None())?,
+        Some(t) => {
+            let m = t.mixed_states.len();
+            let td = PyDict::new(py);
+            td.set_item("target_pure", t.target_pure.into_pyarray(py))?;
+            td.set_item("mixed_states", t.mixed_states.into_pyarray(py))?;
+            td.set_item("uav_mixed", matrix(py, m, t.n_commands, t.uav_mixed)?)?;
+            td.set_item("target_mixed", matrix(py, m, MAX_COLS, t.target_mixed)?)?;
+            d.set_item("tables", td)?;
+        }
+    }
+    Ok(d)
+}
+
+/// The stochastic value iteration of eqs (25)–(27), one stage per call (Python drives the loop).
+#[pyclass(name = "StochasticSolver", module = "uavtrack._core", frozen)]
+struct PyStochasticSolver {
+    inner: StochasticProblem,
+}
+
+#[pymethods]
+impl PyStochasticSolver {
+    /// A solver for grid `axes` (five (start, step, count, periodic) tuples in SI units), the cost
+    /// parameters `cost`, the stochastic UAV `uav` and target `target` parameters, and `library`.
+    #[new]
+    #[pyo3(signature = (axes, *, cost, uav, target, library, roll_step, period, samples, seed))]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        axes: Vec<AxisTuple>,
+        cost: &Bound<'_, PyDict>,
+        uav: &Bound<'_, PyDict>,
+        target: &Bound<'_, PyDict>,
+        library: &PyRollLibrary,
+        roll_step: f64,
+        period: f64,
+        samples: usize,
+        seed: u64,
+    ) -> PyResult<Self> {
+        let inner = StochasticProblem {
+            grid: grid_of(axes)?,
+            cost: cost_params(cost)?,
+            uav: params_from_dict!(
+                uav,
+                "uav",
+                uav::StochasticUavParams {
+                    airspeed_mean,
+                    airspeed_std,
+                    gravity
+                }
+            ),
+            target: stochastic_target(target)?,
+            library: library.inner.clone(),
+            roll_step,
+            period,
+            samples,
+            seed,
+        };
+        inner.check()?;
+        Ok(PyStochasticSolver { inner })
+    }
+
+    /// Number of states N_s.
+    #[getter]
+    fn n_states(&self) -> usize {
+        self.inner.grid.len()
+    }
+
+    /// g at every grid point (f32, flat order with ζ1 fastest): V_K.
+    fn costs<'py>(
+        &self,
+        py: Python<'py>,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let p = &self.inner;
+        let g = py.detach(|| with_threads(threads, || p.costs()))?;
+        Ok(g.into_pyarray(py))
+    }
+
+    /// Command indices of U(C[roll_index]) in tie-breaking order.
+    fn actions(&self, roll_index: usize) -> PyResult<Vec<usize>> {
+        Ok(self.inner.checked_actions(roll_index)?)
+    }
+
+    /// One stage k (`stage`) of eq. (27) from V_{k+1} (`v_next`) and g (`costs`). Returns a dict:
+    /// values (V_k, f32 (N,)), actions (μ_k, u8 (N,) command indices), simd (the kernel path
+    /// run), lookups (state-samples), items ((slice, command) items), max_gap (0.0) and tables
+    /// (None): the keys of `GameSolver.stage`.
+    #[pyo3(signature = (stage, costs, v_next, *, simd="auto", threads=None))]
+    fn stage<'py>(
+        &self,
+        py: Python<'py>,
+        stage: usize,
+        costs: PyReadonlyArray1<f32>,
+        v_next: PyReadonlyArray1<f32>,
+        simd: &str,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let path = SimdPath::from_name(simd)?;
+        let (g, v) = (costs.as_slice()?, v_next.as_slice()?);
+        let p = &self.inner;
+        let out = py.detach(|| with_threads(threads, || p.stage(stage, g, v, path)))??;
+        stage_dict(py, out)
+    }
+
+    /// The ordered samples of one item, exactly as the stage uses them. Returns a dict of
+    /// (n,) arrays: `next_slice` (u32), `warp` ((n, 6) i32: a11, a12, b1, a21, a22, b2 in
+    /// fixed point), and the raw transitions behind each warp: `uav_dx`, `uav_dy`, `uav_dpsi`,
+    /// `uav_roll_end`, `target_dx`, `target_dy`, `target_dpsi`, `target_v_next`.
+    fn item_samples<'py>(
+        &self,
+        py: Python<'py>,
+        stage: usize,
+        i3: usize,
+        i4: usize,
+        i5: usize,
+        command: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let p = &self.inner;
+        let item = py.detach(|| p.item_detail(stage, [i3, i4, i5], command))?;
+        let d = PyDict::new(py);
+        let next: Vec<u32> = item.samples.iter().map(|s| s.next_slice).collect();
+        d.set_item("next_slice", next.into_pyarray(py))?;
+        let warps: Vec<i32> = item
+            .samples
+            .iter()
+            .flat_map(|s| {
+                let w = s.warp;
+                [w.a11, w.a12, w.b1, w.a21, w.a22, w.b2]
+            })
+            .collect();
+        d.set_item("warp", matrix(py, item.samples.len(), 6, warps)?)?;
+        field_columns!(py, d, "uav_", item.uav, [dx, dy, dpsi, roll_end]);
+        field_columns!(py, d, "target_", item.target, [dx, dy, dpsi, v_next]);
+        Ok(d)
+    }
+}
+
+/// The game value iteration of eqs (15)–(23), one stage per call (Python drives the loop).
+#[pyclass(name = "GameSolver", module = "uavtrack._core", frozen)]
+struct PyGameSolver {
+    inner: GameProblem,
+}
+
+#[pymethods]
+impl PyGameSolver {
+    /// A solver for grid `axes` (five (start, step, count, periodic) tuples in SI units), the cost
+    /// `cost`, the UAV `uav` (airspeed, gravity, roll_rate) and the target `target` (max_speed,
+    /// max_accel, max_turn_rate).
+    #[new]
+    #[pyo3(signature = (axes, *, cost, uav, target, roll_step, period))]
+    fn new(
+        axes: Vec<AxisTuple>,
+        cost: &Bound<'_, PyDict>,
+        uav: &Bound<'_, PyDict>,
+        target: &Bound<'_, PyDict>,
+        roll_step: f64,
+        period: f64,
+    ) -> PyResult<Self> {
+        let inner = GameProblem {
+            grid: grid_of(axes)?,
+            cost: cost_params(cost)?,
+            uav: params_from_dict!(
+                uav,
+                "uav",
+                uav::UavParams {
+                    airspeed,
+                    gravity,
+                    roll_rate
+                }
+            ),
+            target: params_from_dict!(
+                target,
+                "target",
+                target::GameTargetParams {
+                    max_speed,
+                    max_accel,
+                    max_turn_rate
+                }
+            ),
+            roll_step,
+            period,
+        };
+        inner.check()?;
+        Ok(PyGameSolver { inner })
+    }
+
+    /// g at every grid point (f32, flat order with ζ1 fastest): V_K.
+    fn costs<'py>(
+        &self,
+        py: Python<'py>,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let p = &self.inner;
+        let g = py.detach(|| with_threads(threads, || p.costs()))?;
+        Ok(g.into_pyarray(py))
+    }
+
+    /// One stage of eq. (16) from V_{k+1} (`v_next`) and g (`costs`). `stage` is accepted for
+    /// the signature both solvers share; the game stage is deterministic and does not depend
+    /// on it. Returns the dict of `StochasticSolver.stage`: values (V_k, f32 (N,)), actions (the
+    /// UAV's command index, u8 (N,), MIXED where mixed), simd, lookups (0), items (states
+    /// solved), max_gap (the largest value gap of the mixed games) and tables: target_pure (u8
+    /// (N,), MIXED where mixed), mixed_states (u32 (M,)), uav_mixed ((M, |C|) f32 over C),
+    /// target_mixed ((M, MAX_TARGET_ACTIONS) f32 over the slots of D(v)).
+    #[pyo3(signature = (stage, costs, v_next, *, simd="auto", threads=None))]
+    fn stage<'py>(
+        &self,
+        py: Python<'py>,
+        stage: usize,
+        costs: PyReadonlyArray1<f32>,
+        v_next: PyReadonlyArray1<f32>,
+        simd: &str,
+        threads: Option<usize>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let _ = stage; // deterministic: the same for every stage number
+        let path = SimdPath::from_name(simd)?;
+        let (g, v) = (costs.as_slice()?, v_next.as_slice()?);
+        let p = &self.inner;
+        let out = py.detach(|| with_threads(threads, || p.stage(g, v, path)))??;
+        stage_dict(py, out)
+    }
+}
+
+/// Solves zero-sum matrix games exactly (minimizer on rows): `games` is (B, m, n) with m ≤ 3,
+/// n ≤ 9. Returns (value (B,), lower_value (B,), row (B, m), col (B, n), pure (B,)).
+#[pyfunction]
+#[allow(clippy::type_complexity)]
+fn matrix_games<'py>(
+    py: Python<'py>,
+    games: PyReadonlyArray3<f64>,
+) -> PyResult<(
+    Arr1<'py>,
+    Arr1<'py>,
+    Arr2<'py>,
+    Arr2<'py>,
+    Bound<'py, PyArray1<bool>>,
+)> {
+    let a = games.as_array();
+    let (b, m, n) = a.dim();
+    let flat: Vec<f64> = a.iter().copied().collect();
+    let out = py.detach(|| matrix_game::solve_batch(&flat, [b, m, n]))?;
+    Ok((
+        array1(py, out.value),
+        array1(py, out.lower_value),
+        matrix(py, b, m, out.row)?,
+        matrix(py, b, n, out.col)?,
+        out.pure.into_pyarray(py),
+    ))
+}
+
+/// Names of the kernel paths this CPU supports, best first.
+#[pyfunction]
+fn simd_paths() -> Vec<&'static str> {
+    SimdPath::available_names()
+}
+
+/// Adds this module's functions, classes and constants to `_core`.
+pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<PyStochasticSolver>()?;
+    m.add_class::<PyGameSolver>()?;
+    m.add_function(wrap_pyfunction!(matrix_games, m)?)?;
+    m.add_function(wrap_pyfunction!(simd_paths, m)?)?;
+    m.add("SAMPLE_BLOCK", crate::solve::stochastic::SAMPLE_BLOCK)?;
+    m.add("WARP_FRAC_BITS", crate::solve::kernel::FRAC_BITS)?;
+    m.add("MIXED", crate::solve::MIXED)?;
+    // |D(v)| ≤ 9: the columns of a game, the row length of `target_mixed`.
+    m.add("MAX_TARGET_ACTIONS", MAX_COLS)?;
+    m.add(
+        "SIMD_PATHS",
+        pyo3::types::PyTuple::new(m.py(), SimdPath::NAMES)?,
+    )?;
+    Ok(())
+}
