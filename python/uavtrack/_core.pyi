@@ -1,54 +1,114 @@
-"""Type stub of the compiled extension ``uavtrack._core`` (kept by hand; see src/python.rs)."""
+"""Type stub of the compiled extension ``uavtrack._core`` (kept by hand; the bindings are in
+src/python/). Checked against the built extension by ``python -m mypy.stubtest uavtrack._core``.
 
+The underscore names (``_StageResult``, ``_GameTables``, ...) exist only here, for type
+checking: import them under ``if TYPE_CHECKING:``.
+"""
+
+from collections.abc import Sequence
 from os import PathLike
+from typing import Final, NotRequired, TypeAlias, TypedDict, final
 
 import numpy as np
 from numpy.typing import NDArray
 
-F64 = NDArray[np.float64]
+_F64: TypeAlias = NDArray[np.float64]
+_F32: TypeAlias = NDArray[np.float32]
+_U8: TypeAlias = NDArray[np.uint8]
+_U32: TypeAlias = NDArray[np.uint32]
 
-__version__: str
+__all__ = [
+    "MAX_COMMANDS",
+    "MAX_TARGET_ACTIONS",
+    "MIXED",
+    "PROB_BITS",
+    "SAMPLE_BLOCK",
+    "SIMD_PATHS",
+    "WARP_FRAC_BITS",
+    "GameSolver",
+    "PolicyBinary",
+    "RollLibrary",
+    "StochasticSolver",
+    "__version__",
+    "apparent_target",
+    "azimuth_penalty",
+    "cost_terms",
+    "encode_policy",
+    "line_of_sight",
+    "matrix_games",
+    "quantize",
+    "relative_state",
+    "sample_target",
+    "simd_paths",
+    "target_action_set",
+    "target_step",
+    "turn_rate_std",
+    "uav_action_set",
+    "uav_step",
+]
 
-def relative_state(uav: F64, target: F64) -> F64: ...
-def apparent_target(psi: F64, v: F64, wind: tuple[float, float]) -> tuple[F64, F64]: ...
-def line_of_sight(zeta: F64, altitude: float) -> tuple[F64, F64, F64]: ...
-def cost_terms(zeta: F64, cost: dict[str, float]) -> F64: ...
+__version__: Final[str]
+
+# -- constants ------------------------------------------------------------------------------
+
+SAMPLE_BLOCK: Final[int]
+"""Samples summed in f32 before each f64 flush of the stochastic stage (64)."""
+WARP_FRAC_BITS: Final[int]
+"""Fractional bits of the fixed-point warps of ``StochasticSolver.item_samples`` (14)."""
+MIXED: Final[int]
+"""The action code of a mixed state in pure-action tables (255)."""
+MAX_TARGET_ACTIONS: Final[int]
+"""The most target actions |D(v)| (9): the row length of a game stage's ``target_mixed``."""
+SIMD_PATHS: Final[tuple[str, ...]]
+"""Every kernel-path name ``simd=`` accepts: ("auto", "avx512", "avx2", "scalar")."""
+MAX_COMMANDS: Final[int]
+"""The largest roll set |C| of a policy binary (15)."""
+PROB_BITS: Final[int]
+"""Bits of the policy binary's probability unit: mixed probabilities are multiples of
+2**-PROB_BITS (15)."""
+
+# -- models ---------------------------------------------------------------------------------
+
+def relative_state(uav: _F64, target: _F64) -> _F64: ...
+def apparent_target(psi: _F64, v: _F64, wind: tuple[float, float]) -> tuple[_F64, _F64]: ...
+def line_of_sight(zeta: _F64, altitude: float) -> tuple[_F64, _F64, _F64]: ...
+def cost_terms(zeta: _F64, cost: dict[str, float]) -> _F64: ...
 def azimuth_penalty(
-    azimuth: F64, azimuth_lo: float, azimuth_hi: float, lambda1: float
-) -> F64: ...
+    azimuth: _F64, azimuth_lo: float, azimuth_hi: float, lambda1: float
+) -> _F64: ...
 def uav_step(
-    states: F64,
-    commands: F64,
+    states: _F64,
+    commands: _F64,
     *,
     airspeed: float,
     gravity: float,
     roll_rate: float,
     period: float,
-) -> F64: ...
-def uav_action_set(roll: float, commands: list[float], delta: float) -> list[float]: ...
+) -> _F64: ...
+def uav_action_set(roll: float, commands: Sequence[float], delta: float) -> list[float]: ...
 def target_step(
-    states: F64, omega: F64, accel: F64, *, period: float, max_speed: float
-) -> F64: ...
+    states: _F64, omega: _F64, accel: _F64, *, period: float, max_speed: float
+) -> _F64: ...
 def target_action_set(
     v: float, *, max_speed: float, max_accel: float, max_turn_rate: float
-) -> F64: ...
-def turn_rate_std(nu: F64, params: dict[str, float]) -> F64: ...
+) -> _F64: ...
+def turn_rate_std(nu: _F64, params: dict[str, float]) -> _F64: ...
 def sample_target(
-    speeds: F64,
+    speeds: _F64,
     params: dict[str, float],
     *,
     period: float,
     seed: int,
     threads: int | None = None,
-) -> dict[str, F64]: ...
+) -> dict[str, _F64]: ...
 def quantize(
-    zeta: F64, axes: list[tuple[float, float, int, bool]]
+    zeta: _F64, axes: Sequence[tuple[float, float, int, bool]]
 ) -> tuple[NDArray[np.int64], NDArray[np.bool_]]: ...
-
+@final
 class RollLibrary:
     @staticmethod
     def generate(
-        commands: list[float],
+        commands: Sequence[float],
         *,
         delta: float,
         period: float,
@@ -63,8 +123,12 @@ class RollLibrary:
     ) -> RollLibrary: ...
     @staticmethod
     def from_csv(
-        path: str | PathLike[str], commands: list[float], *, delta: float, period: float,
-        dt: float
+        path: str | PathLike[str],
+        commands: Sequence[float],
+        *,
+        delta: float,
+        period: float,
+        dt: float,
     ) -> RollLibrary: ...
     @property
     def commands(self) -> list[float]: ...
@@ -72,7 +136,7 @@ class RollLibrary:
     def dt(self) -> float: ...
     @property
     def steps(self) -> int: ...
-    def trajectories(self, roll_index: int, command_index: int) -> F64: ...
+    def trajectories(self, roll_index: int, command_index: int) -> _F64: ...
     def sample(
         self,
         roll_index: int,
@@ -84,17 +148,61 @@ class RollLibrary:
         gravity: float,
         seed: int,
         threads: int | None = None,
-    ) -> dict[str, F64]: ...
+    ) -> dict[str, _F64]: ...
 
-SAMPLE_BLOCK: int
-WARP_FRAC_BITS: int
+# -- solvers --------------------------------------------------------------------------------
+
+class _GameTables(TypedDict):
+    """The rest of a game stage's equilibrium (M mixed states)."""
+
+    target_pure: _U8
+    """(N,) the target's slot in D(v) where its strategy is pure, MIXED where mixed."""
+    mixed_states: _U32
+    """(M,) increasing flat indices of the mixed states."""
+    uav_mixed: _F32
+    """(M, |C|) γ over C at each mixed state."""
+    target_mixed: _F32
+    """(M, MAX_TARGET_ACTIONS) κ over the slots of D(v) at each mixed state."""
+
+class _StageResult(TypedDict):
+    """What both solvers' ``stage`` return."""
+
+    values: _F32
+    """(N,) V_k."""
+    actions: _U8
+    """(N,) the UAV's command index, MIXED where γ* is mixed."""
+    simd: str
+    """The kernel path that ran."""
+    lookups: int
+    """μ*: state-samples looked up; γ*: 0."""
+    items: int
+    """μ*: (slice, command) items; γ*: states solved."""
+    max_gap: float
+    """γ*: the largest value gap of the mixed games; μ*: 0.0."""
+    tables: _GameTables | None
+    """γ*: the rest of the equilibrium; μ*: None."""
+
+class _ItemSamples(TypedDict):
+    """The ordered samples of one (slice, command) item of the stochastic stage."""
+
+    next_slice: _U32
+    warp: NDArray[np.int32]
+    """(n, 6): a11, a12, b1, a21, a22, b2 in fixed point (WARP_FRAC_BITS)."""
+    uav_dx: _F64
+    uav_dy: _F64
+    uav_dpsi: _F64
+    uav_roll_end: _F64
+    target_dx: _F64
+    target_dy: _F64
+    target_dpsi: _F64
+    target_v_next: _F64
 
 def simd_paths() -> list[str]: ...
-
+@final
 class StochasticSolver:
-    def __init__(
-        self,
-        axes: list[tuple[float, float, int, bool]],
+    def __new__(
+        cls,
+        axes: Sequence[tuple[float, float, int, bool]],
         *,
         cost: dict[str, float],
         uav: dict[str, float],
@@ -104,45 +212,99 @@ class StochasticSolver:
         period: float,
         samples: int,
         seed: int,
-    ) -> None: ...
+    ) -> StochasticSolver: ...
     @property
     def n_states(self) -> int: ...
-    def costs(self, threads: int | None) -> NDArray[np.float32]: ...
+    def costs(self, threads: int | None) -> _F32: ...
     def actions(self, roll_index: int) -> list[int]: ...
     def stage(
         self,
         stage: int,
-        costs: NDArray[np.float32],
-        v_next: NDArray[np.float32],
+        costs: _F32,
+        v_next: _F32,
         *,
         simd: str = "auto",
         threads: int | None = None,
-    ) -> tuple[NDArray[np.float32], NDArray[np.uint8], dict[str, int | str]]: ...
+    ) -> _StageResult: ...
     def item_samples(
         self, stage: int, i3: int, i4: int, i5: int, command: int
-    ) -> dict[str, NDArray[np.generic]]: ...
+    ) -> _ItemSamples: ...
 
+@final
 class GameSolver:
-    def __init__(
-        self,
-        axes: list[tuple[float, float, int, bool]],
+    def __new__(
+        cls,
+        axes: Sequence[tuple[float, float, int, bool]],
         *,
         cost: dict[str, float],
         uav: dict[str, float],
         target: dict[str, float],
         roll_step: float,
         period: float,
-    ) -> None: ...
-    def costs(self, threads: int | None) -> NDArray[np.float32]: ...
+    ) -> GameSolver: ...
+    def costs(self, threads: int | None) -> _F32: ...
     def stage(
         self,
-        costs: NDArray[np.float32],
-        v_next: NDArray[np.float32],
+        stage: int,
+        costs: _F32,
+        v_next: _F32,
         *,
         simd: str = "auto",
         threads: int | None = None,
-    ) -> dict[str, NDArray[np.generic] | float | str]: ...
+    ) -> _StageResult:
+        """``stage`` is accepted for the signature both solvers share; the game stage does not
+        depend on it."""
 
 def matrix_games(
-    games: NDArray[np.float64],
-) -> tuple[F64, F64, F64, F64, NDArray[np.bool_]]: ...
+    games: _F64,
+) -> tuple[_F64, _F64, _F64, _F64, NDArray[np.bool_]]: ...
+
+# -- policy binary --------------------------------------------------------------------------
+
+class _EncodeStage(TypedDict):
+    """One stage of ``encode_policy``'s ``stages``."""
+
+    stage: int
+    actions: _U8
+    """(N,) command index per state, MIXED where mixed."""
+    mixed_states: _U32
+    """(M,) increasing flat indices: exactly the states whose action is MIXED."""
+    mixed_probs: _F32
+    """(M, |C|) distributions over C."""
+    values: NotRequired[_F32 | None]
+    """(N,) V_k, or None (or absent) to store no values."""
+
+class _SizeReport(TypedDict):
+    bytes: int
+    n_states: int
+    n_stages: int
+    bits_per_state: float
+    ratio: float
+    checkpoint_rows: int
+    length_k: int
+
+def encode_policy(
+    axes: Sequence[tuple[float, float, int, bool]],
+    commands: Sequence[float],
+    stages: Sequence[_EncodeStage],
+    *,
+    checkpoint_rows: int | None = None,
+    length_k: int | None = None,
+) -> tuple[bytes, _SizeReport]: ...
+@final
+class PolicyBinary:
+    """Raises ``uavtrack.exceptions.PolicyFormatError`` for bytes the reader refuses (and for
+    lookups it cannot answer)."""
+
+    def __new__(cls, data: bytes) -> PolicyBinary: ...
+    @property
+    def n_states(self) -> int: ...
+    @property
+    def stages(self) -> list[int]: ...
+    @property
+    def commands(self) -> list[float]: ...
+    @property
+    def has_mixed(self) -> bool: ...
+    def lookup_flat(self, flat: _U32, slot: int = 0) -> tuple[_U8, _F32]: ...
+    def lookup(self, zeta: _F64, slot: int = 0) -> tuple[_U8, _F32]: ...
+    def values(self, flat: _U32, slot: int = 0) -> _F32: ...
