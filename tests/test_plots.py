@@ -24,8 +24,8 @@ def quick(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     gamma = uavtrack.solve(uavtrack.load_preset("quick-game"), progress=False)
     mu.save(d / "mu.npz")
     gamma.save(d / "gamma.npz")
-    tr = sim.simulate(mu, targets.StochasticTarget(), sim.Scenario(duration=60.0, warmup=0.0),
-                      seed=1)
+    tr = sim.simulate(mu, targets.StochasticTarget(),
+                      scenario=sim.Scenario(duration=60.0, warmup=0.0), seed=1)
     tr.to_csv(d / "run.csv")
     return {"dir": d, "mu": d / "mu.npz", "gamma": d / "gamma.npz", "run": d / "run.csv"}
 
@@ -69,7 +69,7 @@ def test_python_api_and_formats(quick: dict[str, Path], tmp_path: Path) -> None:
     assert "quick-game" in fig.axes[0].get_title() and "ζ5 = 8 m/s" in fig.axes[0].get_title()
     cfg = uavtrack.load_preset("quick-stochastic")
     tr = sim.simulate(uavtrack.load_policy(quick["mu"]), targets.StochasticTarget(),
-                      sim.Scenario(duration=10.0, warmup=0.0), seed=2)
+                      scenario=sim.Scenario(duration=10.0, warmup=0.0), seed=2)
     for fig in (plots.trajectory(tr), plots.geometry(tr, cfg), plots.roll(tr)):
         assert fig.get_size_inches().tolist() == list(plots.DEFAULT_SIZE)
     for suffix, magic in ((".svg", b"<?xml"), (".pdf", b"%PDF")):

@@ -2,7 +2,7 @@
 
 :func:`evaluate` flies every controller on the same runs (run r of the seed gives every
 controller and every wind the same target track, start and disturbances: common random
-numbers) for each steady wind speed, and collects the statistics of :mod:`uavtrack.metrics`
+numbers) for each steady wind speed, and collects the statistics of :mod:`uavtrack.sim.metrics`
 over the window after the warm-up. :class:`Evaluation` prints them as a Table 7-style table
 (statistics × controllers, at the first wind speed) and Tables 8/9-style tables (statistics ×
 wind speeds, one per controller), every entry the mean ± the standard deviation over runs, and
@@ -24,7 +24,6 @@ from uavtrack import _core
 from uavtrack._utils.format import fmt_stat, text_table
 from uavtrack._utils.io import write_atomic
 from uavtrack._utils.progress import Progress
-from uavtrack.config import DEFAULT_PRESET, load_preset
 from uavtrack.policy import Policy
 from uavtrack.sim import (
     STATISTICS,
@@ -35,6 +34,7 @@ from uavtrack.sim import (
     TargetModel,
     aggregate,
     as_controller,
+    default_commands_deg,
     roll_share_key,
     simulate_batch,
 )
@@ -135,7 +135,7 @@ class Evaluation:
 
     @property
     def statistics(self) -> tuple[Statistic, ...]:
-        """The table rows: :data:`uavtrack.metrics.STATISTICS` and the roll-command shares."""
+        """The table rows: :data:`uavtrack.sim.metrics.STATISTICS` and the roll-command shares."""
         return STATISTICS + _roll_stats(self.commands_deg)
 
     def runs_of(self, controller: str, wind: float) -> list[Metrics]:
@@ -288,7 +288,7 @@ def evaluate(
     world = sc.config or next((c.config for c in ctrls if c.config is not None), None)
     if world is not None and sc.config is None:
         sc = sc.with_(config=world)
-    commands = (world or load_preset(DEFAULT_PRESET)).uav.roll_commands_deg
+    commands = world.uav.roll_commands_deg if world is not None else default_commands_deg()
     a = math.radians(wind_direction_deg)
     labels = _labels(ctrls)
     # Batches of (wind, run) pairs, vectorized; every pair draws from its run's streams.
@@ -310,7 +310,7 @@ def evaluate(
             def tick(f: float, done: int = done, n: int = len(batch), label: str = label) -> None:
                 bar.update((done + f * n) / total, label)
 
-            trajs = simulate_batch(ctrl, target, sc, seed=seed, runs=[r for _, r in batch],
+            trajs = simulate_batch(ctrl, target, scenario=sc, seed=seed, runs=[r for _, r in batch],
                                    winds=wind_rows, progress=tick)
             for (w, r), tr in zip(batch, trajs, strict=True):
                 ev.records.append(RunRecord(label, w, r, tr.metrics()))

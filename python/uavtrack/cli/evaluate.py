@@ -28,7 +28,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from uavtrack import sim
     from uavtrack._utils.progress import Progress
-    from uavtrack.config import DEFAULT_PRESET, load_preset
     from uavtrack.evaluate import evaluate
     from uavtrack.policy import load_policy
 
@@ -65,9 +64,9 @@ def run(args: argparse.Namespace) -> int:
         a = math.radians(args.wind_direction)
         w0 = args.wind[0] if args.wind else 0.0
         first = _sim.scenario(args, (w0 * math.cos(a), w0 * math.sin(a)))
-        runs = {label: sim.simulate(c, target, first, seed=args.seed)
+        runs = {label: sim.simulate(c, target, scenario=first, seed=args.seed)
                 for label, c in zip(ev.controllers, ctrls, strict=True)}
-        world = policies[0].config if policies else load_preset(DEFAULT_PRESET)
+        world = sim.world_config(ctrls[0], first)
         path = write_report(args.report, ev, controllers=ctrls, runs=runs, config=world,
                             argv=args.argv)
         print(f"wrote {path}")

@@ -38,7 +38,7 @@ def run(args: argparse.Namespace) -> int:
     ctrl = policies[0] if policies else _sim.baseline(args.baseline, args,
                                                       _sim.standoff(args.standoff))
     bar = Progress("simulate", not args.no_progress)
-    traj = sim.simulate(ctrl, target, scenario, seed=args.seed, run=args.run,
+    traj = sim.simulate(ctrl, target, scenario=scenario, seed=args.seed, run=args.run,
                         progress=bar.update)
     bar.finish()
     traj.to_csv(out)

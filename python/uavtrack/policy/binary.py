@@ -20,7 +20,7 @@ __all__ = ["FORMATS", "PROB_UNIT", "ExportReport", "encode", "export_policy", "o
 
 FORMATS = ("bin", "npz")
 """Accepted export formats."""
-PROB_UNIT = 2.0 ** -getattr(_core, "PROB_BITS", 15)  # FIXME(restructure): _core.PROB_BITS
+PROB_UNIT = 2.0**-_core.PROB_BITS
 """Quantization unit of mixed probabilities in the binary (the error bound per entry)."""
 
 

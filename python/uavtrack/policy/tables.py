@@ -41,9 +41,9 @@ class SolveReport:
         return self.lookups / self.wall_seconds if self.wall_seconds > 0 else float("nan")
 
 
-MIXED: int = getattr(_core, "MIXED", 255)  # FIXME(restructure): _core.MIXED once rebuilt
+MIXED: int = _core.MIXED
 """Entry of the pure-action tables of a game policy where the equilibrium is mixed."""
-MAX_TARGET_ACTIONS: int = getattr(_core, "MAX_TARGET_ACTIONS", 9)  # FIXME(restructure)
+MAX_TARGET_ACTIONS: int = _core.MAX_TARGET_ACTIONS
 """Slots of the target's action set D(v) (eqs 5–7): at most 9 pairs."""
 
 
