@@ -5,7 +5,6 @@ from __future__ import annotations
 import subprocess
 import sys
 import tomllib
-import types
 from pathlib import Path
 from typing import Any
 

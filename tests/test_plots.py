@@ -10,8 +10,8 @@ from matplotlib.image import imread
 
 import uavtrack
 from uavtrack import plots, sim
-from uavtrack.sim import targets
 from uavtrack.cli import main
+from uavtrack.sim import targets
 
 DATA = Path(__file__).parent / "data"
 SIZE = (660, 840)  # rows, columns of a 7 × 5.5 in figure at 120 dpi

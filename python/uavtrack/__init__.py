@@ -25,6 +25,7 @@ __all__ = [
     "ConfigError",
     "Policy",
     "PolicyFileError",
+    "PolicyFormatError",
     "__version__",
     "load_config",
     "load_policy",
