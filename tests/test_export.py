@@ -13,6 +13,7 @@ import uavtrack
 from quick import QUICK, QUICK_GAME
 from uavtrack import _core
 from uavtrack.cli import main
+from uavtrack.exceptions import PolicyFileError, PolicyFormatError
 from uavtrack.policy import MIXED, PROB_UNIT, export_policy, open_binary
 from uavtrack.verify import check_binary
 
@@ -88,6 +89,17 @@ def test_damaged_binaries_are_refused_or_detected(mu: uavtrack.Policy, tmp_path:
     for n in (0, 7, 40, len(good) // 2, len(good) - 1):
         with pytest.raises(ValueError, match="policy binary"):
             _core.PolicyBinary(good[:n])
+    # The reader's errors arrive as PolicyFormatError (a PolicyFileError, a ValueError) that
+    # names the reader's error kind; open_binary adds the file's path.
+    with pytest.raises(PolicyFormatError, match="policy binary: file truncated") as e:
+        _core.PolicyBinary(good[:7])
+    assert e.value.kind == "Truncated" and isinstance(e.value, PolicyFileError)
+    (tmp_path / "cut.bin").write_bytes(good[:-1])
+    with pytest.raises(PolicyFormatError, match=r"cut\.bin: policy binary") as e:
+        open_binary(tmp_path / "cut.bin")
+    assert e.value.kind in ("Truncated", "Checksum")
+    with pytest.raises(PolicyFileError, match="cannot read policy binary"):
+        open_binary(tmp_path / "missing.bin")
     rng = np.random.default_rng(0)
     for pos in rng.integers(0, len(good), 40):
         bad = bytearray(good)

@@ -12,6 +12,7 @@ import pytest
 
 import uavtrack
 from uavtrack import model
+from uavtrack._utils.io import FILE_MODE, _umask
 
 CFG = uavtrack.load_preset("quick-stochastic").with_overrides({"solver": {"horizon": 4}})
 
@@ -194,3 +195,15 @@ def test_cli_solve_writes_a_loadable_policy(tmp_path: Path, capsys: pytest.Captu
     assert main(["solve", "--preset", "quick-stochastic", "--config", str(cfg), "-o",
                  str(tmp_path / "g.npz")]) == 2
     assert not (tmp_path / "g.npz").exists()
+
+
+def test_short_repr_and_game_meta_survive_a_file(gamma: uavtrack.Policy, tmp_path: Path) -> None:
+    text = repr(gamma)
+    assert text.startswith("Policy(γ*, config='quick-game'") and len(text) < 200
+    assert "states=138,720" in text and "array" not in text
+    gap = gamma.meta["max_value_gap"]
+    assert isinstance(gap, float) and 0.0 <= gap < 1e-6
+    back = uavtrack.load_policy(gamma.save(tmp_path / "g.npz"))
+    assert back.meta["max_value_gap"] == gap
+    assert (tmp_path / "g.npz").stat().st_mode & 0o777 == FILE_MODE & ~_umask()
+
