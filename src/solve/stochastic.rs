@@ -272,7 +272,7 @@ impl StochasticProblem {
     }
 
     /// The samples of item (stage, slice (i3, i4, i5), command) with their raw transitions,
-    /// after checking that the slice lies in the grid and the command in U(C[i4]).
+    /// after checking that the slice lies in the grid and the command in U(C\[i4\]).
     pub fn item_detail(&self, stage: usize, idx: [usize; 3], command: usize) -> Result<ItemDetail> {
         let [i3, i4, i5] = idx;
         let ax = &self.grid.axes;

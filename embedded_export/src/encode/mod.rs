@@ -9,7 +9,8 @@
 //! and scale (error ≤ scale/2).
 //!
 //! The encoder runs on the host, with `alloc` (its output and working buffers), never on the
-//! flight computer; it keeps the reader's lints (no indexing, no panics).
+//! flight computer. It keeps the reader's lints (no indexing, `unwrap`, `expect` or `panic!`);
+//! its one `assert!` states the segment bound that the validation of R guarantees.
 
 mod codec;
 mod error;
