@@ -151,20 +151,16 @@ mod tests {
     use crate::solve::game::MIXED;
     use uavtrack_policy::Action;
 
-    /// SplitMix64.
-    struct Mix(u64);
+    /// Uniform draws in [0, 1) from the crate's seeded streams.
+    struct Mix(crate::rng::StreamRng);
 
     impl Mix {
-        fn next(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
+        fn new(seed: u64) -> Self {
+            Mix(crate::rng::rng_for(seed, &[]))
         }
 
         fn unit(&mut self) -> f64 {
-            (self.next() >> 11) as f64 / (1u64 << 53) as f64
+            rand::Rng::random::<f64>(&mut self.0)
         }
     }
 
@@ -212,7 +208,7 @@ mod tests {
     fn continuous_states_quantize_like_the_grid() {
         // Paper-size position and heading axes (fewer rows: a debug build looks up slowly).
         let g = grid([127, 33, 24, 5, 3]);
-        let mut rng = Mix(9);
+        let mut rng = Mix::new(9);
         let actions = table(&g, 5, &mut rng);
         let stages = [EncodeStage {
             stage: 0,
@@ -265,7 +261,7 @@ mod tests {
     #[test]
     fn binaries_decode_in_batches() {
         let g = grid([6, 3, 2, 3, 1]);
-        let mut actions = table(&g, 3, &mut Mix(1));
+        let mut actions = table(&g, 3, &mut Mix::new(1));
         actions[4] = MIXED;
         let values: Vec<f32> = (0..g.len()).map(|i| i as f32).collect();
         let stages = [EncodeStage {
