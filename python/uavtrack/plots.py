@@ -38,18 +38,21 @@ from uavtrack._utils.checks import SEED_BOUND
 from uavtrack._utils.format import fmt_g
 from uavtrack._utils.io import write_atomic
 from uavtrack.config import Config
+from uavtrack.sim import default_commands_deg
 
 if TYPE_CHECKING:
     from uavtrack.policy import Policy
     from uavtrack.sim import Trajectory
 
 __all__ = [
-    "COMMAND_COLORS",
     "DEFAULT_DPI",
     "DEFAULT_SIZE",
     "FORMATS",
+    "LEFT_COLORS",
+    "LEVEL_COLOR",
     "MIXED_COLOR",
-    "command_color",
+    "RIGHT_COLORS",
+    "command_colors",
     "cost",
     "geometry",
     "load_run",
@@ -70,10 +73,12 @@ DEFAULT_DPI = 120
 FORMATS: dict[str, str] = {".png": "png", ".svg": "svg", ".pdf": "pdf"}
 """Accepted file suffixes of :func:`save` and their formats."""
 
-COMMAND_COLORS: dict[float, str] = {
-    -30.0: "#08519c", -15.0: "#6baed6", 0.0: "#d9d9d9", 15.0: "#fb6a4a", 30.0: "#a50f15",
-}
-"""Fixed colour of each roll command of C (deg): blues left, reds right, grey level."""
+LEFT_COLORS: tuple[str, ...] = ("#08519c", "#6baed6")
+"""Colours of the left (negative) roll commands of C, the steepest first: blues."""
+RIGHT_COLORS: tuple[str, ...] = ("#a50f15", "#fb6a4a")
+"""Colours of the right (positive) roll commands of C, the steepest first: reds."""
+LEVEL_COLOR = "#d9d9d9"
+"""Colour of wings level (0°)."""
 MIXED_COLOR = "#ffd92f"
 """Colour of a game policy's mixed states (also hatched)."""
 
@@ -81,14 +86,25 @@ UAV_COLOR = "#1f77b4"
 TARGET_COLOR = "#d62728"
 
 
-def command_color(deg: float) -> str:
-    """The colour of roll command ``deg`` (:data:`COMMAND_COLORS`; others from a colormap)."""
-    key = round(float(deg), 6)
-    if key in COMMAND_COLORS:
-        return COMMAND_COLORS[key]
+def command_colors(commands_deg: Sequence[float]) -> dict[float, str]:
+    """A colour per roll command of C (deg): grey level; on each side the steepest bank the
+    first colour of :data:`LEFT_COLORS` / :data:`RIGHT_COLORS`, the next the second. A side
+    with more commands than colours takes them all from the coolwarm colormap."""
+    left = sorted(c for c in commands_deg if c < 0)
+    right = sorted((c for c in commands_deg if c > 0), reverse=True)
+    out = {float(c): LEVEL_COLOR for c in commands_deg if c == 0}
+    for side, palette in ((left, LEFT_COLORS), (right, RIGHT_COLORS)):
+        if len(side) <= len(palette):
+            out |= {float(c): col for c, col in zip(side, palette, strict=False)}
+        else:
+            out |= {float(c): _colormap(c) for c in side}
+    return out
+
+
+def _colormap(deg: float) -> str:
     from matplotlib import colormaps
 
-    x = min(max((key + 45.0) / 90.0, 0.0), 1.0)
+    x = min(max((float(deg) + 45.0) / 90.0, 0.0), 1.0)
     rgba = colormaps["coolwarm"](x)
     return "#" + "".join(f"{round(255 * c):02x}" for c in rgba[:3])
 
@@ -178,7 +194,7 @@ def surface(policy: Policy, slice_: Sequence[float] = (0.0, 0.0, 8.0), *,
             stage: int = 0) -> Figure:
     """The control surface of ``policy`` at stage ``stage`` on the (ζ1, ζ2) plane at the slice
     (ζ3 deg, ζ4 deg, ζ5 m/s), snapped by :func:`snap_slice`: one colour per roll command
-    (:data:`COMMAND_COLORS`); a game policy's mixed states in :data:`MIXED_COLOR`, hatched."""
+    (:func:`command_colors`); a game policy's mixed states in :data:`MIXED_COLOR`, hatched."""
     cfg = policy.config
     z3, z4, z5 = snap_slice(cfg, slice_)
     pos = cfg.axes()[0]
@@ -199,7 +215,8 @@ def surface(policy: Policy, slice_: Sequence[float] = (0.0, 0.0, 8.0), *,
         cat = np.abs(r[:, None] - policy.commands[None, :]).argmin(axis=1)
         symbol = rf"$\mu^*_{{{stage}}}$"
     cat = cat.reshape(z1.shape)
-    colors = [command_color(c) for c in commands_deg] + [MIXED_COLOR]
+    palette = command_colors(commands_deg)
+    colors = [palette[c] for c in commands_deg] + [MIXED_COLOR]
     cmap = ListedColormap(colors)
     norm = BoundaryNorm(np.arange(-0.5, nc + 1.5), cmap.N)
     edges = np.concatenate([xs - pos.step / 2, [xs[-1] + pos.step / 2]])
@@ -219,7 +236,7 @@ def surface(policy: Policy, slice_: Sequence[float] = (0.0, 0.0, 8.0), *,
     ax.set_ylim(edges[0], edges[-1])
     ax.set_xlabel("ζ1, UAV ahead of the target (m)")
     ax.set_ylabel("ζ2, UAV to the target's left (m)")
-    handles = [Patch(facecolor=command_color(c), edgecolor="black", label=f"{c:+g}°" if c else "0°")
+    handles = [Patch(facecolor=palette[c], edgecolor="black", label=f"{c:+g}°" if c else "0°")
                for c in commands_deg]
     if policy.is_game:
         handles.append(Patch(facecolor=MIXED_COLOR, edgecolor="black", hatch="///",
@@ -343,8 +360,9 @@ def roll(run: Any, *, title: str | None = None) -> Figure:
         ax.plot(t, np.degrees(c["uav_phi"]), color="0.6", lw=0.8, label="roll φ")
     ax.plot(t, c["roll_command_deg"], color=UAV_COLOR, lw=1.4, drawstyle="steps-post",
             label="roll command r")
+    known = run.commands_deg if hasattr(run, "commands_deg") else default_commands_deg()
     cmds = sorted({round(float(v), 6) for v in c["roll_command_deg"]} |
-                  set(COMMAND_COLORS))
+                  {round(float(v), 6) for v in known})
     ax.set_yticks(cmds)
     ax.set_ylabel("roll (deg)")
     ax.set_xlabel("time t (s)")
