@@ -88,6 +88,52 @@ def test_standoff_sweep_picks_the_lowest_mean_cost() -> None:
         standoff_sweep(radii=(), runs=1)
 
 
+def test_baseline_and_sweep_arguments_name_the_argument_and_unit() -> None:
+    cases = [
+        (lambda: LGVF(max_roll_deg=95.0),
+         "max_roll_deg = 95.0: expected a finite number in (0, 90) (deg)"),
+        (lambda: LGVF(gain=0), "gain = 0: expected a finite number > 0 (1/s)"),
+        (lambda: LGVF(period=float("nan")), "period = nan: expected a finite number > 0 (s)"),
+        (lambda: LGVF(max_roll_rate_deg=-5),
+         "max_roll_rate_deg = -5: expected a finite number > 0 (deg/s)"),
+        (lambda: ConstantBank(-90), "bank_deg = -90: expected a finite number in (-90, 90) (deg)"),
+        (lambda: ConstantBank(period=0), "period = 0: expected a finite number > 0 (s)"),
+        (lambda: standoff_sweep(radii=(100.0, -50.0)),
+         "radii = (100.0, -50.0): expected a non-empty list of finite numbers > 0 (m)"),
+        (lambda: standoff_sweep(runs=1.5), "runs = 1.5: expected an integer >= 1"),
+        (lambda: standoff_sweep(minutes=-1), "minutes = -1: expected a finite number > 0 (min)"),
+        (lambda: standoff_sweep(seed=-1), "seed = -1: expected an integer in [0, 2**64)"),
+    ]
+    for make, message in cases:
+        with pytest.raises(ValueError) as err:
+            make()
+        assert str(err.value) == message
+    # Converted once: ints become floats, the name and description unchanged.
+    assert LGVF(120).standoff == 120.0 and LGVF(120).name == "LGVF 120 m"
+    assert ConstantBank(-15).name == "orbit -15°" and ConstantBank(-15).period == 2.0
+
+
+def test_evaluate_arguments_name_the_argument_and_unit() -> None:
+    lgvf = LGVF()
+    cases = [
+        ({"winds": (3.0, -1.0)},
+         "winds = (3.0, -1.0): expected a non-empty list of finite numbers >= 0 (m/s)"),
+        ({"winds": [float("nan")]},
+         "winds = [nan]: expected a non-empty list of finite numbers >= 0 (m/s)"),
+        ({"winds": ()}, "winds = (): expected a non-empty list of finite numbers >= 0 (m/s)"),
+        ({"wind_direction_deg": float("inf")},
+         "wind_direction_deg = inf: expected a finite number (deg)"),
+        ({"minutes": 0}, "minutes = 0: expected a finite number > 0 (min)"),
+        ({"runs": True}, "runs = True: expected an integer >= 1"),
+        ({"batch_size": 0}, "batch_size = 0: expected an integer >= 1 (runs)"),
+        ({"seed": 2**64}, "seed = 18446744073709551616: expected an integer in [0, 2**64)"),
+    ]
+    for kwargs, message in cases:
+        with pytest.raises(ValueError) as err:
+            evaluate([lgvf], Still(), **kwargs)
+        assert str(err.value) == message
+
+
 def test_evaluate_tables_and_files(tmp_path: Path, mu: uavtrack.Policy,
                                    gamma: uavtrack.Policy) -> None:
     sc = sim.Scenario(duration=90.0, warmup=30.0)

@@ -95,6 +95,24 @@ def test_bad_input(change: dict, message: str) -> None:
         compute_metrics(**args, window=window)
 
 
+def test_argument_specs() -> None:
+    args = {"t": T, "azimuth": np.radians(AZ_DEG), "rho": RHO, "g": G, "in_for": IN_FOR,
+            "in_fov": IN_FOV, "roll_command": np.radians(ROLL_DEG)}
+    with pytest.raises(ValueError) as err:
+        compute_metrics(**args, window=(0.0, float("nan")))
+    assert str(err.value) == "window = (0.0, nan): expected (t0, t1), finite times with t0 < t1 (s)"
+    with pytest.raises(ValueError) as err:
+        compute_metrics(**args, commands_deg=[])
+    assert str(err.value) == "commands_deg = []: expected a non-empty list of finite numbers (deg)"
+    gim = Gimbal.from_config(load_preset("paper-stochastic"))
+    assert all(type(v) is float for v in (*gim.pan_limits, *gim.half_fov))
+    with pytest.raises(ValueError, match=r"^pan_limits = \(0\.5, -0\.5\): expected \[lo, hi\] "
+                                         r"with lo <= hi \(rad\)$"):
+        Gimbal((0.5, -0.5), gim.field_of_regard)
+    with pytest.raises(ValueError, match=r"^half_fov = \(0\.3, 2\.0\): expected two half-angles"):
+        Gimbal(gim.pan_limits, gim.field_of_regard, half_fov=(0.3, 2.0))
+
+
 def test_gimbal_pan_saturates_at_the_nearer_limit() -> None:
     gim = Gimbal.from_config(load_preset("paper-stochastic"))
     az = np.radians([-90.0, -135.0, 15.0, 20.0, -140.0, 100.0, 170.0, -179.0])

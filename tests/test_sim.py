@@ -177,6 +177,71 @@ def test_scenario_validation() -> None:
         sim.run_streams(-1, 0)
 
 
+def test_argument_specs_name_the_argument_value_and_unit() -> None:
+    """Every parameter of the truth model and the scenario declares its spec once (field
+    metadata); a bad value gets the one generated message, with the unit."""
+    from uavtrack._utils.fields import specs
+
+    assert list(specs(sim.TruthModel)) == list(sim.TruthModel.__dataclass_fields__)
+    assert set(specs(sim.Scenario)) == {"duration", "warmup", "wind", "wind_error",
+                                        "wind_error_std", "dt", "log_dt", "initial_range"}
+    cases = [
+        (lambda: sim.TruthModel(gust_std=-1.5),
+         "gust_std = -1.5: expected a finite number >= 0 (m/s)"),
+        (lambda: sim.TruthModel(dead_time=float("nan")),
+         "dead_time = nan: expected a finite number >= 0 (s)"),
+        (lambda: sim.TruthModel(roll_rate_limit_deg=0),
+         "roll_rate_limit_deg = 0: expected a finite number > 0 (deg/s) or None"),
+        (lambda: sim.TruthModel(natural_frequency=True),
+         "natural_frequency = True: expected a finite number > 0 (rad/s)"),
+        (lambda: sim.TruthModel(roll_model="third"),
+         "roll_model = 'third': expected one of 'second-order', 'first-order'"),
+        (lambda: sim.Scenario(duration=-10.0),
+         "duration = -10.0: expected a finite number > 0 (s)"),
+        (lambda: sim.Scenario(duration=100.0, wind=[1.0, 2.0, 3.0]),
+         "wind = [1.0, 2.0, 3.0]: expected a list of 2 finite numbers (m/s)"),
+        (lambda: sim.Scenario(duration=100.0, wind_error=(0.0, float("inf"))),
+         "wind_error = (0.0, inf): expected a list of 2 finite numbers (m/s)"),
+        (lambda: sim.Scenario(duration=100.0, wind_error_std=-0.1),
+         "wind_error_std = -0.1: expected a finite number >= 0 (m/s)"),
+        (lambda: sim.Scenario(duration=100.0, initial_range=(200.0, 80.0)),
+         "initial_range = (200.0, 80.0): expected [lo, hi] with 0 <= lo <= hi (m)"),
+        (lambda: sim.Scenario(duration=100.0, dt=0.0),
+         "dt = 0.0: expected a finite number > 0 (s)"),
+        (lambda: targets.Observation(velocity="radar"),
+         "velocity = 'radar': expected one of 'truth', 'track'"),
+        (lambda: targets.Observation(window=0), "window = 0: expected a finite number > 0 (s)"),
+        (lambda: targets.Observation(noise_std=-2),
+         "noise_std = -2: expected a finite number >= 0 (m)"),
+        (lambda: sim.simulate(ConstantBank(-15.0), Still(), minutes=0),
+         "minutes = 0: expected a finite number > 0 (min)"),
+        (lambda: sim.simulate_batch(ConstantBank(-15.0), Still(), scenario=sim.Scenario(
+            duration=10.0, warmup=0.0), runs=0), "runs = 0: expected an integer >= 1"),
+        (lambda: sim.simulate_batch(ConstantBank(-15.0), Still(), scenario=sim.Scenario(
+            duration=10.0, warmup=0.0), runs=[]), "runs = []: expected at least one run"),
+    ]
+    for make, message in cases:
+        with pytest.raises(ValueError) as err:
+            make()
+        assert str(err.value) == message
+    u0, cmds = random_uav(2, 0)
+    with pytest.raises(ValueError, match=r"^period = -2\.0: expected a finite number > 0 \(s\)$"):
+        sim.fly(u0, cmds, period=-2.0, config=QUICK)
+    with pytest.raises(ValueError, match=r"^wind = \(1\.0,\): expected a list of 2 finite"):
+        sim.fly(u0, cmds, period=2.0, config=QUICK, wind=(1.0,))
+
+
+def test_specs_store_converted_values() -> None:
+    """check_fields stores what it checked: floats and tuples, even from ints, lists and
+    arrays (frozen dataclasses included)."""
+    tm = sim.TruthModel(dead_time=0, gust_std=np.float32(0.5))
+    assert type(tm.dead_time) is float and type(tm.gust_std) is float
+    sc = sim.Scenario(duration=100, wind=np.array([3.0, -1.0]), initial_range=[50, 150])
+    assert sc.wind == (3.0, -1.0) and sc.initial_range == (50.0, 150.0)
+    assert type(sc.duration) is float
+    assert sc == sim.Scenario(duration=100.0, wind=(3.0, -1.0), initial_range=(50.0, 150.0))
+
+
 def test_observed_track_velocity() -> None:
     n = 50
     t = np.arange(n) * 0.1

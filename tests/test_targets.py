@@ -226,3 +226,45 @@ def test_evasive_draws_are_the_inverse_cdf_of_kappa(gamma: uavtrack.Policy) -> N
                             probs.shape[1] - 1))
         batch.advance(i, uav)
         assert np.array_equal(batch.actions_taken[-1], actions[np.arange(6), want])
+
+
+def test_target_arguments_name_the_argument_and_unit(gamma: uavtrack.Policy) -> None:
+    net = targets.generate_road_network(np.random.default_rng(5))
+    vmax = WORLD.target.max_speed
+    cases = [
+        (lambda: targets.StochasticTarget(initial_speed=(4.0, 40.0)),
+         "initial_speed = (4.0, 40.0): expected [lo, hi] with 0 <= lo <= hi <= "
+         f"target.max_speed, i.e. 0 <= lo <= hi <= {vmax:g} (m/s)"),
+        (lambda: targets.EvasiveTarget(gamma, initial_speed=(10.0, 4.0)),
+         "initial_speed = (10.0, 4.0): expected [lo, hi] with 0 <= lo <= hi (m/s)"),
+        (lambda: targets.generate_road_network(np.random.default_rng(1), size=(1, 8)),
+         "size[0] = 1: expected an integer >= 2 (intersections)"),
+        (lambda: targets.generate_road_network(np.random.default_rng(1), spacing=0),
+         "spacing = 0: expected a finite number > 0 (m)"),
+        (lambda: targets.generate_road_network(np.random.default_rng(1), jitter=0.5),
+         "jitter = 0.5: expected a finite number in [0, 0.5) of the spacing"),
+        (lambda: targets.generate_road_network(np.random.default_rng(1), removal=1.5),
+         "removal = 1.5: expected a finite number in [0, 1]"),
+        (lambda: targets.generate_road_network(np.random.default_rng(1), speed_limits=(8.0, 0)),
+         "speed_limits = (8.0, 0): expected a non-empty list of finite numbers > 0 (m/s)"),
+        (lambda: targets.drive_route(net, np.random.default_rng(6), length=100.0, decel=0),
+         "decel = 0: expected a finite number > 0 (m/s²)"),
+        (lambda: targets.drive_route(net, np.random.default_rng(6), length=100.0,
+                                     stop_time=(8.0, 2.0)),
+         "stop_time = (8.0, 2.0): expected [lo, hi] with 0 <= lo <= hi (s)"),
+        (lambda: targets.drive_route(net, np.random.default_rng(6), length=100.0,
+                                     stop_probability=-0.1),
+         "stop_probability = -0.1: expected a finite number in [0, 1]"),
+        (lambda: targets.RoadTarget(driver={"cruise": (0.0, 1.0)}).prepare(rngs(1, 1), 11, 0.1),
+         "cruise = (0.0, 1.0): expected [lo, hi] with 0 < lo <= hi of the speed limit"),
+        (lambda: targets.StochasticTarget().prepare(rngs(1, 1), 1, 0.1),
+         "n = 1: expected an integer >= 2 (samples)"),
+        (lambda: targets.StochasticTarget().prepare(rngs(1, 1), 11, -0.1),
+         "log_dt = -0.1: expected a finite number > 0 (s)"),
+    ]
+    for make, message in cases:
+        with pytest.raises(ValueError) as err:
+            make()
+        assert str(err.value) == message
+    # Converted once: the stochastic target's speeds as floats.
+    assert targets.StochasticTarget(initial_speed=[4, 12]).initial_speed == (4.0, 12.0)

@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from uavtrack import _core
+from uavtrack._utils.fields import check_arg, integer, number, numbers
 from uavtrack._utils.format import fmt_stat, text_table
 from uavtrack._utils.io import write_atomic
 from uavtrack._utils.progress import Progress
@@ -38,6 +39,7 @@ from uavtrack.sim import (
     roll_share_key,
     simulate_batch,
 )
+from uavtrack.sim._checks import MINUTES, RUNS, SEED
 
 __all__ = [
     "PAPER_TABLE7",
@@ -76,6 +78,10 @@ PAPER_TABLE9: dict[float, dict[str, float]] = {
           "rho_mean": 190.8, "rho_var": 8181.0, "g_mean": 15.82},
 }
 """The paper's Table 9: μ* in steady wind (Aviones simulation)."""
+
+_WINDS = numbers(ge=0, min_length=1, unit="m/s")
+_WIND_DIRECTION = number(unit="deg")
+_BATCH_SIZE = integer(ge=1, unit="runs")
 
 
 @dataclass(frozen=True)
@@ -272,19 +278,16 @@ def evaluate(
     if not ctrls:
         raise ValueError("controllers: expected at least one controller or policy")
     _same_world(ctrls)
-    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
-        raise ValueError(f"runs = {runs!r}: expected an integer >= 1")
-    if not (isinstance(minutes, int | float) and math.isfinite(minutes) and minutes > 0):
-        raise ValueError(f"minutes = {minutes!r}: expected a positive number")
-    ws = [float(w) for w in winds]
-    if not ws or any(not math.isfinite(w) or w < 0 for w in ws):
-        raise ValueError(f"winds = {list(winds)!r}: expected wind speeds >= 0 (m/s)")
+    runs = check_arg("runs", runs, RUNS)
+    minutes = check_arg("minutes", minutes, MINUTES)
+    ws = list(check_arg("winds", winds, _WINDS))
     if len(set(ws)) != len(ws):
         raise ValueError(f"winds = {ws!r}: a wind speed is repeated")
-    if not math.isfinite(wind_direction_deg):
-        raise ValueError(f"wind_direction_deg = {wind_direction_deg!r}: expected a finite angle")
+    wind_direction_deg = check_arg("wind_direction_deg", wind_direction_deg, _WIND_DIRECTION)
+    seed = check_arg("seed", seed, SEED)
+    batch_size = check_arg("batch_size", batch_size, _BATCH_SIZE)
     base = scenario if scenario is not None else Scenario(duration=60.0 + 60.0 * minutes)
-    sc = base.with_(duration=base.warmup + 60.0 * float(minutes))
+    sc = base.with_(duration=base.warmup + 60.0 * minutes)
     world = sc.config or next((c.config for c in ctrls if c.config is not None), None)
     if world is not None and sc.config is None:
         sc = sc.with_(config=world)
@@ -299,7 +302,7 @@ def evaluate(
     done = 0
     ev = Evaluation(
         controllers=labels, descriptions=[c.describe() for c in ctrls], winds=ws, runs=runs,
-        minutes=float(minutes), seed=int(seed), target=target.describe(),
+        minutes=minutes, seed=seed, target=target.describe(),
         settings=_settings(sc, wind_direction_deg, ctrls),
         commands_deg=tuple(float(c) for c in commands),
     )

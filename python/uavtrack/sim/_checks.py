@@ -1,36 +1,38 @@
-"""Argument checks of the simulator, in one place: positive numbers, pairs, whole multiples of
-the sampling interval, generator lists and sampling grids. Each raises a ``ValueError`` naming
-the argument, its value and what is accepted."""
+"""Argument specs shared by the simulator, the baselines and the evaluator, and the structural
+checks no spec expresses.
+
+The specs (:mod:`uavtrack._utils.fields`) say once what an argument that several functions take
+must be: a count of runs, a flight time in minutes, a seed, a steady wind or a time span. Every
+other argument's spec is declared at module level beside the function or dataclass that checks
+it. What stays code relates values or checks structure: whole multiples of the sampling
+interval (:func:`whole_steps`), lists of generators (:func:`rng_list`) and the sampling grid
+(:func:`check_grid`). Each raises a ``ValueError`` naming the argument, its value and what is
+accepted.
+"""
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
-from typing import Any
 
 import numpy as np
 
-__all__ = ["check_grid", "pair", "positive", "rng_list", "whole_steps"]
+from uavtrack._utils.checks import SEED_BOUND
+from uavtrack._utils.fields import check_arg, integer, number, numbers
 
+__all__ = ["MINUTES", "RUNS", "SECONDS", "SEED", "WIND", "check_grid", "rng_list", "whole_steps"]
 
-def positive(name: str, v: Any, *, zero: bool = False) -> float:
-    """``v`` as a float: a finite number > 0 (``zero``: >= 0), never a bool."""
-    ok = isinstance(v, int | float | np.floating) and not isinstance(v, bool) and \
-        math.isfinite(v) and (v >= 0 if zero else v > 0)
-    if not ok:
-        raise ValueError(f"{name} = {v!r}: expected a finite number {'>=' if zero else '>'} 0")
-    return float(v)
+RUNS = integer(ge=1)
+"""A number of runs: ``an integer >= 1``."""
+MINUTES = number(gt=0, unit="min")
+"""A flight time after the warm-up: ``a finite number > 0 (min)``."""
+SEED = integer(ge=0, lt=SEED_BOUND)
+"""A seed: ``an integer in [0, 2**64)`` (as :func:`uavtrack._utils.checks.check_seed` says)."""
+WIND = numbers(length=2, unit="m/s")
+"""A wind vector (w1, w2): ``a list of 2 finite numbers (m/s)``."""
+SECONDS = number(gt=0, unit="s")
+"""A time span (a step ``dt`` or ``log_dt``, a period, a duration): ``a finite number > 0 (s)``."""
 
-
-def pair(name: str, v: Any) -> tuple[float, float]:
-    """``v`` as two finite floats."""
-    try:
-        a = np.asarray(v, dtype=np.float64)
-    except (TypeError, ValueError):
-        a = np.zeros(0)
-    if a.shape != (2,) or not np.all(np.isfinite(a)):
-        raise ValueError(f"{name} = {v!r}: expected two finite numbers")
-    return (float(a[0]), float(a[1]))
+_SAMPLES = integer(ge=2, unit="samples")
 
 
 def whole_steps(period: float, log_dt: float, name: str) -> int:
@@ -52,7 +54,5 @@ def rng_list(rngs: Sequence[np.random.Generator]) -> list[np.random.Generator]:
 
 def check_grid(n: int, log_dt: float) -> None:
     """A sampling grid: ``n`` >= 2 samples ``log_dt`` > 0 seconds apart."""
-    if isinstance(n, bool) or not isinstance(n, int | np.integer) or n < 2:
-        raise ValueError(f"n = {n!r}: expected an integer number of samples >= 2")
-    if not (isinstance(log_dt, int | float) and math.isfinite(log_dt) and log_dt > 0):
-        raise ValueError(f"log_dt = {log_dt!r}: expected a positive number of seconds")
+    check_arg("n", n, _SAMPLES)
+    check_arg("log_dt", log_dt, SECONDS)

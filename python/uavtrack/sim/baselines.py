@@ -9,12 +9,13 @@ the sweep documented in docs/evaluation.md.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from uavtrack._utils.fields import check_arg, numbers
+from uavtrack.sim._checks import MINUTES, RUNS, SEED
 from uavtrack.sim.controllers import DEFAULT_STANDOFF, LGVF, ConstantBank
 from uavtrack.sim.metrics import aggregate
 from uavtrack.sim.run import Scenario, simulate_batch
@@ -37,6 +38,8 @@ DEFAULT_RADII: tuple[float, ...] = (60.0, 80.0, 100.0, 120.0, 140.0, 160.0, 180.
 SWEEP_SEED = 7919
 """Seed of the sweep's runs: not the evaluation's default seed, so the radius is not chosen on
 the runs it is then scored on."""
+
+_RADII = numbers(gt=0, min_length=1, unit="m")
 
 
 @dataclass(frozen=True)
@@ -76,16 +79,13 @@ def standoff_sweep(
     """Flies :class:`LGVF` with each radius on the same ``runs`` runs of ``seed`` (default: the
     stochastic target, no wind) for ``scenario``'s warm-up (default 60 s) plus ``minutes``, and
     picks the radius with the lowest mean over runs of the mean cost g."""
-    rs = [float(r) for r in radii]
-    if not rs or any(not math.isfinite(r) or r <= 0 for r in rs):
-        raise ValueError(f"radii = {radii!r}: expected positive radii (m)")
-    if isinstance(runs, bool) or not isinstance(runs, int) or runs < 1:
-        raise ValueError(f"runs = {runs!r}: expected an integer >= 1")
-    if not (isinstance(minutes, int | float) and math.isfinite(minutes) and minutes > 0):
-        raise ValueError(f"minutes = {minutes!r}: expected a positive number")
+    rs = list(check_arg("radii", radii, _RADII))
+    runs = check_arg("runs", runs, RUNS)
+    minutes = check_arg("minutes", minutes, MINUTES)
+    seed = check_arg("seed", seed, SEED)
     tgt = StochasticTarget() if target is None else target
     base = scenario if scenario is not None else Scenario(duration=60.0 + 60.0 * minutes)
-    sc = base.with_(duration=base.warmup + 60.0 * float(minutes))
+    sc = base.with_(duration=base.warmup + 60.0 * minutes)
     means, sds = [], []
     for k, r in enumerate(rs):
         def part(f: float, k: int = k) -> None:

@@ -33,10 +33,11 @@ from numpy.typing import NDArray
 
 from uavtrack import model
 from uavtrack._utils.angles import wrap_angle
+from uavtrack._utils.fields import check_arg, choice, number
 from uavtrack._utils.sampling import pick_from_cdf
 from uavtrack.config import Config
 from uavtrack.policy import Policy
-from uavtrack.sim._checks import positive
+from uavtrack.sim._checks import SECONDS
 
 __all__ = [
     "DEFAULT_STANDOFF",
@@ -104,6 +105,8 @@ def apparent_rows(target: Array, wind: Array) -> Array:
 ROLL_STATES: tuple[str, ...] = ("measured", "command")
 """Accepted values of :attr:`PolicyController.roll_state`."""
 
+_ROLL_STATE = choice(ROLL_STATES)
+
 
 class PolicyController(Controller):
     """A solved policy flown in receding horizon (Section 4.1): r_k = μ*_0(q(ζ)), or
@@ -115,10 +118,7 @@ class PolicyController(Controller):
                  name: str | None = None) -> None:
         if not isinstance(policy, Policy):
             raise ValueError(f"policy: {type(policy).__name__}; expected a uavtrack Policy")
-        if roll_state not in ROLL_STATES:
-            raise ValueError(f"roll_state = {roll_state!r}: expected one of "
-                             f"{', '.join(ROLL_STATES)}")
-        self.policy, self.roll_state = policy, roll_state
+        self.policy, self.roll_state = policy, check_arg("roll_state", roll_state, _ROLL_STATE)
         self.config = policy.config
         self.period = policy.config.solver.period
         self.name = name or ("γ*" if policy.is_game else "μ*")
@@ -160,6 +160,13 @@ DEFAULT_STANDOFF = 100.0
 no wind): the radius of :data:`uavtrack.sim.baselines.DEFAULT_RADII` with the lowest mean cost
 g."""
 
+_STANDOFF = number(gt=0, unit="m")
+_GAIN = number(gt=0, unit="1/s")
+_MAX_ROLL = number(gt=0, lt=90, unit="deg")
+_MAX_ROLL_RATE = number(gt=0, unit="deg/s")
+_BANK = number(gt=-90, lt=90, unit="deg")
+
+
 class LGVF(Controller):
     """Lyapunov guidance vector field standoff tracking (see the module notes)."""
 
@@ -173,12 +180,11 @@ class LGVF(Controller):
         max_roll_rate_deg: float = 25.0,
         config: Config | None = None,
     ) -> None:
-        for name, v in (("standoff", standoff), ("period", period), ("gain", gain),
-                        ("max_roll_deg", max_roll_deg), ("max_roll_rate_deg", max_roll_rate_deg)):
-            positive(name, v)
-        if max_roll_deg >= 90:
-            raise ValueError(f"max_roll_deg = {max_roll_deg!r}: expected less than 90")
-        self.standoff, self.period, self.gain = float(standoff), float(period), float(gain)
+        self.standoff = check_arg("standoff", standoff, _STANDOFF)
+        self.period = check_arg("period", period, SECONDS)
+        self.gain = check_arg("gain", gain, _GAIN)
+        max_roll_deg = check_arg("max_roll_deg", max_roll_deg, _MAX_ROLL)
+        max_roll_rate_deg = check_arg("max_roll_rate_deg", max_roll_rate_deg, _MAX_ROLL_RATE)
         self.max_roll = math.radians(max_roll_deg)
         self.max_step = math.radians(max_roll_rate_deg) * self.period
         self.config = config
@@ -227,13 +233,9 @@ class ConstantBank(Controller):
     turn) at every decision, whatever the target does."""
 
     def __init__(self, bank_deg: float = -15.0, *, period: float = 2.0) -> None:
-        if isinstance(bank_deg, bool) or not isinstance(bank_deg, int | float) or \
-                not math.isfinite(bank_deg) or abs(bank_deg) >= 90:
-            raise ValueError(f"bank_deg = {bank_deg!r}: expected a finite angle in (-90, 90)")
-        if not (isinstance(period, int | float) and math.isfinite(period) and period > 0):
-            raise ValueError(f"period = {period!r}: expected a positive number of seconds")
+        bank_deg = check_arg("bank_deg", bank_deg, _BANK)
+        self.period = check_arg("period", period, SECONDS)
         self.bank = math.radians(bank_deg)
-        self.period = float(period)
         self.name = f"orbit {bank_deg:+g}°"
 
     def describe(self) -> str:

@@ -3,12 +3,13 @@
 from __future__ import annotations
 
 import math
-from dataclasses import KW_ONLY, dataclass
+from dataclasses import KW_ONLY, dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uavtrack._utils.angles import wrap_angle
+from uavtrack._utils.fields import check_fields, interval, numbers
 from uavtrack.config import Config
 
 __all__ = ["CAMERA_HALF_FOV_DEG", "TILT_LIMITS_DEG", "Gimbal"]
@@ -25,6 +26,10 @@ TILT_LIMITS_DEG: tuple[float, float] = (0.0, 90.0)
 """Assumed tilt range of the gimbal, deg below the body's x–y plane: from level to straight
 down (the paper: the tilt limits leave no blind spot looking down)."""
 
+_ANGLES = interval(unit="rad")
+_HALF_FOV = numbers(length=2, gt=0, lt=math.pi / 2,
+                    expected="two half-angles (horizontal, vertical) in (0, π/2) (rad)")
+
 
 @dataclass(frozen=True)
 class Gimbal:
@@ -34,13 +39,18 @@ class Gimbal:
     in [ϑ_ℓ, ϑ_u], and in the field of view when its line of sight falls inside the camera's
     rectangular field (:data:`CAMERA_HALF_FOV_DEG`) around where the gimbal points. Radians."""
 
-    pan_limits: tuple[float, float]
-    field_of_regard: tuple[float, float]
+    pan_limits: tuple[float, float] = field(metadata=_ANGLES.meta)
+    field_of_regard: tuple[float, float] = field(metadata=_ANGLES.meta)
     _: KW_ONLY
-    tilt_limits: tuple[float, float] = (math.radians(TILT_LIMITS_DEG[0]),
-                                        math.radians(TILT_LIMITS_DEG[1]))
-    half_fov: tuple[float, float] = (math.radians(CAMERA_HALF_FOV_DEG[0]),
-                                     math.radians(CAMERA_HALF_FOV_DEG[1]))
+    tilt_limits: tuple[float, float] = field(
+        default=(math.radians(TILT_LIMITS_DEG[0]), math.radians(TILT_LIMITS_DEG[1])),
+        metadata=_ANGLES.meta)
+    half_fov: tuple[float, float] = field(
+        default=(math.radians(CAMERA_HALF_FOV_DEG[0]), math.radians(CAMERA_HALF_FOV_DEG[1])),
+        metadata=_HALF_FOV.meta)
+
+    def __post_init__(self) -> None:
+        check_fields(self)
 
     @classmethod
     def from_config(cls, config: Config) -> Gimbal:

@@ -15,7 +15,6 @@ that begins with the target out of the field of regard counts that as one loss t
 from __future__ import annotations
 
 import functools
-import math
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from typing import Any
@@ -23,6 +22,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from uavtrack._utils.fields import check_arg, interval, numbers
 from uavtrack.config import DEFAULT_PRESET, load_preset
 
 __all__ = [
@@ -34,6 +34,9 @@ __all__ = [
     "default_commands_deg",
     "roll_share_key",
 ]
+
+_WINDOW = interval(strict=True, expected="(t0, t1), finite times with t0 < t1 (s)")
+_COMMANDS_DEG = numbers(min_length=1, unit="deg")
 
 
 @functools.cache
@@ -167,9 +170,7 @@ def compute_metrics(
     if window is None:
         t0, t1 = float(tt[0]), float(tt[-1]) + dt
     else:
-        t0, t1 = (float(window[0]), float(window[1]))
-        if not (math.isfinite(t0) and math.isfinite(t1) and t0 < t1):
-            raise ValueError(f"window = {window!r}: expected finite (t0, t1) with t0 < t1")
+        t0, t1 = check_arg("window", window, _WINDOW)
     eps = 1e-9 * max(1.0, abs(t1))
     sel = (tt >= t0 - eps) & (tt < t1 - eps)
     m = int(sel.sum())
@@ -182,9 +183,7 @@ def compute_metrics(
     exits = int(np.count_nonzero(out[1:] & ~out[:-1])) + int(out[0])
     if commands_deg is None:
         commands_deg = default_commands_deg()
-    cmds = np.asarray(commands_deg, dtype=np.float64)
-    if cmds.ndim != 1 or cmds.size == 0:
-        raise ValueError(f"commands_deg = {commands_deg!r}: expected a non-empty sequence")
+    cmds = np.asarray(check_arg("commands_deg", commands_deg, _COMMANDS_DEG))
     nearest = np.argmin(np.abs(np.degrees(rc[sel])[:, None] - cmds[None, :]), axis=1)
     counts = np.bincount(nearest, minlength=cmds.size)
     shares = {roll_share_key(float(c)): float(counts[k] / m) for k, c in enumerate(cmds)}

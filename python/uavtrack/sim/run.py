@@ -29,9 +29,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uavtrack import model
+from uavtrack._utils.fields import check_arg, check_fields, interval, number
 from uavtrack.config import DEFAULT_PRESET, Config, load_preset
 from uavtrack.policy import Policy
-from uavtrack.sim._checks import pair, positive, whole_steps
+from uavtrack.sim._checks import MINUTES, RUNS, SECONDS, WIND, whole_steps
 from uavtrack.sim.controllers import Controller, ControllerInput, as_controller
 from uavtrack.sim.gimbal import Gimbal
 from uavtrack.sim.streams import run_streams
@@ -61,35 +62,27 @@ class Scenario:
     ``duration`` is keyword-only.
     """
 
-    duration: float
+    duration: float = field(metadata=SECONDS.meta)
     _: KW_ONLY
-    warmup: float = 60.0
-    wind: tuple[float, float] = (0.0, 0.0)
-    wind_error: tuple[float, float] = (0.0, 0.0)
-    wind_error_std: float = 0.0
+    warmup: float = field(default=60.0, metadata=number(ge=0, unit="s").meta)
+    wind: tuple[float, float] = field(default=(0.0, 0.0), metadata=WIND.meta)
+    wind_error: tuple[float, float] = field(default=(0.0, 0.0), metadata=WIND.meta)
+    wind_error_std: float = field(default=0.0, metadata=number(ge=0, unit="m/s").meta)
     observation: Observation = field(default_factory=Observation)
     truth: TruthModel = field(default_factory=TruthModel)
-    dt: float = DEFAULT_DT
-    log_dt: float = DEFAULT_LOG_DT
-    initial_range: tuple[float, float] = (80.0, 200.0)
+    dt: float = field(default=DEFAULT_DT, metadata=SECONDS.meta)
+    log_dt: float = field(default=DEFAULT_LOG_DT, metadata=SECONDS.meta)
+    initial_range: tuple[float, float] = field(default=(80.0, 200.0),
+                                               metadata=interval(ge=0, unit="m").meta)
     config: Config | None = None
 
     def __post_init__(self) -> None:
-        positive("duration", self.duration)
-        positive("warmup", self.warmup, zero=True)
+        check_fields(self)
         if self.warmup >= self.duration:
             raise ValueError(f"warmup = {self.warmup:g} s: expected less than the duration "
                              f"{self.duration:g} s")
-        object.__setattr__(self, "wind", pair("wind", self.wind))
-        object.__setattr__(self, "wind_error", pair("wind_error", self.wind_error))
-        positive("wind_error_std", self.wind_error_std, zero=True)
-        positive("dt", self.dt)
-        positive("log_dt", self.log_dt)
         whole_steps(self.log_dt, self.dt, "log_dt")
         whole_steps(self.duration, self.log_dt, "duration")
-        lo, hi = pair("initial_range", self.initial_range)
-        if not 0 <= lo <= hi:
-            raise ValueError(f"initial_range = {self.initial_range!r}: expected 0 <= lo <= hi")
         if not isinstance(self.observation, Observation):
             raise ValueError("observation: expected a uavtrack.sim.targets.Observation")
         if not isinstance(self.truth, TruthModel):
@@ -129,9 +122,12 @@ def simulate_batch(
                          "model")
     if not isinstance(scenario, Scenario):
         raise ValueError(f"scenario: {type(scenario).__name__}; expected a Scenario")
-    run_ids = list(range(runs)) if isinstance(runs, int) else [int(r) for r in runs]
-    if not run_ids:
-        raise ValueError(f"runs = {runs!r}: expected at least one run")
+    if isinstance(runs, int | np.integer):
+        run_ids = list(range(check_arg("runs", runs, RUNS)))
+    else:
+        run_ids = [int(r) for r in runs]
+        if not run_ids:
+            raise ValueError(f"runs = {runs!r}: expected at least one run")
     streams = [run_streams(seed, r) for r in run_ids]
     cfg = world_config(ctrl, scenario)
     sc, tr = scenario, scenario.truth
@@ -244,8 +240,8 @@ def simulate(
     if scenario is None:
         if minutes is None:
             raise ValueError("simulate: give a scenario or minutes")
-        positive("minutes", minutes)
-        scenario = Scenario(duration=60.0 + 60.0 * float(minutes))
+        minutes = check_arg("minutes", minutes, MINUTES)
+        scenario = Scenario(duration=60.0 + 60.0 * minutes)
     elif minutes is not None:
         raise ValueError("simulate: give a scenario or minutes, not both")
     return simulate_batch(controller, target, scenario=scenario, seed=seed, runs=[run],

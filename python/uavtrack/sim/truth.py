@@ -15,14 +15,15 @@ processes held over each step.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uavtrack import model
+from uavtrack._utils.fields import check_arg, check_fields, choice, number
 from uavtrack.config import Config
-from uavtrack.sim._checks import pair, positive
+from uavtrack.sim._checks import SECONDS, WIND
 from uavtrack.sim.streams import run_streams
 
 __all__ = ["DEFAULT_DT", "ROLL_MODELS", "TruthModel", "fly"]
@@ -50,28 +51,21 @@ class TruthModel:
     wind perturbation per axis (``gust_std``, ``gust_tau``) on top of the scenario's steady wind.
     """
 
-    roll_model: str = "second-order"
-    natural_frequency: float = 3.0
-    damping: float = 0.75
-    dead_time: float = 0.1
-    roll_rate_limit_deg: float | None = 25.0
-    roll_noise_deg: float = 0.5
-    roll_noise_tau: float = 0.3
-    airspeed_std: float = 0.8
-    airspeed_tau: float = 2.0
-    gust_std: float = 0.0
-    gust_tau: float = 10.0
+    roll_model: str = field(default="second-order", metadata=choice(ROLL_MODELS).meta)
+    natural_frequency: float = field(default=3.0, metadata=number(gt=0, unit="rad/s").meta)
+    damping: float = field(default=0.75, metadata=number(gt=0).meta)
+    dead_time: float = field(default=0.1, metadata=number(ge=0, unit="s").meta)
+    roll_rate_limit_deg: float | None = field(
+        default=25.0, metadata=number(gt=0, unit="deg/s", optional=True).meta)
+    roll_noise_deg: float = field(default=0.5, metadata=number(ge=0, unit="deg").meta)
+    roll_noise_tau: float = field(default=0.3, metadata=number(gt=0, unit="s").meta)
+    airspeed_std: float = field(default=0.8, metadata=number(ge=0, unit="m/s").meta)
+    airspeed_tau: float = field(default=2.0, metadata=number(gt=0, unit="s").meta)
+    gust_std: float = field(default=0.0, metadata=number(ge=0, unit="m/s").meta)
+    gust_tau: float = field(default=10.0, metadata=number(gt=0, unit="s").meta)
 
     def __post_init__(self) -> None:
-        if self.roll_model not in ROLL_MODELS:
-            raise ValueError(f"roll_model = {self.roll_model!r}: expected one of "
-                             f"{', '.join(ROLL_MODELS)}")
-        for k in ("natural_frequency", "damping", "roll_noise_tau", "airspeed_tau", "gust_tau"):
-            positive(k, getattr(self, k))
-        for k in ("dead_time", "roll_noise_deg", "airspeed_std", "gust_std"):
-            positive(k, getattr(self, k), zero=True)
-        if self.roll_rate_limit_deg is not None:
-            positive("roll_rate_limit_deg", self.roll_rate_limit_deg)
+        check_fields(self)
 
     @classmethod
     def planning(cls) -> TruthModel:
@@ -276,13 +270,14 @@ def fly(
     c = np.asarray(commands, dtype=np.float64)
     if c.ndim != 2 or c.shape[0] != u.shape[0] or not np.all(np.isfinite(c)):
         raise ValueError(f"commands: shape {c.shape}; expected finite ({u.shape[0]}, K)")
-    positive("dt", dt)
+    dt = check_arg("dt", dt, SECONDS)
+    period = check_arg("period", period, SECONDS)
     steps = round(period / dt)
     if steps < 1 or abs(steps * dt - period) > 1e-9 * period:
         raise ValueError(f"period = {period!r}: expected a positive whole multiple of dt = {dt}")
     rngs = [run_streams(seed, r)["truth"] for r in range(u.shape[0])]
     ac = _Aircraft(TruthModel() if truth is None else truth, config, dt, u, rngs)
-    w = np.tile(np.asarray(pair("wind", wind)), (u.shape[0], 1))
+    w = np.tile(np.asarray(check_arg("wind", wind, WIND)), (u.shape[0], 1))
     out = [ac.state()]
     for k in range(c.shape[1]):
         ac.command(c[:, k])

@@ -4,15 +4,16 @@ controller's view of the target (:class:`Observation`)."""
 
 from __future__ import annotations
 
-import math
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uavtrack import _core, model
+from uavtrack._utils.fields import check_fields, choice, number
+from uavtrack.sim._checks import SECONDS
 
 __all__ = [
     "VELOCITY_ESTIMATES",
@@ -97,18 +98,12 @@ class Observation:
     estimated speed is below ``0.5`` m/s).
     """
 
-    noise_std: float = 0.0
-    velocity: str = "truth"
-    window: float = 2.0
+    noise_std: float = field(default=0.0, metadata=number(ge=0, unit="m").meta)
+    velocity: str = field(default="truth", metadata=choice(VELOCITY_ESTIMATES).meta)
+    window: float = field(default=2.0, metadata=SECONDS.meta)
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.noise_std) and self.noise_std >= 0):
-            raise ValueError(f"noise_std = {self.noise_std!r}: expected a finite value >= 0 m")
-        if self.velocity not in VELOCITY_ESTIMATES:
-            raise ValueError(f"velocity = {self.velocity!r}: expected one of "
-                             f"{', '.join(VELOCITY_ESTIMATES)}")
-        if not (math.isfinite(self.window) and self.window > 0):
-            raise ValueError(f"window = {self.window!r}: expected a positive number of seconds")
+        check_fields(self)
 
     def noise(self, rngs: Sequence[np.random.Generator], n: int) -> Array:
         """Position errors (N, n, 2) for every run and sample."""

@@ -12,6 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uavtrack import model
+from uavtrack._utils.fields import check_arg, interval
 from uavtrack._utils.sampling import pick_from_cdf
 from uavtrack.sim._checks import check_grid, rng_list, whole_steps
 from uavtrack.sim.targets.base import TargetBatch, TargetModel, zoh_states
@@ -20,6 +21,8 @@ if TYPE_CHECKING:
     from uavtrack.policy import Policy
 
 __all__ = ["EvasiveTarget"]
+
+_INITIAL_SPEED = interval(ge=0, unit="m/s")
 
 Array = NDArray[np.float64]
 
@@ -70,7 +73,7 @@ class EvasiveTarget(TargetModel):
         self.policy = policy
         self.period = policy.config.solver.period
         speeds = policy.config.grid.speed.values()
-        lo, hi = initial_speed
+        lo, hi = check_arg("initial_speed", initial_speed, _INITIAL_SPEED)
         self.speeds = speeds[(speeds >= lo - 1e-9) & (speeds <= hi + 1e-9)]
         if self.speeds.size == 0:
             raise ValueError(f"initial_speed = {initial_speed!r}: no grid speed of W "

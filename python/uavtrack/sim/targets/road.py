@@ -13,12 +13,27 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uavtrack._utils.angles import wrap_angle
+from uavtrack._utils.fields import check_arg, integer, interval, number, numbers
 from uavtrack.sim._checks import check_grid, rng_list
 from uavtrack.sim.targets.base import TargetBatch, TargetModel
 
 __all__ = ["RoadNetwork", "RoadTarget", "drive_route", "generate_road_network"]
 
 Array = NDArray[np.float64]
+
+# generate_road_network (the size is checked side by side: fields has no list-of-integers kind)
+_SIDE = integer(ge=2, unit="intersections")
+_SPACING = number(gt=0, unit="m")
+_JITTER = number(ge=0, lt=0.5, note="of the spacing")
+_SHARE = number(ge=0, le=1)  # a probability
+_SPEED_LIMITS = numbers(gt=0, min_length=1, unit="m/s")
+# drive_route
+_LENGTH = number(ge=0, unit="m")
+_RADIUS = number(gt=0, unit="m")
+_ACCEL = number(gt=0, unit="m/s²")
+_STOP_TIME = interval(ge=0, unit="s")
+_CRUISE = interval(gt=0, note="of the speed limit")
+_DS = number(gt=0, unit="m")
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -75,15 +90,11 @@ def generate_road_network(
     moved by up to ``jitter``·spacing in x and y; lattice roads, each removed with probability
     ``removal`` when both its ends keep three or more roads and the network stays connected;
     every road gets a speed limit drawn from ``speed_limits`` (m/s). Centred on the origin."""
-    nx, ny = size
-    if nx < 2 or ny < 2:
-        raise ValueError(f"size = {size!r}: expected at least 2 × 2 intersections")
-    if not (spacing > 0 and 0 <= jitter < 0.5 and 0 <= removal <= 1):
-        raise ValueError("generate_road_network: expected spacing > 0, 0 <= jitter < 0.5, "
-                         f"0 <= removal <= 1 (got {spacing!r}, {jitter!r}, {removal!r})")
-    limits = np.asarray(speed_limits, dtype=np.float64)
-    if limits.ndim != 1 or limits.size == 0 or np.any(limits <= 0):
-        raise ValueError(f"speed_limits = {speed_limits!r}: expected positive speeds (m/s)")
+    nx, ny = (check_arg(f"size[{k}]", side, _SIDE) for k, side in enumerate(size))
+    spacing = check_arg("spacing", spacing, _SPACING)
+    jitter = check_arg("jitter", jitter, _JITTER)
+    removal = check_arg("removal", removal, _SHARE)
+    limits = np.asarray(check_arg("speed_limits", speed_limits, _SPEED_LIMITS))
     gx, gy = np.meshgrid(np.arange(nx), np.arange(ny), indexing="ij")
     nodes = np.column_stack([gx.ravel(), gy.ravel()]).astype(np.float64)
     nodes = (nodes - [(nx - 1) / 2, (ny - 1) / 2]) * spacing
@@ -134,6 +145,16 @@ def drive_route(
     stops with probability ``stop_probability`` for a time uniform on ``stop_time`` (s). The
     speed profile accelerates at ``accel`` and brakes at ``decel`` (m/s²).
     """
+    length = check_arg("length", length, _LENGTH)
+    turn_radius = check_arg("turn_radius", turn_radius, _RADIUS)
+    gentle_radius = check_arg("gentle_radius", gentle_radius, _RADIUS)
+    lateral_accel = check_arg("lateral_accel", lateral_accel, _ACCEL)
+    accel = check_arg("accel", accel, _ACCEL)
+    decel = check_arg("decel", decel, _ACCEL)
+    stop_probability = check_arg("stop_probability", stop_probability, _SHARE)
+    stop_time = check_arg("stop_time", stop_time, _STOP_TIME)
+    cruise = check_arg("cruise", cruise, _CRUISE)
+    ds = check_arg("ds", ds, _DS)
     adj = network.adjacency
     node = int(rng.integers(len(network.nodes)))
     e, nxt = adj[node][int(rng.integers(len(adj[node])))]

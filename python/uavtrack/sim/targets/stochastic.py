@@ -11,11 +11,14 @@ from collections.abc import Sequence
 import numpy as np
 
 from uavtrack import model
+from uavtrack._utils.fields import check_arg, interval
 from uavtrack.config import DEFAULT_PRESET, Config, load_preset
 from uavtrack.sim._checks import check_grid, rng_list, whole_steps
 from uavtrack.sim.targets.base import TargetBatch, TargetModel, zoh_states
 
 __all__ = ["StochasticTarget"]
+
+_INITIAL_SPEED = interval(ge=0, le="target.max_speed", unit="m/s")
 
 
 class StochasticTarget(TargetModel):
@@ -32,12 +35,9 @@ class StochasticTarget(TargetModel):
         self, config: Config | None = None, *, initial_speed: tuple[float, float] = (4.0, 12.0)
     ) -> None:
         self.config = load_preset(DEFAULT_PRESET) if config is None else config
-        lo, hi = (float(initial_speed[0]), float(initial_speed[1]))
-        vmax = self.config.target.max_speed
-        if not (0.0 <= lo <= hi <= vmax):
-            raise ValueError(f"initial_speed = {initial_speed!r}: expected 0 <= lo <= hi <= "
-                             f"v̄ = {vmax:g} m/s")
-        self.initial_speed = (lo, hi)
+        self.initial_speed: tuple[float, float] = check_arg(
+            "initial_speed", initial_speed, _INITIAL_SPEED,
+            {"target.max_speed": self.config.target.max_speed})
 
     def describe(self) -> str:
         t = self.config.target
