@@ -5,8 +5,15 @@ controller and every wind the same target track, start and disturbances: common 
 numbers) for each steady wind speed, and collects the statistics of :mod:`uavtrack.sim.metrics`
 over the window after the warm-up. :class:`Evaluation` prints them as a Table 7-style table
 (statistics × controllers, at the first wind speed) and Tables 8/9-style tables (statistics ×
-wind speeds, one per controller), every entry the mean ± the standard deviation over runs, and
-writes them as CSV and JSON (atomically: a temporary file, then a rename).
+wind speeds, one per controller), every entry the mean ± the standard deviation over runs (or,
+with ``spread="se"``, ± its standard error), and writes them as CSV and JSON (atomically: a
+temporary file, then a rename).
+
+Because every controller meets the same runs, two controllers are best compared run by run:
+:meth:`Evaluation.paired` gives the per-run differences of a statistic between controllers A
+and B at one wind (A − B in run r, for every run r), their mean, its standard error and a t
+interval, the relative difference and the losses of sight of each (:class:`PairedDifference`);
+:meth:`Evaluation.paired_table` shows them for every policy against every baseline.
 """
 
 from __future__ import annotations
@@ -21,20 +28,23 @@ from typing import Any
 import numpy as np
 
 from uavtrack import _core
-from uavtrack._utils.fields import check_arg, integer, number, numbers
+from uavtrack._utils.fields import check_arg, choice, integer, number, numbers
 from uavtrack._utils.format import fmt_stat, text_table
 from uavtrack._utils.io import write_atomic
 from uavtrack._utils.progress import Progress
 from uavtrack.policy import Policy
 from uavtrack.sim import (
     STATISTICS,
+    BinaryPolicyController,
     Controller,
     Metrics,
+    PolicyController,
     Scenario,
     Statistic,
     TargetModel,
     aggregate,
     as_controller,
+    check_decision_period,
     default_commands_deg,
     roll_share_key,
     simulate_batch,
@@ -42,10 +52,13 @@ from uavtrack.sim import (
 from uavtrack.sim._checks import MINUTES, RUNS, SEED
 
 __all__ = [
+    "PAIRED_STATISTIC",
     "PAPER_TABLE7",
     "PAPER_TABLE8",
     "PAPER_TABLE9",
+    "SPREADS",
     "Evaluation",
+    "PairedDifference",
     "RunRecord",
     "Table",
     "evaluate",
@@ -79,7 +92,16 @@ PAPER_TABLE9: dict[float, dict[str, float]] = {
 }
 """The paper's Table 9: μ* in steady wind (Aviones simulation)."""
 
+SPREADS: tuple[str, ...] = ("sd", "se")
+"""What the ± of the tables shows: the standard deviation over runs (``sd``, n − 1) or the
+standard error of the mean (``se`` = sd/√n)."""
+PAIRED_STATISTIC = "g_mean"
+"""The statistic paired comparisons difference by default: the mean cost g, what the policies
+minimize."""
+
 _WINDS = numbers(ge=0, min_length=1, unit="m/s")
+_SPREAD = choice(SPREADS)
+_LEVEL = number(gt=0, lt=1)
 _WIND_DIRECTION = number(unit="deg")
 _BATCH_SIZE = integer(ge=1, unit="runs")
 
@@ -101,6 +123,77 @@ def _roll_stats(commands_deg: Sequence[float]) -> tuple[Statistic, ...]:
 
 def _cell(mean: float, sd: float) -> str:
     return f"{fmt_stat(mean)} ± {fmt_stat(sd)}"
+
+
+_SPREAD_TEXT = {"sd": "mean ± sd over runs", "se": "mean ± standard error over runs"}
+
+
+@dataclass(frozen=True)
+class PairedDifference:
+    """A paired comparison of controllers ``a`` and ``b`` at one ``wind`` (m/s) on common
+    random numbers: run r of both met the same target track, start and disturbances, so the
+    per-run differences ``differences[i]`` = A − B in run ``runs[i]`` of ``statistic``
+    (displayed units, ``unit``) remove what the runs share. ``mean`` is their mean, ``se`` its
+    standard error (sample sd with divisor n − 1, over √n; NaN for one run), ``ci`` the
+    ``level`` t interval mean ± t_{(1+level)/2, n−1}·se; ``relative`` is 100·mean/``mean_b``
+    (%, the change from B; NaN when B's mean is 0). ``lost_a`` / ``lost_b``: the losses of
+    sight (field-of-regard exits) of each, total over the runs; ``lost_per_run_a`` /
+    ``lost_per_run_b`` their means per run."""
+
+    a: str
+    b: str
+    wind: float
+    statistic: str
+    label: str
+    unit: str
+    runs: tuple[int, ...]
+    values_a: tuple[float, ...]
+    values_b: tuple[float, ...]
+    differences: tuple[float, ...]
+    mean_a: float
+    mean_b: float
+    mean: float
+    se: float
+    ci: tuple[float, float]
+    level: float
+    relative: float
+    lost_a: int
+    lost_b: int
+    lost_per_run_a: float
+    lost_per_run_b: float
+
+    @property
+    def n(self) -> int:
+        """The number of paired runs."""
+        return len(self.runs)
+
+    @property
+    def resolved(self) -> bool:
+        """Whether the interval excludes 0 (the difference is resolved at ``level``)."""
+        lo, hi = self.ci
+        return bool(lo > 0 or hi < 0)
+
+    def summary(self) -> str:
+        """One line: A − B = mean ± se (level interval), relative, losses of sight."""
+        lo, hi = self.ci
+        return (f"{self.a} − {self.b}, {self.label} at {self.wind:g} m/s over {self.n} paired "
+                f"runs: {fmt_stat(self.mean)} ± {fmt_stat(self.se)} (se), "
+                f"{100 * self.level:g} % interval [{fmt_stat(lo)}, {fmt_stat(hi)}] "
+                f"({_percent(self.relative)} of {self.b}'s {fmt_stat(self.mean_b)}); lost "
+                f"sight {self.lost_a} vs {self.lost_b} times "
+                f"({fmt_stat(self.lost_per_run_a)} vs {fmt_stat(self.lost_per_run_b)} per run)")
+
+    def as_dict(self) -> dict[str, Any]:
+        """A JSON-ready dict of every field (and ``n``, ``resolved``)."""
+        out = {k: getattr(self, k) for k in self.__dataclass_fields__}
+        out["wind_mps"] = out.pop("wind")
+        for k in ("runs", "values_a", "values_b", "differences", "ci"):
+            out[k] = list(out[k])
+        return out | {"n": self.n, "resolved": self.resolved}
+
+
+def _percent(x: float) -> str:
+    return "nan" if not math.isfinite(x) else f"{x:+.1f} %"
 
 
 @dataclass(frozen=True)
@@ -133,6 +226,9 @@ class Evaluation:
     commands_deg: tuple[float, ...]
     """The roll set C of the world config, deg (the roll-share rows)."""
     records: list[RunRecord] = field(default_factory=list)
+    roles: list[str] = field(default_factory=list)
+    """Per controller, ``"policy"`` (a solved policy, flown from its tables or its binary) or
+    ``"baseline"``: :meth:`default_pairs` pairs every policy with every baseline."""
 
     def __repr__(self) -> str:
         return (f"Evaluation(controllers={self.controllers}, target={self.target!r}, "
@@ -165,40 +261,160 @@ class Evaluation:
                                  "sd": s * st.scale, "runs": len(ms)})
         return rows
 
-    def _cells(self, controller: str, wind: float) -> list[str]:
+    def _cells(self, controller: str, wind: float, spread: str) -> list[str]:
         ms = self.runs_of(controller, wind)
-        return [_cell(*(v * st.scale for v in aggregate(ms, st.key))) for st in self.statistics]
+        root = math.sqrt(len(ms)) if spread == "se" else 1.0
+        out = []
+        for st in self.statistics:
+            m, s = aggregate(ms, st.key)
+            out.append(_cell(m * st.scale, s * st.scale / root))
+        return out
 
-    def table7(self, wind: float | None = None) -> Table:
-        """Table 7-style: statistics × controllers at ``wind`` (default: the first speed)."""
+    def table7(self, wind: float | None = None, *, spread: str = "sd") -> Table:
+        """Table 7-style: statistics × controllers at ``wind`` (default: the first speed);
+        ``spread``: ± the sd over runs (``"sd"``) or the standard error of the mean (``"se"``)."""
+        spread = check_arg("spread", spread, _SPREAD)
         w = self.winds[0] if wind is None else wind
-        cols = [self._cells(c, w) for c in self.controllers]
+        cols = [self._cells(c, w, spread) for c in self.controllers]
         rows = [[st.label, *(col[i] for col in cols), st.unit]
                 for i, st in enumerate(self.statistics)]
         title = (f"Table 7-style: {self.target} target, wind {w:g} m/s, {self.runs} runs × "
-                 f"{self.minutes:g} min (mean ± sd over runs)")
+                 f"{self.minutes:g} min ({_SPREAD_TEXT[spread]})")
         return Table(title, ["statistic", *self.controllers, "unit"], rows)
 
-    def wind_table(self, controller: str) -> Table:
-        """Tables 8/9-style: statistics × wind speeds for one controller."""
-        cols = [self._cells(controller, w) for w in self.winds]
+    def wind_table(self, controller: str, *, spread: str = "sd") -> Table:
+        """Tables 8/9-style: statistics × wind speeds for one controller (``spread`` as for
+        :meth:`table7`)."""
+        spread = check_arg("spread", spread, _SPREAD)
+        cols = [self._cells(controller, w, spread) for w in self.winds]
         rows = [[st.label, *(col[i] for col in cols), st.unit]
                 for i, st in enumerate(self.statistics)]
         title = (f"Tables 8/9-style: {controller} in steady wind, {self.target} target, "
-                 f"{self.runs} runs × {self.minutes:g} min (mean ± sd over runs)")
+                 f"{self.runs} runs × {self.minutes:g} min ({_SPREAD_TEXT[spread]})")
         return Table(title, ["statistic", *(f"{w:g} m/s" for w in self.winds), "unit"], rows)
 
-    def table_list(self) -> list[Table]:
+    def table_list(self, *, spread: str = "sd") -> list[Table]:
         """The Table 7-style table, then (with more than one wind speed) one wind table per
-        controller."""
-        parts = [self.table7()]
+        controller (``spread`` as for :meth:`table7`)."""
+        parts = [self.table7(spread=spread)]
         if len(self.winds) > 1:
-            parts += [self.wind_table(c) for c in self.controllers]
+            parts += [self.wind_table(c, spread=spread) for c in self.controllers]
         return parts
 
-    def tables(self) -> str:
+    def tables(self, *, spread: str = "sd") -> str:
         """:meth:`table_list` as plain text, a blank line between tables."""
-        return "\n\n".join(t.text() for t in self.table_list())
+        return "\n\n".join(t.text() for t in self.table_list(spread=spread))
+
+    # -- paired comparisons ------------------------------------------------------------------
+
+    def _statistic(self, key: str) -> Statistic:
+        for st in self.statistics:
+            if st.key == key:
+                return st
+        raise ValueError(f"statistic = {key!r}: expected one of "
+                         f"{', '.join(st.key for st in self.statistics)}")
+
+    def _by_run(self, controller: str, wind: float) -> dict[int, Metrics]:
+        if controller not in self.controllers:
+            raise ValueError(f"controller = {controller!r}: expected one of "
+                             f"{', '.join(map(repr, self.controllers))}")
+        got = {r.run: r.metrics for r in self.records if r.controller == controller and
+               math.isclose(r.wind, wind, abs_tol=1e-9)}
+        if not got:
+            raise ValueError(f"wind = {wind:g} m/s: {controller} has no runs there (winds "
+                             f"{', '.join(f'{w:g}' for w in self.winds)} m/s)")
+        return got
+
+    def paired(self, a: str, b: str, *, wind: float | None = None,
+               statistic: str = PAIRED_STATISTIC, level: float = 0.95) -> PairedDifference:
+        """The paired comparison A − B of ``statistic`` (a :attr:`statistics` key; default
+        the mean cost g) at ``wind`` (default: the first speed), run by run on the runs both
+        flew, with a ``level`` t interval (:class:`PairedDifference`). A controller compared
+        with itself gives exactly 0 ± 0."""
+        from scipy import stats
+
+        st = self._statistic(statistic)
+        level = check_arg("level", level, _LEVEL)
+        w = self.winds[0] if wind is None else float(wind)
+        ra, rb = self._by_run(a, w), self._by_run(b, w)
+        runs = tuple(sorted(set(ra) & set(rb)))
+        if not runs:
+            raise ValueError(f"{a} and {b} flew no common runs at {w:g} m/s")
+        va = np.array([ra[r].value(st.key) for r in runs], dtype=np.float64) * st.scale
+        vb = np.array([rb[r].value(st.key) for r in runs], dtype=np.float64) * st.scale
+        d = va - vb
+        n = d.size
+        mean = float(d.mean())
+        if n > 1:
+            se = float(d.std(ddof=1)) / math.sqrt(n)
+            half = float(stats.t.ppf(0.5 + level / 2, n - 1)) * se
+            ci = (mean - half, mean + half)
+        else:
+            se, ci = float("nan"), (float("nan"), float("nan"))
+        mean_b = float(vb.mean())
+        lost_a = [ra[r].lost_count for r in runs]
+        lost_b = [rb[r].lost_count for r in runs]
+        return PairedDifference(
+            a=a, b=b, wind=w, statistic=st.key, label=st.label, unit=st.unit, runs=runs,
+            values_a=tuple(va.tolist()), values_b=tuple(vb.tolist()),
+            differences=tuple(d.tolist()), mean_a=float(va.mean()), mean_b=mean_b, mean=mean,
+            se=se, ci=ci, level=level,
+            relative=100.0 * mean / mean_b if mean_b != 0 else float("nan"),
+            lost_a=int(sum(lost_a)), lost_b=int(sum(lost_b)),
+            lost_per_run_a=float(np.mean(lost_a)), lost_per_run_b=float(np.mean(lost_b)),
+        )
+
+    def default_pairs(self) -> list[tuple[str, str]]:
+        """Every policy against every baseline (by :attr:`roles`), policies first."""
+        role = dict(zip(self.controllers, self.roles, strict=False))
+        pol = [c for c in self.controllers if role.get(c) == "policy"]
+        base = [c for c in self.controllers if role.get(c) == "baseline"]
+        return [(p, b) for p in pol for b in base]
+
+    def paired_list(self, pairs: Sequence[tuple[str, str]] | None = None, *,
+                    statistic: str = PAIRED_STATISTIC, level: float = 0.95
+                    ) -> list[PairedDifference]:
+        """:meth:`paired` for each pair (default: :meth:`default_pairs`) at every wind."""
+        chosen = self.default_pairs() if pairs is None else list(pairs)
+        return [self.paired(a, b, wind=w, statistic=statistic, level=level)
+                for a, b in chosen for w in self.winds]
+
+    def paired_table(self, pairs: Sequence[tuple[str, str]] | None = None, *,
+                     statistic: str = PAIRED_STATISTIC, level: float = 0.95) -> Table:
+        """The paired comparisons of :meth:`paired_list` as a table: one row per pair and
+        wind with both means, the mean difference ± its standard error, the interval, the
+        relative difference and the losses of sight (total, and per run)."""
+        rows = []
+        for pd in self.paired_list(pairs, statistic=statistic, level=level):
+            lo, hi = pd.ci
+            rows.append([f"{pd.a} − {pd.b}", f"{pd.wind:g}", fmt_stat(pd.mean_a),
+                         fmt_stat(pd.mean_b), _cell(pd.mean, pd.se),
+                         f"[{fmt_stat(lo)}, {fmt_stat(hi)}]", _percent(pd.relative),
+                         f"{pd.lost_a} ({fmt_stat(pd.lost_per_run_a)})",
+                         f"{pd.lost_b} ({fmt_stat(pd.lost_per_run_b)})"])
+        st = self._statistic(statistic)
+        unit = "" if st.unit in ("", "-") else f", {st.unit}"
+        title = (f"Paired differences (common random numbers): {st.label}{unit}, A − B run by "
+                 f"run, {self.target} target, {self.runs} runs × {self.minutes:g} min (mean "
+                 f"of A, of B, of A − B ± its standard error, {100 * level:g} % t interval, "
+                 "relative to B; lost sight: total (per run))")
+        head = ["A − B", "wind m/s", "A", "B", "difference", f"{100 * level:g} % interval",
+                "relative", "lost sight A", "lost sight B"]
+        return Table(title, head, rows)
+
+    def paired_to_csv(self, path: str | Path, pairs: Sequence[tuple[str, str]] | None = None,
+                      *, statistic: str = PAIRED_STATISTIC, level: float = 0.95) -> Path:
+        """The paired comparisons as CSV (one row per pair and wind), atomically."""
+        lines = ["a,b,wind_mps,statistic,unit,runs,mean_a,mean_b,mean_difference,se,ci_low,"
+                 "ci_high,level,relative_pct,lost_a,lost_b,lost_per_run_a,lost_per_run_b"]
+        for pd in self.paired_list(pairs, statistic=statistic, level=level):
+            a, b = (x.replace('"', '""') for x in (pd.a, pd.b))
+            nums = (pd.mean_a, pd.mean_b, pd.mean, pd.se, *pd.ci, pd.level, pd.relative)
+            lines.append(f'"{a}","{b}",{pd.wind:g},{pd.statistic},"{pd.unit}",{pd.n},'
+                         + ",".join(f"{x:.10g}" for x in nums)
+                         + f",{pd.lost_a},{pd.lost_b},{pd.lost_per_run_a:.10g},"
+                           f"{pd.lost_per_run_b:.10g}")
+        return write_atomic(path, "\n".join(lines) + "\n")
 
     def to_csv(self, path: str | Path) -> Path:
         """The summary as CSV (one row per controller, wind and statistic), atomically."""
@@ -223,6 +439,8 @@ class Evaluation:
             "target": self.target,
             "settings": self.settings,
             "summary": self.summary(),
+            **({"paired": [pd.as_dict() for pd in self.paired_list()]}
+               if self.default_pairs() else {}),
             "records": [{"controller": r.controller, "wind_mps": r.wind, "run": r.run,
                          **r.metrics.as_dict()} for r in self.records],
         }
@@ -273,7 +491,12 @@ def evaluate(
     blowing towards ``wind_direction_deg``, counter-clockwise from +x; the paper's Tables 8–9
     blow east, +x). ``scenario`` gives everything else (warm-up, wind-estimate error,
     observation, truth model, steps); its duration is replaced by warm-up + ``minutes``. The
-    metrics window is [warm-up, warm-up + minutes·60 s)."""
+    metrics window is [warm-up, warm-up + minutes·60 s). Every controller flies the same runs
+    (common random numbers), so :meth:`Evaluation.paired` can compare any two run by run.
+    A policy decides every T seconds unless given as
+    ``PolicyController(policy, replan=S)`` (or :class:`uavtrack.sim.BinaryPolicyController`
+    with ``replan``); every controller's decision period is checked against the scenario
+    before anything is flown."""
     ctrls = [as_controller(c) for c in controllers]
     if not ctrls:
         raise ValueError("controllers: expected at least one controller or policy")
@@ -292,6 +515,8 @@ def evaluate(
     if world is not None and sc.config is None:
         sc = sc.with_(config=world)
     commands = world.uav.roll_commands_deg if world is not None else default_commands_deg()
+    for c in ctrls:
+        check_decision_period(c, sc)
     a = math.radians(wind_direction_deg)
     labels = _labels(ctrls)
     # Batches of (wind, run) pairs, vectorized; every pair draws from its run's streams.
@@ -303,8 +528,10 @@ def evaluate(
     ev = Evaluation(
         controllers=labels, descriptions=[c.describe() for c in ctrls], winds=ws, runs=runs,
         minutes=minutes, seed=seed, target=target.describe(),
-        settings=_settings(sc, wind_direction_deg, ctrls),
+        settings=_settings(sc, wind_direction_deg, ctrls, labels),
         commands_deg=tuple(float(c) for c in commands),
+        roles=["policy" if isinstance(c, PolicyController | BinaryPolicyController) else
+               "baseline" for c in ctrls],
     )
     for label, ctrl in zip(labels, ctrls, strict=True):
         for batch in batches:
@@ -322,10 +549,20 @@ def evaluate(
     return ev
 
 
-def _settings(sc: Scenario, direction: float, ctrls: list[Controller]) -> dict[str, Any]:
+def _settings(sc: Scenario, direction: float, ctrls: list[Controller],
+              labels: list[str]) -> dict[str, Any]:
     ob, tr = sc.observation, sc.truth
-    policies = [{"controller": c.name, "config": c.config.name, "digest": c.config.digest()}
-                for c in ctrls if c.config is not None]
+    policies = []
+    for c in ctrls:
+        if c.config is None:
+            continue
+        entry: dict[str, Any] = {"controller": c.name, "config": c.config.name,
+                                 "digest": c.config.digest()}
+        if isinstance(c, PolicyController | BinaryPolicyController):
+            entry |= {"hold_s": c.hold, "replan_s": c.period}
+        if isinstance(c, BinaryPolicyController):
+            entry["binary"] = c.source
+        policies.append(entry)
     return {
         "warmup_s": sc.warmup,
         "window_s": [sc.warmup, sc.duration],
@@ -340,4 +577,5 @@ def _settings(sc: Scenario, direction: float, ctrls: list[Controller]) -> dict[s
         "initial_range_m": list(sc.initial_range),
         "world_config": None if sc.config is None else sc.config.name,
         "policies": policies,
+        "decision_period_s": {label: c.period for label, c in zip(labels, ctrls, strict=True)},
     }

@@ -1,6 +1,7 @@
 """A self-contained HTML report of an evaluation (``uavtrack evaluate ... --report DIR``): the
-tables, the figures (embedded as base64 PNG), the configs and seed, and the command line that
-reproduces it."""
+tables (with a baseline, the paired differences of every policy against every baseline), the
+figures (embedded as base64 PNG), the configs and seed, and the command line that reproduces
+it."""
 
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ from uavtrack._utils.io import write_atomic
 from uavtrack.config import Config
 from uavtrack.evaluate import Evaluation, Table
 from uavtrack.policy import Policy
+from uavtrack.sim import BinaryPolicyController, PolicyController
 
 __all__ = ["write_report"]
 
@@ -54,12 +56,17 @@ def write_report(
     runs: dict[str, Any],
     config: Config,
     argv: Sequence[str] | None = None,
+    spread: str = "sd",
 ) -> Path:
-    """Writes ``folder/report.html``: ``evaluation``'s tables, a control surface per policy in
-    ``controllers``, the trajectory, geometry and roll figures of one run per controller
-    (``runs``: label → Trajectory; gimbal limits from ``config``), each policy's config and
-    seed, and the command line (``argv``, default ``sys.argv``). The folder is created if
-    needed; returns the file."""
+    """Writes ``folder/report.html``: ``evaluation``'s tables (± as ``spread``: ``"sd"`` or
+    ``"se"``, :meth:`~uavtrack.evaluate.Evaluation.table7`) and, when it has a policy and a
+    baseline, its paired differences (:meth:`~uavtrack.evaluate.Evaluation.paired_table`); a
+    control surface per solved policy in ``controllers`` (a :class:`~uavtrack.policy.Policy` or
+    a :class:`~uavtrack.sim.PolicyController`; a policy flown from its binary gets its config
+    only), the trajectory, geometry and roll figures of one run per controller (``runs``:
+    label → Trajectory; gimbal limits from ``config``), each policy's config and seed, and the
+    command line (``argv``, default ``sys.argv``). The folder is created if needed; returns
+    the file."""
     out = Path(folder)
     if out.exists() and not out.is_dir():
         raise ValueError(f"--report {out}: exists and is not a folder")
@@ -74,15 +81,29 @@ def write_report(
         f"{', '.join(f'{w:g}' for w in evaluation.winds)} m/s, seed {evaluation.seed}.</p>",
         "<h2>Reproduce</h2>", f"<pre>{html.escape(cmd)}</pre>",
         "<h2>Tables</h2>",
-        *(_html_table(t) for t in evaluation.table_list()),
+        *(_html_table(t) for t in evaluation.table_list(spread=spread)),
     ]
+    if evaluation.default_pairs():
+        parts += ["<h2>Paired differences</h2>",
+                  "<p>Every controller flew the same runs (target track, start and "
+                  "disturbances per run and wind), so each row differences the statistic run "
+                  "by run.</p>",
+                  _html_table(evaluation.paired_table())]
     for c in controllers:
-        if isinstance(c, Policy):
-            name = "γ*" if c.is_game else "μ*"
-            parts.append(f"<h2>{name}: {html.escape(c.config.name)} (seed {c.seed})</h2>")
-            parts.append(_img(plots.surface(c), f"control surface of {name}"))
-            parts.append(f"<details><summary>config (digest {c.config.digest()[:12]})"
-                         f"</summary><pre>{html.escape(c.config.to_toml())}</pre></details>")
+        policy = c.policy if isinstance(c, PolicyController) else c
+        if isinstance(policy, Policy):
+            name = "γ*" if policy.is_game else "μ*"
+            cfg = policy.config
+            parts.append(f"<h2>{name}: {html.escape(cfg.name)} (seed {policy.seed})</h2>")
+            parts.append(_img(plots.surface(policy), f"control surface of {name}"))
+            parts.append(f"<details><summary>config (digest {cfg.digest()[:12]})"
+                         f"</summary><pre>{html.escape(cfg.to_toml())}</pre></details>")
+        elif isinstance(c, BinaryPolicyController):
+            cfg = c.config
+            assert cfg is not None
+            parts.append(f"<h2>{html.escape(c.describe())}</h2>")
+            parts.append(f"<details><summary>config (digest {cfg.digest()[:12]})"
+                         f"</summary><pre>{html.escape(cfg.to_toml())}</pre></details>")
     for label, traj in runs.items():
         parts.append(f"<h2>One run: {html.escape(label)}</h2>")
         parts.append(_img(plots.trajectory(traj, title=f"{label}: trajectories"), label))

@@ -1,13 +1,16 @@
-"""The options and objects ``simulate`` and ``evaluate`` share: the target model, the scenario
-and the baselines (imports of the simulator happen inside the functions, so ``--help`` stays
-fast)."""
+"""The options and objects ``simulate`` and ``evaluate`` share: the policies (solved ``.npz``
+files, or compact ``.bin`` binaries with the config they were solved from), the re-planning
+period, the target model, the scenario and the baselines (imports of the simulator happen
+inside the functions, so ``--help`` stays fast)."""
 
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 from typing import TYPE_CHECKING
 
-from uavtrack.cli._args import add_seed_argument, float_in, float_list, int_in
+from uavtrack.cli._args import add_seed_argument, float_in, float_list, int_in, load_from_args
+from uavtrack.config import PRESETS
 
 if TYPE_CHECKING:
     from uavtrack.policy import Policy
@@ -17,6 +20,77 @@ TARGET_CHOICES = ("stochastic", "evasive", "road", "replay")
 """The ``--target`` models of ``simulate`` and ``evaluate``."""
 BASELINE_CHOICES = ("lgvf", "orbit")
 """The ``--baseline`` controllers."""
+BINARY_MAGIC = b"\x89UAVPOL\x1a"
+"""The first bytes of a compact policy binary (embedded_export/FORMAT.md)."""
+
+POLICY_HELP = ("a solved policy to fly: a policy file (.npz), or its compact binary (.bin, "
+               "from `uavtrack export --format bin`) with --preset/--config naming the config "
+               "it was solved with")
+
+
+def add_policy_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--preset``/``--config`` (the config of ``.bin`` policies) and ``--replan``."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument("--preset", metavar="NAME",
+                       help="the preset a .bin --policy was solved with (one of "
+                            f"{', '.join(PRESETS)}): its grid, roll set C, hold T and world; "
+                            "only with a .bin policy")
+    group.add_argument("--config", metavar="FILE",
+                       help="the TOML config a .bin --policy was solved with (as --preset)")
+    parser.add_argument("--replan", metavar="S", type=float_in(0, "> 0 (s)", strict=True),
+                        default=None,
+                        help="re-planning period of the policies, s: decide every S seconds "
+                             "(mu*_0 or a draw of gamma*_0 at the current state) instead of "
+                             "every T; the policy still plans with T-second holds. A whole "
+                             "multiple of 0.1 s, not below the truth model's dead time 0.1 s "
+                             "(default: each policy's hold T). Baselines keep their own "
+                             "periods (LGVF 0.2 s)")
+
+
+def is_binary(path: str) -> bool:
+    """Whether ``path`` names a compact policy binary: a ``.bin`` file name, or a file that
+    starts with the binary's magic."""
+    p = Path(path)
+    if p.suffix.lower() == ".bin":
+        return True
+    try:
+        with p.open("rb") as f:
+            return f.read(len(BINARY_MAGIC)) == BINARY_MAGIC
+    except OSError:
+        return False
+
+
+def load_controllers(args: argparse.Namespace, files: list[str]
+                     ) -> tuple[list[Policy], list[Controller]]:
+    """The policies of ``files`` (``--policy``): the solved ``.npz`` policies (for the evasive
+    target's κ* and the report's surfaces) and a controller per file, in order: a
+    :class:`~uavtrack.sim.PolicyController` for a ``.npz``, a
+    :class:`~uavtrack.sim.BinaryPolicyController` with the ``--preset``/``--config`` config
+    for a ``.bin``; each decides every ``--replan`` seconds (default: its hold T)."""
+    from uavtrack import sim
+    from uavtrack.policy import load_policy
+
+    binaries = [f for f in files if is_binary(f)]
+    named = args.preset is not None or args.config is not None
+    if named and not binaries:
+        opt = "--preset" if args.preset is not None else "--config"
+        raise ValueError(f"{opt}: names the config of a .bin --policy; no .bin policy given "
+                         "(a .npz policy carries its own config)")
+    if binaries and not named:
+        raise ValueError(f"--policy {binaries[0]}: a compact binary does not carry its config; "
+                         "name the config it was solved with (--preset NAME or --config FILE)")
+    config = load_from_args(args) if binaries else None
+    policies: list[Policy] = []
+    ctrls: list[Controller] = []
+    for f in files:
+        if f in binaries:
+            assert config is not None
+            ctrls.append(sim.BinaryPolicyController(f, config, replan=args.replan))
+        else:
+            pol = load_policy(f)
+            policies.append(pol)
+            ctrls.append(sim.PolicyController(pol, replan=args.replan))
+    return policies, ctrls
 
 
 def add_sim_arguments(parser: argparse.ArgumentParser, *, evaluate: bool) -> None:

@@ -1,5 +1,7 @@
 """``uavtrack evaluate``: fly policies and baselines over many runs and winds; print and write
-Table 7- and Tables 8/9-style statistics (and, with ``--report``, an HTML report)."""
+Table 7- and Tables 8/9-style statistics, and with a baseline the paired differences of every
+policy against every baseline on common random numbers (and, with ``--report``, an HTML
+report)."""
 
 from __future__ import annotations
 
@@ -11,16 +13,25 @@ from uavtrack.cli import _sim
 
 HELP = ("fly policies and baselines over many runs and winds; print and write Table 7- and "
         "Tables 8/9-style statistics")
+SPREADS = ("sd", "se")
+"""The ``--spread`` choices (:data:`uavtrack.evaluate.SPREADS`, kept here so ``--help`` imports
+no simulator)."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--policy", metavar="FILE", action="append", default=[],
-                        help="a solved policy (.npz); repeat for several")
+                        help=_sim.POLICY_HELP + "; repeat for several")
     parser.add_argument("--baseline", choices=_sim.BASELINE_CHOICES, action="append", default=[],
                         help="a baseline controller; repeat for several")
+    _sim.add_policy_arguments(parser)
     _sim.add_sim_arguments(parser, evaluate=True)
+    parser.add_argument("--spread", choices=SPREADS, default="sd",
+                        help="what the tables' ± shows: the standard deviation over runs (sd) "
+                             "or the standard error of the mean, sd/sqrt(runs) (se) "
+                             "(default: sd)")
     parser.add_argument("-o", "--output", metavar="PREFIX", default="evaluation",
-                        help="writes PREFIX.csv and PREFIX.json (default: evaluation)")
+                        help="writes PREFIX.csv and PREFIX.json, and with a policy and a "
+                             "baseline PREFIX-paired.csv (default: evaluation)")
     parser.add_argument("--report", metavar="DIR", default=None,
                         help="also write DIR/report.html: tables, figures, configs, command")
 
@@ -29,7 +40,6 @@ def run(args: argparse.Namespace) -> int:
     from uavtrack import sim
     from uavtrack._utils.progress import Progress
     from uavtrack.evaluate import evaluate
-    from uavtrack.policy import load_policy
 
     if not args.policy and not args.baseline:
         raise ValueError("evaluate: give at least one --policy FILE or --baseline NAME")
@@ -38,7 +48,10 @@ def run(args: argparse.Namespace) -> int:
     prefix = Path(args.output)
     if not prefix.parent.exists():
         raise ValueError(f"--output {prefix}: folder {prefix.parent} does not exist")
-    policies = [load_policy(p) for p in args.policy]
+    if args.replan is not None and not args.policy:
+        raise ValueError(f"--replan {args.replan:g}: only for a --policy (a baseline keeps its "
+                         "own period)")
+    policies, pol_ctrls = _sim.load_controllers(args, args.policy)
     target = _sim.load_target(args, policies)
     scenario = _sim.scenario(args, (0.0, 0.0))
     radius = _sim.standoff(args.standoff)
@@ -50,14 +63,21 @@ def run(args: argparse.Namespace) -> int:
         bar.finish()
         print(sweep.table() + "\n")
         radius = sweep.best
-    ctrls = [*policies, *(_sim.baseline(b, args, radius) for b in args.baseline)]
+    ctrls = [*pol_ctrls, *(_sim.baseline(b, args, radius) for b in args.baseline)]
     ev = evaluate(ctrls, target, minutes=args.minutes, runs=args.runs, winds=args.wind,
                   wind_direction_deg=args.wind_direction, seed=args.seed, scenario=scenario,
                   progress=not args.no_progress)
-    print(ev.tables())
+    print(ev.tables(spread=args.spread))
+    paired = bool(ev.default_pairs())
+    if paired:
+        print("\n" + ev.paired_table().text())
     csv_path = ev.to_csv(prefix.with_name(prefix.name + ".csv"))
     json_path = ev.to_json(prefix.with_name(prefix.name + ".json"))
-    print(f"\nwrote {csv_path} and {json_path}")
+    if paired:
+        pcsv = ev.paired_to_csv(prefix.with_name(prefix.name + "-paired.csv"))
+        print(f"\nwrote {csv_path}, {pcsv} and {json_path}")
+    else:
+        print(f"\nwrote {csv_path} and {json_path}")
     if args.report is not None:
         from uavtrack.report import write_report
 
@@ -68,6 +88,6 @@ def run(args: argparse.Namespace) -> int:
                 for label, c in zip(ev.controllers, ctrls, strict=True)}
         world = sim.world_config(ctrls[0], first)
         path = write_report(args.report, ev, controllers=ctrls, runs=runs, config=world,
-                            argv=args.argv)
+                            argv=args.argv, spread=args.spread)
         print(f"wrote {path}")
     return 0

@@ -13,8 +13,9 @@ HELP = "fly one closed-loop run in simulation and write it as CSV"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     who = parser.add_mutually_exclusive_group(required=True)
-    who.add_argument("--policy", metavar="FILE", help="a solved policy (.npz) to fly")
+    who.add_argument("--policy", metavar="FILE", help=_sim.POLICY_HELP)
     who.add_argument("--baseline", choices=_sim.BASELINE_CHOICES, help="fly a baseline instead")
+    _sim.add_policy_arguments(parser)
     _sim.add_sim_arguments(parser, evaluate=False)
     parser.add_argument("-o", "--output", metavar="FILE", required=True,
                         help="where to write the run (CSV, one row per 0.1 s, written "
@@ -24,19 +25,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from uavtrack import sim
     from uavtrack._utils.progress import Progress
-    from uavtrack.policy import load_policy
 
     out = Path(args.output)
     if out.is_dir():
         raise ValueError(f"--output {out}: is a directory; expected a file path")
     if args.standoff == "auto":
         raise ValueError("--standoff auto: only for evaluate; give a radius (m)")
-    policies = [load_policy(args.policy)] if args.policy else []
+    if args.replan is not None and not args.policy:
+        raise ValueError(f"--replan {args.replan:g}: only for a --policy (a baseline keeps its "
+                         "own period)")
+    policies, ctrls = _sim.load_controllers(args, [args.policy] if args.policy else [])
     target = _sim.load_target(args, policies)
     a = math.radians(args.wind_direction)
     scenario = _sim.scenario(args, (args.wind * math.cos(a), args.wind * math.sin(a)))
-    ctrl = policies[0] if policies else _sim.baseline(args.baseline, args,
-                                                      _sim.standoff(args.standoff))
+    ctrl = ctrls[0] if ctrls else _sim.baseline(args.baseline, args,
+                                                _sim.standoff(args.standoff))
+    sim.check_decision_period(ctrl, scenario)
     bar = Progress("simulate", not args.no_progress)
     traj = sim.simulate(ctrl, target, scenario=scenario, seed=args.seed, run=args.run,
                         progress=bar.update)
@@ -46,6 +50,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"wrote {out} ({traj.t.size} rows, every {scenario.log_dt:g} s)")
     print(f"{traj.controller} vs {target.describe()}, wind {args.wind:g} m/s, seed {args.seed} "
           f"run {args.run}; window {m.t0:g}-{m.t1:g} s:")
+    if args.replan is not None or isinstance(ctrl, sim.BinaryPolicyController):
+        print(f"  {ctrl.describe()}; decided every {traj.decision_period:g} s")
     print(f"  ϑ min/max {m.azimuth_min_deg:.1f}/{m.azimuth_max_deg:.1f} deg, var "
           f"{m.azimuth_var_deg2:.1f} deg²; ρ avg {m.rho_mean:.1f} m, var {m.rho_var:.0f} m²; "
           f"avg g {m.g_mean:.3f}")

@@ -12,8 +12,10 @@ The package, bottom up (each module imports only those above it, and none import
 - :mod:`.targets`: the target models, one module each, and what the controller sees of them
   (:class:`Observation`);
 - :mod:`.controllers`: the controller interface, policies flown in receding horizon
-  (:class:`PolicyController`) and the baselines (:class:`LGVF`, :class:`ConstantBank`);
-- :mod:`.run`: the loop itself (:class:`Scenario`, :func:`simulate`, :func:`simulate_batch`);
+  (:class:`PolicyController`, from a solved policy; :class:`BinaryPolicyController`, from its
+  exported compact binary) and the baselines (:class:`LGVF`, :class:`ConstantBank`);
+- :mod:`.run`: the loop itself (:class:`Scenario`, :func:`simulate`, :func:`simulate_batch`,
+  :func:`check_decision_period`);
 - :mod:`.baselines`: the baselines with the LGVF standoff sweep (:func:`standoff_sweep`).
 
 Every public name of those modules is importable from here.
@@ -26,6 +28,7 @@ from uavtrack.sim.controllers import (
     DEFAULT_STANDOFF,
     LGVF,
     ROLL_STATES,
+    BinaryPolicyController,
     ConstantBank,
     Controller,
     ControllerInput,
@@ -43,7 +46,14 @@ from uavtrack.sim.metrics import (
     default_commands_deg,
     roll_share_key,
 )
-from uavtrack.sim.run import DEFAULT_LOG_DT, Scenario, simulate, simulate_batch, world_config
+from uavtrack.sim.run import (
+    DEFAULT_LOG_DT,
+    Scenario,
+    check_decision_period,
+    simulate,
+    simulate_batch,
+    world_config,
+)
 from uavtrack.sim.streams import STREAMS, run_streams
 from uavtrack.sim.targets import (
     STOPPED_SPEED,
@@ -85,6 +95,7 @@ __all__ = [
     "SWEEP_SEED",
     "TILT_LIMITS_DEG",
     "VELOCITY_ESTIMATES",
+    "BinaryPolicyController",
     "ConstantBank",
     "Controller",
     "ControllerInput",
@@ -110,6 +121,7 @@ __all__ = [
     "apparent_rows",
     "as_controller",
     "baselines",
+    "check_decision_period",
     "compute_metrics",
     "default_commands_deg",
     "drive_route",

@@ -1,6 +1,9 @@
 """Controllers: roll-command laws the closed loop applies every ``period`` seconds.
 
-- :class:`PolicyController`: a solved policy μ* or γ* flown in receding horizon (Section 4.1).
+- :class:`PolicyController`: a solved policy μ* or γ* flown in receding horizon (Section 4.1),
+  deciding every T seconds or every ``replan`` seconds.
+- :class:`BinaryPolicyController`: the same, with the decisions read from the policy's compact
+  binary (embedded_export/FORMAT.md) through the no_std reader, as the aircraft would.
 - The baselines the optimal policies are compared with, what a user would otherwise fly:
 
   - :class:`LGVF`: Lyapunov guidance vector field standoff tracking (Frew, Lawrence & Morris,
@@ -24,25 +27,29 @@ standoff_sweep`.
 from __future__ import annotations
 
 import math
+import os
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
-from uavtrack import model
+from uavtrack import _core, model
 from uavtrack._utils.angles import wrap_angle
 from uavtrack._utils.fields import check_arg, choice, number
 from uavtrack._utils.sampling import pick_from_cdf
 from uavtrack.config import Config
 from uavtrack.policy import Policy
+from uavtrack.policy.binary import open_binary
 from uavtrack.sim._checks import SECONDS
 
 __all__ = [
     "DEFAULT_STANDOFF",
     "LGVF",
     "ROLL_STATES",
+    "BinaryPolicyController",
     "ConstantBank",
     "Controller",
     "ControllerInput",
@@ -52,7 +59,6 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
-
 
 
 @dataclass(frozen=True)
@@ -73,11 +79,14 @@ class ControllerInput:
 
 class Controller(ABC):
     """A roll-command law applied every ``period`` seconds (a whole multiple of the sampling
-    interval). :meth:`reset` hands it one generator per run before the first decision."""
+    interval, and not below the truth model's dead time). :meth:`reset` hands it one generator
+    per run before the first decision."""
 
     name: str = "controller"
     period: float = 2.0
     config: Config | None = None
+    period_name: str = "controller period"
+    """How errors about :attr:`period` name it (a policy with ``replan``: its replan period)."""
 
     def reset(self, rngs: Sequence[np.random.Generator]) -> None:  # noqa: B027
         """Called once per batch with the runs' controller streams."""
@@ -106,41 +115,194 @@ ROLL_STATES: tuple[str, ...] = ("measured", "command")
 """Accepted values of :attr:`PolicyController.roll_state`."""
 
 _ROLL_STATE = choice(ROLL_STATES)
+_REPLAN = number(gt=0, unit="s", optional=True)
+_REPLAN_DOC = """``replan`` (s; default None: the policy's hold T) is how often the controller
+    decides: every ``replan`` seconds it applies the stage-0 policy μ*_0 (or a draw from
+    γ*_0) at the current state. The policy still plans with T-second holds (its value function
+    assumes each command is held T seconds): re-planning more often than T (``replan`` < T) is
+    receding horizon with a shorter execution interval, each command held only ``replan``
+    seconds before the next decision; ``replan`` > T executes each command longer than the
+    policy planned for. It must be a whole multiple of the simulator's sampling interval
+    ``Scenario.log_dt`` (0.1 s) and not below the truth model's command dead time
+    (``TruthModel.dead_time``, 0.1 s); :func:`uavtrack.sim.simulate_batch` refuses others."""
 
 
-class PolicyController(Controller):
-    """A solved policy flown in receding horizon (Section 4.1): r_k = μ*_0(q(ζ)), or
-    r_k ~ γ*_0(q(ζ)) drawn with the run's controller stream, every T seconds, with ζ from
-    eqs (9)–(10) after eqs (28)–(29) with the wind estimate. ``roll_state``: ζ4 is the measured
-    roll (``"measured"``, the paper's φ) or the last command (``"command"``)."""
+class _Planned(Controller):
+    """A stage-0 policy flown in receding horizon: ζ from eqs (9)–(10) after eqs (28)–(29)
+    with the wind estimate, then :meth:`_decide`."""
 
-    def __init__(self, policy: Policy, *, roll_state: str = "measured",
-                 name: str | None = None) -> None:
-        if not isinstance(policy, Policy):
-            raise ValueError(f"policy: {type(policy).__name__}; expected a uavtrack Policy")
-        self.policy, self.roll_state = policy, check_arg("roll_state", roll_state, _ROLL_STATE)
-        self.config = policy.config
-        self.period = policy.config.solver.period
-        self.name = name or ("γ*" if policy.is_game else "μ*")
+    game: bool = False
+    hold: float = 2.0
+    replan: float | None = None
+
+    def _setup(self, config: Config, game: bool, roll_state: str, replan: float | None,
+               name: str | None, default_name: str) -> None:
+        self.roll_state = check_arg("roll_state", roll_state, _ROLL_STATE)
+        self.config, self.game = config, game
+        self.hold = config.solver.period
+        self.replan = check_arg("replan", replan, _REPLAN)
+        self.period = self.hold if self.replan is None else self.replan
+        if self.replan is not None:
+            self.period_name = f"replan period of {default_name}"
+        if name is None and self.period != self.hold:
+            name = f"{default_name} (replan {self.period:g} s)"
+        self.name = name or default_name
         self.rngs: list[np.random.Generator] = []
 
-    def describe(self) -> str:
-        c = self.policy.config
-        return f"{self.name} ({c.name}, {c.n_states:,} states, K = {c.solver.horizon})"
+    def _replan_text(self) -> str:
+        return "" if self.period == self.hold else \
+            f", T = {self.hold:g} s, replan every {self.period:g} s"
 
     def reset(self, rngs: Sequence[np.random.Generator]) -> None:
         self.rngs = list(rngs)
+
+    def _decide(self, zeta: Array) -> Array:
+        """μ*: the roll commands (N,); γ*: the distributions over C (N, |C|)."""
+        raise NotImplementedError
 
     def __call__(self, inp: ControllerInput) -> Array:
         uav = inp.uav.copy()
         if self.roll_state == "command":
             uav[:, 3] = inp.last_command
         zeta = model.relative_state(uav, apparent_rows(inp.target, inp.wind))
-        if not self.policy.is_game:
-            return np.asarray(self.policy.query(zeta), dtype=np.float64)
-        dist = np.asarray(self.policy.query(zeta))
+        if not self.game:
+            return np.asarray(self._decide(zeta), dtype=np.float64)
+        dist = np.asarray(self._decide(zeta))
         u = np.array([self.rngs[r].random() for r in range(dist.shape[0])])
-        return self.policy.commands[pick_from_cdf(dist, u)]
+        assert self.config is not None
+        return self.config.uav.roll_commands[pick_from_cdf(dist, u)]
+
+
+class PolicyController(_Planned):
+    __doc__ = f"""A solved policy flown in receding horizon (Section 4.1): r_k = μ*_0(q(ζ)), or
+    r_k ~ γ*_0(q(ζ)) drawn with the run's controller stream, every T seconds (or every
+    ``replan`` seconds), with ζ from eqs (9)–(10) after eqs (28)–(29) with the wind estimate.
+    ``roll_state``: ζ4 is the measured roll (``"measured"``, the paper's φ) or the last command
+    (``"command"``).
+
+    {_REPLAN_DOC}
+
+    The controller's ``name`` is μ* or γ*, with ``(replan S s)`` added when S ≠ T."""
+
+    def __init__(self, policy: Policy, *, roll_state: str = "measured",
+                 replan: float | None = None, name: str | None = None) -> None:
+        if not isinstance(policy, Policy):
+            raise ValueError(f"policy: {type(policy).__name__}; expected a uavtrack Policy")
+        self.policy = policy
+        self._setup(policy.config, policy.is_game, roll_state, replan, name,
+                    "γ*" if policy.is_game else "μ*")
+
+    def describe(self) -> str:
+        c = self.policy.config
+        return (f"{self.name} ({c.name}, {c.n_states:,} states, K = {c.solver.horizon}"
+                f"{self._replan_text()})")
+
+    def _decide(self, zeta: Array) -> Array:
+        return np.asarray(self.policy.query(zeta))
+
+
+_GRID_CHECKS = 256
+"""Grid states at which :class:`BinaryPolicyController` checks the binary's quantizer against
+the config's axes."""
+
+
+class BinaryPolicyController(_Planned):
+    __doc__ = f"""A policy flown from its compact binary (embedded_export/FORMAT.md, ``uavtrack
+    export --format bin``): every decision quantizes ζ with the no_std reader
+    (:meth:`uavtrack._core.PolicyBinary.lookup`, in f32 as the aircraft does) and decodes the
+    stage-0 action, so a run shows what the exported file flies.
+
+    ``binary``: a file path, the file's bytes, or an open :class:`uavtrack._core.PolicyBinary`;
+    ``config``: the config the policy was solved with, which the binary does not carry: the
+    hold T, the world (airspeed, gravity, altitude, cost, camera) and the model (a ``game``
+    config draws from the mixed strategies). The binary's number of states, its roll set C and
+    (at {_GRID_CHECKS} grid states) its quantizer must match the config's grid, else a
+    ValueError says what differs. ``roll_state`` and ``replan`` as for
+    :class:`PolicyController`.
+
+    {_REPLAN_DOC}
+
+    Compared with :class:`PolicyController` on the policy the binary was exported from, with
+    the same seed: μ* gives the same commands, hence the same trajectory, except where ζ lies
+    within the f32 rounding of the reader (about 1e-7 relative) of a cell boundary; γ*'s
+    mixed distributions are stored in units of 2^-15, so a draw differs only where the run's
+    uniform falls within |C|·2^-15 of a boundary of the CDF (same commands otherwise, with the
+    same uniforms from the same streams)."""
+
+    def __init__(self, binary: str | os.PathLike[str] | bytes | _core.PolicyBinary,
+                 config: Config, *, roll_state: str = "measured", replan: float | None = None,
+                 name: str | None = None) -> None:
+        if not isinstance(config, Config):
+            raise ValueError(f"config: {type(config).__name__}; expected a uavtrack Config (the "
+                             "config the policy was solved with)")
+        if isinstance(binary, _core.PolicyBinary):
+            self.binary, self.source = binary, "binary"
+        elif isinstance(binary, bytes | bytearray | memoryview):
+            self.binary, self.source = _core.PolicyBinary(bytes(binary)), "bytes"
+        elif isinstance(binary, str | os.PathLike):
+            self.binary, self.source = open_binary(binary), Path(binary).name
+        else:
+            raise ValueError(f"binary: {type(binary).__name__}; expected a file path, bytes or a "
+                             "uavtrack._core.PolicyBinary")
+        game = config.model == "game"
+        _check_binary(self.binary, config, game, self.source)
+        self.slot = self.binary.stages.index(0)
+        self._setup(config, game, roll_state, replan, name, "γ*" if game else "μ*")
+
+    def describe(self) -> str:
+        c = self.config
+        assert c is not None
+        return (f"{self.name} from the binary {self.source} ({c.name}, "
+                f"{c.n_states:,} states{self._replan_text()})")
+
+    def _decide(self, zeta: Array) -> Array:
+        actions, probs = self.binary.lookup(np.ascontiguousarray(zeta, dtype=np.float64),
+                                            self.slot)
+        if self.game:
+            return np.asarray(probs, dtype=np.float64)
+        assert self.config is not None
+        return self.config.uav.roll_commands[np.asarray(actions, dtype=np.intp)]
+
+
+def _check_binary(b: _core.PolicyBinary, config: Config, game: bool, source: str) -> None:
+    """The binary ``b`` against the grid, roll set and model of ``config``."""
+    what = f"binary {source}"
+    if b.n_states != config.n_states:
+        axes = " × ".join(str(a.count) for a in config.axes())
+        raise ValueError(f"{what}: {b.n_states:,} states; the config {config.name} has "
+                         f"{config.n_states:,} ({axes}). Give the config the policy was "
+                         "solved with")
+    mine = config.uav.roll_commands
+    theirs = np.asarray(b.commands, dtype=np.float64)
+    if theirs.shape != mine.shape or not np.allclose(theirs, mine, rtol=0, atol=1e-6):
+        def deg(v: np.ndarray) -> str:
+            return "[" + ", ".join(f"{x:g}" for x in np.round(np.degrees(v), 4)) + "]"
+
+        raise ValueError(f"{what}: roll commands {deg(theirs)} deg; the config {config.name} "
+                         f"has C = {deg(mine)} deg")
+    if 0 not in b.stages:
+        raise ValueError(f"{what}: stores stages {list(b.stages)}; expected stage 0")
+    if b.has_mixed and not game:
+        raise ValueError(f"{what}: has mixed strategies (a game policy γ*); the config "
+                         f"{config.name} is a {config.model} model")
+    # The quantizer: states inside cells of the config's grid (up to 0.45 of a step off their
+    # centres, clear of the f32 rounding at cell boundaries) must decode as those cells do.
+    axes = config.axes_si()
+    counts = [a[2] for a in axes]
+    rng = np.random.default_rng(0)
+    idx = np.column_stack([rng.integers(0, n, _GRID_CHECKS) for n in counts])
+    off = rng.uniform(-0.45, 0.45, idx.shape)
+    zeta = np.column_stack([a[0] + (idx[:, d] + off[:, d]) * a[1] for d, a in enumerate(axes)])
+    flat = idx[:, 4].copy()
+    for d in (3, 2, 1, 0):
+        flat = flat * counts[d] + idx[:, d]
+    slot = b.stages.index(0)
+    got = b.lookup(np.ascontiguousarray(zeta), slot)
+    want = b.lookup_flat(flat.astype(np.uint32), slot)
+    if not (np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])):
+        raise ValueError(f"{what}: its grid axes differ from those of the config "
+                         f"{config.name} (states in cells of the config's grid decode as other "
+                         "cells of the binary). Give the config the policy was solved with")
 
 
 def as_controller(obj: Controller | Policy) -> Controller:

@@ -1,7 +1,8 @@
 """The closed loop (Section 4.1): a controller flies the UAV after a ground target.
 
 The receding-horizon loop applies the controller every ``period`` seconds (μ*_0 or γ*_0 every T,
-Section 4.1); between decisions the UAV is integrated in continuous time on a fine step ``dt``
+Section 4.1, or every ``replan`` seconds: :class:`uavtrack.sim.controllers.PolicyController`);
+between decisions the UAV is integrated in continuous time on a fine step ``dt``
 with the truth model (:class:`uavtrack.sim.truth.TruthModel`), and a pan-tilt gimbal
 (:class:`uavtrack.sim.gimbal.Gimbal`) points the camera. The controller sees the target
 through :class:`uavtrack.sim.targets.Observation` and the wind through its estimate (the true
@@ -40,12 +41,14 @@ from uavtrack.sim.targets.base import Observation, TargetModel
 from uavtrack.sim.trajectory import Trajectory
 from uavtrack.sim.truth import DEFAULT_DT, TruthModel, _Aircraft
 
-__all__ = ["DEFAULT_LOG_DT", "Scenario", "simulate", "simulate_batch", "world_config"]
+__all__ = ["DEFAULT_LOG_DT", "Scenario", "check_decision_period", "simulate", "simulate_batch",
+           "world_config"]
 
 Array = NDArray[np.float64]
 
 DEFAULT_LOG_DT = 0.1
 """Sampling interval of the recorded trajectory (and of the metrics), s."""
+
 
 @dataclass(frozen=True)
 class Scenario:
@@ -102,6 +105,24 @@ def world_config(controller: Controller | Policy, scenario: Scenario | None = No
     return load_preset(DEFAULT_PRESET) if config is None else config
 
 
+def check_decision_period(controller: Controller | Policy, scenario: Scenario) -> int:
+    """The controller's decision period (``period``: a policy's replan period, default T; a
+    baseline's own) in sampling intervals of ``scenario``: a whole multiple of ``log_dt``, and
+    not below the truth model's dead time, else a ValueError naming both."""
+    ctrl = as_controller(controller)
+    replan = ctrl.period_name != Controller.period_name
+    what = ctrl.period_name if replan else f"controller period of {ctrl.name}"
+    steps = whole_steps(ctrl.period, scenario.log_dt, what)
+    dead = scenario.truth.dead_time
+    if dead > ctrl.period + 1e-12:
+        if replan:
+            raise ValueError(f"{what} = {ctrl.period:g} s: expected at least the truth model's "
+                             f"dead_time = {dead:g} s (a command takes effect only after it)")
+        raise ValueError(f"truth dead_time = {dead:g} s: expected at most the "
+                         f"controller period {ctrl.period:g} s")
+    return steps
+
+
 def simulate_batch(
     controller: Controller | Policy,
     target: TargetModel,
@@ -134,10 +155,7 @@ def simulate_batch(
     n_runs = len(run_ids)
     n = round(sc.duration / sc.log_dt) + 1
     sub = whole_steps(sc.log_dt, sc.dt, "log_dt")
-    c_steps = whole_steps(ctrl.period, sc.log_dt, f"controller period of {ctrl.name}")
-    if tr.dead_time > ctrl.period + 1e-12:
-        raise ValueError(f"truth dead_time = {tr.dead_time:g} s: expected at most the "
-                         f"controller period {ctrl.period:g} s")
+    c_steps = check_decision_period(ctrl, sc)
     batch = target.prepare([s["target"] for s in streams], n, sc.log_dt)
     h_steps = batch.hold_steps
     chunk = math.gcd(c_steps, h_steps) if h_steps else c_steps
@@ -221,6 +239,7 @@ def simulate_batch(
             in_fov=in_fov.reshape(shape)[k], controller=ctrl.name, target_name=target.name,
             seed=int(seed), run=r, warmup=sc.warmup,
             commands_deg=tuple(float(c) for c in cfg.uav.roll_commands_deg),
+            decision_period=float(ctrl.period),
         ))
     return out
 

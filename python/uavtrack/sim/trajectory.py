@@ -68,8 +68,11 @@ class Trajectory:
     command held); ``airspeed``; ``wind`` (n, 2) with gusts; line of sight ``azimuth`` ϑ,
     ``elevation`` φ_el (rad), ``rho`` (m), cost ``g``; gimbal ``pan``, ``tilt`` (rad),
     ``in_for``, ``in_fov``; and, keyword-only, what flew it: ``controller`` and ``target_name``
-    (names), ``seed``, ``run``, the ``warmup`` (s) and the roll set ``commands_deg`` (C, deg;
-    default: the default preset's, :func:`uavtrack.sim.metrics.default_commands_deg`)."""
+    (names), ``seed``, ``run``, the ``warmup`` (s), the roll set ``commands_deg`` (C, deg;
+    default: the default preset's, :func:`uavtrack.sim.metrics.default_commands_deg`) and the
+    controller's ``decision_period`` (s: a policy's replan period, by default its hold T; a
+    baseline's own period; 0 when unknown): the controller decided at t = 0,
+    ``decision_period``, 2·``decision_period``, … (:meth:`decision_times`)."""
 
     t: Array
     uav: Array
@@ -93,6 +96,17 @@ class Trajectory:
     run: int = 0
     warmup: float = 0.0
     commands_deg: tuple[float, ...] = field(default_factory=default_commands_deg)
+    decision_period: float = 0.0
+
+    def decision_times(self) -> Array:
+        """The times (s) at which the controller decided: every ``decision_period`` from 0
+        while the run lasts (a decision at the last sample would act on nothing and is not
+        made). Empty when the period is unknown (0)."""
+        if self.decision_period <= 0 or self.t.size < 2:
+            return np.zeros(0)
+        dt = float(self.t[1] - self.t[0])
+        every = max(1, round(self.decision_period / dt))
+        return self.t[: self.t.size - 1 : every].copy()
 
     def __repr__(self) -> str:
         n = self.t.size
