@@ -292,6 +292,110 @@ def test_csv_roll_response_relative_path(tmp_path: Path) -> None:
 
 
 # ------------------------------------------------------------------------------------------------
+# Including a [target] table from another file: target = "FILE"
+
+_FITTED = "[target]\naccel_std = 0.7\nturn_rate_peak_std = 0.4\nmax_speed = 15.0\n"
+
+
+def _include(tmp_path: Path, included: str, head: str = 'preset = "quick-stochastic"\n',
+             name: str = "fit.toml") -> Path:
+    (tmp_path / "models").mkdir(exist_ok=True)
+    (tmp_path / "models" / name).write_text(included, encoding="utf-8")
+    path = tmp_path / "run.toml"
+    path.write_text(f'{head}target = "models/{name}"\n', encoding="utf-8")
+    return path
+
+
+def test_include_target_merges_over_the_preset(tmp_path: Path,
+                                               monkeypatch: pytest.MonkeyPatch) -> None:
+    path = _include(tmp_path, "# comments and other tables are ignored\n" + _FITTED
+                    + "[grid]\nspeed = [0.0, 1.0]\n")
+    monkeypatch.chdir(Path(path.anchor))  # the path is relative to the config file's folder
+    cfg = load_config(path)
+    base = load_preset("quick-stochastic")
+    t = cfg.target
+    assert (t.accel_std, t.turn_rate_peak_std, t.max_speed) == (0.7, 0.4, 15.0)
+    assert t.min_turn_radius == base.target.min_turn_radius and cfg.grid == base.grid
+    inline = base.with_overrides({"target": {"accel_std": 0.7, "turn_rate_peak_std": 0.4,
+                                             "max_speed": 15.0}})
+    assert cfg == inline and cfg.digest() == inline.digest()
+    assert cfg.to_dict() == inline.to_dict() and cfg.source == str(path)
+
+
+def test_include_target_in_a_complete_file_and_dicts(tmp_path: Path,
+                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+    full = load_preset("paper-stochastic")
+    d = full.to_dict()
+    table = toml_dumps({"target": d.pop("target")})
+    (tmp_path / "t.toml").write_text(table, encoding="utf-8")
+    path = tmp_path / "full.toml"
+    path.write_text(toml_dumps({**d, "target": "t.toml"}), encoding="utf-8")
+    assert load_config(path) == full
+    monkeypatch.chdir(tmp_path)  # dicts: relative to the current folder
+    assert Config.from_dict({**d, "target": "t.toml"}) == full
+    over = load_preset("quick-stochastic").with_overrides({"target": "t.toml"})
+    assert over.target == full.target
+    (tmp_path / "part.toml").write_text("[target]\naccel_std = 1.0\n", encoding="utf-8")
+    with pytest.raises(ConfigError, match=r"missing key 'target.max_speed'.*"
+                                          r"in the \[target\] table of .*part.toml, included by "
+                                          r"target = 'part.toml'"):
+        Config.from_dict({**d, "target": "part.toml"})
+
+
+def test_include_target_errors_name_both_files_and_the_key(tmp_path: Path) -> None:
+    inc = str((tmp_path / "models" / "fit.toml").resolve())
+    cases = [
+        ("[target]\naccel_std = -1.0\n",
+         r"run.toml: target.accel_std = -1.0: expected a finite number >= 0 \(m/s²\) "
+         r"\(in the \[target\] table of .*fit.toml, included by target = 'models/fit.toml'\)"),
+        ("[target]\nspeed_max = 3.0\n",
+         r"run.toml: unknown key 'target.speed_max'.*\(in the \[target\] table of .*fit.toml"),
+        ("[target]\nwindow_nu1 = 0.6\n",
+         r"run.toml: target.window_nu2 = 0.5: .*\(in the \[target\] table of .*fit.toml"),
+        ("[grid]\nspeed = [0.0]\n",
+         r"run.toml: target = 'models/fit.toml': included file .*fit.toml: no \[target\] "
+         r"table in it"),
+        ('target = "other.toml"\n', r"included file .*fit.toml: its target = 'other.toml' is "
+                                     r"not a table \(includes do not nest\)"),
+        ("[target\n", r"run.toml: target = 'models/fit.toml': included file .*fit.toml: TOML "
+                      r"syntax error"),
+    ]
+    for included, pattern in cases:
+        path = _include(tmp_path, included)
+        with pytest.raises(ConfigError, match=pattern) as info:
+            load_config(path)
+        assert info.value.source == str(path)
+        assert inc in str(info.value)
+    path = _include(tmp_path, _FITTED)
+    path.write_text('preset = "quick-stochastic"\ntarget = "models/none.toml"\n')
+    with pytest.raises(ConfigError, match=r"run.toml: target = 'models/none.toml': included "
+                                          r"file .*none.toml: no such file; expected a table "
+                                          r"\[target\], or the path") as info:
+        load_config(path)
+    assert info.value.key == "target"
+    for value in ("3", '""', "[1, 2]"):
+        path.write_text(f'preset = "quick-stochastic"\ntarget = {value}\n')
+        with pytest.raises(ConfigError, match=r"run.toml: target = .*: expected a table "
+                                              r"\[target\], or the path"):
+            load_config(path)
+
+
+def test_include_errors_outside_target_are_unchanged(tmp_path: Path) -> None:
+    path = _include(tmp_path, _FITTED, head='preset = "quick-stochastic"\nseed = -1\n')
+    with pytest.raises(ConfigError) as info:
+        load_config(path)
+    assert str(info.value).startswith(f"{path}: seed = -1: expected")
+    assert "included" not in str(info.value)
+    # The fitted top speed against the preset's speed axis: a [grid] error, named as such.
+    path = _include(tmp_path, "[target]\nmax_speed = 12.0\n")
+    with pytest.raises(ConfigError, match=r"grid.speed = .*above the target's max speed") as e:
+        load_config(path)
+    assert "included" not in str(e.value)
+    path.write_text(path.read_text() + "[grid]\nspeed = { start = 0.0, stop = 12.0, step = 3.0 }\n")
+    assert load_config(path).grid.speed.stop == 12.0
+
+
+# ------------------------------------------------------------------------------------------------
 # Rejections: unknown keys, types, non-finite values
 
 

@@ -6,6 +6,19 @@ target, the cost, the camera, the state grid and the solver. Files are TOML; a u
 from a preset with ``preset = "NAME"`` and override any field. Angles are written in degrees in
 the files (``*_deg`` names) and exposed in radians through properties; everything else is SI.
 
+**Including a target model.** Instead of a ``[target]`` table, a file (a user file, a preset, or
+a dict given to :meth:`Config.from_dict` / :meth:`Config.with_overrides`) may name a TOML file
+that holds one, ``target = "target.toml"``, for example the output of ``uavtrack fit-target``
+(:mod:`uavtrack.identify`). The path is relative to the including file's folder (the current
+folder for dicts). The included file's ``[target]`` table, and nothing else of it, takes the
+place of the including file's: with ``preset = "NAME"`` it is merged over the preset's
+``[target]`` (keys it does not set keep the preset's values); in a complete file it must set
+every key. Includes do not nest (the included ``[target]`` must be a table). An error in the
+included table names the including file, the key and the included file, e.g. ``run.toml:
+target.accel_std = -1.0: expected a finite number >= 0 (m/s²) (in the [target] table of
+/abs/fit.toml, included by target = 'fit.toml')``. The resolved Config is the same as with the
+table written inline: :meth:`Config.to_dict` and :meth:`Config.digest` see only the values.
+
 Each field declares its type, range and unit once, as a :mod:`uavtrack._utils.fields` spec in its
 dataclass metadata; one parser (:class:`_Table`) applies them table by table, and :func:`_build`
 adds only the checks that relate fields (the roll set C and Δ, the grid's circle and speed set W,
@@ -353,14 +366,19 @@ class Config:
         """A new Config: ``overrides`` deep-merged over this one, then validated.
 
         ``overrides`` is TOML-shaped; as on the Config itself, the roll-response table may also
-        be given at top level as ``roll_response`` (merged into ``uav.roll_response``).
+        be given at top level as ``roll_response`` (merged into ``uav.roll_response``), and
+        ``target`` may be the path of a TOML file with a ``[target]`` table (an include, relative
+        to the current folder; see the module's docstring).
         """
-        over = dict(overrides)
+        over, include = _include_target(dict(overrides), f"<{self.name} + overrides>",
+                                        Path.cwd())
+        over = dict(over)
         alias = over.pop("roll_response", None)
         merged = _deep_merge(self.to_dict(), over)
         if alias is not None and isinstance(merged.get("uav"), Mapping):
             merged["uav"] = _deep_merge(merged["uav"], {"roll_response": alias}, "uav.")
-        return _build(merged, f"<{self.name} + overrides>", Path.cwd())
+        with include:
+            return _build(merged, f"<{self.name} + overrides>", Path.cwd())
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any], source: str = "<dict>") -> Config:
@@ -396,7 +414,10 @@ def _load_preset_cached(name: str) -> Config:
     data = _parse_toml(text, source)
     if "preset" in data:
         raise ConfigError(f"{source}: a preset file must be complete", source=source)
-    return _build(data, source, Path(str(res)).parent)
+    base_dir = Path(str(res)).parent
+    data, include = _include_target(data, source, base_dir)
+    with include:
+        return _build(data, source, base_dir)
 
 
 def load_config(path: str | Path) -> Config:
@@ -440,8 +461,10 @@ def _from_mapping(data: Mapping[str, Any], source: str, base_dir: Path) -> Confi
     """Apply ``preset = NAME`` (if present) and validate."""
     if not isinstance(data, Mapping):
         raise ConfigError(f"{source}: expected a table at top level", source=source)
+    data, include = _include_target(data, source, base_dir)
     if "preset" not in data:
-        return _build(data, source, base_dir)
+        with include:
+            return _build(data, source, base_dir)
     name = data["preset"]
     if not isinstance(name, str) or name not in PRESETS:
         raise ConfigError(
@@ -449,7 +472,71 @@ def _from_mapping(data: Mapping[str, Any], source: str, base_dir: Path) -> Confi
             source=source, key="preset",
         )
     rest = {k: v for k, v in data.items() if k != "preset"}
-    return _build(_deep_merge(load_preset(name).to_dict(), rest), source, base_dir)
+    with include:
+        return _build(_deep_merge(load_preset(name).to_dict(), rest), source, base_dir)
+
+
+class _Included:
+    """Where an included ``[target]`` table came from; as a context manager it adds that to a
+    ConfigError about a ``target.*`` key (``file`` None: nothing was included)."""
+
+    def __init__(self, file: Path | None = None, written: str = "") -> None:
+        self.file, self.written = file, written
+
+    def note(self) -> str:
+        return f"in the [target] table of {self.file}, included by target = {self.written!r}"
+
+    def __enter__(self) -> None:
+        return None
+
+    def __exit__(self, kind: Any, exc: BaseException | None, tb: Any) -> None:
+        if self.file is None or not isinstance(exc, ConfigError):
+            return
+        key = exc.key or ""
+        if key == "target" or key.startswith("target."):
+            raise ConfigError(f"{exc} ({self.note()})", source=exc.source, key=exc.key) from exc
+
+
+def _include_target(
+    data: Mapping[str, Any], source: str, base_dir: Path
+) -> tuple[Mapping[str, Any], _Included]:
+    """``data`` with ``target = "FILE"`` replaced by the ``[target]`` table of FILE (relative
+    to ``base_dir``), and the context that names FILE in errors about ``target.*`` keys."""
+    written = data.get("target") if isinstance(data, Mapping) else None
+    if written is None or isinstance(written, Mapping):
+        return data, _Included()
+    expected = ("a table [target], or the path (a string) of a TOML file with a [target] "
+                "table (relative to the config file's folder)")
+    if not isinstance(written, str) or not written.strip():
+        raise _error(source, "target", written, expected)
+    file = Path(written).expanduser()
+    if not file.is_absolute():
+        file = base_dir / file
+    file = file.resolve()
+
+    def fail(why: str) -> ConfigError:
+        return _error(source, "target", written, expected, f"included file {file}: {why}")
+
+    try:
+        raw = file.read_bytes()
+    except FileNotFoundError:
+        raise fail("no such file") from None
+    except OSError as exc:
+        raise fail(f"cannot read it ({exc.strerror or exc})") from None
+    try:
+        included = tomllib.loads(raw.decode("utf-8"))
+    except UnicodeDecodeError as exc:
+        raise fail(f"not UTF-8 text ({exc})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise fail(f"TOML syntax error: {exc}") from None
+    table = included.get("target")
+    if table is None:
+        raise fail("no [target] table in it")
+    if not isinstance(table, Mapping):
+        raise fail(f"its target = {table!r} is not a table (includes do not nest)")
+    out = dict(data)
+    out["target"] = dict(table)
+    return out, _Included(file, written)
 
 
 def _deep_merge(base: Mapping[str, Any], over: Mapping[str, Any], prefix: str = "") -> dict:
