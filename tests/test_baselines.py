@@ -208,3 +208,35 @@ def test_cli_evaluate(tmp_path: Path, mu: uavtrack.Policy, gamma: uavtrack.Polic
     assert cli.main(["evaluate", "--baseline", "orbit", "-o",
                      str(tmp_path / "no" / "dir" / "x")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_evaluate_records_replan_periods_and_checks_them_first(mu: uavtrack.Policy) -> None:
+    """Policies flown from their tables or binary, with a replan period: the settings record
+    each controller's decision period (policies: hold T and replan period S), the roles pair
+    the policies with the baselines, and a bad period is refused before anything is flown."""
+    from uavtrack.policy.binary import encode
+
+    sc = sim.Scenario(duration=40.0, warmup=10.0)
+    binary = sim.BinaryPolicyController(encode(mu)[0], QUICK, replan=1.0)
+    ev = evaluate([sim.PolicyController(mu, replan=1.0), binary, LGVF()],
+                  targets.StochasticTarget(), minutes=0.5, runs=2, seed=3, scenario=sc)
+    assert ev.controllers == ["μ* (replan 1 s)", "μ* (replan 1 s) #2", "LGVF 100 m"]
+    assert ev.roles == ["policy", "policy", "baseline"]
+    assert ev.settings["decision_period_s"] == {"μ* (replan 1 s)": 1.0,
+                                                "μ* (replan 1 s) #2": 1.0, "LGVF 100 m": 0.2}
+    pols = ev.settings["policies"]
+    assert [(p["hold_s"], p["replan_s"]) for p in pols] == [(2.0, 1.0), (2.0, 1.0)]
+    assert pols[1]["binary"] == "bytes" and "binary" not in pols[0]
+    assert ev.runs_of("μ* (replan 1 s)", 0.0) == ev.runs_of("μ* (replan 1 s) #2", 0.0)
+    assert "replan every 1 s" in ev.descriptions[0]
+    calls: list[float] = []
+
+    class Spy(ConstantBank):
+        def __call__(self, inp):
+            calls.append(inp.t)
+            return super().__call__(inp)
+
+    with pytest.raises(ValueError, match=r"replan period of μ\* = 0\.15 s: expected a whole"):
+        evaluate([Spy(-15.0), sim.PolicyController(mu, replan=0.15)], Still(), minutes=0.5,
+                 runs=1, scenario=sc)
+    assert calls == []  # refused before the first controller flew

@@ -110,3 +110,17 @@ def test_python_dash_m() -> None:
 def test_version(capsys: pytest.CaptureFixture[str]) -> None:
     assert cli.main(["--version"]) == 0
     assert capsys.readouterr().out.strip() == f"uavtrack {__version__}"
+
+
+def test_simulate_and_evaluate_help_name_the_new_options(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    """--replan, the .bin policy's --preset/--config and (evaluate) --spread are documented;
+    --help imports no simulator."""
+    before = set(sys.modules)
+    for name in ("simulate", "evaluate"):
+        assert cli.main([name, "--help"]) == 0
+        text = " ".join(capsys.readouterr().out.split())
+        assert "--replan S" in text and "hold T" in text and "LGVF 0.2 s" in text
+        assert "compact binary (.bin" in text and "--preset NAME" in text
+        assert ("--spread {sd,se}" in text) == (name == "evaluate")
+    assert not {m for m in set(sys.modules) - before if m.startswith("uavtrack.sim")}

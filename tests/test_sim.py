@@ -416,3 +416,256 @@ def test_gamma_draws_are_the_inverse_cdf_of_the_policy(gamma: uavtrack.Policy) -
             want[r] = min(int(np.count_nonzero(cdf[r] <= u)), dist.shape[1] - 1)
         assert np.array_equal(got, gamma.commands[want])
     assert 0 < np.count_nonzero((dist > 0).sum(axis=1) > 1)  # some states are mixed
+
+
+# ------------------------------------------------------------------------------------------------
+# Re-planning every S seconds, and policies flown from their compact binaries
+
+# A richer policy than the quick presets': T = 1 s, |C| = 7 (-30…30 every 10°), K = 30.
+RICH = QUICK.with_overrides({"uav": {"roll_commands_deg": [-30, -20, -10, 0, 10, 20, 30],
+                                     "roll_step_deg": 10},
+                             "solver": {"period": 1.0, "horizon": 30}})
+RICH_GAME = QUICK_GAME.with_overrides({
+    "uav": {"roll_commands_deg": [-30, -20, -10, 0, 10, 20, 30], "roll_step_deg": 10},
+    "grid": {"speed": {"start": 0.0, "stop": 14.0, "step": 1.0}},  # W = {0, āT, …, v̄}
+    "solver": {"period": 1.0, "horizon": 3}})
+
+
+@pytest.fixture(scope="module")
+def rich() -> uavtrack.Policy:
+    return uavtrack.solve(RICH, progress=False)
+
+
+@pytest.fixture(scope="module")
+def rich_game() -> uavtrack.Policy:
+    return uavtrack.solve(RICH_GAME, progress=False)
+
+
+def binary_of(policy: uavtrack.Policy) -> bytes:
+    from uavtrack.policy.binary import encode
+
+    return encode(policy)[0]
+
+
+def decisions(tr: sim.Trajectory) -> np.ndarray:
+    """The sample indices at which the trajectory's controller decided."""
+    return np.searchsorted(tr.t, tr.decision_times())
+
+
+@pytest.mark.parametrize("replan", [0.5, 1.0, 3.0])
+def test_replan_decides_every_s_seconds(mu: uavtrack.Policy, replan: float) -> None:
+    """With replan = S the policy decides at t = 0, S, 2S, …: each command is μ_0 of the
+    state then (eqs 9, 10, 28, 29, as Policy.command) and is held S seconds, shorter (S < T)
+    or longer (S > T) than the policy's T = 2 s holds."""
+    sc = sim.Scenario(duration=30.0, warmup=0.0, wind=(3.0, 1.0), wind_error=(0.5, -0.5))
+    ctrl = sim.PolicyController(mu, replan=replan)
+    assert (ctrl.period, ctrl.hold, ctrl.replan) == (replan, 2.0, replan)
+    tr = sim.simulate(ctrl, targets.StochasticTarget(), scenario=sc, seed=5)
+    assert tr.decision_period == replan
+    assert np.allclose(tr.decision_times(), np.arange(0.0, 30.0 - 1e-9, replan))
+    every = round(replan / sc.log_dt)
+    at = decisions(tr)
+    assert np.array_equal(at, np.arange(0, tr.t.size - 1, every))
+    for i in at:
+        want = mu.command(tr.uav[i], tr.target[i], wind=(3.5, 0.5))
+        assert tr.roll_command[i] == pytest.approx(float(want[0]))
+        assert np.all(tr.roll_command[i : i + every] == tr.roll_command[i])
+    changes = np.flatnonzero(np.diff(tr.roll_command)) + 1
+    assert changes.size and np.all(np.isin(changes, at))  # the command changes only there
+    name = "μ*" if replan == 2.0 else f"μ* (replan {replan:g} s)"
+    assert tr.controller == name and ctrl.describe().endswith(f"replan every {replan:g} s)")
+
+
+def test_replan_t_is_the_default_bit_for_bit(mu: uavtrack.Policy, gamma: uavtrack.Policy
+                                             ) -> None:
+    sc = sim.Scenario(duration=40.0, warmup=0.0, wind_error_std=0.5)
+    for pol, tgt in ((mu, targets.StochasticTarget()), (gamma, targets.EvasiveTarget(gamma))):
+        a = sim.simulate_batch(pol, tgt, scenario=sc, seed=3, runs=2)
+        b = sim.simulate_batch(sim.PolicyController(pol, replan=2.0), tgt, scenario=sc, seed=3,
+                               runs=2)
+        for x, y in zip(a, b, strict=True):
+            assert all(np.array_equal(v, y.columns()[k]) for k, v in x.columns().items())
+            assert x.controller == y.controller and x.decision_period == y.decision_period == 2
+    # Baselines keep their own periods.
+    tr = sim.simulate(sim.LGVF(), Still(), scenario=sc, seed=1)
+    assert tr.decision_period == 0.2 and tr.decision_times()[:3] == pytest.approx([0, 0.2, 0.4])
+
+
+def test_replan_errors_name_the_period(mu: uavtrack.Policy) -> None:
+    sc = sim.Scenario(duration=10.0, warmup=0.0)
+    with pytest.raises(ValueError) as err:
+        sim.PolicyController(mu, replan=0)
+    assert str(err.value) == "replan = 0: expected a finite number > 0 (s) or None"
+    with pytest.raises(ValueError) as err:
+        sim.simulate(sim.PolicyController(mu, replan=0.25), Still(), scenario=sc)
+    assert str(err.value) == ("replan period of μ* = 0.25 s: expected a whole multiple of the "
+                              "sampling interval log_dt = 0.1 s")
+    slow = sc.with_(truth=sim.TruthModel(dead_time=0.3))
+    with pytest.raises(ValueError) as err:
+        sim.simulate(sim.PolicyController(mu, replan=0.2), Still(), scenario=slow)
+    assert str(err.value) == ("replan period of μ* = 0.2 s: expected at least the truth "
+                              "model's dead_time = 0.3 s (a command takes effect only after it)")
+    assert sim.simulate(sim.PolicyController(mu, replan=0.3), Still(), scenario=slow,
+                        seed=1).decision_period == 0.3
+    with pytest.raises(ValueError, match="replan period of μ"):
+        sim.check_decision_period(sim.PolicyController(mu, replan=0.05), sc)
+    assert sim.check_decision_period(mu, sc) == 20
+
+
+def test_binary_mu_flies_the_same_trajectory(tmp_path: Path, mu: uavtrack.Policy) -> None:
+    """μ* from its binary through the no_std reader: the same trajectories as from the npz
+    (same seeds; wind, gusts, noise, several runs and a replan period)."""
+    path = tmp_path / "mu.bin"
+    path.write_bytes(binary_of(mu))
+    sc = sim.Scenario(duration=120.0, warmup=10.0, wind=(4.0, -1.0), wind_error_std=0.3,
+                      observation=targets.Observation(noise_std=2.0),
+                      truth=sim.TruthModel(gust_std=0.8))
+    for replan in (None, 0.5):
+        a = sim.simulate_batch(sim.PolicyController(mu, replan=replan),
+                               targets.StochasticTarget(), scenario=sc, seed=4, runs=3)
+        b = sim.simulate_batch(sim.BinaryPolicyController(path, QUICK, replan=replan),
+                               targets.StochasticTarget(), scenario=sc, seed=4, runs=3)
+        for x, y in zip(a, b, strict=True):
+            assert all(np.array_equal(v, y.columns()[k]) for k, v in x.columns().items())
+            assert x.controller == y.controller and x.decision_period == y.decision_period
+    # A path, the bytes or an open reader; the name and description say where it came from.
+    data = path.read_bytes()
+    for src in (str(path), data, _core_binary(data)):
+        ctrl = sim.BinaryPolicyController(src, QUICK)
+        assert ctrl.name == "μ*" and ctrl.period == 2.0 and not ctrl.game
+    assert "from the binary mu.bin (quick-stochastic, 225,000 states)" in \
+        sim.BinaryPolicyController(path, QUICK).describe()
+
+
+def _core_binary(data: bytes):
+    from uavtrack import _core
+
+    return _core.PolicyBinary(data)
+
+
+def test_binary_gamma_draws_like_the_policy(gamma: uavtrack.Policy) -> None:
+    """γ*'s mixed distributions are stored in units of 2⁻¹⁵: at every state the decoded
+    distribution is within 2⁻¹⁵ of the policy's, and with the same uniforms the draws agree
+    unless a uniform falls that close to a CDF boundary. On these seeds no draw does, so the
+    trajectories are the same, bit for bit."""
+    from uavtrack.policy.binary import PROB_UNIT
+
+    ctrl = sim.BinaryPolicyController(binary_of(gamma), QUICK_GAME)
+    assert ctrl.game and ctrl.name == "γ*"
+    rng = np.random.default_rng(8)
+    n = 4000
+    zeta = np.column_stack([rng.uniform(-200, 200, (n, 2)), rng.uniform(-4, 4, n),
+                            np.radians(rng.choice([-30.0, -15.0, 0.0, 15.0, 30.0], n)),
+                            rng.uniform(0, 14, n)])
+    got, want = ctrl._decide(zeta), gamma.query(zeta)
+    mixed = (want > 0).sum(axis=1) > 1
+    assert mixed.sum() > 50 and np.abs(got - want).max() <= PROB_UNIT
+    assert np.array_equal(got[~mixed], want[~mixed])
+    sc = sim.Scenario(duration=300.0, warmup=10.0)
+    a = sim.simulate_batch(gamma, targets.EvasiveTarget(gamma), scenario=sc, seed=2, runs=4)
+    b = sim.simulate_batch(ctrl, targets.EvasiveTarget(gamma), scenario=sc, seed=2, runs=4)
+    for x, y in zip(a, b, strict=True):
+        assert np.array_equal(x.uav, y.uav) and np.array_equal(x.roll_command, y.roll_command)
+
+
+def test_binary_refuses_a_config_it_was_not_solved_with(mu: uavtrack.Policy,
+                                                        gamma: uavtrack.Policy) -> None:
+    data = binary_of(mu)
+    cases = [
+        (QUICK_GAME, "binary bytes: 225,000 states; the config quick-game has 138,720 "
+                     "(17 × 17 × 12 × 5 × 8). Give the config the policy was solved with"),
+        (QUICK.with_overrides({"uav": {"roll_commands_deg": [-40, -20, 0, 20, 40],
+                                       "roll_step_deg": 20}}),
+         "binary bytes: roll commands [-30, -15, 0, 15, 30] deg; the config quick-stochastic "
+         "has C = [-40, -20, 0, 20, 40] deg"),
+        (QUICK.with_overrides({"grid": {"position": {"start": -245.0, "stop": 235.0,
+                                                     "step": 20.0}}}),
+         "binary bytes: its grid axes differ from those of the config quick-stochastic "
+         "(states in cells of the config's grid decode as other cells of the binary). Give "
+         "the config the policy was solved with"),
+    ]
+    for config, message in cases:
+        with pytest.raises(ValueError) as err:
+            sim.BinaryPolicyController(data, config)
+        assert str(err.value) == message
+    # A game binary (mixed strategies) with a stochastic config of the same grid.
+    same_grid = QUICK.with_overrides({"grid": {
+        "position": {"start": -192.0, "stop": 192.0, "step": 24.0},
+        "speed": {"start": 0.0, "stop": 14.0, "step": 2.0}}})
+    assert same_grid.n_states == QUICK_GAME.n_states
+    with pytest.raises(ValueError, match=r"has mixed strategies .* is a stochastic model"):
+        sim.BinaryPolicyController(binary_of(gamma), same_grid)
+    with pytest.raises(ValueError, match="expected a uavtrack Config"):
+        sim.BinaryPolicyController(data, "quick-stochastic")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="expected a file path, bytes"):
+        sim.BinaryPolicyController(3, QUICK)  # type: ignore[arg-type]
+    from uavtrack.exceptions import PolicyFileError, PolicyFormatError
+
+    with pytest.raises(PolicyFormatError):
+        sim.BinaryPolicyController(data[:-3], QUICK)
+    with pytest.raises(PolicyFileError, match="cannot read policy binary"):
+        sim.BinaryPolicyController("/nonexistent/mu.bin", QUICK)
+
+
+def test_rich_policies_t1_seven_commands(rich: uavtrack.Policy, rich_game: uavtrack.Policy
+                                         ) -> None:
+    """T = 1 s, |C| = 7 and K = 30 (μ*; γ* with K = 3): the loop decides every T = 1 s by
+    default or every replan, only commands of the seven are flown, the metrics count seven
+    roll shares, and the binaries fly the same trajectories."""
+    assert len(rich.commands) == 7 and rich.config.solver.horizon == 30
+    sc = sim.Scenario(duration=90.0, warmup=10.0, wind=(3.0, 0.0))
+    c7 = [-30.0, -20.0, -10.0, 0.0, 10.0, 20.0, 30.0]
+    for pol, tgt in ((rich, targets.StochasticTarget()),
+                     (rich_game, targets.EvasiveTarget(rich_game))):
+        tr = sim.simulate(pol, tgt, scenario=sc, seed=1)
+        assert tr.decision_period == 1.0 and tr.commands_deg == tuple(c7)
+        assert np.array_equal(decisions(tr), np.arange(0, tr.t.size - 1, 10))
+        assert set(np.round(np.degrees(tr.roll_command), 6)) <= set(c7)
+        m = tr.metrics()
+        assert list(m.roll_shares) == ["-30", "-20", "-10", "0", "+10", "+20", "+30"]
+        assert sum(m.roll_shares.values()) == pytest.approx(1.0)
+        flown = sim.simulate(sim.BinaryPolicyController(binary_of(pol), pol.config), tgt,
+                             scenario=sc, seed=1)
+        assert np.array_equal(flown.uav, tr.uav)
+        fast = sim.simulate(sim.PolicyController(pol, replan=0.3), tgt, scenario=sc, seed=1)
+        assert fast.decision_period == 0.3
+        assert np.array_equal(decisions(fast), np.arange(0, fast.t.size - 1, 3))
+
+
+def test_cli_simulate_binary_and_replan(tmp_path: Path, mu: uavtrack.Policy,
+                                        capsys: pytest.CaptureFixture[str]) -> None:
+    """``simulate --policy FILE.bin --config FILE`` flies the binary (the same run CSV as the
+    npz); ``--replan S`` decides every S seconds."""
+    npz = mu.save(tmp_path / "mu.npz")
+    mu.export(tmp_path / "mu.bin", format="bin")
+    toml = tmp_path / "quick.toml"
+    toml.write_text(QUICK.to_toml())
+    common = ["--minutes", "0.5", "--warmup", "10", "--seed", "3", "--wind", "3", "--no-progress"]
+    assert cli.main(["simulate", "--policy", str(npz), "-o", str(tmp_path / "a.csv"),
+                     *common]) == 0
+    assert cli.main(["simulate", "--policy", str(tmp_path / "mu.bin"), "--config", str(toml),
+                     "-o", str(tmp_path / "b.csv"), *common]) == 0
+    out = capsys.readouterr().out
+    assert "μ* from the binary mu.bin" in out and "decided every 2 s" in out
+    assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
+    assert cli.main(["simulate", "--policy", str(npz), "--replan", "0.5", "-o",
+                     str(tmp_path / "c.csv"), *common]) == 0
+    assert "μ* (replan 0.5 s)" in capsys.readouterr().out
+    data = np.genfromtxt(tmp_path / "c.csv", delimiter=",", names=True)
+    changes = data["t"][1:][np.diff(data["roll_command_deg"]) != 0]
+    assert changes.size and np.allclose(np.round(changes / 0.5) * 0.5, changes)
+    errors = [
+        (["--policy", str(tmp_path / "mu.bin")], "a compact binary does not carry its config"),
+        (["--policy", str(npz), "--preset", "quick-stochastic"], "no .bin policy given"),
+        (["--baseline", "lgvf", "--replan", "1"], "--replan 1: only for a --policy"),
+        (["--policy", str(npz), "--replan", "0.25"],
+         "replan period of μ* = 0.25 s: expected a whole multiple"),
+        (["--policy", str(tmp_path / "mu.bin"), "--preset", "quick-game"],
+         "138,720 (17 × 17 × 12 × 5 × 8)"),
+    ]
+    for argv, message in errors:
+        assert cli.main(["simulate", *argv, "-o", str(tmp_path / "x.csv"), *common]) == 2
+        assert message in capsys.readouterr().err, message
+    assert cli.main(["simulate", "--policy", str(npz), "--replan", "0", "-o",
+                     str(tmp_path / "x.csv")]) == 2
+    assert "expected a number > 0 (s)" in capsys.readouterr().err

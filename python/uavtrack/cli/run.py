@@ -3,7 +3,10 @@
 It draws and summarizes samples of the models the solvers use, so a user can see that the
 configured aircraft and target behave as intended, solves the config's policy and shows it on
 the paper's slice, then saves and exports it, verifies it, flies it in closed loop beside the
-LGVF baseline, and plots it. (Paper presets take minutes to solve; the quick presets seconds.)
+LGVF baseline (enough runs, :data:`JOB_RUNS` × :data:`JOB_MINUTES`, that the paired difference
+of the mean cost is resolved when it is as large as on the default preset), flies the exported
+binary once against the policy file, and plots it. (Paper presets take minutes to solve; the
+quick presets seconds.)
 """
 
 from __future__ import annotations
@@ -163,12 +166,25 @@ def summarize_policy(config: Config, seed: int, out: TextIO) -> Policy:
     return policy
 
 
-def ship_and_check(policy: Policy, folder: Path, seed: int, out: TextIO) -> None:
-    """Saves, exports, verifies, flies and plots ``policy`` into ``folder``."""
+JOB_RUNS = 40
+"""Runs of the main job's closed-loop comparison of the policy with LGVF."""
+JOB_MINUTES = 5.0
+"""Minutes per run (after the 60-s warm-up) of that comparison. On ``quick-stochastic`` (seed
+1) μ* − LGVF in mean cost g is −1.33 ± 0.31 (se) over 40 paired runs × 5 min, the 95 %
+interval [−1.95, −0.71] (seeds 2, 3, 7: t = −5.1, −3.9, −5.5), where 3 runs × 3 min gave
++0.71 ± 1.96: within noise. About 2 s on 2 cores."""
+
+
+def ship_and_check(policy: Policy, folder: Path, seed: int, out: TextIO, *,
+                   runs: int = JOB_RUNS, minutes: float = JOB_MINUTES) -> None:
+    """Saves, exports, verifies, flies and plots ``policy`` into ``folder``: ``runs`` runs ×
+    ``minutes`` beside LGVF on the stochastic target (Table 7-style, and the paired difference
+    of the mean cost g with its 95 % interval), and one 3-minute run flown from the policy
+    file and from its binary."""
     from uavtrack import plots
     from uavtrack.evaluate import evaluate
     from uavtrack.policy import export_policy
-    from uavtrack.sim import LGVF, StochasticTarget, simulate
+    from uavtrack.sim import LGVF, BinaryPolicyController, StochasticTarget, simulate
     from uavtrack.verify import verify
 
     folder.mkdir(parents=True, exist_ok=True)
@@ -178,9 +194,33 @@ def ship_and_check(policy: Policy, folder: Path, seed: int, out: TextIO) -> None
     v = verify(npz, bin=rep.path, states=200, seed=seed)
     out.write("\n" + v.table() + "\n")
     target = StochasticTarget()
-    ev = evaluate([policy, LGVF()], target, minutes=3.0, runs=3, seed=seed)
+    ev = evaluate([policy, LGVF()], target, minutes=minutes, runs=runs, seed=seed)
     out.write("\n" + ev.table7().text() + "\n")
+    a, b = ev.controllers
+    pd = ev.paired(a, b)
+    out.write("\n" + ev.paired_table().text() + "\n")
+    lo, hi = pd.ci
+    if pd.resolved:
+        verdict = (f"{a} has the {'lower' if pd.mean < 0 else 'higher'} mean cost g than {b}: "
+                   f"mean per-run difference {pd.mean:+.3g} ± {pd.se:.2g} (se), 95 % interval "
+                   f"[{lo:.3g}, {hi:.3g}] excludes 0")
+    else:
+        verdict = (f"{a} − {b} in mean cost g is not resolved: mean per-run difference "
+                   f"{pd.mean:+.3g} ± {pd.se:.2g} (se), 95 % interval [{lo:.3g}, {hi:.3g}] "
+                   "includes 0")
+    out.write(f"{verdict} ({pd.n} paired runs × {minutes:g} min); lost sight {pd.lost_a} vs "
+              f"{pd.lost_b} times\n")
     traj = simulate(policy, target, minutes=3.0, seed=seed)
+    flown = simulate(BinaryPolicyController(rep.path, policy.config), target, minutes=3.0,
+                     seed=seed)
+    same = bool(np.array_equal(flown.uav, traj.uav) and
+                np.array_equal(flown.roll_command, traj.roll_command))
+    at = np.searchsorted(traj.t, traj.decision_times())
+    cmds = np.count_nonzero(flown.roll_command[at] != traj.roll_command[at])
+    out.write(f"\nFlown from {rep.path.name} through the no_std reader: "
+              + ("the same trajectory as from " + npz.name if same else
+                 f"{cmds} of {traj.decision_times().size} decisions differ from {npz.name}")
+              + f" (3 min, seed {seed})\n")
     written = [npz, rep.path, folder / "run.csv"]
     traj.to_csv(written[-1])
     for name, fig in (("surface", plots.surface(policy)), ("trajectory", plots.trajectory(traj)),
@@ -190,10 +230,12 @@ def ship_and_check(policy: Policy, folder: Path, seed: int, out: TextIO) -> None
 
 
 def run_main_job(config: Config, *, samples: int = 2000, seed: int | None = None,
-                 out: TextIO | None = None, folder: str | Path | None = None) -> None:
+                 out: TextIO | None = None, folder: str | Path | None = None,
+                 runs: int = JOB_RUNS, minutes: float = JOB_MINUTES) -> None:
     """Runs the main job on ``config``: model samples and their summaries; the solve of the
     config's policy and a look at it; then, with ``folder``, the policy saved and exported,
-    verified, flown in closed loop against the stochastic target beside LGVF, and plotted."""
+    verified, flown in closed loop against the stochastic target beside LGVF (``runs`` runs ×
+    ``minutes``, :func:`ship_and_check`), and plotted."""
     stream = sys.stdout if out is None else out
     s = config.seed if seed is None else seed
     summarize_cost(config, stream)
@@ -201,7 +243,7 @@ def run_main_job(config: Config, *, samples: int = 2000, seed: int | None = None
     summarize_uav(config, samples, s, stream)
     policy = summarize_policy(config, s, stream)
     if folder is not None:
-        ship_and_check(policy, Path(folder), s, stream)
+        ship_and_check(policy, Path(folder), s, stream, runs=runs, minutes=minutes)
 
 
 HELP = "run the main job on the resolved configuration"
