@@ -98,12 +98,10 @@ def write_report(
             parts.append(_img(plots.surface(policy), f"control surface of {name}"))
             parts.append(f"<details><summary>config (digest {cfg.digest()[:12]})"
                          f"</summary><pre>{html.escape(cfg.to_toml())}</pre></details>")
-        elif isinstance(c, BinaryPolicyController):
-            cfg = c.config
-            assert cfg is not None
+        elif isinstance(c, BinaryPolicyController) and c.config is not None:
             parts.append(f"<h2>{html.escape(c.describe())}</h2>")
-            parts.append(f"<details><summary>config (digest {cfg.digest()[:12]})"
-                         f"</summary><pre>{html.escape(cfg.to_toml())}</pre></details>")
+            parts.append(f"<details><summary>config (digest {c.config.digest()[:12]})"
+                         f"</summary><pre>{html.escape(c.config.to_toml())}</pre></details>")
     for label, traj in runs.items():
         parts.append(f"<h2>One run: {html.escape(label)}</h2>")
         parts.append(_img(plots.trajectory(traj, title=f"{label}: trajectories"), label))

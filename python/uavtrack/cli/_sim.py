@@ -145,7 +145,8 @@ def add_sim_arguments(parser: argparse.ArgumentParser, *, evaluate: bool) -> Non
 
 
 def load_target(args: argparse.Namespace, policies: list[Policy]) -> TargetModel:
-    """The target model of ``--target`` (with ``--track`` or ``--target-policy``)."""
+    """The target model of ``--target`` (with ``--track`` or ``--target-policy``; the evasive
+    target's κ* comes from a solved ``.npz`` game policy, never from a binary)."""
     from uavtrack.policy import load_policy
     from uavtrack.sim import targets
 
@@ -167,7 +168,7 @@ def load_target(args: argparse.Namespace, policies: list[Policy]) -> TargetModel
         found = next((p for p in policies if p.is_game), None)
         if found is None:
             raise ValueError("--target evasive: needs a game policy (--target-policy FILE, or a "
-                             "game policy among --policy)")
+                             "game policy among --policy; a .bin holds no target strategy κ*)")
         game = found
     return targets.EvasiveTarget(game)
 

@@ -268,9 +268,9 @@ def _check_binary(b: _core.PolicyBinary, config: Config, game: bool, source: str
     """The binary ``b`` against the grid, roll set and model of ``config``."""
     what = f"binary {source}"
     if b.n_states != config.n_states:
-        axes = " × ".join(str(a.count) for a in config.axes())
+        shape = " × ".join(str(a.count) for a in config.axes())
         raise ValueError(f"{what}: {b.n_states:,} states; the config {config.name} has "
-                         f"{config.n_states:,} ({axes}). Give the config the policy was "
+                         f"{config.n_states:,} ({shape}). Give the config the policy was "
                          "solved with")
     mine = config.uav.roll_commands
     theirs = np.asarray(b.commands, dtype=np.float64)
