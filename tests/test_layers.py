@@ -2,9 +2,10 @@
 no modules import each other in a cycle when they load.
 
 Layer order, bottom up: exceptions and _utils → config → model → policy → solver → verify →
-sim → evaluate and plots → report → cli. Imports under ``if TYPE_CHECKING:`` never run and are
-ignored; imports inside functions do run (lazily) and count for the layer order. The package's
-``__init__`` and ``__main__`` are its facade and entry point, and may import anything.
+sim → evaluate, identify and plots → report → cli. Imports under ``if TYPE_CHECKING:`` never
+run and are ignored; imports inside functions do run (lazily) and count for the layer order.
+The package's ``__init__`` and ``__main__`` are its facade and entry point, and may import
+anything.
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ LAYERS: dict[str, int] = {
     "uavtrack.verify": 5,
     "uavtrack.sim": 6,
     "uavtrack.evaluate": 7,
+    "uavtrack.identify": 7,
     "uavtrack.plots": 7,
     "uavtrack.report": 8,
     "uavtrack.cli": 9,

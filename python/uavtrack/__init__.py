@@ -5,6 +5,8 @@ Optimization-based Control Strategies": the paper's models and cost, the stochas
 policy μ* and the game-theoretic policy γ*, with a Rust core (``uavtrack._core``).
 """
 
+from typing import TYPE_CHECKING, Any
+
 from uavtrack import _core
 from uavtrack.config import (
     PRESETS,
@@ -17,6 +19,9 @@ from uavtrack.exceptions import PolicyFileError, PolicyFormatError
 from uavtrack.policy import Policy, load_policy
 from uavtrack.solver import solve
 
+if TYPE_CHECKING:
+    from uavtrack.identify import TargetFit, fit_target
+
 __version__: str = _core.__version__
 
 __all__ = [
@@ -26,9 +31,24 @@ __all__ = [
     "Policy",
     "PolicyFileError",
     "PolicyFormatError",
+    "TargetFit",
     "__version__",
+    "fit_target",
     "load_config",
     "load_policy",
     "load_preset",
     "solve",
 ]
+
+
+_LAZY = {"TargetFit": "uavtrack.identify", "fit_target": "uavtrack.identify"}
+"""Names exported from modules that load the simulator: imported when first used, so that
+``import uavtrack`` (and the CLI's ``--help``) stays light."""
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'uavtrack' has no attribute {name!r}")

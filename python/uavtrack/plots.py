@@ -12,7 +12,11 @@ One function per figure, each returning a :class:`matplotlib.figure.Figure` of t
 - :func:`roll` — the roll-command sequence of a run (Figures 15 and 18);
 - :func:`target_samples` — sampled target positions after one hold (Figure 9);
 - :func:`turn_rate_window` — the turn-rate window h(ν) (Figure 8);
-- :func:`cost` — the azimuth penalty g1(ϑ) (Figure 3).
+- :func:`cost` — the azimuth penalty g1(ϑ) (Figure 3);
+- :func:`target_fit` — how well a fitted Section 3.3 target model
+  (:func:`uavtrack.identify.fit_target`) predicts the held-out holds of the tracks it was fitted
+  to: quantile–quantile plots of the displacement along and across the start heading and of
+  the heading change after one hold.
 
 :func:`save` writes a figure as PNG, SVG or PDF (by the suffix), atomically. Figures are built
 on :class:`matplotlib.figure.Figure` directly, so no pyplot state or backend is touched.
@@ -41,6 +45,7 @@ from uavtrack.config import Config
 from uavtrack.sim import default_commands_deg
 
 if TYPE_CHECKING:
+    from uavtrack.identify import TargetFit
     from uavtrack.policy import Policy
     from uavtrack.sim import Trajectory
 
@@ -60,6 +65,7 @@ __all__ = [
     "save",
     "snap_slice",
     "surface",
+    "target_fit",
     "target_samples",
     "to_png_bytes",
     "trajectory",
@@ -454,4 +460,65 @@ def cost(config: Config) -> Figure:
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper center")
     ax.set_title(f"Azimuth penalty (eq. 12, λ1 = {_g(c.lambda1)}) of {config.name}")
+    return fig
+
+
+# ------------------------------------------------------------------------------------------------
+# A fitted target model against its held-out holds
+
+_FIT_PANELS = (("dx", "dx, along the start heading (m)", 1.0),
+               ("dy", "dy, to the start heading's left (m)", 1.0),
+               ("dpsi", "heading change Δψ (deg)", 180.0 / math.pi))
+_FIT_LEVELS = np.concatenate([[0.001, 0.0025], np.linspace(0.005, 0.995, 199), [0.9975, 0.999]])
+
+
+def target_fit(fit: TargetFit, *, title: str | None = None) -> Figure:
+    """Goodness of fit of a fitted target model (:class:`uavtrack.identify.TargetFit`): for the
+    held-out holds, quantile–quantile plots of samples of the fitted model drawn from the
+    observed start speeds (:meth:`~uavtrack.identify.TargetFit.predicted`, x) against the
+    observed values (y) of dx, dy and the heading change after one hold, with the 1:1 line
+    and each panel's Kolmogorov–Smirnov distance; the fourth panel lists the estimates. Points
+    on the line: the model reproduces that distribution; a flat run: the observations pile
+    up at one value (a car driving straight) where the model spreads them."""
+    obs, pred = fit.observed(), fit.predicted()
+    if obs["dx"].size == 0:
+        raise ValueError("the fit has no held-out holds to compare with the model")
+    fig, axes = _figure(2, 2)
+    for ax, (key, label, scale) in zip(axes.flat, _FIT_PANELS, strict=False):
+        qp = np.quantile(pred[key] * scale, _FIT_LEVELS)
+        qo = np.quantile(obs[key] * scale, _FIT_LEVELS)
+        lo, hi = float(min(qp.min(), qo.min())), float(max(qp.max(), qo.max()))
+        pad = 0.04 * (hi - lo) if hi > lo else 1.0
+        ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], color="0.4", linestyle="--",
+                lw=1.0, label="1:1")
+        ax.plot(qp, qo, marker="o", markersize=2.5, linestyle="none", color=TARGET_COLOR,
+                label="quantiles 0.1-99.9 %")
+        quart = np.searchsorted(_FIT_LEVELS, [0.25, 0.5, 0.75])
+        ax.plot(qp[quart], qo[quart], marker="s", markersize=5, linestyle="none",
+                color="black", label="quartiles")
+        ax.set_xlim(lo - pad, hi + pad)
+        ax.set_ylim(lo - pad, hi + pad)
+        ax.set_aspect("equal", adjustable="box")
+        ax.set_xlabel("fitted model", fontsize=9)
+        ax.set_ylabel("observed", fontsize=9)
+        ax.tick_params(labelsize=8)
+        ax.grid(True, alpha=0.3)
+        ks = fit.gof.get(key, float("nan"))
+        ax.set_title(f"{label}\nKS distance {ks:.3f}", fontsize=9)
+        if key == "dx":
+            ax.legend(loc="upper left", fontsize=7)
+    text = axes.flat[3]
+    text.axis("off")
+    rows = []
+    for e in fit.estimates.values():
+        ci = f" [{fmt_g(e.low, 3)}, {fmt_g(e.high, 3)}]" if math.isfinite(e.low) else ""
+        rows.append(f"{e.symbol:<4} {fmt_g(e.value, 4):>9}{ci} {e.unit}")
+    lines = [f"T = {_g(fit.period)} s, {len(fit.sources)} track(s)",
+             f"{fit.n_fit} holds fitted, {fit.n_heldout} held out", "", *rows]
+    if fit.bootstrap:
+        lines += ["", f"95 % block bootstrap, {fit.bootstrap} replicates"]
+    text.text(0.0, 1.0, "\n".join(lines), transform=text.transAxes, va="top", ha="left",
+              family="monospace", fontsize=8)
+    fig.suptitle(title or f"Section 3.3 fit vs {fit.n_heldout} held-out holds "
+                          f"(model samples from the observed start speeds)", fontsize=10)
     return fig

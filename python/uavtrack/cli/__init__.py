@@ -1,11 +1,12 @@
 """Command-line interface: ``uavtrack info``, ``run``, ``solve``, ``verify``, ``export``,
-``simulate``, ``evaluate`` and ``plot``.
+``simulate``, ``evaluate``, ``target-track``, ``fit-target`` and ``plot``.
 
 Each subcommand is a module of this package with ``HELP``, ``add_arguments(parser)`` and
-``run(args) -> exit status``, named in :data:`COMMANDS`; add a subcommand by adding a module and
-an entry. The modules import the heavy layers (solver, simulator, plots) inside ``run``, so
-``--help`` and argument errors stay fast. Configuration and input errors are printed as
-``uavtrack: error: ...`` and exit with status 2.
+``run(args) -> exit status``, named in :data:`COMMANDS` (a hyphen in the command is an
+underscore in the module's name: ``fit-target`` is :mod:`uavtrack.cli.fit_target`); add a
+subcommand by adding a module and an entry. The modules import the heavy layers (solver,
+simulator, plots) inside ``run``, so ``--help`` and argument errors stay fast. Configuration
+and input errors are printed as ``uavtrack: error: ...`` and exit with status 2.
 """
 
 from __future__ import annotations
@@ -22,15 +23,16 @@ from uavtrack.exceptions import ConfigError
 __all__ = ["COMMANDS", "build_parser", "command", "main", "print_config"]
 
 COMMANDS: tuple[str, ...] = ("info", "run", "solve", "verify", "export", "simulate",
-                             "evaluate", "plot")
-"""The subcommands (modules ``uavtrack.cli.NAME``), in the order ``--help`` lists them."""
+                             "evaluate", "target-track", "fit-target", "plot")
+"""The subcommands (modules ``uavtrack.cli.NAME``, hyphens as underscores), in the order
+``--help`` lists them."""
 
 
 def command(name: str) -> ModuleType:
     """The module of subcommand ``name``."""
     if name not in COMMANDS:
         raise ValueError(f"command {name!r}: expected one of {', '.join(COMMANDS)}")
-    return importlib.import_module(f"uavtrack.cli.{name}")
+    return importlib.import_module(f"uavtrack.cli.{name.replace('-', '_')}")
 
 
 def build_parser() -> argparse.ArgumentParser:

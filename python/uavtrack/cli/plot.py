@@ -8,6 +8,7 @@ from pathlib import Path
 from uavtrack.cli._args import (
     add_config_arguments,
     add_seed_argument,
+    float_in,
     float_list,
     int_in,
     load_from_args,
@@ -52,6 +53,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
     p = add("cost", "the azimuth penalty g1(ϑ) with the pan limits (Figure 3)")
     add_config_arguments(p)
+    p = add("target-fit", "how well the Section 3.3 model fitted to tracks predicts their "
+                          "held-out holds (as uavtrack fit-target fits it)")
+    p.add_argument("tracks", nargs="+", metavar="TRACK.csv",
+                   help="recorded target tracks, CSV with the header t,x,y (s, m, m)")
+    p.add_argument("--period", metavar="T", type=float_in(0, "> 0 (s)", strict=True),
+                   default=2.0, help="hold period T, s (default: 2)")
+    p.add_argument("--bootstrap", metavar="N", type=int_in(0, None, ">= 0"), default=0,
+                   help="bootstrap replicates for the intervals listed in the figure "
+                        "(default: 0, the estimates only)")
+    add_seed_argument(p, 0, "seed of the model samples (and of the bootstrap) (default: 0)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -79,6 +90,11 @@ def run(args: argparse.Namespace) -> int:
                                    seed=args.seed)
     elif args.figure == "turn-rate-window":
         fig = plots.turn_rate_window(load_from_args(args))
+    elif args.figure == "target-fit":
+        from uavtrack.identify import fit_target
+
+        fig = plots.target_fit(fit_target(args.tracks, period=args.period,
+                                          bootstrap=args.bootstrap, seed=args.seed))
     else:
         fig = plots.cost(load_from_args(args))
     plots.save(fig, out)
