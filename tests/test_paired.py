@@ -171,3 +171,16 @@ def test_cli_evaluate_prints_and_writes_the_paired_differences(
     assert "Paired" not in capsys.readouterr().out
     assert not (tmp_path / "solo-paired.csv").exists()
     assert cli.main([*argv, "--spread", "var"]) == 2
+
+
+
+def test_policies_of_different_configs_are_labelled_by_config(mu: uavtrack.Policy) -> None:
+    import dataclasses
+
+    from uavtrack.evaluate import _labels
+    from uavtrack.sim import LGVF, as_controller
+
+    road = dataclasses.replace(mu, config=mu.config.with_overrides({"name": "road"}))
+    ctrls = [as_controller(mu), as_controller(road), LGVF()]
+    assert _labels(ctrls) == ["μ* quick-stochastic", "μ* road", "LGVF 100 m"]
+    assert _labels([as_controller(mu), as_controller(mu)]) == ["μ*", "μ* #2"]

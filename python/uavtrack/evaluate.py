@@ -452,11 +452,21 @@ class Evaluation:
 
 
 def _labels(ctrls: list[Controller]) -> list[str]:
+    """Column labels: each controller's name; where names collide (two μ* policies, say) and
+    the colliding controllers' configs have distinct names, the name with the config's name;
+    otherwise a running number (#2, #3, …)."""
+    def distinct_configs(name: str) -> bool:
+        same = [c.config.name if c.config is not None else None for c in ctrls if c.name == name]
+        return len(same) > 1 and None not in same and len(set(same)) == len(same)
+
     out: list[str] = []
     for c in ctrls:
-        name, k = c.name, 2
+        name = c.name
+        if c.config is not None and distinct_configs(c.name):
+            name = f"{c.name} {c.config.name}"
+        base, k = name, 2
         while name in out:
-            name, k = f"{c.name} #{k}", k + 1
+            name, k = f"{base} #{k}", k + 1
         out.append(name)
     return out
 
