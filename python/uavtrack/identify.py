@@ -764,37 +764,45 @@ class TargetFit:
         each estimate's interval and hold count, the holds fitted and held out, the period to
         solve with, and a ``[grid] speed`` axis for the fitted v̄. A config includes it with
         ``target = "FILE"``."""
+        import textwrap
+
         vals = self.config_overrides()["target"]
         names = ", ".join(Path(s).name for s in self.sources)
-        lines = [
-            "# Section 3.3 target model fitted by `uavtrack fit-target` "
-            f"(uavtrack {_core.__version__})",
-            f"# from {len(self.sources)} track(s): {names}",
-            f"# holds of T = {fmt_g(self.period)} s: {self.n_fit} fitted, {self.n_heldout} held "
+        paragraphs = [
+            f"Section 3.3 target model fitted by `uavtrack fit-target` (uavtrack "
+            f"{_core.__version__}) to {len(self.sources)} track(s): {names}.",
+            f"Holds of T = {fmt_g(self.period)} s: {self.n_fit} fitted, {self.n_heldout} held "
             f"out (every {int(self.settings['heldout_every'])}th hold of each track) for the "
-            "goodness of fit.",
-            f"# The parameters are per hold: solve with [solver] period = {fmt_g(self.period)}.",
-            f"# {self._describe_ci()}.",
-            "# " + self._gof_line() + ".",
-            "# " + self._speeds_line() + ".",
-            "#",
-            f"# The fitted v̄ is {fmt_g(vals['max_speed'], 6)} m/s: a stochastic config's speed "
-            "axis W must stop at or below it, e.g.",
-            "#   [grid]",
+            "goodness of fit. The parameters are per hold: solve with [solver] period = "
+            f"{fmt_g(self.period)}.",
+            f"{self._describe_ci()}.",
+            self._gof_line() + ".",
+            self._speeds_line() + ".",
+            f"The fitted v̄ is {fmt_g(vals['max_speed'], 6)} m/s: a stochastic config's speed "
+            "axis W must stop at or below it (and below the airspeed, 18 m/s in the presets), "
+            "e.g. with the step of paper-stochastic or of quick-stochastic:",
         ]
-        for step, who in ((1.0, "paper-stochastic's step"), (3.0, "quick-stochastic's step")):
+        lines = []
+        for k, text in enumerate(paragraphs):
+            if k in (2, len(paragraphs) - 1):
+                lines.append("#")
+            lines += textwrap.wrap(text, 98, initial_indent="# ", subsequent_indent="# ",
+                                   break_on_hyphens=False)
+        lines.append("#   [grid]")
+        for step, who in ((1.0, "paper-stochastic"), (3.0, "quick-stochastic")):
             ax = self.speed_axis(step, below=18.0)
             lines.append(f"#   speed = {{ start = {ax['start']!r}, stop = {ax['stop']!r}, "
-                         f"step = {ax['step']!r} }}   # {who}, below the airspeed 18 m/s")
+                         f"step = {ax['step']!r} }}   # {who}")
         lines += ["", "[target]"]
         width = max(len(f"{k} = {v!r}") for k, v in vals.items())
         for key, e in self.estimates.items():
             text = f"{key} = {vals[key]!r}"
-            unit = f" {e.unit}" if e.unit else ""
+            unit = f" ({e.unit})" if e.unit else ""
             ci = self._interval(e, 6)
             lines.append(f"{text.ljust(width)}   # {e.symbol}{unit}, 95 % {ci}, {e.holds} "
                          f"holds, {e.how}")
-        return "\n".join(lines) + "\n"
+        lines.append("")
+        return "\n".join(lines)
 
     def write(self, path: str | os.PathLike[str]) -> Path:
         """Writes :meth:`to_toml` to ``path``, atomically; returns the path."""

@@ -506,17 +506,22 @@ def target_fit(fit: TargetFit, *, title: str | None = None) -> Figure:
         ks = fit.gof.get(key, float("nan"))
         ax.set_title(f"{label}\nKS distance {ks:.3f}", fontsize=9)
         if key == "dx":
-            ax.legend(loc="upper left", fontsize=7)
+            ax.legend(loc="lower right", fontsize=7)
     text = axes.flat[3]
     text.axis("off")
     rows = []
     for e in fit.estimates.values():
         ci = f" [{fmt_g(e.low, 3)}, {fmt_g(e.high, 3)}]" if math.isfinite(e.low) else ""
         rows.append(f"{e.symbol:<4} {fmt_g(e.value, 4):>9}{ci} {e.unit}")
+    straight = math.radians(0.5)
     lines = [f"T = {_g(fit.period)} s, {len(fit.sources)} track(s)",
              f"{fit.n_fit} holds fitted, {fit.n_heldout} held out", "", *rows]
     if fit.bootstrap:
-        lines += ["", f"95 % block bootstrap, {fit.bootstrap} replicates"]
+        lines += [f"(95 % block bootstrap, {fit.bootstrap} replicates)"]
+    lines += ["", "held-out holds with |Δψ| < 0.5°:",
+              f"  observed {100 * np.mean(np.abs(obs['dpsi']) < straight):.0f} %, "
+              f"model {100 * np.mean(np.abs(pred['dpsi']) < straight):.0f} %",
+              "KS distance: 0 = same distribution"]
     text.text(0.0, 1.0, "\n".join(lines), transform=text.transAxes, va="top", ha="left",
               family="monospace", fontsize=8)
     fig.suptitle(title or f"Section 3.3 fit vs {fit.n_heldout} held-out holds "
