@@ -415,9 +415,9 @@ def _load_preset_cached(name: str) -> Config:
     if "preset" in data:
         raise ConfigError(f"{source}: a preset file must be complete", source=source)
     base_dir = Path(str(res)).parent
-    data, include = _include_target(data, source, base_dir)
+    resolved, include = _include_target(data, source, base_dir)
     with include:
-        return _build(data, source, base_dir)
+        return _build(resolved, source, base_dir)
 
 
 def load_config(path: str | Path) -> Config:

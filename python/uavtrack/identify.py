@@ -367,10 +367,10 @@ def _logit(p: float) -> float:
     return math.log(p / (1.0 - p))
 
 
-def _window_params(u: Sequence[float]) -> tuple[float, float, float, float]:
-    peak = math.exp(u[0])
-    nu1 = _expit(u[2])
-    return peak, peak * _expit(u[1]), nu1, nu1 + (1.0 - nu1) * _expit(u[3])
+def _window_params(u: Sequence[float] | Array) -> tuple[float, float, float, float]:
+    peak = math.exp(float(u[0]))
+    nu1 = _expit(float(u[2]))
+    return peak, peak * _expit(float(u[1])), nu1, nu1 + (1.0 - nu1) * _expit(float(u[3]))
 
 
 def _fit_accel(acc: Array, c_low: Array, c_high: Array) -> float:
@@ -466,7 +466,7 @@ def _fit_turn(nu_u: Array, w_u: Array, nu_s: Array, b_s: Array,
 
 def _window_starts(w: Array) -> list[tuple[float, ...]]:
     peak = max(2.0 * float(np.sqrt(np.mean(w * w))) if w.size else 0.1, 1e-3)
-    out = []
+    out: list[tuple[float, ...]] = []
     for nu1, nu2 in _WINDOW_STARTS:
         out.append((math.log(peak), _logit(0.2), _logit(nu1), _logit((nu2 - nu1) / (1 - nu1))))
     return out
@@ -858,8 +858,11 @@ def fit_target(
         tr, lines = _load(item)
         parts.append(_holds(tr, lines, period, stopped, k))
         sources.append(tr.source)
-    allh = Holds(period, *(np.concatenate([getattr(p, f) for p in parts]) for f in
-                           ("track", "index", "t0", "v0", "v1", "dpsi", "dx", "dy")),
+    def cat(name: str) -> Any:
+        return np.concatenate([getattr(p, name) for p in parts])
+
+    allh = Holds(period, cat("track"), cat("index"), cat("t0"), cat("v0"), cat("v1"),
+                 cat("dpsi"), cat("dx"), cat("dy"),
                  np.concatenate([p.index % heldout_every == heldout_every - 1 for p in parts]))
     fit = allh.select(~allh.heldout)
     if fit.n < 10:
