@@ -98,7 +98,7 @@ def test_holds_are_extracted_exactly_from_model_tracks() -> None:
         # Exact but where the speed saturates inside the first or last two chords of a hold.
         assert np.median(np.abs(h.v0 - v0)) < 1e-6 and np.max(np.abs(h.v0 - v0)) < 0.05
         assert np.median(np.abs(h.v1 - v1)) < 1e-6 and np.max(np.abs(h.v1 - v1)) < 0.05
-        assert np.max(np.abs(h.dpsi - dpsi)) < 0.005
+        assert np.median(np.abs(h.dpsi - dpsi)) < 1e-5 and np.max(np.abs(h.dpsi - dpsi)) < 0.005
         # dx, dy: the displacement in the start frame, as the model's sampler reports it.
         c, sn = np.cos(s[: n * m : m, 2]), np.sin(s[: n * m : m, 2])
         ex = s[m : n * m + 1 : m, 0] - s[: n * m : m, 0]

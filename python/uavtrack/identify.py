@@ -36,12 +36,12 @@ speeds and headings at the hold's start and end are extrapolated from the two ch
 each end (1.5·c₀ − 0.5·c₁: exact for a linear profile; each chord's speed is first divided by
 sin(α/2)/(α/2), the ratio of chord to arc for a heading change α per interval). A chord slower
 than ``stopped`` (0.1 m/s) has no heading: the heading is held from the last moving chord, and
-a boundary speed below ``stopped`` counts as 0. Per hold this
-gives the start speed v, the end speed v', the heading change Δψ = ωT and the displacement
-(dx, dy) along and across the start heading — the three quantities the goodness-of-fit check
-compares with the model. On tracks simulated from the model with the same T, v, v' and ωT are
-recovered to about 0.05 m/s and 0.005 rad (worst hold; the extrapolation is exact except where
-the speed saturates inside the last chords).
+a boundary speed below ``stopped`` counts as 0. Per hold this gives the start speed v, the
+end speed v', the heading change Δψ = ωT and the displacement (dx, dy) along and across the
+start heading; Δψ, dx and dy are what the goodness-of-fit check compares with the model. On
+tracks simulated from the model with the same T, v, v' and ωT are recovered to 1e-6 m/s and
+rad (median), 0.05 m/s and 0.005 rad at worst (where the speed saturates inside the chords
+next to a hold's end).
 
 **v̄ and ϱ are bounds**, and their maximum-likelihood estimates are extremes (the largest speed
 seen; the smallest radius min(v, v')/|ω| seen), which one bad sample or one manoeuvre the model
@@ -66,10 +66,14 @@ is C¹ in its parameters, so the search is smooth.
 replicate draws blocks of ``block`` seconds (30 s) of consecutive fitted holds of a track, with
 replacement, and repeats the whole estimator (quantiles, censoring, both likelihoods). We chose
 the bootstrap over the observed information because two of the seven estimates are quantiles
-(no Hessian), and because on real traffic the model is wrong: the information matrix then
-understates the uncertainty, and neighbouring holds are dependent (a turn spans holds; a stop
-spans holds), which the blocks keep together. On data from the model the bootstrap and the
-information intervals agree.
+(no Hessian), and because on real traffic the model is wrong: the information matrix then no
+longer measures the uncertainty, and neighbouring holds are dependent (a turn spans holds; a
+stop spans holds), which the blocks keep together. On data from the model (Table 4; 12 data
+sets of six 21-minute tracks, 2-s holds) the intervals covered the true value 80 times in 84
+(95 %; an interval within 0.1 % of the truth counted as covering it, since those of v̄ and ϱ
+collapse onto the atom at the bound). A window parameter that the search leaves at a bound of
+its coordinates (ν1 or ν2 → 0 or 1, σ_f → 0 or σ̄) is marked "at the search's bound": the data
+push the window's shape out of the family there, and its interval is degenerate.
 
 **Held-out holds.** Every fourth hold of each track (hold numbers 3, 7, 11, … counting from 0;
 ``heldout_every``) is left out of the fit. For those holds, ``predictions`` (20) samples of the
@@ -79,7 +83,11 @@ the observed ones: :attr:`TargetFit.gof` holds the two-sample Kolmogorov–Smirn
 :func:`uavtrack.plots.target_fit` draws the quantile–quantile plots. Section 3.3 does not
 describe road traffic well — speeds sit at a limit or at 0, turns happen at intersections, at a
 few speeds — and the fit says so there: the heading change of a car is mostly exactly 0 with
-tails at the intersections, which a normal turn rate cannot reproduce.
+tails at the intersections, which a normal turn rate cannot reproduce. On six 20-minute drives
+of the simulator's road target (``uavtrack target-track --target road --seed S --minutes 20``,
+S = 101…106; ``uavtrack fit-target --period 2``) 87 % of the held-out holds keep their heading
+within 0.5° against 17 % of the model's samples, and the Kolmogorov–Smirnov distances are 0.07
+(dx), 0.44 (dy) and 0.44 (Δψ), against at most 0.04 on tracks of the model itself.
 
 **Limits.** The parameters are per hold of T seconds: use the fit with ``[solver] period = T``
 (the written TOML says which). Tracks must be precise compared with the motion in one sample
