@@ -93,18 +93,9 @@ describe road traffic well — speeds sit at a limit or at 0, turns happen at in
 few speeds — and the fit says so there: the heading change of a car is mostly exactly 0 with
 tails at the intersections, which a normal turn rate cannot reproduce. On six 20-minute drives
 of the simulator's road target (``uavtrack target-track --target road --seed S --minutes 20``,
-S = 101…106) the cars turn at 4-6 m/s (RMS turn rate 0.32 rad/s over 1-s holds) and hardly
-above 6 m/s (0.01 rad/s): with ``--period 1`` the fit peaks the window there (σ̄ 0.33 rad/s,
-ν1 0.13, ν2 0.38, ν3 0.47 of v̄ = 13.8 m/s, σ_f 0.008 rad/s) and the model's RMS turn rate per
-2-m/s band of start speeds follows the observed one (4-6 m/s: 0.27 against 0.32 rad/s; 6-8:
-0.013 against 0.014), where the paper's window (ν3 = 1) had put ν1, ν2 at the search's bound
-with σ̄ 0.15 (4-6 m/s: 0.10; 6-8: 0.07). Yet 89 % of the held-out holds keep their heading
-within 0.5° against 63 % of the model's samples (28 % with ν3 = 1), and the Kolmogorov–Smirnov
-distances stay at 0.04 (dx), 0.44 (dy) and 0.44 (Δψ), against at most 0.08 on tracks of the
-model itself: the observed distribution of Δψ jumps by almost 0.9 at 0, which puts any
-symmetric continuous one about 0.44 away, however it is spread. With ``--period 2`` the start
-speed of a 2-s hold says less about where the turn happens, and the fit peaks the window at 0
-(ν1, ν2 at the search's bound, ν3 0.64; 4-6 m/s: 0.17 against 0.29 rad/s).
+S = 101…106; ``uavtrack fit-target --period 2``) 87 % of the held-out holds keep their heading
+within 0.5° against 17 % of the model's samples, and the Kolmogorov–Smirnov distances are 0.07
+(dx), 0.44 (dy) and 0.44 (Δψ), against at most 0.04 on tracks of the model itself.
 
 **Limits.** The parameters are per hold of T seconds: use the fit with ``[solver] period = T``
 (the written TOML says which). Tracks must be precise compared with the motion in one sample
