@@ -20,37 +20,29 @@ from uavtrack.exceptions import TrackFileError
 from uavtrack.sim import targets
 
 # Known parameters, away from the presets' (Table 4) so that nothing is recovered by default.
-# ν3 = 1: the paper's window, the taper falling over all of [ν2, 1].
 TRUE = {"max_speed": 15.0, "accel_std": 0.7, "turn_rate_peak_std": 0.4,
-        "turn_rate_final_std": 0.08, "window_nu1": 0.2, "window_nu2": 0.6, "window_nu3": 1.0,
+        "turn_rate_final_std": 0.08, "window_nu1": 0.2, "window_nu2": 0.6,
         "min_turn_radius": 5.0}
 CONFIG = uavtrack.load_preset("quick-stochastic").with_overrides({"target": TRUE})
-# A window peaked on a band of speeds, the taper ending at ν3 = 0.5 (road traffic turns at a few
-# speeds only).
-TAPERED = {**TRUE, "turn_rate_peak_std": 0.3, "turn_rate_final_std": 0.05, "window_nu1": 0.25,
-           "window_nu2": 0.35, "window_nu3": 0.5}
-CONFIG_TAPERED = uavtrack.load_preset("quick-stochastic").with_overrides({"target": TAPERED})
 # Relative tolerances at 8 tracks of 20 minutes (3600 fitted holds of 2 s): about four standard
 # deviations of each estimate, measured over 8 seeds of such data sets (sd: v̄ 0.03 %, σ_a
 # 1.4 %, σ̄ 2.1 %, σ_f 1.9 %, ν1 2.2 %, ν2 3.0 %, ϱ < 0.01 %; the largest error seen 6.2 %, ν2).
 # v̄ and ϱ are quantiles that sit on the model's atoms at the bounds, so they come out almost
 # exact; the hold extraction adds at most 0.05 m/s to a boundary speed where the speed
-# saturates inside a hold's last chords, hence 0.5 % rather than less. ν3 = 1 comes out at 1 or
-# just below (0.993-1 over 4 seeds: there are no speeds above v̄ to place the taper's end);
-# with the tapered window (4 seeds) the largest errors were σ_f 3.9 %, ν2 3.5 %, ν3 1.7 %.
+# saturates inside a hold's last chords, hence 0.5 % rather than less.
 TOLERANCE = {"max_speed": 0.005, "accel_std": 0.06, "turn_rate_peak_std": 0.08,
              "turn_rate_final_std": 0.08, "window_nu1": 0.09, "window_nu2": 0.12,
-             "window_nu3": 0.02, "min_turn_radius": 0.005}
+             "min_turn_radius": 0.005}
 LOG_DT = 0.1
 
 
-def model_tracks(n_tracks: int, minutes: float, seed: int = 7, config: uavtrack.Config = CONFIG
-                 ) -> tuple[list[sim.Track], np.ndarray]:
-    """Tracks of the stochastic target with ``config`` (2-s holds, sampled every 0.1 s), and
-    the true states (N, n, 4)."""
+def model_tracks(n_tracks: int, minutes: float,
+                 seed: int = 7) -> tuple[list[sim.Track], np.ndarray]:
+    """Tracks of the stochastic target with CONFIG (2-s holds, sampled every 0.1 s), and the
+    true states (N, n, 4)."""
     n = round(60 * minutes / LOG_DT) + 1
     rngs = [sim.run_streams(seed, r)["target"] for r in range(n_tracks)]
-    states = targets.StochasticTarget(config).prepare(rngs, n, LOG_DT).track
+    states = targets.StochasticTarget(CONFIG).prepare(rngs, n, LOG_DT).track
     t = np.arange(n) * LOG_DT
     return [sim.Track.from_positions(t, s[:, 0], s[:, 1], source=f"<model track {k}>")
             for k, s in enumerate(states)], states
@@ -94,56 +86,6 @@ def test_parameters_are_recovered_from_model_tracks(
     assert max(fit.gof.values()) < 0.06, fit.gof
 
 
-def test_tapered_window_is_recovered_from_model_tracks() -> None:
-    tracks, _ = model_tracks(8, 20.0, config=CONFIG_TAPERED)
-    fit = identify.fit_target(tracks, period=2.0, bootstrap=0)
-    tol = {**TOLERANCE, "window_nu3": 0.05}
-    for key, want in TAPERED.items():
-        assert fit[key] == pytest.approx(want, rel=tol[key]), key
-    assert "at the search's bound" not in fit.table() and "paper's window" not in fit.table()
-    assert max(fit.gof.values()) < 0.06, fit.gof
-    # The written section carries ν3, and configs take it back.
-    assert tomllib.loads(fit.to_toml())["target"]["window_nu3"] == pytest.approx(0.5, rel=0.05)
-    cfg = fit.apply(CONFIG_TAPERED)
-    assert cfg.target.window_nu3 == fit.config_overrides()["target"]["window_nu3"]
-
-
-def test_paper_window_gives_nu3_at_one(recovery: tuple[identify.TargetFit, list[sim.Track]]
-                                       ) -> None:
-    fit, _ = recovery
-    e = fit.estimates["window_nu3"]
-    assert 0.98 <= e.value <= 1.0 and e.symbol == "ν3"
-    assert "window_nu3 = " in fit.to_toml() and "window_nu3" in fit.table()
-    # Whether the search ends at its bound (then ν3 = 1 exactly) or just below it, the
-    # window differs from the paper's by little over the speeds seen.
-    nu = np.linspace(0.0, 1.0, 201)
-    v = fit.values
-    got = identify.window(nu, v["turn_rate_peak_std"], v["turn_rate_final_std"],
-                          v["window_nu1"], v["window_nu2"], v["window_nu3"])
-    paper = identify.window(nu, v["turn_rate_peak_std"], v["turn_rate_final_std"],
-                            v["window_nu1"], v["window_nu2"])
-    assert np.max(np.abs(got - paper)) < 0.02 * v["turn_rate_peak_std"]
-
-
-def test_turn_likelihood_gradient_is_exact() -> None:
-    rng = np.random.default_rng(1)
-    nu = rng.uniform(0.01, 1.2, 400)
-    h = identify.window(nu, 0.3, 0.02, 0.25, 0.35, 0.5)
-    w, b = np.abs(rng.normal(0.0, h)), rng.uniform(0.05, 0.6, 400)
-    sat = w >= b
-    args = (nu[~sat], w[~sat], nu[sat], b[sat])
-    for u in (np.array(identify._coordinates(0.25, 0.1, 0.2, 0.4, 0.7)),
-              np.array([-1.0, -2.0, 0.3, -0.5, 1.2]), np.array([-1.2, -3.0, -1.0, 0.5, 11.0])):
-        _, grad = identify._turn_nll(u, *args)
-        num = np.zeros(u.size)
-        for j in range(u.size):
-            e = np.zeros(u.size)
-            e[j] = 1e-6
-            num[j] = (identify._turn_nll(u + e, *args)[0]
-                      - identify._turn_nll(u - e, *args)[0]) / 2e-6
-        assert np.allclose(grad, num, rtol=1e-5, atol=1e-8), (u, grad, num)
-
-
 def test_holds_are_extracted_exactly_from_model_tracks() -> None:
     tracks, states = model_tracks(2, 10.0)
     m = round(2.0 / LOG_DT)
@@ -168,16 +110,10 @@ def test_holds_are_extracted_exactly_from_model_tracks() -> None:
 
 def test_window_is_the_models_turn_rate_std() -> None:
     nu = np.linspace(-0.1, 1.3, 301)
-    for cfg in (CONFIG, CONFIG_TAPERED):
-        t = cfg.target
-        got = identify.window(nu, t.turn_rate_peak_std, t.turn_rate_final_std, t.window_nu1,
-                              t.window_nu2, t.window_nu3)
-        assert np.allclose(got, model.turn_rate_std(nu, cfg), rtol=0, atol=1e-12)
-    # The taper ends at ν3: σ_f from there on, halfway between σ̄ and σ_f at (ν2 + ν3)/2.
-    t = CONFIG_TAPERED.target
-    h = identify.window(np.array([0.3, 0.425, 0.5, 0.8]), 0.3, 0.05, 0.25, 0.35, 0.5)
-    assert np.allclose(h, [0.3, 0.175, 0.05, 0.05])
-    assert t.window_nu3 == 0.5 and CONFIG.target.window_nu3 == 1.0
+    t = CONFIG.target
+    got = identify.window(nu, t.turn_rate_peak_std, t.turn_rate_final_std, t.window_nu1,
+                          t.window_nu2)
+    assert np.allclose(got, model.turn_rate_std(nu, CONFIG), rtol=0, atol=1e-12)
 
 
 def test_intervals_bracket_the_estimates_with_a_plausible_width() -> None:
@@ -226,20 +162,13 @@ def test_fit_of_road_drives(road_fit: identify.TargetFit) -> None:
     fit = road_fit
     v = fit.values
     assert 10.0 < v["max_speed"] <= 14.0  # speed limits up to 14 m/s
-    assert 0 < v["window_nu1"] < v["window_nu2"] < v["window_nu3"] <= 1
+    assert 0 < v["window_nu1"] < v["window_nu2"] < 1
     assert 0 <= v["turn_rate_final_std"] <= v["turn_rate_peak_std"]
     assert 0 < v["min_turn_radius"] < 30.0  # 12-m turns, some taken from a standstill
     # Cars mostly drive straight: the observed heading change piles up at 0, which the
     # model's normal turn rate cannot reproduce.
     assert fit.gof["dpsi"] > 0.2 and fit.gof["dy"] > 0.2
     assert np.mean(np.abs(fit.holds.dpsi) < 1e-6) > 0.5
-    # Cars turn at intersections, at 4-6 m/s, and hardly at all faster: the window's taper ends
-    # before 1 (ν3), and h at 5 m/s is many times h at 10 m/s.
-    assert v["window_nu2"] <= v["window_nu3"] < 1
-    h5, h10 = identify.window(np.array([5.0, 10.0]) / v["max_speed"], v["turn_rate_peak_std"],
-                              v["turn_rate_final_std"], v["window_nu1"], v["window_nu2"],
-                              v["window_nu3"])
-    assert h5 > 10 * h10, (h5, h10)
 
 
 # ------------------------------------------------------------------------------------------------
@@ -441,11 +370,3 @@ def test_package_exports_fit_target_lazily() -> None:
     proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                           check=False)
     assert proc.returncode == 0, proc.stderr
-
-
-def test_window_figure_marks_nu3_below_one() -> None:
-    texts = {cfg.target.window_nu3: [t.get_text() for t in
-                                     plots.turn_rate_window(cfg).axes[0].texts]
-             for cfg in (CONFIG, CONFIG_TAPERED)}
-    assert texts[1.0] == ["ν1 = 0.2", "ν2 = 0.6"]
-    assert texts[0.5] == ["ν1 = 0.25", "ν2 = 0.35", "ν3 = 0.5"]

@@ -1,7 +1,7 @@
 """Target-model identification: the Section 3.3 parameters from recorded tracks.
 
 :func:`fit_target` estimates the stochastic target model of Section 3.3 (σ_a, the turn-rate
-window h with σ̄, σ_f, ν1, ν2, ν3, the minimum turn radius ϱ and the top speed v̄) from target tracks
+window h with σ̄, σ_f, ν1, ν2, the minimum turn radius ϱ and the top speed v̄) from target tracks
 (replay CSVs ``t,x,y``, :func:`uavtrack.sim.read_track_csv`, or :class:`~uavtrack.sim.Track`
 objects), with 95 % intervals, a goodness-of-fit check on held-out data and a ``[target]`` TOML
 section that a config includes with ``target = "FILE"`` (:mod:`uavtrack.config`). The command
@@ -56,32 +56,24 @@ the fitted v̄ are clipped to it (and censored above), and holds that turn tight
 censored at the bound, as the model would have them.
 
 **σ_a and the window** are then maximum-likelihood estimates given v̄ and ϱ: σ_a from the
-censored normal speed likelihood (a one-dimensional bounded search), and (σ̄, σ_f, ν1, ν2, ν3)
-from the censored turn likelihood (L-BFGS-B with its exact gradient over unconstrained
-coordinates that keep σ̄ > 0, 0 < σ_f < σ̄ and 0 < ν1 < ν2 < ν3 < 1, each ν a logistic share
-of what is left up to 1; the best of the searches kept). The window h rises on (0, ν1), is σ̄
-on [ν1, ν2), falls to σ_f on [ν2, ν3) and is σ_f from ν3 on; ν3 = 1 is the paper's window, and
-a search that ends with ν3 at its upper coordinate bound (within 6e-6 of 1) reports ν3 = 1
-exactly ("at 1 (the paper's window)"). The searches start from nine fixed windows (seven of
-the paper's shape, ν3 near 1) and from four peaked where the data turn most: the band of
-ν (twentieths) with the largest RMS turn rate, widened to the neighbours above half of it,
-the taper ending half or one and a half bands above. The window is C¹ in its parameters
-(where ν1 < ν2 < ν3), so the search is smooth.
+censored normal speed likelihood (a one-dimensional bounded search), and (σ̄, σ_f, ν1, ν2) from
+the censored turn likelihood (L-BFGS-B over unconstrained coordinates that keep σ̄ > 0,
+0 < σ_f < σ̄ and 0 < ν1 < ν2 < 1; started from seven windows and the best kept). The window
+is C¹ in its parameters, so the search is smooth.
 
 **Intervals: a moving-block bootstrap over holds**, percentile 95 % intervals from
 ``bootstrap`` (200) replicates, seeded (``seed``), so every run gives the same numbers. Each
 replicate draws blocks of ``block`` seconds (30 s) of consecutive fitted holds of a track, with
 replacement, and repeats the whole estimator (quantiles, censoring, both likelihoods). We chose
-the bootstrap over the observed information because two of the eight estimates are quantiles
+the bootstrap over the observed information because two of the seven estimates are quantiles
 (no Hessian), and because on real traffic the model is wrong: the information matrix then no
 longer measures the uncertainty, and neighbouring holds are dependent (a turn spans holds; a
 stop spans holds), which the blocks keep together. On data from the model (Table 4; 12 data
 sets of six 21-minute tracks, 2-s holds) the intervals covered the true value 80 times in 84
 (95 %; an interval within 0.1 % of the truth counted as covering it, since those of v̄ and ϱ
-collapse onto the atom at the bound; measured before ν3 joined the fit, with ν3 = 1 fixed). A
-window parameter that the search leaves at a bound of its coordinates (ν1, ν2 or ν3 → 0 or 1,
-but ν3 → 1, σ_f → 0 or σ̄) is marked "at the search's bound": the data push the window's shape
-out of the family there, and its interval is degenerate.
+collapse onto the atom at the bound). A window parameter that the search leaves at a bound of
+its coordinates (ν1 or ν2 → 0 or 1, σ_f → 0 or σ̄) is marked "at the search's bound": the data
+push the window's shape out of the family there, and its interval is degenerate.
 
 **Held-out holds.** Every fourth hold of each track (hold numbers 3, 7, 11, … counting from 0;
 ``heldout_every``) is left out of the fit. For those holds, ``predictions`` (20) samples of the
@@ -155,7 +147,6 @@ PARAMETERS: tuple[tuple[str, str, str], ...] = (
     ("turn_rate_final_std", "σ_f", "rad/s"),
     ("window_nu1", "ν1", ""),
     ("window_nu2", "ν2", ""),
-    ("window_nu3", "ν3", ""),
     ("min_turn_radius", "ϱ", "m"),
 )
 """The fitted ``[target]`` keys, their symbols and units, in the order of tables and files."""
@@ -165,11 +156,8 @@ GAP_FACTOR = 2.5
 
 _SAT_TOL = 1e-3  # relative: a speed or turn rate this close to its bound counts as saturated
 _TOML_DIGITS = 6  # significant digits of the values written (and applied)
-_WINDOW_STARTS = ((0.125, 0.5, 0.999), (0.05, 0.25, 0.999), (0.25, 0.75, 0.999),
-                  (0.1, 0.9, 0.999), (0.4, 0.6, 0.999), (0.02, 0.1, 0.999),
-                  (0.6, 0.95, 0.999), (0.2, 0.4, 0.6), (0.1, 0.3, 0.5))
-_START_BANDS = 20  # speed bands of the data-driven starts of the window search
-_LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
+_WINDOW_STARTS = ((0.125, 0.5), (0.05, 0.25), (0.25, 0.75), (0.1, 0.9), (0.4, 0.6),
+                  (0.02, 0.1), (0.6, 0.95))
 _U_BOUND = 12.0  # bound of the logit coordinates of the window search
 _PEAK_BOUNDS = (math.log(1e-4), math.log(50.0))  # bounds of log σ̄ in the search (rad/s)
 
@@ -369,17 +357,14 @@ def _holds(track: Track, lines: NDArray[np.int64] | None, period: float, stopped
 # The estimator
 
 
-def window(nu: Array, peak: float, final: float, nu1: float, nu2: float,
-           nu3: float = 1.0) -> Array:
+def window(nu: Array, peak: float, final: float, nu1: float, nu2: float) -> Array:
     """h(ν) of Section 3.3 (rad/s), vectorized, with the window's parameters given directly
-    (``src/model/target.rs``, ``turn_rate_std``): 0 at ν ≤ 0, a raised-cosine rise to σ̄ =
-    ``peak`` on (0, ν1), σ̄ on [ν1, ν2), a raised-cosine fall to σ_f = ``final`` on [ν2, ν3)
-    and σ_f from ν3 on; ν3 = 1 (the default) is the paper's window."""
+    (``src/model/target.rs``, ``turn_rate_std``)."""
     nu = np.asarray(nu, dtype=np.float64)
     rise = 0.5 * peak * (1.0 + np.cos(np.pi * (nu - nu1) / nu1))
-    fall = 0.5 * (peak - final) * (1.0 + np.cos(np.pi * (nu - nu2) / (nu3 - nu2))) + final
+    fall = 0.5 * (peak - final) * (1.0 + np.cos(np.pi * (nu - nu2) / (1.0 - nu2))) + final
     return np.where(nu <= 0, 0.0, np.where(nu < nu1, rise, np.where(
-        nu < nu2, peak, np.where(nu < nu3, fall, final))))
+        nu < nu2, peak, np.where(nu < 1.0, fall, final))))
 
 
 def _expit(u: float) -> float:
@@ -390,18 +375,10 @@ def _logit(p: float) -> float:
     return math.log(p / (1.0 - p))
 
 
-_Window = tuple[float, float, float, float, float]  # σ̄, σ_f, ν1, ν2, ν3
-
-
-def _window_params(u: Sequence[float] | Array) -> _Window:
-    """The window (σ̄, σ_f, ν1, ν2, ν3) at the search's coordinates u: σ̄ = e^u0,
-    σ_f = σ̄·expit(u1), and ν1 < ν2 < ν3 < 1 as increments, each a share expit(u_k) of what
-    is left up to 1 (ν1 = s2, ν2 = ν1 + (1 − ν1)·s3, ν3 = ν2 + (1 − ν2)·s4)."""
+def _window_params(u: Sequence[float] | Array) -> tuple[float, float, float, float]:
     peak = math.exp(float(u[0]))
     nu1 = _expit(float(u[2]))
-    nu2 = nu1 + (1.0 - nu1) * _expit(float(u[3]))
-    nu3 = nu2 + (1.0 - nu2) * _expit(float(u[4]))
-    return peak, peak * _expit(float(u[1])), nu1, nu2, nu3
+    return peak, peak * _expit(float(u[1])), nu1, nu1 + (1.0 - nu1) * _expit(float(u[3]))
 
 
 def _fit_accel(acc: Array, c_low: Array, c_high: Array) -> float:
@@ -421,70 +398,30 @@ def _fit_accel(acc: Array, c_low: Array, c_high: Array) -> float:
     return math.exp(float(res.x))
 
 
-def _window_grad(nu: Array, p: _Window) -> tuple[Array, Array]:
-    """h(ν) and its derivatives (∂P, ∂F, ∂ν1, ∂ν2, ∂ν3) (5, N) in the window's parameters."""
-    peak, final, nu1, nu2, nu3 = p
-    d = np.zeros((5, nu.size))
+def _window_grad(nu: Array, p: tuple[float, float, float, float]) -> tuple[Array, Array]:
+    """h(ν) and its derivatives (∂P, ∂F, ∂ν1, ∂ν2) (4, N) in the window's parameters."""
+    peak, final, nu1, nu2 = p
+    d = np.zeros((4, nu.size))
     h = np.zeros(nu.size)
     rise = (nu > 0) & (nu < nu1)
     flat = (nu >= nu1) & (nu < nu2)
-    fall = (nu >= nu2) & (nu < nu3)
-    top = nu >= nu3
+    fall = (nu >= nu2) & (nu < 1.0)
+    top = nu >= 1.0
     x = np.pi * nu[rise] / nu1
     h[rise] = 0.5 * peak * (1.0 - np.cos(x))
     d[0, rise] = 0.5 * (1.0 - np.cos(x))
     d[2, rise] = -0.5 * peak * np.sin(x) * x / nu1
     h[flat] = peak
     d[0, flat] = 1.0
-    width = nu3 - nu2
-    th = np.pi * (nu[fall] - nu2) / width
+    th = np.pi * (nu[fall] - nu2) / (1.0 - nu2)
     c = 1.0 + np.cos(th)
     h[fall] = 0.5 * (peak - final) * c + final
     d[0, fall] = 0.5 * c
     d[1, fall] = 1.0 - 0.5 * c
-    dh_dth = -0.5 * (peak - final) * np.sin(th)
-    d[3, fall] = dh_dth * np.pi * (nu[fall] - nu3) / width ** 2
-    d[4, fall] = -dh_dth * np.pi * (nu[fall] - nu2) / width ** 2
+    d[3, fall] = -0.5 * (peak - final) * np.sin(th) * np.pi * (nu[fall] - 1.0) / (1.0 - nu2) ** 2
     h[top] = final
     d[1, top] = 1.0
     return h, d
-
-
-def _turn_nll(u: Array, nu_u: Array, w_u: Array, nu_s: Array, b_s: Array
-              ) -> tuple[float, Array]:
-    """The censored turn likelihood's −log L per hold, and its exact gradient, at the window
-    coordinates u: uncensored |ω| ``w_u`` at ``nu_u``, holds at their bound ``b_s`` at
-    ``nu_s``."""
-    from scipy.special import log_ndtr
-
-    total = max(nu_u.size + nu_s.size, 1)
-    nu = np.concatenate([nu_u, nu_s])
-    k = nu_u.size
-    s1, s2, s3, s4 = _expit(u[1]), _expit(u[2]), _expit(u[3]), _expit(u[4])
-    p = _window_params(u)
-    peak, final, nu1, nu2, _ = p
-    h, d = _window_grad(nu, p)
-    ok = h > 1e-300
-    h = np.where(ok, h, 1e-300)
-    hu, hs = h[:k], h[k:]
-    z = w_u / hu
-    zs = -b_s / hs
-    log_phi = log_ndtr(zs)
-    f = float(np.sum(np.log(hu) + 0.5 * z * z) - np.sum(log_phi))
-    # d(nll)/dh per hold, then the chain rule to the window's parameters and to u.
-    mills = np.exp(-0.5 * zs * zs - _LOG_SQRT_2PI - log_phi)
-    g = np.concatenate([1.0 / hu - z * z / hu, -mills * b_s / (hs * hs)]) * ok
-    gp = d @ g
-    # ν2 moves with ν1 by (1 − s3), ν3 with ν2 by (1 − s4).
-    g2 = gp[3] + gp[4] * (1 - s4)
-    grad = np.array([
-        gp[0] * peak + gp[1] * final,
-        gp[1] * peak * s1 * (1 - s1),
-        (gp[2] + g2 * (1 - s3)) * s2 * (1 - s2),
-        g2 * (1 - nu1) * s3 * (1 - s3),
-        gp[4] * (1 - nu2) * s4 * (1 - s4),
-    ])
-    return f / total, grad / total
 
 
 def _fit_turn(nu_u: Array, w_u: Array, nu_s: Array, b_s: Array,
@@ -493,12 +430,41 @@ def _fit_turn(nu_u: Array, w_u: Array, nu_s: Array, b_s: Array,
     bound ``b_s`` at ``nu_s``; the best of the searches from ``starts`` (L-BFGS-B with the
     analytic gradient)."""
     from scipy.optimize import minimize
+    from scipy.special import log_ndtr
 
-    bounds = [_PEAK_BOUNDS] + [(-_U_BOUND, _U_BOUND)] * 4
+    total = max(nu_u.size + nu_s.size, 1)
+    nu = np.concatenate([nu_u, nu_s])
+    k = nu_u.size
+    log_2pi = 0.5 * math.log(2 * math.pi)
+
+    def nll(u: Array) -> tuple[float, Array]:
+        s1, s2, s3 = _expit(u[1]), _expit(u[2]), _expit(u[3])
+        p = _window_params(u)
+        peak, final, nu1, _ = p
+        h, d = _window_grad(nu, p)
+        ok = h > 1e-300
+        h = np.where(ok, h, 1e-300)
+        hu, hs = h[:k], h[k:]
+        z = w_u / hu
+        zs = -b_s / hs
+        log_phi = log_ndtr(zs)
+        f = float(np.sum(np.log(hu) + 0.5 * z * z) - np.sum(log_phi))
+        # d(nll)/dh per hold, then the chain rule to the window's parameters and to u.
+        mills = np.exp(-0.5 * zs * zs - log_2pi - log_phi)
+        g = np.concatenate([1.0 / hu - z * z / hu, -mills * b_s / (hs * hs)]) * ok
+        gp = d @ g
+        grad = np.array([
+            gp[0] * peak + gp[1] * final,
+            gp[1] * peak * s1 * (1 - s1),
+            (gp[2] + gp[3] * (1 - s3)) * s2 * (1 - s2),
+            gp[3] * (1 - nu1) * s3 * (1 - s3),
+        ])
+        return f / total, grad / total
+
+    bounds = [_PEAK_BOUNDS] + [(-_U_BOUND, _U_BOUND)] * 3
     best: tuple[float, tuple[float, ...]] | None = None
     for u0 in starts:
-        res = minimize(_turn_nll, np.asarray(u0, dtype=np.float64),
-                       args=(nu_u, w_u, nu_s, b_s), jac=True, method="L-BFGS-B",
+        res = minimize(nll, np.asarray(u0, dtype=np.float64), jac=True, method="L-BFGS-B",
                        bounds=bounds, options={"maxiter": 1000, "ftol": 1e-13, "gtol": 1e-9})
         if best is None or float(res.fun) < best[0]:
             best = (float(res.fun), tuple(float(v) for v in res.x))
@@ -506,46 +472,11 @@ def _fit_turn(nu_u: Array, w_u: Array, nu_s: Array, b_s: Array,
     return best[1]
 
 
-def _coordinates(peak: float, final_share: float, nu1: float, nu2: float,
-                 nu3: float) -> tuple[float, ...]:
-    """The search coordinates u of a window (σ̄, σ_f = final_share·σ̄, ν1, ν2, ν3), ν3 < 1."""
-    return (math.log(peak), _logit(final_share), _logit(nu1),
-            _logit((nu2 - nu1) / (1.0 - nu1)), _logit((nu3 - nu2) / (1.0 - nu2)))
-
-
-def _window_starts(nu: Array, w: Array) -> list[tuple[float, ...]]:
-    """Where the window search starts: the fixed windows of ``_WINDOW_STARTS`` (the paper's
-    shape: ν3 close to 1), and windows peaked where the data turn most — the speed band with
-    the largest RMS turn rate, widened to its neighbours above half that RMS — with the
-    falling taper ending one or two bands above it."""
-    rms_all = float(np.sqrt(np.mean(w * w))) if w.size else 0.1
-    peak = max(2.0 * rms_all, 1e-3)
-    out = [_coordinates(peak, 0.2, nu1, nu2, nu3) for nu1, nu2, nu3 in _WINDOW_STARTS]
-    if w.size < 20:
-        return out
-    edges = np.linspace(0.0, 1.0, _START_BANDS + 1)
-    band = np.clip(np.searchsorted(edges, nu, side="right") - 1, 0, _START_BANDS - 1)
-    count = np.bincount(band, minlength=_START_BANDS)
-    ss = np.bincount(band, weights=w * w, minlength=_START_BANDS)
-    rms = np.sqrt(ss / np.maximum(count, 1))
-    rms[count < 5] = 0.0
-    top = int(np.argmax(rms))
-    if rms[top] <= 0:
-        return out
-    lo = hi = top
-    while lo > 0 and rms[lo - 1] > 0.5 * rms[top]:
-        lo -= 1
-    while hi < _START_BANDS - 1 and rms[hi + 1] > 0.5 * rms[top]:
-        hi += 1
-    width = 1.0 / _START_BANDS
-    rest = [r for i, r in enumerate(rms) if (i < lo or i > hi) and count[i] >= 5]
-    share = min(max(float(np.median(rest)) / rms[top] if rest else 0.2, 1e-3), 0.9)
-    nu1 = max(edges[lo], 0.5 * width)
-    nu2 = max(edges[hi + 1] - 0.5 * width, nu1 + 0.25 * width)
-    for extra in (0.5, 1.5):
-        nu3 = min(nu2 + extra * width, 1.0 - 0.5 * (1.0 - nu2))
-        for scale in (1.0, 1.5):
-            out.append(_coordinates(max(scale * float(rms[top]), 1e-3), share, nu1, nu2, nu3))
+def _window_starts(w: Array) -> list[tuple[float, ...]]:
+    peak = max(2.0 * float(np.sqrt(np.mean(w * w))) if w.size else 0.1, 1e-3)
+    out: list[tuple[float, ...]] = []
+    for nu1, nu2 in _WINDOW_STARTS:
+        out.append((math.log(peak), _logit(0.2), _logit(nu1), _logit((nu2 - nu1) / (1 - nu1))))
     return out
 
 
@@ -560,7 +491,7 @@ class _Settings:
 def _estimate(v0: Array, v1: Array, dpsi: Array, st: _Settings,
               starts: Sequence[Sequence[float]] | None = None,
               ) -> tuple[dict[str, float], dict[str, int], tuple[float, ...]]:
-    """The eight estimates from the holds' (v0, v1, Δψ), the holds each used, and the window's
+    """The seven estimates from the holds' (v0, v1, Δψ), the holds each used, and the window's
     search coordinates (the start of the bootstrap's searches)."""
     big_t = st.period
     omega = np.abs(dpsi) / big_t
@@ -598,18 +529,15 @@ def _estimate(v0: Array, v1: Array, dpsi: Array, st: _Settings,
     w = omega[use]
     sat = w >= b * (1.0 - _SAT_TOL)
     u = _fit_turn(nu[~sat], w[~sat], nu[sat], b[sat],
-                  _window_starts(nu[~sat], w[~sat]) if starts is None else starts)
-    peak, final, nu1, nu2, nu3 = _window_params(u)
-    if u[4] >= _U_BOUND - 1e-6:  # the taper ends at 1 (within 6e-6): the paper's window
-        nu3 = 1.0
+                  _window_starts(w[~sat]) if starts is None else starts)
+    peak, final, nu1, nu2 = _window_params(u)
     values = {"max_speed": vbar, "accel_std": sigma_a, "turn_rate_peak_std": peak,
               "turn_rate_final_std": final, "window_nu1": nu1, "window_nu2": nu2,
-              "window_nu3": nu3, "min_turn_radius": rho}
+              "min_turn_radius": rho}
     n_turn = int(use.sum())
     counts = {"max_speed": int(v0.size), "accel_std": int((free | low | high).sum()),
               "turn_rate_peak_std": n_turn, "turn_rate_final_std": n_turn,
-              "window_nu1": n_turn, "window_nu2": n_turn, "window_nu3": n_turn,
-              "min_turn_radius": int(moving.sum())}
+              "window_nu1": n_turn, "window_nu2": n_turn, "min_turn_radius": int(moving.sum())}
     return values, counts, u
 
 
@@ -620,7 +548,6 @@ _METHODS = {
     "turn_rate_final_std": "censored ML",
     "window_nu1": "censored ML",
     "window_nu2": "censored ML",
-    "window_nu3": "censored ML",
     "min_turn_radius": "{q} quantile of min(v, v')/|ω|",
 }
 
@@ -710,10 +637,8 @@ class TargetFit:
         if not vals["turn_rate_final_std"] <= vals["turn_rate_peak_std"]:
             vals["turn_rate_final_std"] = exact["turn_rate_final_std"]
             vals["turn_rate_peak_std"] = exact["turn_rate_peak_std"]
-        nus = ("window_nu1", "window_nu2", "window_nu3")
-        if not 0 < vals["window_nu1"] < vals["window_nu2"] < vals["window_nu3"] <= 1:
-            for k in nus:
-                vals[k] = exact[k]
+        if not 0 < vals["window_nu1"] < vals["window_nu2"] < 1:
+            vals["window_nu1"], vals["window_nu2"] = exact["window_nu1"], exact["window_nu2"]
         for k in ("max_speed", "min_turn_radius"):
             if not vals[k] > 0:
                 vals[k] = exact[k]
@@ -915,7 +840,7 @@ def fit_target(
     """Fits the Section 3.3 target model to ``tracks`` (paths of track CSVs ``t,x,y`` or
     :class:`~uavtrack.sim.Track` objects) over holds of ``period`` seconds, as the module's
     docstring describes: v̄ and ϱ as the ``speed_quantile`` and ``radius_quantile`` quantiles,
-    σ_a and the window (σ̄, σ_f, ν1, ν2, ν3) by censored maximum likelihood, 95 % intervals from
+    σ_a and the window (σ̄, σ_f, ν1, ν2) by censored maximum likelihood, 95 % intervals from
     ``bootstrap`` replicates of a moving-block bootstrap (blocks of ``block`` seconds, seeded
     by ``seed``; 0 replicates: no intervals), every ``heldout_every``-th hold of each track
     held out for the goodness of fit (``predictions`` model samples per held-out hold). Speeds
@@ -980,20 +905,14 @@ def fit_target(
     # Window parameters the search left at a bound of its coordinates (say so in the table).
     lo_peak, hi_peak = _PEAK_BOUNDS
     at_bound = {"turn_rate_peak_std": not lo_peak + 1e-6 < u_hat[0] < hi_peak - 1e-6}
-    for i, key in ((1, "turn_rate_final_std"), (2, "window_nu1"), (3, "window_nu2"),
-                   (4, "window_nu3")):
+    for i, key in ((1, "turn_rate_final_std"), (2, "window_nu1"), (3, "window_nu2")):
         at_bound[key] = abs(u_hat[i]) > _U_BOUND - 1e-6
-    # ν3 at its upper bound is the paper's window (ν3 = 1), not a shape outside the family.
-    paper = u_hat[4] > _U_BOUND - 1e-6
-    at_bound["window_nu3"] = at_bound["window_nu3"] and not paper
     estimates = {}
     for j, (key, symbol, unit) in enumerate(PARAMETERS):
         q = speed_quantile if key == "max_speed" else radius_quantile
         how = _METHODS[key].format(q=fmt_g(q))
         if at_bound.get(key):
             how += ", at the search's bound"
-        elif key == "window_nu3" and paper:
-            how += ", at 1 (the paper's window)"
         estimates[key] = Estimate(key, symbol, unit, values[key], float(lo[j]), float(hi[j]),
                                   counts[key], how)
     settings = {"speed_quantile": speed_quantile, "radius_quantile": radius_quantile,

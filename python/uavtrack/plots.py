@@ -411,18 +411,14 @@ def target_samples(config: Config, *, speeds: Sequence[float] = (8.0, 16.0), n: 
 
 
 def turn_rate_window(config: Config) -> Figure:
-    """The turn-rate standard deviation h(ν) (rad/s) over ν = v/v̄ ∈ [0, 1] (Section 3.3), with
-    ν1, ν2 and, where the falling taper ends before 1, ν3 marked."""
+    """The turn-rate standard deviation h(ν) (rad/s) over ν = v/v̄ ∈ [0, 1] (Section 3.3)."""
     t = config.target
     nu = np.linspace(0.0, 1.0, 501)
     h = model.turn_rate_std(nu, config)
     fig, ax = _figure()
     ax.plot(nu, h, color=UAV_COLOR, lw=2.0, label="h(ν)")
-    marks = [(t.window_nu1, f"ν1 = {_g(t.window_nu1)}"),
-             (t.window_nu2, f"ν2 = {_g(t.window_nu2)}")]
-    if t.window_nu3 < 1.0:
-        marks.append((t.window_nu3, f"ν3 = {_g(t.window_nu3)}"))
-    for v, lab in marks:
+    for v, lab in ((t.window_nu1, f"ν1 = {_g(t.window_nu1)}"),
+                   (t.window_nu2, f"ν2 = {_g(t.window_nu2)}")):
         ax.axvline(v, color="0.4", linestyle="--", lw=1.0)
         ax.annotate(lab, (v, 0.02 * t.turn_rate_peak_std), xytext=(4, 0),
                     textcoords="offset points", fontsize=9)
