@@ -915,18 +915,3 @@ def test_spec_declaration_errors() -> None:
         Spec("float")
     with pytest.raises(ValueError, match="choices"):
         Spec("choice")
-
-
-def test_window_nu3_is_optional_and_kept_out_of_files_at_its_default() -> None:
-    base = load_preset("paper-stochastic")
-    assert base.target.window_nu3 == 1.0  # the paper's window, though no preset sets it
-    assert "window_nu3" not in base.to_toml()
-    short = base.with_overrides({"target": {"window_nu3": 0.6}})
-    assert short.target.window_nu3 == 0.6 and "window_nu3 = 0.6" in short.to_toml()
-    assert short.digest() != base.digest()
-    assert Config.from_dict(tomllib.loads(short.to_toml())) == short
-    back = short.with_overrides({"target": {"window_nu3": 1.0}})
-    assert back.digest() == base.digest()
-    with pytest.raises(ConfigError, match=r"target\.window_nu3 = 0\.4: expected a finite number "
-                       r"with window_nu2 < window_nu3 <= 1, i\.e\. in \(0\.5, 1\]"):
-        base.with_overrides({"target": {"window_nu3": 0.4}})

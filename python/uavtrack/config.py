@@ -198,12 +198,6 @@ class TargetConfig:
     window_nu2: float = field(
         metadata=number(gt="window_nu1", lt=1, expected=_NU + ", i.e. in ({window_nu1}, 1)").meta)
     min_turn_radius: float = field(metadata=number(gt=0, unit="m").meta)
-    window_nu3: float = field(default=1.0, metadata=number(
-        gt="window_nu2", le=1,
-        expected="a finite number with window_nu2 < window_nu3 <= 1, i.e. in ({window_nu2}, 1]",
-    ).meta)
-    """End ν3 of the turn-rate window's falling taper (h reaches σ_f there). Optional: 1, the
-    paper's window, when absent; written to files and digests only when it is not 1."""
 
     @property
     def max_turn_rate(self) -> float:
@@ -345,7 +339,7 @@ class Config:
             "model": self.model,
             "seed": self.seed,
             "uav": uav,
-            "target": _asdict_set(self.target),
+            "target": dataclasses.asdict(self.target),
             "cost": dataclasses.asdict(self.cost),
             "camera": camera,
             "grid": {
@@ -572,7 +566,7 @@ class _Table:
 
     def __init__(
         self, data: Any, source: str, path: str, fields: Mapping[str, Spec],
-        extra: Sequence[str] = (), defaults: Mapping[str, Any] | None = None,
+        extra: Sequence[str] = (),
     ):
         self.source, self.path = source, path
         if not isinstance(data, Mapping):
@@ -590,7 +584,6 @@ class _Table:
                     source=source, key=key,
                 )
         self.data, self.specs = data, dict(fields)
-        self.defaults = dict(defaults or {})
         self.values: dict[str, Any] = {}
 
     def key(self, k: str) -> str:
@@ -602,10 +595,7 @@ class _Table:
         return _error(self.source, self.key(k), value, expected, why)
 
     def get(self, k: str, expected: str) -> Any:
-        """The raw value of field ``k`` (its default if it has one and is missing); a missing
-        field without a default is an error."""
-        if k not in self.data and k in self.defaults:
-            return self.defaults[k]
+        """The raw value of field ``k``; a missing field is an error."""
         if k not in self.data:
             key = self.key(k)
             raise ConfigError(
@@ -639,28 +629,12 @@ class _Table:
         """Sub-table ``k``, its fields declared by dataclass ``cls``."""
         path = self.key(k)
         return _Table(self.get(k, f"a table [{path}]"), self.source, path,
-                      {} if cls is None else specs(cls), extra,
-                      {} if cls is None else _defaults(cls))
+                      {} if cls is None else specs(cls), extra)
 
 
 def _error(source: str, key: str, value: Any, expected: str, why: str = "") -> ConfigError:
     reason = f"{why}; expected {expected}" if why else f"expected {expected}"
     return ConfigError(f"{source}: {key} = {value!r}: {reason}", source=source, key=key)
-
-
-def _defaults(cls: Any) -> dict[str, Any]:
-    """The fields of dataclass ``cls`` that have a default, and their defaults: keys added to a
-    table after files existed, whose default reproduces the earlier model."""
-    return {f.name: f.default for f in dataclasses.fields(cls)
-            if f.default is not dataclasses.MISSING}
-
-
-def _asdict_set(obj: Any) -> dict[str, Any]:
-    """``dataclasses.asdict(obj)`` without the fields at their default (see :func:`_defaults`),
-    so that configs which do not set them keep their TOML and their digest."""
-    defaults = _defaults(obj)
-    return {k: v for k, v in dataclasses.asdict(obj).items()
-            if not (k in defaults and v == defaults[k])}
 
 
 def _fields(cls: type) -> tuple[str, ...]:

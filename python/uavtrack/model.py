@@ -175,7 +175,6 @@ def target_params(config: Config) -> dict[str, float]:
         "sigma_f": t.turn_rate_final_std,
         "nu1": t.window_nu1,
         "nu2": t.window_nu2,
-        "nu3": t.window_nu3,
         "min_turn_radius": t.min_turn_radius,
     }
 

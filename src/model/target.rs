@@ -120,30 +120,25 @@ pub struct StochasticTargetParams {
     pub sigma_f: f64,
     /// Start of the window's flat top ν1 (dimensionless, 0 < ν1 < ν2).
     pub nu1: f64,
-    /// End of the window's flat top ν2 (dimensionless, ν1 < ν2 < ν3).
+    /// End of the window's flat top ν2 (dimensionless, ν2 < 1).
     pub nu2: f64,
-    /// End of the window's falling taper ν3 (dimensionless, ν2 < ν3 ≤ 1): h reaches σ_f there.
-    /// The paper's window is ν3 = 1; a smaller ν3 lets the turn-rate spread fall off within a
-    /// band of speeds, as in road traffic that turns only at intersections, slowly.
-    pub nu3: f64,
     /// Minimum turn radius ϱ (m).
     pub min_turn_radius: f64,
 }
 
 impl StochasticTargetParams {
     /// Section 3.3: the asymmetric cosine-tapered window h(ν) (rad/s), the turn-rate standard
-    /// deviation at normalized speed ν = v/v̄: 0 at ν = 0, σ̄ on [ν1, ν2), falling to σ_f at ν3
-    /// and σ_f from ν3 on (the paper: ν3 = 1, Figure 8).
+    /// deviation at normalized speed ν = v/v̄: 0 at ν = 0, σ̄ on [ν1, ν2), σ_f from ν = 1 on.
     pub fn turn_rate_std(&self, nu: f64) -> f64 {
-        let (sb, sf, n1, n2, n3) = (self.sigma_bar, self.sigma_f, self.nu1, self.nu2, self.nu3);
+        let (sb, sf, n1, n2) = (self.sigma_bar, self.sigma_f, self.nu1, self.nu2);
         if nu <= 0.0 {
             0.0
         } else if nu < n1 {
             0.5 * sb * (1.0 + (PI * (nu - n1) / n1).cos())
         } else if nu < n2 {
             sb
-        } else if nu < n3 {
-            0.5 * (sb - sf) * (1.0 + (PI * (nu - n2) / (n3 - n2)).cos()) + sf
+        } else if nu < 1.0 {
+            0.5 * (sb - sf) * (1.0 + (PI * (nu - n2) / (1.0 - n2)).cos()) + sf
         } else {
             sf
         }
@@ -198,31 +193,6 @@ pub fn sample_transition<R: Rng + ?Sized>(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn window_falls_to_sigma_f_at_nu3() {
-        let mut p = StochasticTargetParams {
-            accel_std: 0.5,
-            max_speed: 18.0,
-            sigma_bar: 0.5,
-            sigma_f: 0.1,
-            nu1: 0.125,
-            nu2: 0.5,
-            nu3: 1.0,
-            min_turn_radius: 7.0,
-        };
-        // The paper's window (ν3 = 1): σ̄ on the flat top, halfway down at the taper's middle.
-        assert_eq!(p.turn_rate_std(0.3), 0.5);
-        assert!((p.turn_rate_std(0.75) - 0.3).abs() < 1e-12);
-        assert_eq!(p.turn_rate_std(1.0), 0.1);
-        // A shorter taper: the same shape squeezed into [ν2, ν3], σ_f from ν3 on.
-        p.nu3 = 0.6;
-        assert!((p.turn_rate_std(0.55) - 0.3).abs() < 1e-12);
-        assert_eq!(p.turn_rate_std(0.6), 0.1);
-        assert_eq!(p.turn_rate_std(0.8), 0.1);
-        let below = p.turn_rate_std(0.6 - 1e-9);
-        assert!((below - 0.1).abs() < 1e-9, "continuous at ν3: {below}");
-    }
 
     #[test]
     fn action_set_sizes() {

@@ -177,7 +177,6 @@ pub(crate) fn stochastic_target(kw: &Bound<'_, PyDict>) -> PyResult<StochasticTa
             sigma_f,
             nu1,
             nu2,
-            nu3,
             min_turn_radius
         }
     ))

@@ -447,7 +447,6 @@ mod tests {
                 sigma_f: 0.1,
                 nu1: 0.125,
                 nu2: 0.5,
-                nu3: 1.0,
                 min_turn_radius: 7.0,
             },
             library,
