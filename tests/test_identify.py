@@ -273,6 +273,25 @@ def test_written_toml_is_included_by_a_config(road_fit: identify.TargetFit,
         load_config(cfg_file)
 
 
+def test_speed_part_keeps_the_including_configs_turn_rate_window(
+        road_fit: identify.TargetFit, tmp_path: Path) -> None:
+    fit = road_fit
+    path = fit.write(tmp_path / "speed.toml", parts="speed")
+    table = tomllib.loads(path.read_text(encoding="utf-8"))["target"]
+    assert set(table) == {"max_speed", "accel_std", "min_turn_radius"}
+    assert table == fit.config_overrides("speed")["target"]
+    text = path.read_text(encoding="utf-8")
+    assert "# turn_rate_peak_std = " in text and "the speed part" in text  # kept as comments
+    base = uavtrack.load_preset("quick-stochastic")
+    cfg = fit.apply(base, parts="speed")
+    assert cfg.target.accel_std == table["accel_std"]
+    assert cfg.target.turn_rate_peak_std == base.target.turn_rate_peak_std
+    assert (cfg.target.window_nu1, cfg.target.window_nu2) == (base.target.window_nu1,
+                                                              base.target.window_nu2)
+    with pytest.raises(ValueError, match="parts = 'turn': expected one of 'all', 'speed'"):
+        fit.to_toml("turn")
+
+
 def test_apply_checks_the_period(road_fit: identify.TargetFit) -> None:
     game = uavtrack.load_preset("quick-stochastic").with_overrides({"solver": {"period": 1.0}})
     with pytest.raises(ValueError, match=r"solver.period = 1 s, but the target model was "

@@ -130,6 +130,7 @@ from uavtrack.sim.trajectory import STOPPED_SPEED, Track, read_track_csv
 __all__ = [
     "GAP_FACTOR",
     "PARAMETERS",
+    "PARTS",
     "Estimate",
     "Holds",
     "TargetFit",
@@ -156,6 +157,18 @@ GAP_FACTOR = 2.5
 
 _SAT_TOL = 1e-3  # relative: a speed or turn rate this close to its bound counts as saturated
 _TOML_DIGITS = 6  # significant digits of the values written (and applied)
+
+PARTS: dict[str, tuple[str, ...]] = {
+    "all": ("max_speed", "accel_std", "turn_rate_peak_std", "turn_rate_final_std", "window_nu1",
+            "window_nu2", "min_turn_radius"),
+    "speed": ("max_speed", "accel_std", "min_turn_radius"),
+}
+"""Which fitted ``[target]`` keys :meth:`TargetFit.to_toml` writes and :meth:`TargetFit.apply`
+applies: ``all`` of Section 3.3, or only the ``speed`` model (v̄, σ_a and the turn-radius bound
+ϱ), leaving the turn-rate window to the including config. On intersection traffic the window's
+maximum-likelihood fit describes the tracks better but plans worse than a wider window (the
+turns it makes rare are the ones that lose the target; docs/evaluation.md, "Against LGVF on
+road traffic"), so ``speed`` is the part to take from such tracks."""
 _WINDOW_STARTS = ((0.125, 0.5), (0.05, 0.25), (0.25, 0.75), (0.1, 0.9), (0.4, 0.6),
                   (0.02, 0.1), (0.6, 0.95))
 _U_BOUND = 12.0  # bound of the logit coordinates of the window search
@@ -627,10 +640,11 @@ class TargetFit:
     def __getitem__(self, key: str) -> float:
         return self.estimates[key].value
 
-    def config_overrides(self) -> dict[str, Any]:
-        """``{"target": {...}}``: the fitted keys, rounded to 6 significant digits as
-        :meth:`to_toml` writes them (so :meth:`apply` and an include of the written file give
-        the same Config)."""
+    def config_overrides(self, parts: str = "all") -> dict[str, Any]:
+        """``{"target": {...}}``: the fitted keys of ``parts`` (:data:`PARTS`), rounded to 6
+        significant digits as :meth:`to_toml` writes them (so :meth:`apply` and an include of
+        the written file give the same Config)."""
+        keys = _parts(parts)
         vals = {k: _round(v) for k, v in self.values.items()}
         exact = self.values
         # Rounding must not break the constraints between keys.
@@ -642,7 +656,7 @@ class TargetFit:
         for k in ("max_speed", "min_turn_radius"):
             if not vals[k] > 0:
                 vals[k] = exact[k]
-        return {"target": vals}
+        return {"target": {k: v for k, v in vals.items() if k in keys}}
 
     def speed_axis(self, step: float = 1.0, *, start: float = 0.0,
                    below: float | None = None) -> dict[str, float]:
@@ -657,7 +671,7 @@ class TargetFit:
         return {"start": float(start), "stop": float(start + max(k, 0) * step),
                 "step": float(step)}
 
-    def apply(self, config: Config) -> Config:
+    def apply(self, config: Config, parts: str = "all") -> Config:
         """``config`` with the fitted ``[target]`` values (:meth:`config_overrides`); for a
         stochastic config whose speed axis tops above the fitted v̄, the axis is cut to it
         (same start and step, :meth:`speed_axis`). The config must hold with the fit's period:
@@ -668,7 +682,7 @@ class TargetFit:
                 f"model was fitted with holds of T = {fmt_g(self.period)} s (its parameters are "
                 f"per hold): fit with --period {fmt_g(config.solver.period)} or set [solver] "
                 f"period = {fmt_g(self.period)}")
-        over: dict[str, Any] = self.config_overrides()
+        over: dict[str, Any] = self.config_overrides(parts)
         ax = config.grid.speed
         vbar = over["target"]["max_speed"]
         if config.model == "stochastic" and ax.stop > vbar * (1 + 1e-9):
@@ -767,14 +781,16 @@ class TargetFit:
                 f"distance, fitted model vs observed; 0 = same distribution): dx {g['dx']:.3f}, "
                 f"dy {g['dy']:.3f}, dpsi {g['dpsi']:.3f}")
 
-    def to_toml(self) -> str:
-        """A ``[target]`` section with the fitted values (:meth:`config_overrides`) and comments:
-        each estimate's interval and hold count, the holds fitted and held out, the period to
-        solve with, and a ``[grid] speed`` axis for the fitted v̄. A config includes it with
+    def to_toml(self, parts: str = "all") -> str:
+        """A ``[target]`` section with the fitted values of ``parts`` (:data:`PARTS`,
+        :meth:`config_overrides`) and comments: each estimate's interval and hold count (those
+        not written as comments), the holds fitted and held out, the period to solve with, and
+        a ``[grid] speed`` axis for the fitted v̄. A config includes it with
         ``target = "FILE"``."""
         import textwrap
 
-        vals = self.config_overrides()["target"]
+        vals = self.config_overrides("all")["target"]
+        written = _parts(parts)
         names = ", ".join(Path(s).name for s in self.sources)
         paragraphs = [
             f"Section 3.3 target model fitted by `uavtrack fit-target` (uavtrack "
@@ -803,8 +819,11 @@ class TargetFit:
                          f"step = {ax['step']!r} }}   # {who}")
         lines += ["", "[target]"]
         width = max(len(f"{k} = {v!r}") for k, v in vals.items())
+        if written != PARTS["all"]:
+            lines.insert(-1, f"# Written: the {parts} part ({', '.join(written)}); the other "
+                             "estimates follow as comments, the including config keeps its own.")
         for key, e in self.estimates.items():
-            text = f"{key} = {vals[key]!r}"
+            text = f"{'' if key in written else '# '}{key} = {vals[key]!r}"
             unit = f" ({e.unit})" if e.unit else ""
             ci = self._interval(e, 6)
             lines.append(f"{text.ljust(width)}   # {e.symbol}{unit}, 95 % {ci}, {e.holds} "
@@ -812,12 +831,18 @@ class TargetFit:
         lines.append("")
         return "\n".join(lines)
 
-    def write(self, path: str | os.PathLike[str]) -> Path:
-        """Writes :meth:`to_toml` to ``path``, atomically; returns the path."""
+    def write(self, path: str | os.PathLike[str], parts: str = "all") -> Path:
+        """Writes :meth:`to_toml` (of ``parts``) to ``path``, atomically; returns the path."""
         dest = Path(path)
         if dest.is_dir():
             raise ValueError(f"{dest}: is a directory; expected a file path")
-        return write_atomic(dest, self.to_toml())
+        return write_atomic(dest, self.to_toml(parts))
+
+
+def _parts(parts: str) -> tuple[str, ...]:
+    if parts not in PARTS:
+        raise ValueError(f"parts = {parts!r}: expected one of {', '.join(map(repr, PARTS))}")
+    return PARTS[parts]
 
 
 # ------------------------------------------------------------------------------------------------

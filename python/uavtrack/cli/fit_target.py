@@ -25,6 +25,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              "(default: 200)")
     add_seed_argument(parser, 0, "seed of the bootstrap and of the model samples of the "
                                  "goodness of fit (default: 0)")
+    parser.add_argument("--parts", choices=("all", "speed"), default="all",
+                        help="what the [target] section sets: all of Section 3.3, or only the "
+                             "speed model (v̄, σ_a, ϱ), keeping the including config's turn-rate "
+                             "window (what plans best on intersection traffic; see "
+                             "docs/evaluation.md) (default: all)")
     parser.add_argument("-o", "--output", metavar="FILE", default=None,
                         help="write the [target] section here (TOML, atomically); include it "
                              'in a config with target = "FILE"')
@@ -39,7 +44,7 @@ def run(args: argparse.Namespace) -> int:
     fit = fit_target(args.tracks, period=args.period, bootstrap=args.bootstrap, seed=args.seed)
     print(fit.table())
     if out is not None:
-        fit.write(out)
+        fit.write(out, args.parts)
         print(f"wrote {out} (include it in a config with target = {str(out.name)!r}, and solve "
               f"with [solver] period = {args.period:g})")
     return 0
