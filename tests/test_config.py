@@ -28,6 +28,8 @@ STATE_COUNTS = {
     "paper-game": 9_032_640,
     "quick-game": 138_720,
     "quick-stochastic": 225_000,
+    "road-stochastic": 37_935_408,
+    "quick-road": 262_500,
 }
 
 
@@ -86,7 +88,17 @@ def test_presets_load_with_state_counts(name: str) -> None:
 def test_preset_files_are_complete_and_commented(name: str) -> None:
     path = Path(__file__).parents[1] / "python" / "uavtrack" / "presets" / f"{name}.toml"
     text = path.read_text(encoding="utf-8")
-    assert text.startswith("#") and "Table" in text.splitlines()[0]
+    assert text.startswith("#")
+    if "road" in name:
+        # The road presets say where their target came from: the drives' seeds and commands.
+        src = text if name == "road-stochastic" else (path.parent / "road-stochastic.toml"
+                                                      ).read_text(encoding="utf-8")
+        assert "road-stochastic" in text.splitlines()[0] + text.splitlines()[1]
+        assert "uavtrack target-track --target road --seed $s" in src
+        assert "for s in 101 102 103 104 105 106" in src
+        assert "uavtrack fit-target drive10?.csv --period 1 --parts speed" in src
+    else:
+        assert "Table" in text.splitlines()[0]
     data = tomllib.loads(text)
     assert "preset" not in data
     assert Config.from_dict(data) == load_preset(name)

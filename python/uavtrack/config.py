@@ -78,7 +78,8 @@ __all__ = [
     "toml_dumps",
 ]
 
-PRESETS: tuple[str, ...] = ("paper-game", "paper-stochastic", "quick-game", "quick-stochastic")
+PRESETS: tuple[str, ...] = ("paper-game", "paper-stochastic", "quick-game", "quick-stochastic",
+                           "road-stochastic", "quick-road")
 """Names of the bundled presets (files ``presets/NAME.toml``)."""
 
 DEFAULT_PRESET: str = "quick-stochastic"
