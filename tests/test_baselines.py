@@ -220,14 +220,14 @@ def test_evaluate_records_replan_periods_and_checks_them_first(mu: uavtrack.Poli
     binary = sim.BinaryPolicyController(encode(mu)[0], QUICK, replan=1.0)
     ev = evaluate([sim.PolicyController(mu, replan=1.0), binary, LGVF()],
                   targets.StochasticTarget(), minutes=0.5, runs=2, seed=3, scenario=sc)
-    assert ev.controllers == ["μ* (replan 1 s)", "μ* (replan 1 s) #2", "LGVF 100 m"]
+    assert ev.controllers == ["μ* (replan 1 s)", "μ* (replan 1 s) (bin)", "LGVF 100 m"]
     assert ev.roles == ["policy", "policy", "baseline"]
     assert ev.settings["decision_period_s"] == {"μ* (replan 1 s)": 1.0,
-                                                "μ* (replan 1 s) #2": 1.0, "LGVF 100 m": 0.2}
+                                                "μ* (replan 1 s) (bin)": 1.0, "LGVF 100 m": 0.2}
     pols = ev.settings["policies"]
     assert [(p["hold_s"], p["replan_s"]) for p in pols] == [(2.0, 1.0), (2.0, 1.0)]
     assert pols[1]["binary"] == "bytes" and "binary" not in pols[0]
-    assert ev.runs_of("μ* (replan 1 s)", 0.0) == ev.runs_of("μ* (replan 1 s) #2", 0.0)
+    assert ev.runs_of("μ* (replan 1 s)", 0.0) == ev.runs_of("μ* (replan 1 s) (bin)", 0.0)
     assert "replan every 1 s" in ev.descriptions[0]
     calls: list[float] = []
 

@@ -67,7 +67,7 @@ def test_report_of_rich_and_binary_policies(tmp_path: Path) -> None:
     assert len(tables) == 2 and "(mean ± standard error over runs)" in tables[0]
     assert "roll -20°" in tables[0] and "roll +10°" in tables[0]
     assert "μ* (replan 0.5 s) − LGVF 100 m" in tables[1]
-    assert "μ* (replan 0.5 s) #2 − LGVF 100 m" in tables[1]
+    assert "μ* (replan 0.5 s) (bin) − LGVF 100 m" in tables[1]
     assert "from the binary rich.bin" in html and "T = 1 s, replan every 0.5 s" in html
     images = re.findall(r'src="data:image/png;base64,([^"]+)"', html)
     assert len(images) == 1 + 3 * 3  # one surface (the npz), three figures per controller
@@ -80,5 +80,5 @@ def test_report_of_rich_and_binary_policies(tmp_path: Path) -> None:
     # Flown from the npz or from its binary: the same runs, so the same statistics.
     recs = data["records"]
     a = [r["g_mean"] for r in recs if r["controller"] == "μ* (replan 0.5 s)"]
-    b = [r["g_mean"] for r in recs if r["controller"] == "μ* (replan 0.5 s) #2"]
+    b = [r["g_mean"] for r in recs if r["controller"] == "μ* (replan 0.5 s) (bin)"]
     assert len(a) == 2 and a == b

@@ -452,18 +452,22 @@ class Evaluation:
 
 
 def _labels(ctrls: list[Controller]) -> list[str]:
-    """Column labels: each controller's name; where names collide (two μ* policies, say) and
-    the colliding controllers' configs have distinct names, the name with the config's name;
-    otherwise a running number (#2, #3, …)."""
-    def distinct_configs(name: str) -> bool:
-        same = [c.config.name if c.config is not None else None for c in ctrls if c.name == name]
-        return len(same) > 1 and None not in same and len(set(same)) == len(same)
+    """Column labels: each controller's name, "(bin)" added for a policy flown from its compact
+    binary; where names still collide (two μ* policies, say) and the colliding controllers'
+    configs have more than one name, the name with the config's name; then a running number
+    (#2, #3, …) for what still collides."""
+    names = [f"{c.name} (bin)" if isinstance(c, BinaryPolicyController) else c.name
+             for c in ctrls]
+    configs = [None if c.config is None else c.config.name for c in ctrls]
+
+    def by_config(name: str) -> bool:
+        group = [cfg for n, cfg in zip(names, configs, strict=True) if n == name]
+        return len(group) > 1 and None not in group and len(set(group)) > 1
 
     out: list[str] = []
-    for c in ctrls:
-        name = c.name
-        if c.config is not None and distinct_configs(c.name):
-            name = f"{c.name} {c.config.name}"
+    for name, cfg in zip(names, configs, strict=True):
+        if cfg is not None and by_config(name):
+            name = f"{name} {cfg}"
         base, k = name, 2
         while name in out:
             name, k = f"{base} #{k}", k + 1
