@@ -6,6 +6,7 @@ from __future__ import annotations
 import argparse
 import math
 from collections.abc import Callable
+from pathlib import Path
 from typing import TextIO
 
 from uavtrack._utils.checks import SEED_BOUND
@@ -81,6 +82,17 @@ def add_seed_argument(parser: argparse.ArgumentParser, default: int | None, help
     """``--seed S`` with the one seed range of the package, [0, 2**64)."""
     parser.add_argument("--seed", metavar="S", type=int_in(0, SEED_BOUND, "with 0 <= S < 2**64"),
                         default=default, help=help)
+
+
+def output_file(text: str) -> Path:
+    """``--output``: a file path whose folder exists (ValueError naming the option otherwise),
+    checked before any work is done."""
+    out = Path(text)
+    if out.is_dir():
+        raise ValueError(f"--output {out}: is a directory; expected a file path")
+    if not out.parent.exists():
+        raise ValueError(f"--output {out}: folder {out.parent} does not exist")
+    return out
 
 
 _AXIS_LABELS = (

@@ -4,9 +4,8 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from uavtrack.cli._args import add_seed_argument, float_in, int_in
+from uavtrack.cli._args import add_seed_argument, float_in, int_in, output_file
 
 HELP = ("fit the Section 3.3 target model to recorded tracks (CSV t,x,y) and write its "
         "[target] section")
@@ -38,9 +37,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from uavtrack.identify import fit_target
 
-    out = None if args.output is None else Path(args.output)
-    if out is not None and out.is_dir():
-        raise ValueError(f"--output {out}: is a directory; expected a file path")
+    out = None if args.output is None else output_file(args.output)
     fit = fit_target(args.tracks, period=args.period, bootstrap=args.bootstrap, seed=args.seed)
     print(fit.table())
     if out is not None:

@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import argparse
 import math
-from pathlib import Path
 
 from uavtrack.cli import _sim
+from uavtrack.cli._args import output_file
 
 HELP = "fly one closed-loop run in simulation and write it as CSV"
 
@@ -26,9 +26,7 @@ def run(args: argparse.Namespace) -> int:
     from uavtrack import sim
     from uavtrack._utils.progress import Progress
 
-    out = Path(args.output)
-    if out.is_dir():
-        raise ValueError(f"--output {out}: is a directory; expected a file path")
+    out = output_file(args.output)
     if args.standoff == "auto":
         raise ValueError("--standoff auto: only for evaluate; give a radius (m)")
     if args.replan is not None and not args.policy:

@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
 from uavtrack import _core
-from uavtrack.cli._args import add_config_arguments, add_seed_argument, int_in, load_from_args
-from uavtrack.exceptions import ConfigError
+from uavtrack.cli._args import (
+    add_config_arguments,
+    add_seed_argument,
+    int_in,
+    load_from_args,
+    output_file,
+)
 
 HELP = "solve the configuration's dynamic program and save the policy"
 
@@ -32,11 +36,7 @@ def run(args: argparse.Namespace) -> int:
     from uavtrack.solver import solve
 
     config = load_from_args(args)
-    out = Path(args.output)
-    if out.is_dir():
-        raise ConfigError(f"--output {out}: is a directory; expected a file path")
-    if not out.parent.exists():
-        raise ConfigError(f"--output {out}: folder {out.parent} does not exist")
+    out = output_file(args.output)
     print(f"solving {config.name} ({config.model} model, {config.n_states:,} states, "
           f"K = {config.solver.horizon}, N_p = {config.solver.samples}, "
           f"seed {config.seed if args.seed is None else args.seed})", flush=True)

@@ -4,9 +4,14 @@
 from __future__ import annotations
 
 import argparse
-from pathlib import Path
 
-from uavtrack.cli._args import add_config_arguments, add_seed_argument, float_in, int_in
+from uavtrack.cli._args import (
+    add_config_arguments,
+    add_seed_argument,
+    float_in,
+    int_in,
+    output_file,
+)
 
 HELP = "write a simulated target's track (road drive or stochastic target) as a CSV t,x,y"
 
@@ -40,9 +45,7 @@ def run(args: argparse.Namespace) -> int:
     from uavtrack.cli._args import load_from_args
     from uavtrack.sim import targets
 
-    out = Path(args.output)
-    if out.is_dir():
-        raise ValueError(f"--output {out}: is a directory; expected a file path")
+    out = output_file(args.output)
     if args.target == "road":
         if args.preset is not None or args.config is not None:
             raise ValueError("--preset/--config: only used with --target stochastic (its "
