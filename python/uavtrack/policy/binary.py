@@ -8,6 +8,7 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -47,11 +48,11 @@ class ExportReport:
 
 
 def encode(policy: Policy, *, all_stages: bool = False, values: bool = False
-           ) -> tuple[bytes, dict[str, float]]:
+           ) -> tuple[bytes, dict[str, Any]]:
     """The binary encoding of ``policy`` (stage 0, or every stored stage) and its size report."""
     rows = range(len(policy.stages)) if all_stages else [0]
     nc = len(policy.commands)
-    stages = []
+    stages: list[Any] = []
     for k in rows:
         if policy.game is not None:
             t = policy.game[k]
@@ -68,7 +69,7 @@ def encode(policy: Policy, *, all_stages: bool = False, values: bool = False
         })
     data, report = _core.encode_policy(policy.config.axes_si(),
                                        [float(c) for c in policy.commands], stages)
-    return bytes(data), report
+    return bytes(data), dict(report)
 
 
 def export_policy(

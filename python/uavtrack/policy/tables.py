@@ -9,9 +9,10 @@ wrapped, positions, roll and speed clamped to the grid's edge.
 from __future__ import annotations
 
 import os
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Literal, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -63,7 +64,7 @@ class GameTables:
     target_mixed: NDArray[np.float32]
 
     @classmethod
-    def from_stage(cls, tables: dict[str, NDArray[Any]] | None) -> GameTables | None:
+    def from_stage(cls, tables: Mapping[str, Any] | None) -> GameTables | None:
         """The tables of one solver stage (its ``tables`` entry; None for μ*, which has none)."""
         return None if tables is None else cls(**tables)
 
@@ -149,6 +150,14 @@ class Policy:
         if stage not in self.stages:
             raise ValueError(f"stage = {stage}: this policy stores stages {list(self.stages)}")
         return self.stages.index(stage)
+
+    @overload
+    def query(self, zeta: ArrayLike, *, stage: int = 0,
+              return_outside: Literal[False] = False) -> NDArray[np.float64]: ...
+
+    @overload
+    def query(self, zeta: ArrayLike, *, stage: int = 0, return_outside: Literal[True]
+              ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]: ...
 
     def query(
         self, zeta: ArrayLike, *, stage: int = 0, return_outside: bool = False
