@@ -116,6 +116,58 @@ impl Runs {
     }
 }
 
+/// Receives every run that a row decoder decodes: columns [a, e) hold symbol s. Lookups pass
+/// [`NoSink`] (compiled away); [`PolicyFile::validate`] checks the mixed runs.
+trait RunSink {
+    fn run(&mut self, a: u32, e: u32, s: u32) -> Result<(), Error>;
+}
+
+/// The sink of lookups: ignores the runs.
+struct NoSink;
+
+impl RunSink for NoSink {
+    #[inline(always)]
+    fn run(&mut self, _a: u32, _e: u32, _s: u32) -> Result<(), Error> {
+        Ok(())
+    }
+}
+
+/// The sink of [`PolicyFile::validate`]: every column of a mixed run must be in the stage's
+/// mixed table. Rows are visited in flat order, so one cursor walks the table.
+struct MixedCheck<'f, 'a> {
+    file: &'f PolicyFile<'a>,
+    table: usize,
+    n_mixed: usize,
+    mixed_symbol: u32,
+    cursor: usize,
+    row_flat: u64,
+}
+
+impl RunSink for MixedCheck<'_, '_> {
+    fn run(&mut self, a: u32, e: u32, s: u32) -> Result<(), Error> {
+        if s != self.mixed_symbol {
+            return Ok(());
+        }
+        for col in a..e {
+            let flat = self.row_flat + col as u64;
+            loop {
+                if self.cursor >= self.n_mixed {
+                    return Err(Error::MixedMissing);
+                }
+                let m = u32_at(self.file.data, at(self.table, self.cursor, 4)?)? as u64;
+                if m == flat {
+                    break;
+                }
+                if m > flat {
+                    return Err(Error::MixedMissing);
+                }
+                self.cursor += 1;
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The byte range [off, off + len) if it lies within [lo, hi] and off is a multiple of
 /// `align`.
 fn section(off: u64, len: u64, lo: usize, hi: usize, align: u64) -> Result<(usize, usize), Error> {
@@ -614,6 +666,90 @@ impl<'a> PolicyFile<'a> {
         Err(Error::MixedMissing)
     }
 
+    /// The decoding parameters of the bodies.
+    fn code(&self) -> Code {
+        let [n1, ..] = self.counts;
+        let (tb_t, tb_u) = format::truncated_binary(self.n_symbols.saturating_sub(1));
+        Code {
+            n1,
+            n_symbols: self.n_symbols,
+            symbol_bits: format::symbol_bits(self.n_symbols),
+            tb_t,
+            tb_u,
+            k: self.length_k,
+        }
+    }
+
+    // -- validation of the bodies ----------------------------------------------------------
+
+    /// Decodes every segment of every block of every stage once and checks what `open` does
+    /// not: each segment's stored bit length equals the bits its rows take, the last segment
+    /// leaves fewer than 8 bits of zero padding in its block, every symbol and run decodes,
+    /// and every state whose symbol is "mixed" has a row in the stage's mixed table.
+    ///
+    /// After `validate` returns `Ok`, no lookup ([`PolicyFile::lookup`] of a finite ζ,
+    /// [`PolicyFile::lookup_flat`] of a flat index below [`PolicyFile::n_states`],
+    /// [`PolicyFile::value`]) at a slot below [`PolicyFile::n_stages`] returns an error: a lookup
+    /// reads a prefix of what validation read. Cost: one decode of the whole policy (about the
+    /// time of N / n1 row decodes), no allocation.
+    pub fn validate(&self) -> Result<(), Error> {
+        for slot in 0..self.n_stages as usize {
+            let st = self.stage_rec(slot)?;
+            self.validate_body(&st)?;
+        }
+        Ok(())
+    }
+
+    fn validate_body(&self, st: &StageRec) -> Result<(), Error> {
+        let [n1, n2, ..] = self.counts;
+        let d = self.data;
+        let code = self.code();
+        let r = self.rows_per_checkpoint;
+        let per_block = self.checkpoints_per_block.saturating_sub(1) as usize;
+        let mut sink = MixedCheck {
+            file: self,
+            table: st.mixed,
+            n_mixed: st.n_mixed as usize,
+            mixed_symbol: self.n_commands,
+            cursor: 0,
+            row_flat: 0,
+        };
+        for block in 0..self.n_blocks as usize {
+            let b0 = u32_at(d, at(st.block_index, block, 4)?)? as usize;
+            let b1 = u32_at(d, at(st.block_index, block + 1, 4)?)? as usize;
+            let bytes = d
+                .get(st.body.saturating_add(b0)..st.body.saturating_add(b1))
+                .ok_or(Error::Corrupt)?;
+            let mut start = 0usize;
+            for seg in 0..=per_block {
+                let row0 = (seg as u32).saturating_mul(r);
+                let rows = r.min(n2.saturating_sub(row0));
+                if rows == 0 {
+                    return Err(Error::BadCheckpoints);
+                }
+                let first_row = (block as u64) * n2 as u64 + row0 as u64;
+                let mut rd = BitReader::new(bytes, start);
+                segment_visit(&mut rd, &code, rows, first_row * n1 as u64, &mut sink)?;
+                let end = rd.pos();
+                let total = bytes.len().saturating_mul(8);
+                if seg < per_block {
+                    let i = at(block * per_block, seg, 1)?;
+                    let len = u16_at(d, at(st.checkpoints, i, 2)?)? as usize;
+                    if end != start + len {
+                        return Err(Error::BadCheckpoints);
+                    }
+                    start = end;
+                } else {
+                    let pad = total.saturating_sub(end);
+                    if end > total || pad >= 8 || rd.bits(pad as u32)? != 0 {
+                        return Err(Error::Corrupt);
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// The body symbol of a state: decodes at most R rows of its block.
     fn symbol(&self, st: &StageRec, flat: u32) -> Result<u32, Error> {
         let [n1, n2, ..] = self.counts;
@@ -635,15 +771,7 @@ impl<'a> PolicyFile<'a> {
             let i = at(block * per_block, j, 1)?;
             start += u16_at(d, at(st.checkpoints, i, 2)?)? as usize;
         }
-        let (tb_t, tb_u) = format::truncated_binary(self.n_symbols.saturating_sub(1));
-        let code = Code {
-            n1,
-            n_symbols: self.n_symbols,
-            symbol_bits: format::symbol_bits(self.n_symbols),
-            tb_t,
-            tb_u,
-            k: self.length_k,
-        };
+        let code = self.code();
         segment_symbol(
             &mut BitReader::new(bytes, start),
             &code,
@@ -664,7 +792,7 @@ fn segment_symbol(rd: &mut BitReader<'_>, code: &Code, rows: u32, col: u32) -> R
     {
         let [a, _] = &mut bufs;
         let c = if rows == 0 { col } else { WHOLE_ROW };
-        if let Some(s) = literal_row(rd, code, a, c)? {
+        if let Some(s) = literal_row(rd, code, a, c, &mut NoSink)? {
             return Ok(s);
         }
     }
@@ -684,9 +812,9 @@ fn segment_symbol(rd: &mut BitReader<'_>, code: &Code, rows: u32, col: u32) -> R
             // Too many runs to have been kept: decode that row again.
             rd.seek(last_pos);
             let s = if last_predicted {
-                predicted_row(rd, code, reference, newest, col)?
+                predicted_row(rd, code, reference, newest, col, &mut NoSink)?
             } else {
-                literal_row(rd, code, newest, col)?
+                literal_row(rd, code, newest, col, &mut NoSink)?
             };
             return s.ok_or(Error::Corrupt);
         }
@@ -695,9 +823,9 @@ fn segment_symbol(rd: &mut BitReader<'_>, code: &Code, rows: u32, col: u32) -> R
         let [a, b] = &mut bufs;
         let (reference, out) = if cur == 0 { (&*a, b) } else { (&*b, a) };
         let s = if predicted {
-            predicted_row(rd, code, reference, out, c)?
+            predicted_row(rd, code, reference, out, c, &mut NoSink)?
         } else {
-            literal_row(rd, code, out, c)?
+            literal_row(rd, code, out, c, &mut NoSink)?
         };
         if target {
             return s.ok_or(Error::Corrupt);
@@ -709,15 +837,77 @@ fn segment_symbol(rd: &mut BitReader<'_>, code: &Code, rows: u32, col: u32) -> R
     Err(Error::Corrupt)
 }
 
+/// Decodes rows 0..`rows` of the segment that starts at the reader's position, whole, giving
+/// every run to `sink` (row r of the segment starts at flat index `first_flat` + r·n1); leaves
+/// the reader after the segment's last row. The same decoding as [`segment_symbol`], which
+/// reads a prefix of what this reads.
+fn segment_visit(
+    rd: &mut BitReader<'_>,
+    code: &Code,
+    rows: u32,
+    first_flat: u64,
+    sink: &mut MixedCheck<'_, '_>,
+) -> Result<(), Error> {
+    let mut bufs = [Runs::EMPTY; 2];
+    let mut cur = 0usize;
+    let mut last_pos = rd.pos();
+    let mut last_predicted = false;
+    sink.row_flat = first_flat;
+    {
+        let [a, _] = &mut bufs;
+        literal_row(rd, code, a, WHOLE_ROW, sink)?;
+    }
+    for r in 1..rows {
+        sink.row_flat = first_flat + r as u64 * code.n1 as u64;
+        if rd.bit()? {
+            // REPEAT: the newest coded row again, at this row's states.
+            let [a, b] = &mut bufs;
+            let (newest, reference) = if cur == 0 { (a, &*b) } else { (b, &*a) };
+            if !newest.overflow {
+                let mut start = 0u32;
+                for i in 0..newest.n {
+                    let e = newest.end(i)?;
+                    sink.run(start, e, newest.sym(i)?)?;
+                    start = e;
+                }
+            } else {
+                let pos = rd.pos();
+                rd.seek(last_pos);
+                if last_predicted {
+                    predicted_row(rd, code, reference, newest, WHOLE_ROW, sink)?;
+                } else {
+                    literal_row(rd, code, newest, WHOLE_ROW, sink)?;
+                }
+                rd.seek(pos);
+            }
+            continue;
+        }
+        let predicted = rd.bit()?;
+        let pos = rd.pos();
+        let [a, b] = &mut bufs;
+        let (reference, out) = if cur == 0 { (&*a, b) } else { (&*b, a) };
+        if predicted {
+            predicted_row(rd, code, reference, out, WHOLE_ROW, sink)?;
+        } else {
+            literal_row(rd, code, out, WHOLE_ROW, sink)?;
+        }
+        cur = 1 - cur;
+        last_pos = pos;
+        last_predicted = predicted;
+    }
+    Ok(())
+}
+
 /// A LITERAL row: the first symbol as a W-bit field, then per run its length (Exp-Golomb,
 /// 0 = to the end of the row) and, unless the row ends, the next symbol's delta code.
 /// Returns the symbol at `col` (None when `col` is [`WHOLE_ROW`]); records the runs in `out`.
 #[inline]
-fn literal_row(
+fn literal_row<S: RunSink>(
     rd: &mut BitReader<'_>,
     code: &Code,
     out: &mut Runs,
     col: u32,
+    sink: &mut S,
 ) -> Result<Option<u32>, Error> {
     out.clear();
     let mut s = rd.bits(code.symbol_bits)?;
@@ -736,6 +926,7 @@ fn literal_row(
             }
             e
         };
+        sink.run(a, e, s)?;
         if col < e {
             return Ok(Some(s));
         }
@@ -762,12 +953,13 @@ fn next_symbol(rd: &mut BitReader<'_>, code: &Code, s: u32) -> Result<u32, Error
 /// A PREDICTED row (FORMAT.md, "Predicted rows"): run ends relative to the reference row's
 /// run ends, symbols relative to the reference row's symbols.
 #[inline]
-fn predicted_row(
+fn predicted_row<S: RunSink>(
     rd: &mut BitReader<'_>,
     code: &Code,
     reference: &Runs,
     out: &mut Runs,
     col: u32,
+    sink: &mut S,
 ) -> Result<Option<u32>, Error> {
     out.clear();
     if reference.overflow || reference.n == 0 {
@@ -805,6 +997,7 @@ fn predicted_row(
                 }
             }
         };
+        sink.run(a, e, s)?;
         if col < e {
             return Ok(Some(s));
         }
@@ -827,4 +1020,105 @@ fn predicted_row(
         a = e;
     }
     Err(Error::Corrupt)
+}
+
+#[cfg(test)]
+mod validate_tests {
+    use super::PolicyFile;
+    use crate::{crc32, Error};
+
+    const FIXTURES: [&[u8]; 3] = [
+        include_bytes!("../tests/fixtures/tiny.bin"),
+        include_bytes!("../tests/fixtures/stochastic.bin"),
+        include_bytes!("../tests/fixtures/game.bin"),
+    ];
+
+    fn with_crc(mut b: Vec<u8>) -> Vec<u8> {
+        let n = b.len() - 4;
+        let c = crc32(&b[..n]);
+        b[n..].copy_from_slice(&c.to_le_bytes());
+        b
+    }
+
+    /// Whether every grid state of every stage answers.
+    fn all_lookups_answer(f: &PolicyFile<'_>) -> bool {
+        (0..f.n_stages()).all(|slot| {
+            (0..f.n_states()).all(|s| f.lookup_flat(slot, s).is_ok() && f.value(slot, s).is_ok())
+        })
+    }
+
+    #[test]
+    fn committed_fixtures_validate() {
+        for bytes in FIXTURES {
+            let f = PolicyFile::open(bytes).unwrap();
+            assert_eq!(f.validate(), Ok(()));
+        }
+    }
+
+    /// Damaged files (bit flips after the stage table, CRC recomputed): each either fails
+    /// `open`, fails `validate`, or answers every grid state of every stage.
+    #[test]
+    fn validated_files_never_fail_a_lookup() {
+        let mut rejected_by_validate = 0;
+        let mut lookups_failed = 0;
+        for (which, bytes) in FIXTURES.iter().enumerate() {
+            let f = PolicyFile::open(bytes).unwrap();
+            let lo = 152 + 4 * f.n_commands() + 32 * f.n_stages();
+            let hi = bytes.len() - 4;
+            // tiny.bin: every bit; the larger ones: a spread of bits.
+            let stride = if which == 0 {
+                1
+            } else {
+                ((hi - lo) * 8 / 24).max(1)
+            };
+            for bit in (lo * 8..hi * 8).step_by(stride) {
+                let mut b = bytes.to_vec();
+                b[bit / 8] ^= 1 << (bit % 8);
+                let b = with_crc(b);
+                let Ok(f) = PolicyFile::open(&b) else {
+                    continue;
+                };
+                let answers = all_lookups_answer(&f);
+                if !answers {
+                    lookups_failed += 1;
+                }
+                match f.validate() {
+                    Ok(()) => assert!(
+                        answers,
+                        "fixture {which}, bit {bit}: validated, a lookup fails"
+                    ),
+                    Err(_) => rejected_by_validate += 1,
+                }
+            }
+        }
+        assert!(lookups_failed > 0, "no damaged file failed a lookup");
+        assert!(rejected_by_validate >= lookups_failed);
+    }
+
+    #[test]
+    fn validate_checks_mixed_states_and_padding() {
+        // tiny.bin: state 26 is mixed; renaming its mixed-table entry 27 (still increasing)
+        // opens but leaves state 26 without a distribution.
+        let tiny = FIXTURES[0];
+        let mut b = tiny.to_vec();
+        b[0xe0] = 27;
+        let b = with_crc(b);
+        let f = PolicyFile::open(&b).unwrap();
+        assert_eq!(f.lookup_flat(0, 26), Err(Error::MixedMissing));
+        assert_eq!(f.validate(), Err(Error::MixedMissing));
+        // A non-zero padding bit of block 0 (bits 17–23).
+        let mut b = tiny.to_vec();
+        b[0xd6] |= 0x80;
+        let f_bytes = with_crc(b);
+        let f = PolicyFile::open(&f_bytes).unwrap();
+        assert!(all_lookups_answer(&f));
+        assert_eq!(f.validate(), Err(Error::Corrupt));
+        // A checkpoint length that disagrees with the rows (14 -> 13 bits).
+        let mut b = tiny.to_vec();
+        b[0xd0] = 13;
+        let b = with_crc(b);
+        if let Ok(f) = PolicyFile::open(&b) {
+            assert!(f.validate().is_err());
+        }
+    }
 }

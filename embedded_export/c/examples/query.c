@@ -1,0 +1,145 @@
+/*
+ * query.c: the uavtrack-policy C interface from C. Opens a policy file, then answers one query
+ * per line of standard input (one line of output each):
+ *
+ *   v                        validate        -> "ok" | "err CODE MESSAGE"
+ *   f SLOT FLAT              flat lookup     -> "ok CMD VALUE P0 ... P(|C|-1)" | "err ..."
+ *                            (CMD 255 = mixed, VALUE "none" when the stage stores no values)
+ *   z SLOT Z1 Z2 Z3 Z4 Z5    lookup at zeta  -> "ok CMD FLAT" | "err ..."
+ *   b SLOT COUNT             time COUNT lookups at pseudo-random flat indices
+ *                                            -> "ok NS_PER_LOOKUP MAX_NS"
+ *
+ * The first line is "open CODE MESSAGE"; after a successful open the second is
+ * "info N_STATES N_STAGES N_COMMANDS C0 ... (rad)".
+ *
+ * Build (from the repository root):
+ *   cargo build -p uavtrack-policy-c --release
+ *   cc -O2 -I embedded_export/c/include embedded_export/c/examples/query.c \
+ *      target/release/libuavtrack_policy_c.a -o query      (add -lpthread -ldl -lm if needed)
+ *   ./query embedded_export/tests/fixtures/stochastic.bin <<< "f 0 123"
+ */
+#define _POSIX_C_SOURCE 199309L
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#include "uavtrack_policy.h"
+
+static void print_err(int code) { printf("err %d %s\n", code, uavtrack_policy_strerror(code)); }
+
+static double now_ns(void) {
+    struct timespec t;
+    clock_gettime(CLOCK_MONOTONIC, &t);
+    return (double)t.tv_sec * 1e9 + (double)t.tv_nsec;
+}
+
+int main(int argc, char **argv) {
+    if (argc != 2) {
+        fprintf(stderr, "usage: %s FILE.bin < queries\n", argv[0]);
+        return 2;
+    }
+    if (sizeof(uavtrack_policy_t) != uavtrack_policy_struct_size()) {
+        fprintf(stderr, "header and library disagree on sizeof(uavtrack_policy_t)\n");
+        return 2;
+    }
+    FILE *fp = fopen(argv[1], "rb");
+    if (!fp) {
+        perror(argv[1]);
+        return 2;
+    }
+    /* The example reads the file into memory; on the aircraft the bytes sit in flash. */
+    size_t cap = 1 << 16, len = 0;
+    uint8_t *data = malloc(cap);
+    size_t got;
+    while (data && (got = fread(data + len, 1, cap - len, fp)) > 0) {
+        len += got;
+        if (len == cap) {
+            cap *= 2;
+            data = realloc(data, cap);
+        }
+    }
+    fclose(fp);
+    if (!data) {
+        fprintf(stderr, "out of memory\n");
+        return 2;
+    }
+
+    uavtrack_policy_t policy;
+    int rc = uavtrack_policy_open(data, len, &policy);
+    printf("open %d %s\n", rc, uavtrack_policy_strerror(rc));
+    if (rc != UAVTRACK_POLICY_OK) {
+        free(data);
+        return 1;
+    }
+    uint32_t nc = uavtrack_policy_n_commands(&policy);
+    printf("info %u %u %u", uavtrack_policy_n_states(&policy), uavtrack_policy_n_stages(&policy),
+           nc);
+    for (uint32_t i = 0; i < nc; i++) {
+        float rad = 0.0f;
+        uavtrack_policy_command_rad(&policy, i, &rad);
+        printf(" %.9g", rad);
+    }
+    printf("\n");
+
+    char line[512];
+    while (fgets(line, sizeof line, stdin)) {
+        unsigned slot = 0, flat = 0, count = 0;
+        float z[5];
+        if (line[0] == 'v') {
+            rc = uavtrack_policy_validate(&policy);
+            if (rc) print_err(rc);
+            else printf("ok\n");
+        } else if (sscanf(line, "f %u %u", &slot, &flat) == 2) {
+            float probs[UAVTRACK_POLICY_MAX_COMMANDS];
+            uint8_t cmd = 0;
+            float value = 0.0f;
+            rc = uavtrack_policy_lookup_flat(&policy, slot, flat, &cmd);
+            if (rc == UAVTRACK_POLICY_OK)
+                rc = uavtrack_policy_distribution(&policy, slot, flat, probs,
+                                                  UAVTRACK_POLICY_MAX_COMMANDS, NULL);
+            if (rc) {
+                print_err(rc);
+                continue;
+            }
+            int vrc = uavtrack_policy_value(&policy, slot, flat, &value);
+            printf("ok %u ", cmd);
+            if (vrc == UAVTRACK_POLICY_OK) printf("%.9g", value);
+            else if (vrc == UAVTRACK_POLICY_E_NO_VALUES) printf("none");
+            else printf("error%d", vrc);
+            for (uint32_t i = 0; i < nc; i++) printf(" %.9g", probs[i]);
+            printf("\n");
+        } else if (sscanf(line, "z %u %f %f %f %f %f", &slot, &z[0], &z[1], &z[2], &z[3],
+                          &z[4]) == 6) {
+            uint8_t cmd = 0;
+            uint32_t f = 0;
+            rc = uavtrack_policy_lookup(&policy, slot, z, &cmd);
+            if (rc == UAVTRACK_POLICY_OK) rc = uavtrack_policy_flat_index(&policy, z, &f);
+            if (rc) print_err(rc);
+            else printf("ok %u %u\n", cmd, f);
+        } else if (sscanf(line, "b %u %u", &slot, &count) == 2 && count > 0) {
+            uint32_t n = uavtrack_policy_n_states(&policy), x = 2463534242u;
+            unsigned sink = 0;
+            double worst = 0.0, t0 = now_ns();
+            rc = UAVTRACK_POLICY_OK;
+            for (unsigned i = 0; i < count && rc == UAVTRACK_POLICY_OK; i++) {
+                x ^= x << 13;
+                x ^= x >> 17;
+                x ^= x << 5;
+                uint8_t cmd = 0;
+                double a = now_ns();
+                rc = uavtrack_policy_lookup_flat(&policy, slot, x % n, &cmd);
+                double d = now_ns() - a;
+                if (d > worst) worst = d;
+                sink += cmd;
+            }
+            double per = (now_ns() - t0) / count;
+            if (rc) print_err(rc);
+            else printf("ok %.1f %.1f %u\n", per, worst, sink & 1u);
+        } else {
+            printf("err -1 bad query\n");
+        }
+    }
+    free(data);
+    return 0;
+}

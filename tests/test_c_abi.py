@@ -1,0 +1,154 @@
+"""The reader's C interface (crate ``uavtrack-policy-c``): the static library is built, the C
+example ``embedded_export/c/examples/query.c`` is compiled against it with the system ``cc``,
+and its answers on the committed fixtures are compared with the Rust reader's (through
+``uavtrack._core.PolicyBinary``); damaged files give the stated error codes and messages."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import subprocess
+import zlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from uavtrack import _core
+
+ROOT = Path(__file__).resolve().parents[1]
+CRATE = ROOT / "embedded_export" / "c"
+FIXTURES = sorted((ROOT / "embedded_export" / "tests" / "fixtures").glob("*.bin"))
+MIXED = 255
+
+pytestmark = pytest.mark.skipif(shutil.which("cc") is None or shutil.which("cargo") is None,
+                                reason="needs the system C compiler `cc` and `cargo`")
+
+
+@pytest.fixture(scope="module")
+def query(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The compiled C example."""
+    env = dict(os.environ)
+    env.setdefault("PYO3_PYTHON", str(ROOT / ".venv" / "bin" / "python"))
+    out = subprocess.run(["cargo", "build", "-p", "uavtrack-policy-c", "--release",
+                          "--message-format=json-render-diagnostics"], cwd=ROOT, env=env,
+                         check=True, capture_output=True, text=True).stdout
+    libs = [f for line in out.splitlines() if line.startswith("{")
+            for m in [json.loads(line)] if m.get("reason") == "compiler-artifact"
+            and m["target"]["name"] == "uavtrack_policy_c"
+            for f in m["filenames"] if f.endswith(".a")]
+    assert libs, "cargo built no static library"
+    exe = tmp_path_factory.mktemp("c_abi") / "query"
+    subprocess.run(["cc", "-O2", "-Wall", "-Wextra", "-Werror", "-I", str(CRATE / "include"),
+                    str(CRATE / "examples" / "query.c"), libs[0], "-o", str(exe),
+                    "-lpthread", "-ldl", "-lm"], check=True)
+    return exe
+
+
+def run(exe: Path, path: Path, queries: list[str]) -> list[str]:
+    r = subprocess.run([str(exe), str(path)], input="".join(q + "\n" for q in queries),
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode in (0, 1), r.stderr
+    return r.stdout.splitlines()
+
+
+def f32(x: float) -> str:
+    return repr(float(np.float32(x)))
+
+
+@pytest.mark.parametrize("path", FIXTURES, ids=[p.name for p in FIXTURES])
+def test_c_example_agrees_with_the_rust_reader(query: Path, path: Path) -> None:
+    b = _core.PolicyBinary(path.read_bytes())
+    n, nc = b.n_states, len(b.commands)
+    rng = np.random.default_rng(16)
+    flat = np.unique(np.concatenate([np.arange(min(n, 400)), [n - 1],
+                                     rng.integers(0, n, 600)])).astype(np.uint32)
+    zeta = np.column_stack([rng.uniform(-400, 400, 300), rng.uniform(-400, 400, 300),
+                            rng.uniform(-7, 14, 300), rng.uniform(-0.7, 0.7, 300),
+                            rng.uniform(-2, 25, 300)]).astype(np.float32).astype(np.float64)
+    for slot in range(len(b.stages)):
+        queries = ["v"] + [f"f {slot} {i}" for i in flat]
+        queries += [f"z {slot} " + " ".join(f32(x) for x in z) for z in zeta]
+        lines = run(query, path, queries)
+        assert lines[0] == "open 0 success"
+        info = lines[1].split()
+        assert info[:4] == ["info", str(n), str(len(b.stages)), str(nc)]
+        assert np.array_equal(np.array(info[4:], dtype=np.float32),
+                              np.array(b.commands, dtype=np.float32))
+        assert lines[2] == "ok"
+        cmd, probs = b.lookup_flat(flat, slot)
+        values = b.values(flat, slot)
+        got = [ln.split() for ln in lines[3:3 + flat.size]]
+        assert all(g[0] == "ok" for g in got), got[:3]
+        assert np.array_equal(np.array([int(g[1]) for g in got]), cmd)
+        c_values = np.array([np.nan if g[2] == "none" else float(g[2]) for g in got],
+                            dtype=np.float32)
+        assert np.array_equal(c_values, values, equal_nan=True)
+        c_probs = np.array([[float(x) for x in g[3:]] for g in got], dtype=np.float32)
+        assert c_probs.shape == (flat.size, nc)
+        assert np.array_equal(c_probs, probs)
+        zcmd, _ = b.lookup(zeta, slot)
+        zgot = [ln.split() for ln in lines[3 + flat.size:]]
+        assert len(zgot) == len(zeta)
+        assert np.array_equal(np.array([int(g[1]) for g in zgot]), zcmd)
+        if b.has_mixed:
+            assert (cmd == MIXED).any() or (zcmd == MIXED).any() or slot > 0
+
+
+def with_crc(data: bytes) -> bytes:
+    body = data[:-4]
+    return body + (zlib.crc32(body) & 0xFFFFFFFF).to_bytes(4, "little")
+
+
+def test_damaged_files_give_the_stated_codes(query: Path, tmp_path: Path) -> None:
+    data = (ROOT / "embedded_export" / "tests" / "fixtures" / "stochastic.bin").read_bytes()
+    cases = {
+        "truncated": (data[: len(data) // 2], "open 1 file truncated"),
+        "bad_crc": (data[:-1] + bytes([data[-1] ^ 0xFF]), "open 6 checksum mismatch"),
+        "bad_magic": (b"X" + data[1:], "open 2 not a uavtrack policy file (bad magic)"),
+    }
+    for name, (bad, want) in cases.items():
+        p = tmp_path / f"{name}.bin"
+        p.write_bytes(bad)
+        assert run(query, p, []) == [want], name
+    # Out-of-range queries on a good file.
+    p = ROOT / "embedded_export" / "tests" / "fixtures" / "tiny.bin"
+    lines = run(query, p, ["f 0 36", "f 1 0", "z 0 nan 0 0 0 0", "f 0 26"])
+    assert lines[2:5] == ["err 19 state index out of range", "err 18 stage slot out of range",
+                          "err 20 state coordinate is not finite"]
+    assert lines[5].startswith("ok 255 ")
+
+
+def test_validate_catches_a_body_damaged_under_a_good_crc(query: Path, tmp_path: Path) -> None:
+    """A file whose body is damaged (CRC recomputed) opens, fails some lookups, and fails
+    validate, through C as through Rust."""
+    src = (ROOT / "embedded_export" / "tests" / "fixtures" / "stochastic.bin").read_bytes()
+    b = _core.PolicyBinary(src)
+    n = b.n_states
+    flat = [str(i) for i in range(0, n, max(1, n // 4000))]
+    body = int.from_bytes(src[152 + 4 * len(b.commands) + 16:][:4], "little")
+    found = False
+    for k in range(64):
+        data = bytearray(src)
+        data[body + 3 * k + 1] ^= 0x5A
+        p = tmp_path / "damaged.bin"
+        p.write_bytes(with_crc(bytes(data)))
+        lines = run(query, p, ["v"] + [f"f 0 {i}" for i in flat])
+        assert lines[0] == "open 0 success"
+        lookup_failed = any(ln.startswith("err") for ln in lines[3:])
+        if lines[2] == "ok":
+            assert not lookup_failed, f"mutation {k}: validate passed but a lookup failed"
+        found |= lookup_failed
+    assert found, "no mutation made a lookup fail"
+
+
+def test_c_lookup_cost(query: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """Prints the C-side cost of a flat lookup (with two clock reads) on the largest fixture."""
+    p = max(FIXTURES, key=lambda q: q.stat().st_size)
+    lines = run(query, p, ["b 0 200000"])
+    ok, per, worst, _ = lines[2].split()
+    assert ok == "ok" and float(per) > 0
+    with capsys.disabled():
+        print(f"\n[c_abi] {p.name}: {float(per):.0f} ns per lookup (incl. clock), "
+              f"max {float(worst) / 1e3:.1f} µs")
