@@ -149,3 +149,24 @@ def test_size_summary_says_larger_when_the_file_is_larger() -> None:
     small = ExportReport(path=Path("m.bin"), format="bin", bytes=10, n_states=1000, n_stages=1,
                          bits_per_state=0.08, ratio=100.0)
     assert "100.0× smaller than one byte per state" in small.summary()
+
+
+def test_verify_reports_a_binary_that_opens_but_fails_lookups(
+        mu: uavtrack.Policy, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    """The MIXED flag (byte 12, bit 0) set on a stochastic binary, CRC recomputed: the file
+    opens, its lookups fail, and `verify --bin` reports a failed `binary` check (exit 1)."""
+    import zlib
+
+    src = mu.save(tmp_path / "mu.npz")
+    export_policy(mu, tmp_path / "mu.bin")
+    bad = bytearray((tmp_path / "mu.bin").read_bytes())
+    bad[12] |= 1
+    bad[-4:] = (zlib.crc32(bytes(bad[:-4])) & 0xFFFFFFFF).to_bytes(4, "little")
+    (tmp_path / "flag.bin").write_bytes(bytes(bad))
+    b = open_binary(tmp_path / "flag.bin")
+    with pytest.raises(PolicyFormatError):
+        b.lookup_flat(np.arange(QUICK.n_states, dtype=np.uint32))
+    c = check_binary(mu, tmp_path / "flag.bin")
+    assert not c.passed and c.name == "binary" and "lookup_error" in c.figures
+    assert main(["verify", str(src), "--bin", str(tmp_path / "flag.bin"), "--states", "50"]) == 1
+    assert "binary" in capsys.readouterr().out

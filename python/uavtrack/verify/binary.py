@@ -6,6 +6,7 @@ import os
 
 import numpy as np
 
+from uavtrack.exceptions import PolicyFormatError
 from uavtrack.policy import MIXED, PROB_UNIT, Policy, open_binary
 from uavtrack.verify.report import Check
 
@@ -29,7 +30,13 @@ def check_binary(policy: Policy, path: str | os.PathLike[str]) -> Check:
     chunk = 1 << 20
     for lo in range(0, n, chunk):
         flat = np.arange(lo, min(lo + chunk, n), dtype=np.uint32)
-        cmd, probs = b.lookup_flat(flat, slot)
+        try:
+            cmd, probs = b.lookup_flat(flat, slot)
+        except PolicyFormatError as e:
+            # The file opened (header, offsets, CRC) but a body does not decode.
+            return Check("binary", False, f"opens, but a lookup in states {lo:,}–"
+                         f"{lo + flat.size - 1:,} fails: {e} ({e.kind})",
+                         "every state decodes", {"lookup_error": e.kind})
         want = policy.mu[0, lo:lo + flat.size]
         wrong += int(np.count_nonzero(cmd != want))
         if policy.game is not None:
