@@ -54,6 +54,31 @@ pub enum Error {
 }
 
 impl Error {
+    /// Every variant, in declaration order (the C interface numbers them 1, 2, … in this
+    /// order; a test checks that the list is complete).
+    pub const ALL: [Error; 20] = [
+        Error::Truncated,
+        Error::BadMagic,
+        Error::UnsupportedVersion,
+        Error::BadHeader,
+        Error::UnknownFlags,
+        Error::Checksum,
+        Error::BadAxis,
+        Error::BadDimensions,
+        Error::BadCommands,
+        Error::BadStageTable,
+        Error::OffsetOutOfRange,
+        Error::BadBlockIndex,
+        Error::BadCheckpoints,
+        Error::BadMixedTable,
+        Error::BadValues,
+        Error::Corrupt,
+        Error::MixedMissing,
+        Error::StageOutOfRange,
+        Error::IndexOutOfRange,
+        Error::NonFiniteState,
+    ];
+
     /// A short, static description.
     pub const fn message(self) -> &'static str {
         match self {
@@ -122,29 +147,31 @@ mod tests {
 
     #[test]
     fn names_are_the_variant_names() {
-        let all = [
-            Error::Truncated,
-            Error::BadMagic,
-            Error::UnsupportedVersion,
-            Error::BadHeader,
-            Error::UnknownFlags,
-            Error::Checksum,
-            Error::BadAxis,
-            Error::BadDimensions,
-            Error::BadCommands,
-            Error::BadStageTable,
-            Error::OffsetOutOfRange,
-            Error::BadBlockIndex,
-            Error::BadCheckpoints,
-            Error::BadMixedTable,
-            Error::BadValues,
-            Error::Corrupt,
-            Error::MixedMissing,
-            Error::StageOutOfRange,
-            Error::IndexOutOfRange,
-            Error::NonFiniteState,
-        ];
-        for e in all {
+        for (i, e) in Error::ALL.into_iter().enumerate() {
+            // An exhaustive match: a new variant fails to compile here until ALL lists it.
+            let position = match e {
+                Error::Truncated => 0,
+                Error::BadMagic => 1,
+                Error::UnsupportedVersion => 2,
+                Error::BadHeader => 3,
+                Error::UnknownFlags => 4,
+                Error::Checksum => 5,
+                Error::BadAxis => 6,
+                Error::BadDimensions => 7,
+                Error::BadCommands => 8,
+                Error::BadStageTable => 9,
+                Error::OffsetOutOfRange => 10,
+                Error::BadBlockIndex => 11,
+                Error::BadCheckpoints => 12,
+                Error::BadMixedTable => 13,
+                Error::BadValues => 14,
+                Error::Corrupt => 15,
+                Error::MixedMissing => 16,
+                Error::StageOutOfRange => 17,
+                Error::IndexOutOfRange => 18,
+                Error::NonFiniteState => 19,
+            };
+            assert_eq!(position, i, "{e:?} out of place in Error::ALL");
             assert_eq!(e.name(), format!("{e:?}"));
             assert!(!e.message().is_empty());
         }

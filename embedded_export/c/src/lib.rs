@@ -497,32 +497,9 @@ fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
 mod tests {
     use super::*;
 
-    const ALL: [Error; 20] = [
-        Error::Truncated,
-        Error::BadMagic,
-        Error::UnsupportedVersion,
-        Error::BadHeader,
-        Error::UnknownFlags,
-        Error::Checksum,
-        Error::BadAxis,
-        Error::BadDimensions,
-        Error::BadCommands,
-        Error::BadStageTable,
-        Error::OffsetOutOfRange,
-        Error::BadBlockIndex,
-        Error::BadCheckpoints,
-        Error::BadMixedTable,
-        Error::BadValues,
-        Error::Corrupt,
-        Error::MixedMissing,
-        Error::StageOutOfRange,
-        Error::IndexOutOfRange,
-        Error::NonFiniteState,
-    ];
-
     #[test]
     fn codes_mirror_the_reader_errors() {
-        for (i, e) in ALL.iter().enumerate() {
+        for (i, e) in Error::ALL.iter().enumerate() {
             let c = error_code(*e);
             assert_eq!(c, i as i32 + 1);
             assert_eq!(message(c).to_str().unwrap(), e.message());
@@ -532,7 +509,7 @@ mod tests {
     #[test]
     fn header_matches_the_library() {
         let h = include_str!("../include/uavtrack_policy.h");
-        for (i, e) in ALL.iter().enumerate() {
+        for (i, e) in Error::ALL.iter().enumerate() {
             let name = e.name();
             let mut c_name = String::from("UAVTRACK_POLICY_E_");
             for (j, ch) in name.chars().enumerate() {
