@@ -23,6 +23,7 @@ __all__ = [
     "MIXED",
     "PROB_BITS",
     "SAMPLE_BLOCK",
+    "SAMPLINGS",
     "SIMD_PATHS",
     "WARP_FRAC_BITS",
     "GameSolver",
@@ -59,6 +60,8 @@ MIXED: Final[int]
 """The action code of a mixed state in pure-action tables (255)."""
 MAX_TARGET_ACTIONS: Final[int]
 """The most target actions |D(v)| (9): the row length of a game stage's ``target_mixed``."""
+SAMPLINGS: Final[tuple[str, ...]]
+"""Every ``sampling=`` scheme of ``StochasticSolver``: ("mc", "lhs", "sobol")."""
 SIMD_PATHS: Final[tuple[str, ...]]
 """Every kernel-path name ``simd=`` accepts: ("auto", "avx512", "avx2", "scalar")."""
 MAX_COMMANDS: Final[int]
@@ -212,6 +215,7 @@ class StochasticSolver:
         period: float,
         samples: int,
         seed: int,
+        sampling: str = "mc",
     ) -> StochasticSolver: ...
     @property
     def n_states(self) -> int: ...

@@ -43,6 +43,7 @@ from typing import Any
 
 import numpy as np
 
+from uavtrack import _core
 from uavtrack._utils.checks import SEED_BOUND
 from uavtrack._utils.fields import (
     Spec,
@@ -62,6 +63,7 @@ from uavtrack.exceptions import ConfigError
 __all__ = [
     "DEFAULT_PRESET",
     "PRESETS",
+    "SAMPLINGS",
     "Axis",
     "CameraConfig",
     "Config",
@@ -87,6 +89,9 @@ DEFAULT_PRESET: str = "quick-stochastic"
 
 MODELS: tuple[str, ...] = ("stochastic", "game")
 """Accepted values of ``model``."""
+
+SAMPLINGS: tuple[str, ...] = tuple(_core.SAMPLINGS)
+"""Accepted values of ``solver.sampling`` (the Rust solver's schemes)."""
 
 ROLL_SOURCES: tuple[str, ...] = ("generated", "csv")
 """Accepted values of ``uav.roll_response.source``."""
@@ -268,11 +273,14 @@ class GridConfig:
 
 @dataclass(frozen=True)
 class SolverConfig:
-    """Dynamic programming: horizon K (steps), hold period T (s), samples N_p per pair."""
+    """Dynamic programming: horizon K (steps), hold period T (s), samples N_p per pair and how
+    they are drawn (``sampling``, one of :data:`SAMPLINGS`; stochastic model only: plain Monte
+    Carlo ``"mc"``, Latin hypercube ``"lhs"`` or scrambled Sobol' points ``"sobol"``)."""
 
     horizon: int = field(metadata=integer(ge=1).meta)
     period: float = field(metadata=number(gt=0, unit="s").meta)
     samples: int = field(metadata=integer(ge=1).meta)
+    sampling: str = field(default="mc", metadata=choice(SAMPLINGS).meta)
 
 
 @dataclass(frozen=True)
@@ -356,9 +364,14 @@ class Config:
         return toml_dumps(self.to_dict(), inline=_INLINE_TABLES)
 
     def digest(self) -> str:
-        """SHA-256 hex digest of the canonical JSON of :meth:`to_dict`."""
+        """SHA-256 hex digest of the canonical JSON of :meth:`to_dict`, without the fields added
+        after the first release while they hold their default (``solver.sampling = "mc"``), so
+        a policy solved before such a field existed keeps matching its config."""
+        d = self.to_dict()
+        if d["solver"]["sampling"] == "mc":
+            del d["solver"]["sampling"]
         text = json.dumps(
-            self.to_dict(), sort_keys=True, separators=(",", ":"), ensure_ascii=True,
+            d, sort_keys=True, separators=(",", ":"), ensure_ascii=True,
             allow_nan=False,
         )
         return hashlib.sha256(text.encode("ascii")).hexdigest()
@@ -585,6 +598,7 @@ class _Table:
                     source=source, key=key,
                 )
         self.data, self.specs = data, dict(fields)
+        self.defaults: dict[str, Any] = {}
         self.values: dict[str, Any] = {}
 
     def key(self, k: str) -> str:
@@ -615,6 +629,9 @@ class _Table:
         values so far (a bound naming a field refers to its value here)."""
         for k, spec in self.specs.items():
             if k not in self.values:
+                if k not in self.data and k in self.defaults:
+                    self.values[k] = self.defaults[k]
+                    continue
                 raw = self.get(k, self.expected(k))
                 self.values[k] = check(raw, spec, name=k, refs=self.values, source=self.source,
                                        key=self.key(k))
@@ -629,8 +646,14 @@ class _Table:
     def table(self, k: str, cls: type | None = None, extra: Sequence[str] = ()) -> _Table:
         """Sub-table ``k``, its fields declared by dataclass ``cls``."""
         path = self.key(k)
-        return _Table(self.get(k, f"a table [{path}]"), self.source, path,
-                      {} if cls is None else specs(cls), extra)
+        t = _Table(self.get(k, f"a table [{path}]"), self.source, path,
+                   {} if cls is None else specs(cls), extra)
+        if cls is not None:
+            # Fields added after the first release carry a default: files written before them
+            # stay valid (and keep their digest, see Config.digest).
+            t.defaults = {f.name: f.default for f in dataclasses.fields(cls)
+                          if f.default is not dataclasses.MISSING}
+        return t
 
 
 def _error(source: str, key: str, value: Any, expected: str, why: str = "") -> ConfigError:
@@ -773,7 +796,8 @@ def _build(data: Mapping[str, Any], source: str, base_dir: Path) -> Config:
         raise gr.fail("speed", s_raw, "a speed axis with start >= 0 (m/s)")
     grid = GridConfig(position, heading, speed)
 
-    solver = SolverConfig(**top.table("solver", SolverConfig).parse())
+    st = top.table("solver", SolverConfig)
+    solver = SolverConfig(**st.parse())
 
     # Checks across tables.
     period, dt, airspeed = solver.period, roll_response.dt, uav.airspeed
@@ -787,6 +811,10 @@ def _build(data: Mapping[str, Any], source: str, base_dir: Path) -> Config:
                      f"{_MAX_DT} (s)", f"period/dt = {fmt_g(period / dt)} is not an integer")
     max_speed = target.max_speed
     if head["model"] == "game":
+        if solver.sampling != "mc":
+            raise st.fail("sampling", solver.sampling,
+                          "'mc' with model = 'game' (the game solve is deterministic: it draws "
+                          "no samples)")
         if not max_speed < airspeed:
             raise g.fail("max_speed", g.data["max_speed"],
                          f"a finite number < uav.airspeed = {fmt_g(airspeed)} (m/s)",

@@ -37,6 +37,7 @@ def stochastic_solver(config: Config, seed: int | None = None) -> _core.Stochast
         period=config.solver.period,
         samples=config.solver.samples,
         seed=s,
+        sampling=config.solver.sampling,
     )
 
 

@@ -173,8 +173,20 @@ pub fn sample_transition<R: Rng + ?Sized>(
 ) -> TargetSample {
     let z_a: f64 = StandardNormal.sample(rng);
     let z_w: f64 = StandardNormal.sample(rng);
-    let accel = p.accel_std * z_a;
-    let turn_rate_raw = p.turn_rate_std(v / p.max_speed) * z_w;
+    transition_from_normals(v, p, period, [z_a, z_w])
+}
+
+/// Section 3.3 for given standard normals `z` = (z_a, z_w): a = σ_a·z_a (m/s²) and
+/// ω̃ = h(v/v̄)·z_w (rad/s), v' = clamp(v + aT, 0, v̄), ω = clamp(ω̃, ±min(v', v)/ϱ), flown
+/// exactly by [`step`].
+pub fn transition_from_normals(
+    v: f64,
+    p: &StochasticTargetParams,
+    period: f64,
+    z: [f64; 2],
+) -> TargetSample {
+    let accel = p.accel_std * z[0];
+    let turn_rate_raw = p.turn_rate_std(v / p.max_speed) * z[1];
     let v_next = (v + accel * period).clamp(0.0, p.max_speed);
     let bound = v_next.min(v) / p.min_turn_radius;
     let turn_rate = turn_rate_raw.clamp(-bound, bound);

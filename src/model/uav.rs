@@ -4,6 +4,7 @@
 //! A negative roll (left wing down) turns the UAV left, i.e. counter-clockwise.
 
 use super::roll::RollLibrary;
+use crate::rng::{inverse_normal, normal_cdf};
 use crate::{Error, Result};
 use rand::Rng;
 use rand_distr::{Distribution, Normal};
@@ -138,20 +139,51 @@ pub fn sample_transition<R: Rng + ?Sized>(
     let airspeed_dist = Normal::new(p.airspeed_mean, p.airspeed_std)
         .map_err(|_| Error::invalid("airspeed_std", p.airspeed_std, "a finite number >= 0"))?;
     let pick = rng.random_range(0..entry.len());
-    let roll = &entry[pick];
     // An airspeed draw below a tenth of the mean would be a stall, not a sample: redraw.
     let mut airspeed = airspeed_dist.sample(rng);
-    while airspeed < 0.1 * p.airspeed_mean {
+    while airspeed < AIRSPEED_FLOOR * p.airspeed_mean {
         airspeed = airspeed_dist.sample(rng);
     }
-    let (dx, dy, dpsi) = fly_roll_trajectory(roll, library.dt(), airspeed, p.gravity);
-    Ok(UavSample {
+    Ok(fly_sample(library, &entry[pick], airspeed, p.gravity))
+}
+
+/// Airspeed draws below this fraction of s̄ are redrawn (a stall, not a sample).
+pub const AIRSPEED_FLOOR: f64 = 0.1;
+
+/// The same transition as [`sample_transition`] from a point `u` ∈ (0, 1)² (the inverse-CDF
+/// form the stratified and quasi-random samplers use): trajectory ⌊u₀·L⌋ of the entry's L, and
+/// the airspeed s̄ + σ_s·Φ⁻¹(u′) with u′ = Φ(z₀) + u₁(1 − Φ(z₀)), z₀ = (s̄/10 − s̄)/σ_s, i.e.
+/// N(s̄, σ_s²) truncated below s̄/10 exactly as the redraw truncates it.
+pub fn transition_from_unit(
+    library: &RollLibrary,
+    roll_index: usize,
+    command_index: usize,
+    p: &StochasticUavParams,
+    u: [f64; 2],
+) -> Result<UavSample> {
+    let entry = library.entry(roll_index, command_index)?;
+    let pick = ((u[0] * entry.len() as f64) as usize).min(entry.len() - 1);
+    let airspeed = if p.airspeed_std > 0.0 {
+        let z0 = (AIRSPEED_FLOOR - 1.0) * p.airspeed_mean / p.airspeed_std;
+        let lo = normal_cdf(z0);
+        let z = inverse_normal(lo + u[1] * (1.0 - lo));
+        (p.airspeed_mean + p.airspeed_std * z).max(AIRSPEED_FLOOR * p.airspeed_mean)
+    } else {
+        p.airspeed_mean
+    };
+    Ok(fly_sample(library, &entry[pick], airspeed, p.gravity))
+}
+
+/// The transition flown along `roll` (one library trajectory) at `airspeed` (m/s).
+fn fly_sample(library: &RollLibrary, roll: &[f64], airspeed: f64, gravity: f64) -> UavSample {
+    let (dx, dy, dpsi) = fly_roll_trajectory(roll, library.dt(), airspeed, gravity);
+    UavSample {
         dx,
         dy,
         dpsi,
         roll_end: *roll.last().expect("library trajectories are non-empty"),
         airspeed,
-    })
+    }
 }
 
 #[cfg(test)]

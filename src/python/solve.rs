@@ -13,7 +13,7 @@ use super::model::PyRollLibrary;
 use crate::model::{target, uav};
 use crate::parallel::with_threads;
 use crate::solve::matrix_game::{self, MAX_COLS};
-use crate::solve::{GameProblem, SimdPath, StageOutput, StochasticProblem};
+use crate::solve::{GameProblem, Sampling, SimdPath, StageOutput, StochasticProblem};
 
 /// A stage's result as the dict both solvers' `stage` return: values, actions, simd, lookups,
 /// items, max_gap, tables (None for μ*; for γ* target_pure, mixed_states, uav_mixed,
@@ -52,7 +52,7 @@ impl PyStochasticSolver {
     /// A solver for grid `axes` (five (start, step, count, periodic) tuples in SI units), the cost
     /// parameters `cost`, the stochastic UAV `uav` and target `target` parameters, and `library`.
     #[new]
-    #[pyo3(signature = (axes, *, cost, uav, target, library, roll_step, period, samples, seed))]
+    #[pyo3(signature = (axes, *, cost, uav, target, library, roll_step, period, samples, seed, sampling = "mc"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         axes: Vec<AxisTuple>,
@@ -64,6 +64,7 @@ impl PyStochasticSolver {
         period: f64,
         samples: usize,
         seed: u64,
+        sampling: &str,
     ) -> PyResult<Self> {
         let inner = StochasticProblem {
             grid: grid_of(axes)?,
@@ -82,6 +83,7 @@ impl PyStochasticSolver {
             roll_step,
             period,
             samples,
+            sampling: Sampling::parse(sampling)?,
             seed,
         };
         inner.check()?;
@@ -297,6 +299,10 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add(
         "SIMD_PATHS",
         pyo3::types::PyTuple::new(m.py(), SimdPath::NAMES)?,
+    )?;
+    m.add(
+        "SAMPLINGS",
+        pyo3::types::PyTuple::new(m.py(), Sampling::NAMES)?,
     )?;
     Ok(())
 }

@@ -5,10 +5,12 @@ pub mod game;
 pub mod kernel;
 pub mod matrix_game;
 pub mod output;
+pub mod sampling;
 pub mod stochastic;
 pub mod transition;
 
 pub use game::{GameProblem, GameStage, MIXED};
 pub use kernel::{SimdPath, Warp};
 pub use output::{GameTables, StageOutput};
+pub use sampling::Sampling;
 pub use stochastic::{ItemDetail, StageStats, StochasticProblem};

@@ -5,8 +5,10 @@
 //!
 //! Sampling. For stage k, every (roll index, command) pair gets a pool of N_p UAV transitions
 //! (Section 3.2) and every speed index a pool of N_p target transitions (Section 3.3), each from
-//! its own seeded stream. The (slice, command) item (ζ3, ζ4, ζ5, r) pairs UAV sample i with target
-//! sample π(i), π a permutation drawn from the item's own stream, and applies the same sampled
+//! its own seeded stream, placed by the scheme of [`Sampling`] (independent, Latin hypercube or
+//! scrambled Sobol'). The (slice, command) item (ζ3, ζ4, ζ5, r) pairs UAV sample i with target
+//! sample π(i), π a permutation drawn from the item's own stream (the identity for Sobol', whose
+//! UAV and target pools are two halves of one point set), and applies the same sampled
 //! transition to every position of the slice: ζ'₁₂ = R(−Δψ_g)(ζ₁₂ + R(ζ3)·d_a − d_g) with the
 //! next (ζ3', ζ4', ζ5') common to the whole slice. The samples of an item are ordered by their
 //! next slice (stable), so that consecutive gathers read the same slice of V_{k+1}.
@@ -24,9 +26,13 @@ use crate::model::target::{self, StochasticTargetParams, TargetSample};
 use crate::model::uav::{self, StochasticUavParams, UavSample};
 use crate::model::CostParams;
 use crate::parallel::map_indices;
-use crate::rng::rng_for;
+use crate::rng::{inverse_normal, rng_for};
 use crate::solve::kernel::{accumulate, SimdPath, SliceShape, Warp};
 use crate::solve::output::StageOutput;
+use crate::solve::sampling::{
+    bits_to_unit, korobov_generator, lattice_point, open_unit, owen_scramble, sobol_bits, strata,
+    stratified, Sampling, SOBOL_DIMS,
+};
 use crate::solve::transition::{check_grid, grid_costs, rigid_successor, Motion};
 use crate::{Error, Result};
 use rand::Rng;
@@ -38,6 +44,15 @@ pub const STREAM_POOL_UAV: u64 = 0x504f_4f4c_5541; // "POOLUA"
 pub const STREAM_POOL_TARGET: u64 = 0x504f_4f4c_5447; // "POOLTG"
 /// Stream id of the per-item pairing permutations.
 pub const STREAM_PAIRING: u64 = 0x5041_4952; // "PAIR"
+/// Stream id of the per-pool strata permutations (Latin hypercube).
+pub const STREAM_STRATA: u64 = 0x5354_5241_5441; // "STRATA"
+/// Stream id of the per-point jitters (Latin hypercube).
+pub const STREAM_POINTS: u64 = 0x504f_494e_5453; // "POINTS"
+/// Stream id of the per-pool scramble seeds (Sobol').
+pub const STREAM_SCRAMBLE: u64 = 0x5343_524d_424c; // "SCRMBL"
+/// Pool kinds in the strata and scramble stream paths.
+const POOL_UAV: u64 = 0;
+const POOL_TARGET: u64 = 1;
 /// Samples summed in f32 before each f64 flush.
 pub const SAMPLE_BLOCK: usize = 64;
 /// Rows of a slice processed together (keeps the accumulators in L1).
@@ -62,8 +77,64 @@ pub struct StochasticProblem {
     pub period: f64,
     /// Samples per (state, action) N_p.
     pub samples: usize,
+    /// How the pools' samples are drawn.
+    pub sampling: Sampling,
     /// The seed of every random stream.
     pub seed: u64,
+}
+
+/// The stream path of a pool's strata permutations.
+fn strata_path(pool: &[u64]) -> Vec<u64> {
+    std::iter::once(STREAM_STRATA)
+        .chain(pool.iter().copied())
+        .collect()
+}
+
+/// A UAV sample as the rigid motion of eq. (9) (its end value: the roll φ').
+fn uav_motion(u: &UavSample) -> Motion {
+    Motion {
+        dx: u.dx,
+        dy: u.dy,
+        dpsi: u.dpsi,
+        end: u.roll_end,
+    }
+}
+
+/// A target sample as the rigid motion of eq. (9) (its end value: the speed v').
+fn target_motion(g: &TargetSample) -> Motion {
+    Motion {
+        dx: g.dx,
+        dy: g.dy,
+        dpsi: g.dpsi,
+        end: g.v_next,
+    }
+}
+
+/// The stream of point `i`'s jitters in a Latin-hypercube pool.
+fn point_stream(seed: u64, pool: &[u64], i: usize) -> crate::rng::StreamRng {
+    let path: Vec<u64> = std::iter::once(STREAM_POINTS)
+        .chain(pool.iter().copied())
+        .chain(std::iter::once(i as u64))
+        .collect();
+    rng_for(seed, &path)
+}
+
+/// A pool's random shift per lattice dimension, uniform on [0, 1).
+fn lattice_shifts(seed: u64, pool: &[u64]) -> [f64; SOBOL_DIMS] {
+    let path: Vec<u64> = std::iter::once(STREAM_SCRAMBLE)
+        .chain(pool.iter().copied())
+        .collect();
+    let mut rng = rng_for(seed, &path);
+    std::array::from_fn(|_| open_unit(&mut rng))
+}
+
+/// A pool's Owen-scramble seed per Sobol' dimension.
+fn scramble_seeds(seed: u64, pool: &[u64]) -> [u32; SOBOL_DIMS] {
+    let path: Vec<u64> = std::iter::once(STREAM_SCRAMBLE)
+        .chain(pool.iter().copied())
+        .collect();
+    let mut rng = rng_for(seed, &path);
+    std::array::from_fn(|_| rng.random())
 }
 
 /// One sample of an item, ready for the kernel.
@@ -174,46 +245,92 @@ impl StochasticProblem {
         grid_costs(&self.grid, &self.cost)
     }
 
-    /// The sample pools of stage `stage`.
+    /// The sample pools of stage `stage`, drawn by [`StochasticProblem::sampling`].
     pub fn pools(&self, stage: usize) -> Result<StagePools> {
         let n = self.library.commands().len();
-        let np = self.samples;
-        let uav = (0..n * n)
-            .map(|pair| {
-                let (i4, j) = (pair / n, pair % n);
-                if self.library.entry(i4, j).is_err() {
-                    return Ok(Vec::new());
-                }
-                map_indices(np, |i| {
-                    let path = [STREAM_POOL_UAV, stage as u64, i4 as u64, j as u64, i as u64];
-                    uav::sample_transition(
-                        &self.library,
-                        i4,
-                        j,
-                        &self.uav,
-                        &mut rng_for(self.seed, &path),
-                    )
-                })
-                .into_iter()
-                .collect::<Result<Vec<_>>>()
-            })
-            .collect::<Result<Vec<_>>>()?;
-        let speeds = &self.grid.axes[4];
-        let target = (0..speeds.count)
+        // The lattice's generator depends on N_p only: searched once per stage.
+        let lattice = if self.sampling == Sampling::Lattice {
+            korobov_generator(self.samples as u64)
+        } else {
+            [1; SOBOL_DIMS]
+        };
+        let mut uav = Vec::with_capacity(n * n);
+        for i4 in 0..n {
+            // The variance-reduced schemes give every command of a roll the same points
+            // (common random numbers across the commands compared in one minimum).
+            let points = (self.sampling != Sampling::Mc)
+                .then(|| self.pool_points(&[POOL_UAV, stage as u64, i4 as u64], [0, 1], lattice));
+            for j in 0..n {
+                let entry_ok = self.library.entry(i4, j).is_ok();
+                uav.push(match (&points, entry_ok) {
+                    (_, false) => Vec::new(),
+                    (None, true) => map_indices(self.samples, |i| {
+                        let path = [STREAM_POOL_UAV, stage as u64, i4 as u64, j as u64, i as u64];
+                        let mut rng = rng_for(self.seed, &path);
+                        uav::sample_transition(&self.library, i4, j, &self.uav, &mut rng)
+                    })
+                    .into_iter()
+                    .collect::<Result<Vec<_>>>()?,
+                    (Some(pts), true) => map_indices(pts.len(), |i| {
+                        uav::transition_from_unit(&self.library, i4, j, &self.uav, pts[i])
+                    })
+                    .into_iter()
+                    .collect::<Result<Vec<_>>>()?,
+                });
+            }
+        }
+        let target = (0..self.grid.axes[4].count)
             .map(|i5| {
-                let v = speeds.value(i5);
-                map_indices(np, |i| {
-                    let path = [STREAM_POOL_TARGET, stage as u64, i5 as u64, i as u64];
-                    target::sample_transition(
-                        v,
-                        &self.target,
-                        self.period,
-                        &mut rng_for(self.seed, &path),
-                    )
+                let v = self.grid.axes[4].value(i5);
+                if self.sampling == Sampling::Mc {
+                    return map_indices(self.samples, |i| {
+                        let path = [STREAM_POOL_TARGET, stage as u64, i5 as u64, i as u64];
+                        let mut rng = rng_for(self.seed, &path);
+                        target::sample_transition(v, &self.target, self.period, &mut rng)
+                    });
+                }
+                let pts =
+                    self.pool_points(&[POOL_TARGET, stage as u64, i5 as u64], [2, 3], lattice);
+                map_indices(pts.len(), |i| {
+                    let z = pts[i].map(inverse_normal);
+                    target::transition_from_normals(v, &self.target, self.period, z)
                 })
             })
             .collect();
         Ok(StagePools { uav, target })
+    }
+
+    /// The N_p points u ∈ (0, 1)² of pool `pool` (a stream path) in dimensions `dims` of the
+    /// scheme's point set (`lattice`: the lattice's generator); not used by plain MC.
+    fn pool_points(
+        &self,
+        pool: &[u64],
+        dims: [usize; 2],
+        lattice: [u64; SOBOL_DIMS],
+    ) -> Vec<[f64; 2]> {
+        let n = self.samples;
+        match self.sampling {
+            Sampling::Mc | Sampling::Lhs => {
+                let st = strata(&mut rng_for(self.seed, &strata_path(pool)), n, 2);
+                map_indices(n, |i| {
+                    let mut rng = point_stream(self.seed, pool, i);
+                    let u0 = stratified(st[0][i], open_unit(&mut rng), n);
+                    [u0, stratified(st[1][i], open_unit(&mut rng), n)]
+                })
+            }
+            Sampling::Sobol => {
+                let sc = scramble_seeds(self.seed, pool);
+                map_indices(n, |i| {
+                    dims.map(|d| bits_to_unit(owen_scramble(sobol_bits(i as u32, d), sc[d])))
+                })
+            }
+            Sampling::Lattice => {
+                let shift = lattice_shifts(self.seed, pool);
+                map_indices(n, |i| {
+                    dims.map(|d| lattice_point(i as u64, lattice[d], n as u64, shift[d]))
+                })
+            }
+        }
     }
 
     /// The ordered samples of item (stage, ζ3 index, ζ4 index, ζ5 index, command index).
@@ -231,39 +348,54 @@ impl StochasticProblem {
         let np = self.samples;
         // π: a Fisher–Yates permutation from the item's own stream.
         let mut perm: Vec<u32> = (0..np as u32).collect();
-        let path = [
-            STREAM_PAIRING,
-            stage as u64,
-            i3 as u64,
-            i4 as u64,
-            i5 as u64,
-            command as u64,
-        ];
-        let mut rng = rng_for(self.seed, &path);
-        for i in (1..np).rev() {
-            perm.swap(i, rng.random_range(0..=i));
+        if !self.sampling.pairs_by_index() {
+            // Plain MC draws π per item; Latin hypercube per slice (one for every command).
+            let path = [
+                STREAM_PAIRING,
+                stage as u64,
+                i3 as u64,
+                i4 as u64,
+                i5 as u64,
+                command as u64,
+            ];
+            let path = if self.sampling == Sampling::Mc {
+                &path[..]
+            } else {
+                &path[..5]
+            };
+            let mut rng = rng_for(self.seed, path);
+            for i in (1..np).rev() {
+                perm.swap(i, rng.random_range(0..=i));
+            }
         }
-        let mut out: Vec<ItemSample> = (0..np)
-            .map(|i| {
-                let (u, g) = (&uav[i], &tgt[perm[i] as usize]);
-                let um = Motion {
-                    dx: u.dx,
-                    dy: u.dy,
-                    dpsi: u.dpsi,
-                    end: u.roll_end,
-                };
-                let tm = Motion {
-                    dx: g.dx,
-                    dy: g.dy,
-                    dpsi: g.dpsi,
-                    end: g.v_next,
-                };
-                let (next, warp) = rigid_successor(&self.grid, i3, &um, &tm);
+        let pairs: Vec<(u32, u32)> = perm
+            .iter()
+            .enumerate()
+            .map(|(i, &t)| (i as u32, t))
+            .collect();
+        self.order_samples(uav, tgt, i3, &pairs)
+    }
+
+    /// The item samples of the (UAV, target) index `pairs` at heading index `i3`, ordered
+    /// (stably) by next slice.
+    fn order_samples(
+        &self,
+        uav: &[UavSample],
+        tgt: &[TargetSample],
+        i3: usize,
+        pairs: &[(u32, u32)],
+    ) -> Vec<ItemSample> {
+        let mut out: Vec<ItemSample> = pairs
+            .iter()
+            .map(|&(iu, it)| {
+                let (u, g) = (&uav[iu as usize], &tgt[it as usize]);
+                let (next, warp) =
+                    rigid_successor(&self.grid, i3, &uav_motion(u), &target_motion(g));
                 ItemSample {
                     next_slice: next as u32,
                     warp,
-                    uav: i as u32,
-                    target: perm[i],
+                    uav: iu,
+                    target: it,
                 }
             })
             .collect();
@@ -453,6 +585,7 @@ mod tests {
             roll_step: delta,
             period: 2.0,
             samples,
+            sampling: Sampling::Mc,
             seed: 1,
         }
     }
@@ -474,12 +607,75 @@ mod tests {
 
     #[test]
     fn paths_and_thread_counts_agree_bit_for_bit() {
-        let p = tiny(70);
-        let (v, mu) = solve(&p, SimdPath::Scalar, 1);
-        let (v2, mu2) = solve(&p, SimdPath::detect(), 2);
-        assert_eq!(v, v2);
-        assert_eq!(mu, mu2);
-        assert!(v.iter().all(|x| x.is_finite() && *x >= 0.0));
+        for sampling in Sampling::ALL {
+            let p = StochasticProblem {
+                sampling,
+                ..tiny(70)
+            };
+            let (v, mu) = solve(&p, SimdPath::Scalar, 1);
+            let (v2, mu2) = solve(&p, SimdPath::detect(), 2);
+            assert_eq!(v, v2, "{sampling:?}");
+            assert_eq!(mu, mu2, "{sampling:?}");
+            assert!(v.iter().all(|x| x.is_finite() && *x >= 0.0));
+        }
+    }
+
+    #[test]
+    fn variance_reduced_pools_take_every_stratum() {
+        // N_p equal to the library size: the Latin hypercube flies every trajectory once, and
+        // its airspeeds and target normals fall one per equal-probability stratum.
+        let base = tiny(10);
+        let lhs = StochasticProblem {
+            sampling: Sampling::Lhs,
+            ..base.clone()
+        };
+        let pools = lhs.pools(0).unwrap();
+        let n = lhs.library.commands().len();
+        let entry = lhs.library.entry(2, 3).unwrap();
+        let pool = &pools.uav[2 * n + 3];
+        let mut used: Vec<usize> = pool
+            .iter()
+            .map(|s| {
+                entry
+                    .iter()
+                    .position(|t| *t.last().unwrap() == s.roll_end)
+                    .unwrap()
+            })
+            .collect();
+        used.sort();
+        used.dedup();
+        assert_eq!(used.len(), 10);
+        let mut strata: Vec<usize> = pool
+            .iter()
+            .map(|s| {
+                let z = (s.airspeed - lhs.uav.airspeed_mean) / lhs.uav.airspeed_std;
+                (crate::rng::normal_cdf(z) * 10.0) as usize
+            })
+            .collect();
+        strata.sort();
+        assert_eq!(strata, (0..10).collect::<Vec<_>>());
+        let mut acc: Vec<usize> = pools.target[1]
+            .iter()
+            .map(|s| (crate::rng::normal_cdf(s.accel / lhs.target.accel_std) * 10.0) as usize)
+            .collect();
+        acc.sort();
+        assert_eq!(acc, (0..10).collect::<Vec<_>>());
+        // Plain MC keeps its pools: independent draws, not stratified.
+        assert_ne!(base.pools(0).unwrap().uav[2 * n + 3], *pool);
+    }
+
+    #[test]
+    fn sobol_items_pair_by_index() {
+        let p = StochasticProblem {
+            sampling: Sampling::Sobol,
+            ..tiny(16)
+        };
+        let pools = p.pools(0).unwrap();
+        let items = p.item_samples(&pools, 0, [1, 2, 1], 3);
+        assert!(items.iter().all(|s| s.uav == s.target));
+        let mut idx: Vec<u32> = items.iter().map(|s| s.uav).collect();
+        idx.sort();
+        assert_eq!(idx, (0..16).collect::<Vec<_>>());
     }
 
     #[test]
