@@ -101,3 +101,12 @@ def test_files_without_sampling_keep_loading_and_keep_their_digest() -> None:
     lhs = QUICK.with_overrides({"solver": {"sampling": "lhs"}})
     assert lhs.digest() != QUICK.digest()
     assert "sampling = \"lhs\"" in lhs.to_toml()
+
+
+@pytest.mark.parametrize("sampling", VARIANCE_REDUCED)
+def test_policies_pass_verify_with_fresh_plain_mc_samples(sampling: str) -> None:
+    from uavtrack.verify import verify
+
+    policy = uavtrack.solve(QUICK.with_overrides({"solver": {"sampling": sampling}}))
+    report = verify(policy, states=300)
+    assert report.passed, report
