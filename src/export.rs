@@ -113,6 +113,16 @@ impl PolicyBinary {
         decode(&f, zeta.iter().map(|z| f.lookup(slot, z.map(|x| x as f32))))
     }
 
+    /// The flat indices of the grid states nearest `zeta` (quantized as the reader does, in
+    /// f32: FORMAT.md, "Quantization").
+    pub fn flat_index(&self, zeta: &[[f64; 5]]) -> Result<Vec<u32>> {
+        let f = self.file()?;
+        Ok(zeta
+            .iter()
+            .map(|z| f.quantize(z.map(|x| x as f32)).and_then(|i| f.flat_index(i)))
+            .collect::<std::result::Result<_, _>>()?)
+    }
+
     /// The decoded values V_k at the flat states `flat` (NaN where the stage stores none).
     pub fn values(&self, slot: usize, flat: &[u32]) -> Result<Vec<f32>> {
         let f = self.file()?;

@@ -166,7 +166,86 @@ def test_verify_reports_a_binary_that_opens_but_fails_lookups(
     b = open_binary(tmp_path / "flag.bin")
     with pytest.raises(PolicyFormatError):
         b.lookup_flat(np.arange(QUICK.n_states, dtype=np.uint32))
+    with pytest.raises(PolicyFormatError):
+        b.validate()
     c = check_binary(mu, tmp_path / "flag.bin")
-    assert not c.passed and c.name == "binary" and "lookup_error" in c.figures
+    assert not c.passed and c.name == "binary" and "validate_error" in c.figures
     assert main(["verify", str(src), "--bin", str(tmp_path / "flag.bin"), "--states", "50"]) == 1
     assert "binary" in capsys.readouterr().out
+
+
+def _with_crc(data: bytes | bytearray) -> bytes:
+    import zlib
+
+    body = bytes(data[:-4])
+    return body + (zlib.crc32(body) & 0xFFFFFFFF).to_bytes(4, "little")
+
+
+def test_binary_carries_the_config_digest(mu: uavtrack.Policy, tmp_path: Path,
+                                          capsys: pytest.CaptureFixture) -> None:
+    """The binary's trailer holds the npz's config digest; `verify --bin` checks it (a named
+    check, exit 1 when it differs or is missing)."""
+    src = mu.save(tmp_path / "mu.npz")
+    export_policy(mu, tmp_path / "mu.bin")
+    data = (tmp_path / "mu.bin").read_bytes()
+    b = open_binary(tmp_path / "mu.bin")
+    assert b.format_version == _core.BINARY_FORMAT_VERSION == 2
+    assert b.config_digest == mu.config.digest()
+    assert data[-36:-4] == bytes.fromhex(mu.config.digest())
+    b.validate()
+    r = uavtrack.verify.verify(src, bin=tmp_path / "mu.bin", states=50)
+    assert "binary_digest" not in r.failed
+    assert any(c.name == "binary_digest" and c.passed for c in r.checks)
+    # Another configuration's digest (same tables): the named check fails, exit 1.
+    other = bytearray(data)
+    other[-36] ^= 0xFF
+    (tmp_path / "other.bin").write_bytes(_with_crc(other))
+    r = uavtrack.verify.verify(src, bin=tmp_path / "other.bin", states=50)
+    assert r.failed == ["binary_digest"]
+    assert main(["verify", str(src), "--bin", str(tmp_path / "other.bin"), "--states",
+                 "50"]) == 1
+    assert "binary_digest" in capsys.readouterr().out
+    # No digest recorded (all zeros).
+    none = bytearray(data)
+    none[-36:-4] = bytes(32)
+    (tmp_path / "none.bin").write_bytes(_with_crc(none))
+    assert open_binary(tmp_path / "none.bin").config_digest is None
+    r = uavtrack.verify.verify(src, bin=tmp_path / "none.bin", states=50)
+    assert r.failed == ["binary_digest"]
+    # The encoder refuses a digest that is not 64 hex digits.
+    with pytest.raises(ValueError, match="config_digest = 'abc': expected 64 hexadecimal"):
+        _core.encode_policy(mu.config.axes_si(), [float(c) for c in mu.commands], [],
+                            config_digest="abc")
+
+
+def test_version_1_binaries_are_refused_with_the_versions(tmp_path: Path) -> None:
+    v1 = Path(__file__).resolve().parents[1] / "embedded_export/tests/fixtures/v1/tiny.bin"
+    (tmp_path / "old.bin").write_bytes(v1.read_bytes())
+    with pytest.raises(PolicyFormatError, match=r"old\.bin: .*reads version 2.*says version 1"
+                       r".*export the policy again") as e:
+        open_binary(tmp_path / "old.bin")
+    assert e.value.kind == "UnsupportedVersion"
+
+
+def test_huge_headings_quantize_exactly(mu: uavtrack.Policy, tmp_path: Path) -> None:
+    """FORMAT.md: a periodic axis takes the exact floor of u = (x − x0)/Δ + 0.5 in f32, modulo
+    n, for every finite heading (the reader once saturated to i64 at ζ3 = 1e19)."""
+    export_policy(mu, tmp_path / "mu.bin")
+    b = open_binary(tmp_path / "mu.bin")
+    axes = mu.config.axes_si()
+    start, step, n, periodic = axes[2]
+    assert periodic
+    f32 = np.float32
+    checked = 0
+    for x in [1e19, -1e19, 3.0e38, -3.0e38, 7.7e25, 123456789.0]:
+        with np.errstate(over="ignore"):
+            u = (f32(x) - f32(start)) / f32(step) + f32(0.5)
+        assert np.isfinite(u)
+        i3 = int(np.floor(float(u))) % n  # exact: a float is an integer this large
+        zeta = np.array([[axes[0][0], axes[1][0], x, axes[3][0], axes[4][0]]])
+        flat = i3 * axes[0][2] * axes[1][2]
+        assert b.flat_index(zeta)[0] == flat, x
+        cmd, _ = b.lookup(zeta)
+        assert cmd[0] == mu.mu[0, flat], x
+        checked += 1
+    assert checked == 6

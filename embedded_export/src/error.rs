@@ -12,7 +12,7 @@ pub enum Error {
     Truncated,
     /// The first 8 bytes are not [`crate::MAGIC`].
     BadMagic,
-    /// The format version is not [`crate::VERSION`].
+    /// The format version is not [`crate::VERSION`] (version 1 files included: re-export them).
     UnsupportedVersion,
     /// The header size field is not [`crate::HEADER_SIZE`], or a reserved field is not zero.
     BadHeader,
@@ -22,8 +22,8 @@ pub enum Error {
     Checksum,
     /// An axis count, start, step or periodic flag that is not accepted.
     BadAxis,
-    /// Dimensions out of the format's limits (row length, state count, checkpoint spacing,
-    /// length code, or a state count that disagrees with the axes).
+    /// Grid dimensions out of the format's limits (row length n1 > 4096, N > 2^32 − 1) or a
+    /// header state count N that disagrees with the axes.
     BadDimensions,
     /// A command count outside 1..=15 or a command that is not finite.
     BadCommands,
@@ -51,12 +51,20 @@ pub enum Error {
     IndexOutOfRange,
     /// A state coordinate that is NaN or infinite.
     NonFiniteState,
+    /// The header's file size F is below the smallest file the format allows
+    /// ([`crate::format::MIN_FILE_SIZE`]).
+    BadFileSize,
+    /// An Exp-Golomb order k of the run lengths above [`crate::format::MAX_LENGTH_K`].
+    BadLengthCode,
+    /// A checkpoint spacing R of 0 or above [`crate::format::max_checkpoint_rows`]`(n1)`: it
+    /// bounds the rows a lookup decodes.
+    BadCheckpointSpacing,
 }
 
 impl Error {
     /// Every variant, in declaration order (the C interface numbers them 1, 2, … in this
     /// order; a test checks that the list is complete).
-    pub const ALL: [Error; 20] = [
+    pub const ALL: [Error; 23] = [
         Error::Truncated,
         Error::BadMagic,
         Error::UnsupportedVersion,
@@ -77,6 +85,9 @@ impl Error {
         Error::StageOutOfRange,
         Error::IndexOutOfRange,
         Error::NonFiniteState,
+        Error::BadFileSize,
+        Error::BadLengthCode,
+        Error::BadCheckpointSpacing,
     ];
 
     /// A short, static description.
@@ -84,12 +95,15 @@ impl Error {
         match self {
             Error::Truncated => "file truncated",
             Error::BadMagic => "not a uavtrack policy file (bad magic)",
-            Error::UnsupportedVersion => "unsupported format version",
+            Error::UnsupportedVersion => "unsupported format version (this reader reads version 2)",
             Error::BadHeader => "bad header size or reserved field",
             Error::UnknownFlags => "unknown or inconsistent flags",
             Error::Checksum => "checksum mismatch",
             Error::BadAxis => "bad grid axis",
-            Error::BadDimensions => "dimensions out of the format's limits",
+            Error::BadDimensions => {
+                "grid dimensions out of the format's limits (n1 <= 4096, N < 2^32) or N disagrees \
+                 with the axes"
+            }
             Error::BadCommands => "bad command table",
             Error::BadStageTable => "bad stage table",
             Error::OffsetOutOfRange => "section offset or length outside the file",
@@ -102,6 +116,11 @@ impl Error {
             Error::StageOutOfRange => "stage slot out of range",
             Error::IndexOutOfRange => "state index out of range",
             Error::NonFiniteState => "state coordinate is not finite",
+            Error::BadFileSize => "header file size below the format's minimum (233 bytes)",
+            Error::BadLengthCode => "Exp-Golomb order k of the run lengths above 4",
+            Error::BadCheckpointSpacing => {
+                "checkpoint spacing R outside 1 ... floor(65535 / (9*n1 + 2)) (max 255)"
+            }
         }
     }
 
@@ -129,6 +148,9 @@ impl Error {
             Error::StageOutOfRange => "StageOutOfRange",
             Error::IndexOutOfRange => "IndexOutOfRange",
             Error::NonFiniteState => "NonFiniteState",
+            Error::BadFileSize => "BadFileSize",
+            Error::BadLengthCode => "BadLengthCode",
+            Error::BadCheckpointSpacing => "BadCheckpointSpacing",
         }
     }
 }
@@ -170,10 +192,15 @@ mod tests {
                 Error::StageOutOfRange => 17,
                 Error::IndexOutOfRange => 18,
                 Error::NonFiniteState => 19,
+                Error::BadFileSize => 20,
+                Error::BadLengthCode => 21,
+                Error::BadCheckpointSpacing => 22,
             };
             assert_eq!(position, i, "{e:?} out of place in Error::ALL");
             assert_eq!(e.name(), format!("{e:?}"));
             assert!(!e.message().is_empty());
+            // The C interface's strerror returns these as C strings: plain ASCII.
+            assert!(e.message().is_ascii(), "{e:?}");
         }
     }
 }

@@ -132,8 +132,9 @@ impl RunSink for NoSink {
     }
 }
 
-/// The sink of [`PolicyFile::validate`]: every column of a mixed run must be in the stage's
-/// mixed table. Rows are visited in flat order, so one cursor walks the table.
+/// The sink of [`PolicyFile::validate`]: the states of the mixed runs must be exactly the
+/// stage's mixed table. Rows are visited in flat order, so one cursor walks the table: an entry
+/// it steps over (a state whose symbol is a command) or leaves at the end is invalid.
 struct MixedCheck<'f, 'a> {
     file: &'f PolicyFile<'a>,
     table: usize,
@@ -150,19 +151,18 @@ impl RunSink for MixedCheck<'_, '_> {
         }
         for col in a..e {
             let flat = self.row_flat + col as u64;
-            loop {
-                if self.cursor >= self.n_mixed {
-                    return Err(Error::MixedMissing);
-                }
-                let m = u32_at(self.file.data, at(self.table, self.cursor, 4)?)? as u64;
-                if m == flat {
-                    break;
-                }
-                if m > flat {
-                    return Err(Error::MixedMissing);
-                }
-                self.cursor += 1;
+            if self.cursor >= self.n_mixed {
+                return Err(Error::MixedMissing);
             }
+            let m = u32_at(self.file.data, at(self.table, self.cursor, 4)?)? as u64;
+            if m > flat {
+                return Err(Error::MixedMissing);
+            }
+            if m < flat {
+                // An entry at a state whose symbol is a command (FORMAT.md: invalid).
+                return Err(Error::BadMixedTable);
+            }
+            self.cursor += 1;
         }
         Ok(())
     }
@@ -208,13 +208,15 @@ impl<'a> PolicyFile<'a> {
         }
         let file_size = u32_at(bytes, header::FILE_SIZE)? as usize;
         if file_size < format::MIN_FILE_SIZE {
-            return Err(Error::BadHeader);
+            return Err(Error::BadFileSize);
         }
         let data = bytes.get(..file_size).ok_or(Error::Truncated)?;
-        let data_end = file_size - format::CHECKSUM_SIZE;
+        let crc_at = file_size - format::CHECKSUM_SIZE;
+        // Sections end at or before the trailer (config digest, CRC-32).
+        let data_end = file_size - format::TRAILER_SIZE;
         if check_crc {
-            let body = data.get(..data_end).ok_or(Error::Truncated)?;
-            if crc32(body) != u32_at(data, data_end)? {
+            let covered = data.get(..crc_at).ok_or(Error::Truncated)?;
+            if crc32(covered) != u32_at(data, crc_at)? {
                 return Err(Error::Checksum);
             }
         }
@@ -282,9 +284,12 @@ impl<'a> PolicyFile<'a> {
         }
         let n_states = n_states as u32;
         let rows_per_checkpoint = u8_at(data, header::CHECKPOINT_ROWS)? as u32;
+        if rows_per_checkpoint == 0 || rows_per_checkpoint > format::max_checkpoint_rows(n1) {
+            return Err(Error::BadCheckpointSpacing);
+        }
         let length_k = u8_at(data, header::LENGTH_K)? as u32;
-        if rows_per_checkpoint == 0 || length_k > format::MAX_LENGTH_K {
-            return Err(Error::BadDimensions);
+        if length_k > format::MAX_LENGTH_K {
+            return Err(Error::BadLengthCode);
         }
 
         // Commands.
@@ -478,6 +483,23 @@ impl<'a> PolicyFile<'a> {
     /// The file size in bytes.
     pub fn file_size(&self) -> usize {
         self.data.len()
+    }
+
+    /// The config digest of the trailer: the SHA-256 of the canonical JSON of the configuration
+    /// the policy was solved from (`uavtrack.Config.digest()`, the npz's `config_digest`), or
+    /// all zeros when the writer recorded none. Covered by the CRC-32 like every other byte.
+    pub fn config_digest(&self) -> [u8; format::DIGEST_SIZE] {
+        let mut out = [0u8; format::DIGEST_SIZE];
+        let at = self.data_end;
+        if let Some(src) = self.data.get(at..at.saturating_add(format::DIGEST_SIZE)) {
+            out.copy_from_slice(src);
+        }
+        out
+    }
+
+    /// Whether the writer recorded a config digest (not all zeros).
+    pub fn has_config_digest(&self) -> bool {
+        self.config_digest() != [0u8; format::DIGEST_SIZE]
     }
 
     /// The five grid axes (ζ1 … ζ5).
@@ -685,7 +707,9 @@ impl<'a> PolicyFile<'a> {
     /// Decodes every segment of every block of every stage once and checks what `open` does
     /// not: each segment's stored bit length equals the bits its rows take, the last segment
     /// leaves fewer than 8 bits of zero padding in its block, every symbol and run decodes,
-    /// and every state whose symbol is "mixed" has a row in the stage's mixed table.
+    /// and the states whose symbol is "mixed" are exactly the stage's mixed-table entries
+    /// ([`Error::MixedMissing`] for a mixed state without a row, [`Error::BadMixedTable`] for
+    /// a row at a state whose symbol is a command).
     ///
     /// After `validate` returns `Ok`, no lookup ([`PolicyFile::lookup`] of a finite ζ,
     /// [`PolicyFile::lookup_flat`] of a flat index below [`PolicyFile::n_states`],
@@ -746,6 +770,10 @@ impl<'a> PolicyFile<'a> {
                     }
                 }
             }
+        }
+        if sink.cursor != sink.n_mixed {
+            // Entries past the last mixed state: states whose symbol is a command.
+            return Err(Error::BadMixedTable);
         }
         Ok(())
     }

@@ -8,8 +8,9 @@
 
 /// The first 8 bytes of every file: `89 55 41 56 50 4F 4C 1A` ("\x89UAVPOL\x1A").
 pub const MAGIC: [u8; 8] = *b"\x89UAVPOL\x1a";
-/// The format version this crate reads and the encoder writes.
-pub const VERSION: u16 = 1;
+/// The format version this crate reads and the encoder writes (FORMAT.md, "Stability
+/// promise"). Version 1 (no config digest, R unbounded by n1) is refused.
+pub const VERSION: u16 = 2;
 
 /// Size of the fixed header at offset 0.
 pub const HEADER_SIZE: usize = 32;
@@ -25,17 +26,23 @@ pub const COMMANDS_AT: usize = AXES_AT + N_AXES * AXIS_RECORD_SIZE;
 pub const COMMAND_SIZE: usize = 4;
 /// Size of one stage record. The stage table follows the command table.
 pub const STAGE_RECORD_SIZE: usize = 32;
-/// Size of the CRC-32 trailer (the last bytes of the file).
+/// Size of the CRC-32 (the last bytes of the file).
 pub const CHECKSUM_SIZE: usize = 4;
+/// Size of the config digest that precedes the CRC-32: the SHA-256 of the canonical JSON of
+/// the configuration the policy was solved from (all zero: not recorded).
+pub const DIGEST_SIZE: usize = 32;
+/// Size of the trailer: the config digest, then the CRC-32. Sections end at or before
+/// F − TRAILER_SIZE.
+pub const TRAILER_SIZE: usize = DIGEST_SIZE + CHECKSUM_SIZE;
 /// Every section (block index, checkpoint index, mixed table, values) starts at a multiple of
 /// this; bodies are byte-aligned. Padding bytes are zero.
 pub const SECTION_ALIGN: usize = 4;
 /// Size of the values-section header (f32 offset, f32 scale).
 pub const VALUES_HEADER_SIZE: usize = 8;
 /// The smallest possible file: header, axes, one command, one stage record, a block index of
-/// two entries, a one-byte body and the checksum.
+/// two entries, a one-byte body and the trailer (digest and checksum).
 pub const MIN_FILE_SIZE: usize =
-    COMMANDS_AT + COMMAND_SIZE + STAGE_RECORD_SIZE + 8 + 1 + CHECKSUM_SIZE;
+    COMMANDS_AT + COMMAND_SIZE + STAGE_RECORD_SIZE + 8 + 1 + TRAILER_SIZE;
 
 /// Header flag: symbol |C| of the bodies means "mixed" (a game policy γ*), and the stages may
 /// have mixed tables.
@@ -53,7 +60,8 @@ pub const MAX_COMMANDS: usize = 15;
 pub const MAX_SYMBOLS: u32 = 16;
 /// Largest ζ1 count (row length n1).
 pub const MAX_ROW_LEN: u32 = 4096;
-/// Largest checkpoint spacing R (rows).
+/// Largest checkpoint spacing R (rows) whatever n1; the bound that applies is
+/// [`max_checkpoint_rows`]`(n1)`.
 pub const MAX_CHECKPOINT_ROWS: u32 = 255;
 /// Largest Exp-Golomb parameter k of the run-length code.
 pub const MAX_LENGTH_K: u32 = 4;
@@ -186,8 +194,10 @@ pub const fn exp_golomb_bits(n: u32, k: u32) -> u32 {
     2 * (nb - k) + 1 + k
 }
 
-/// Largest checkpoint spacing R the encoder may use for rows of `n1` symbols: a segment of R
-/// rows is then at most R · (9·n1 + 2) ≤ [`MAX_SEGMENT_BITS`] bits whatever the table.
+/// Largest checkpoint spacing R of a file with rows of `n1` symbols (readers refuse a larger
+/// R; the encoder never writes one): R ≤ ⌊65535 / (9·n1 + 2)⌋, at most 255. A segment of R
+/// rows is then at most R · (9·n1 + 2) ≤ [`MAX_SEGMENT_BITS`] bits whatever the table, and a
+/// lookup decodes at most R rows of at most n1 runs: R · n1 ≤ [`MAX_LOOKUP_RUNS`].
 pub const fn max_checkpoint_rows(n1: u32) -> u32 {
     let per_row = 9 * n1 as u64 + 2;
     let r = MAX_SEGMENT_BITS as u64 / per_row;
@@ -197,6 +207,10 @@ pub const fn max_checkpoint_rows(n1: u32) -> u32 {
         r as u32
     }
 }
+
+/// The most runs one lookup decodes: max over n1 of [`max_checkpoint_rows`]`(n1)` · n1 (n1 = 2427,
+/// R = 3). A test checks it.
+pub const MAX_LOOKUP_RUNS: u32 = 7281;
 
 /// Number of checkpoints (segments) of a block of `n2` rows with spacing `r`: ⌈n2 / r⌉.
 pub const fn checkpoints_per_block(n2: u32, r: u32) -> u32 {
@@ -249,6 +263,12 @@ mod tests {
         assert_eq!(max_checkpoint_rows(127), 57);
         assert_eq!(max_checkpoint_rows(MAX_ROW_LEN), 1);
         assert_eq!(checkpoints_per_block(127, 16), 8);
-        assert_eq!(MIN_FILE_SIZE, 201);
+        assert_eq!(MIN_FILE_SIZE, 233);
+        let most = (1..=MAX_ROW_LEN)
+            .map(|n1| max_checkpoint_rows(n1) * n1)
+            .max();
+        assert_eq!(most, Some(MAX_LOOKUP_RUNS));
+        assert_eq!(max_checkpoint_rows(2427) * 2427, MAX_LOOKUP_RUNS);
+        assert_eq!(max_checkpoint_rows(1), 255);
     }
 }

@@ -40,8 +40,10 @@ impl Quantizer {
         periodic: false,
     };
 
-    /// Eq. (19) on one axis in f32: k = ⌊(x − start)/step + 0.5⌋, clamped to 0..count or
-    /// wrapped modulo count (FORMAT.md, "Quantization").
+    /// Eq. (19) on one axis in f32 (FORMAT.md, "Quantization"): y = (x − start)/step + 0.5,
+    /// i = ⌊y⌋ exactly; a clamped axis gives min(max(i, 0), n − 1), a periodic one i mod n
+    /// (Euclidean). An infinite y (the division overflowed) gives 0 or n − 1 on a clamped
+    /// axis and 0 on a periodic one.
     #[inline]
     pub(crate) fn quantize(&self, x: f32) -> Result<u32, Error> {
         if !x.is_finite() {
@@ -50,27 +52,47 @@ impl Quantizer {
         if self.count <= 1 {
             return Ok(0);
         }
-        let u = (x - self.start) / self.step + 0.5;
-        let k = floor_i64(u);
-        let n = self.count as i64;
-        Ok(if self.periodic {
-            k.rem_euclid(n) as u32
+        let y = (x - self.start) / self.step + 0.5;
+        let n = self.count;
+        if self.periodic {
+            return Ok(floor_mod(y, n));
+        }
+        // Clamp before the floor: the comparisons are exact in f64 (every f32 and u32 is an
+        // f64), and below n − 1 the truncation of a non-negative y is its floor.
+        let y = y as f64;
+        Ok(if y.is_nan() || y < 1.0 {
+            0
+        } else if y >= (n - 1) as f64 {
+            n - 1
         } else {
-            k.clamp(0, n - 1) as u32
+            y as u32
         })
     }
 }
 
-/// ⌊u⌋ without `f32::floor` (not in `core`): exact for |u| < 2^63, saturating beyond. Every f32
-/// of magnitude ≥ 2^23 is an integer, so the truncation is exact there.
-#[inline]
-fn floor_i64(u: f32) -> i64 {
-    let t = u as i64;
-    if (t as f32) > u {
-        t.saturating_sub(1)
-    } else {
-        t
+/// ⌊y⌋ mod n (Euclidean, in 0..n) of an f32 y, exactly for every finite y; 0 for an infinite
+/// or NaN y. Below 2^23 in magnitude the floor is an i64; above, y is the integer
+/// m · 2^e (m the 24-bit significand, e ≥ 0), whose residue is (m mod n)·(2^e mod n) mod n.
+fn floor_mod(y: f32, n: u32) -> u32 {
+    if !y.is_finite() || n == 0 {
+        return 0;
     }
+    let n64 = n as u64;
+    if y.abs() < 8_388_608.0 {
+        let t = y as i64; // exact: |y| < 2^23
+        let k = if (t as f32) > y { t - 1 } else { t };
+        return k.rem_euclid(n as i64) as u32;
+    }
+    let bits = y.to_bits();
+    let exp = (bits >> 23) & 0xff; // 150 ..= 254 here (|y| ≥ 2^23, finite)
+    let m = ((bits & 0x7f_ffff) | 0x80_0000) as u64;
+    let mut p = 1u64 % n64;
+    for _ in 0..exp.saturating_sub(150) {
+        p = (p * 2) % n64;
+    }
+    let r = (m % n64) * p % n64;
+    let r = if y < 0.0 { (n64 - r) % n64 } else { r };
+    r as u32
 }
 
 /// A mixed strategy over the command set C: integer units of 2^-15 that sum to exactly 32768.
@@ -246,10 +268,69 @@ mod tests {
         assert_eq!(h.quantize(-20f32.to_radians()), Ok(23));
         assert!(h.quantize(f32::MAX).is_ok());
         assert!(h.quantize(f32::MIN).is_ok());
-        assert_eq!(floor_i64(-0.5), -1);
-        assert_eq!(floor_i64(-1.0), -1);
-        assert_eq!(floor_i64(2.999), 2);
-        assert_eq!(floor_i64(f32::NEG_INFINITY), i64::MIN);
+        assert_eq!(floor_mod(-0.5, 24), 23);
+        assert_eq!(floor_mod(-1.0, 24), 23);
+        assert_eq!(floor_mod(2.999, 24), 2);
+        assert_eq!(floor_mod(f32::NEG_INFINITY, 24), 0);
+        assert_eq!(floor_mod(f32::INFINITY, 24), 0);
+    }
+
+    /// The exact ⌊y⌋ mod n, through u128 (every f32 of magnitude ≥ 2^23 is an integer below
+    /// 2^128, and its f64 → u128 conversion is exact).
+    fn exact_floor_mod(y: f32, n: u32) -> u32 {
+        let n = n as u128;
+        let y = y as f64;
+        let fl = y.floor();
+        let r = if fl >= 0.0 {
+            (fl as u128) % n
+        } else {
+            (n - ((-fl) as u128) % n) % n
+        };
+        r as u32
+    }
+
+    #[test]
+    fn periodic_floor_is_exact_for_every_finite_value() {
+        // Today's bug in another form: saturating to i64 gave i3 = 7 at ζ3 = 1e19 on a
+        // 24-point 15° heading axis; the exact floor gives 8.
+        let h = Quantizer {
+            count: 24,
+            start: 0.0,
+            step: (15f64.to_radians()) as f32,
+            periodic: true,
+        };
+        let y = (1e19f32 - 0.0) / h.step + 0.5;
+        assert_eq!(h.quantize(1e19), Ok(exact_floor_mod(y, 24)));
+        let mut x = 1u32;
+        for n in [1u32, 2, 3, 7, 24, 127, 65_536, 1_000_003, u32::MAX] {
+            let mut bits = 0x3f80_0000u32; // 1.0
+            while bits < 0x7f80_0000 {
+                for y in [f32::from_bits(bits), -f32::from_bits(bits)] {
+                    assert_eq!(floor_mod(y, n), exact_floor_mod(y, n), "y {y:e}, n {n}");
+                }
+                x ^= x << 13;
+                x ^= x >> 17;
+                x ^= x << 5;
+                bits += 1 + (x & 0x3_ffff);
+            }
+            assert_eq!(floor_mod(f32::MAX, n), exact_floor_mod(f32::MAX, n));
+            assert_eq!(floor_mod(f32::MIN, n), exact_floor_mod(f32::MIN, n));
+        }
+        // An overflowing division: a clamped axis saturates, a periodic axis gives 0.
+        let tiny = Quantizer {
+            count: 10,
+            start: 0.0,
+            step: 1e-30,
+            periodic: false,
+        };
+        assert_eq!(tiny.quantize(1e10), Ok(9));
+        assert_eq!(tiny.quantize(-1e10), Ok(0));
+        let tiny = Quantizer {
+            periodic: true,
+            ..tiny
+        };
+        assert_eq!(tiny.quantize(1e10), Ok(0));
+        assert_eq!(tiny.quantize(-1e10), Ok(0));
     }
 
     #[test]

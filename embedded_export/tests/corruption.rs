@@ -101,7 +101,7 @@ fn wrong_magic_and_version() {
     let mut v = TINY.to_vec();
     v[7] ^= 0x20;
     assert_eq!(rejected(&v), Error::BadMagic);
-    for version in [0u16, 2, 0x0100, u16::MAX] {
+    for version in [0u16, 1, 3, 0x0200, u16::MAX] {
         let mut v = TINY.to_vec();
         put_u16(&mut v, header::VERSION, version);
         fix_crc(&mut v);
@@ -113,6 +113,40 @@ fn wrong_magic_and_version() {
     assert_eq!(rejected(&v), Error::BadHeader);
     assert_eq!(rejected(b""), Error::Truncated);
     assert_eq!(rejected(&format::MAGIC), Error::Truncated);
+    // A real version-1 file (tiny.bin as version 1 wrote it): refused, with a message that
+    // names the version this reader reads.
+    let v1 = include_bytes!("fixtures/v1/tiny.bin");
+    assert_eq!(rejected(v1), Error::UnsupportedVersion);
+    assert!(Error::UnsupportedVersion
+        .message()
+        .contains(&format!("version {}", format::VERSION)));
+}
+
+/// The bound on the rows a lookup decodes: R ≤ ⌊65535 / (9·n1 + 2)⌋ (and ≥ 1), refused with
+/// its own error; the files the encoder writes are within it.
+#[test]
+fn checkpoint_spacing_is_bounded_by_the_row_length() {
+    for (name, bytes) in FIXTURES {
+        let f = PolicyFile::open(bytes).unwrap();
+        let n1 = f.counts()[0];
+        let max = format::max_checkpoint_rows(n1);
+        assert!(f.checkpoint_rows() <= max, "{name}");
+        let mut bad = vec![0u32];
+        if max < 255 {
+            bad.push(max + 1);
+            bad.push(255);
+        }
+        for r in bad {
+            let mut v = bytes.to_vec();
+            v[header::CHECKPOINT_ROWS] = r as u8;
+            fix_crc(&mut v);
+            assert_eq!(rejected(&v), Error::BadCheckpointSpacing, "{name}: R = {r}");
+        }
+    }
+    // The stochastic fixture's n1 = 40 allows R ≤ 181; R = 182 is refused before anything
+    // else is looked at.
+    assert_eq!(format::max_checkpoint_rows(40), 181);
+    assert_eq!(format::max_checkpoint_rows(4096), 1);
 }
 
 /// A header or record field set to `value` with the CRC fixed: rejected with `want`.
@@ -174,8 +208,9 @@ fn absurd_dimensions() {
     field(header::N_COMMANDS, 1, 0, &[Error::BadCommands]);
     field(header::N_COMMANDS, 1, 16, &[Error::BadCommands]);
     field(format::COMMANDS_AT, 4, 0x7FC0_0000, &[Error::BadCommands]);
-    field(header::CHECKPOINT_ROWS, 1, 0, &[Error::BadDimensions]);
-    field(header::LENGTH_K, 1, 5, &[Error::BadDimensions]);
+    field(header::CHECKPOINT_ROWS, 1, 0, &[Error::BadCheckpointSpacing]);
+    field(header::LENGTH_K, 1, 5, &[Error::BadLengthCode]);
+    field(header::LENGTH_K, 1, 255, &[Error::BadLengthCode]);
     field(header::N_STAGES, 2, 0, &[Error::BadStageTable]);
     field(
         header::N_STAGES,
@@ -186,7 +221,13 @@ fn absurd_dimensions() {
     field(header::FLAGS, 4, 0x8000_0000, &[Error::UnknownFlags]);
     field(header::RESERVED0, 1, 1, &[Error::BadHeader]);
     field(header::RESERVED1, 2, 1, &[Error::BadHeader]);
-    field(header::FILE_SIZE, 4, 10, &[Error::BadHeader]);
+    field(header::FILE_SIZE, 4, 10, &[Error::BadFileSize]);
+    field(
+        header::FILE_SIZE,
+        4,
+        format::MIN_FILE_SIZE as u64 - 1,
+        &[Error::BadFileSize],
+    );
     field(header::FILE_SIZE, 4, u32::MAX as u64, &[Error::Truncated]);
 }
 

@@ -18,6 +18,7 @@ _U8: TypeAlias = NDArray[np.uint8]
 _U32: TypeAlias = NDArray[np.uint32]
 
 __all__ = [
+    "BINARY_FORMAT_VERSION",
     "MAX_COMMANDS",
     "MAX_TARGET_ACTIONS",
     "MIXED",
@@ -63,6 +64,8 @@ SIMD_PATHS: Final[tuple[str, ...]]
 """Every kernel-path name ``simd=`` accepts: ("auto", "avx512", "avx2", "scalar")."""
 MAX_COMMANDS: Final[int]
 """The largest roll set |C| of a policy binary (15)."""
+BINARY_FORMAT_VERSION: Final[int]
+"""The policy-binary format version the reader opens and the encoder writes (2)."""
 PROB_BITS: Final[int]
 """Bits of the policy binary's probability unit: mixed probabilities are multiples of
 2**-PROB_BITS (15)."""
@@ -290,6 +293,7 @@ def encode_policy(
     *,
     checkpoint_rows: int | None = None,
     length_k: int | None = None,
+    config_digest: str | None = None,
 ) -> tuple[bytes, _SizeReport]: ...
 @final
 class PolicyBinary:
@@ -305,6 +309,14 @@ class PolicyBinary:
     def commands(self) -> list[float]: ...
     @property
     def has_mixed(self) -> bool: ...
+    @property
+    def config_digest(self) -> str | None:
+        """64 hex digits (``Config.digest()``), or None when the file records none."""
+    @property
+    def format_version(self) -> int: ...
+    def validate(self) -> None:
+        """Decodes every body once; raises PolicyFormatError if a lookup could fail."""
     def lookup_flat(self, flat: _U32, slot: int = 0) -> tuple[_U8, _F32]: ...
     def lookup(self, zeta: _F64, slot: int = 0) -> tuple[_U8, _F32]: ...
     def values(self, flat: _U32, slot: int = 0) -> _F32: ...
+    def flat_index(self, zeta: _F64) -> _U32: ...

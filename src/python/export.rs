@@ -66,11 +66,33 @@ impl OwnedStage {
     }
 }
 
+/// The 32 bytes of a config digest given as 64 hex digits (`Config.digest()`).
+fn digest_bytes(hex: &str) -> PyResult<[u8; 32]> {
+    let bad = || {
+        value_error(format!(
+            "config_digest = {hex:?}: expected 64 hexadecimal digits (a SHA-256, as \
+             Config.digest() gives)"
+        ))
+    };
+    if hex.len() != 64 || !hex.is_ascii() {
+        return Err(bad());
+    }
+    let mut out = [0u8; 32];
+    for (o, pair) in out.iter_mut().zip(hex.as_bytes().chunks_exact(2)) {
+        let s = std::str::from_utf8(pair).map_err(|_| bad())?;
+        *o = u8::from_str_radix(s, 16).map_err(|_| bad())?;
+    }
+    Ok(out)
+}
+
 /// Encodes policy tables into the embedded binary format (embedded_export/FORMAT.md).
 /// `stages` is a list of dicts: stage (int), actions (u8 (N,)), mixed_states (u32 (M,)),
-/// mixed_probs (f32 (M, |C|)), values (f32 (N,) or None). Returns (bytes, size report dict).
+/// mixed_probs (f32 (M, |C|)), values (f32 (N,) or None). `config_digest` (64 hex digits) is
+/// stored in the trailer (None: all zeros, "not recorded"). Returns (bytes, size report dict).
 #[pyfunction]
-#[pyo3(signature = (axes, commands, stages, *, checkpoint_rows=None, length_k=None))]
+#[pyo3(signature = (axes, commands, stages, *, checkpoint_rows=None, length_k=None,
+                    config_digest=None))]
+#[allow(clippy::too_many_arguments)]
 fn encode_policy<'py>(
     py: Python<'py>,
     axes: Vec<AxisTuple>,
@@ -78,7 +100,12 @@ fn encode_policy<'py>(
     stages: Vec<Bound<'py, PyDict>>,
     checkpoint_rows: Option<u32>,
     length_k: Option<u32>,
+    config_digest: Option<String>,
 ) -> PyResult<(Bound<'py, PyBytes>, Bound<'py, PyDict>)> {
+    let config_digest = match config_digest {
+        Some(h) => digest_bytes(&h)?,
+        None => [0u8; 32],
+    };
     let grid = grid_of(axes)?;
     let owned = stages
         .iter()
@@ -87,6 +114,7 @@ fn encode_policy<'py>(
     let options = EncodeOptions {
         checkpoint_rows,
         length_k,
+        config_digest,
     };
     let (bytes, report) = py.detach(|| {
         let st: Vec<EncodeStage<'_>> = owned.iter().map(OwnedStage::borrow).collect();
@@ -139,6 +167,33 @@ impl PyPolicyBinary {
         Ok(self.inner.commands()?)
     }
 
+    /// The config digest in the trailer as 64 hex digits (`Config.digest()` of the
+    /// configuration the policy was solved from), or None when the writer recorded none.
+    #[getter]
+    fn config_digest(&self) -> PyResult<Option<String>> {
+        let f = self.inner.file()?;
+        if !f.has_config_digest() {
+            return Ok(None);
+        }
+        Ok(Some(
+            f.config_digest().iter().map(|b| format!("{b:02x}")).collect(),
+        ))
+    }
+
+    /// The format version of the file (the reader opens only `uavtrack_policy::VERSION`).
+    #[getter]
+    fn format_version(&self) -> PyResult<u16> {
+        Ok(self.inner.file()?.version())
+    }
+
+    /// Decodes every body once (`PolicyFile::validate`): raises PolicyFormatError if any
+    /// lookup of this file could fail; after it returns, none can.
+    fn validate(&self, py: Python<'_>) -> PyResult<()> {
+        let b = &self.inner;
+        py.detach(|| -> crate::Result<()> { Ok(b.file()?.validate()?) })?;
+        Ok(())
+    }
+
     /// Whether the file holds mixed strategies (a game policy).
     #[getter]
     fn has_mixed(&self) -> PyResult<bool> {
@@ -172,6 +227,18 @@ impl PyPolicyBinary {
         decoded_to_py(py, py.detach(|| b.lookup(slot, &z))?)
     }
 
+    /// The flat indices of the grid states nearest ζ (N, 5), quantized as the reader does
+    /// (f32; FORMAT.md, "Quantization").
+    fn flat_index<'py>(
+        &self,
+        py: Python<'py>,
+        zeta: PyReadonlyArray2<f64>,
+    ) -> PyResult<Bound<'py, PyArray1<u32>>> {
+        let z = rows::<5>("zeta", &zeta)?;
+        let b = &self.inner;
+        Ok(py.detach(|| b.flat_index(&z))?.into_pyarray(py))
+    }
+
     /// The decoded values V_k at flat states (NaN where the stage stores none).
     #[pyo3(signature = (flat, slot=0))]
     fn values<'py>(
@@ -192,5 +259,6 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyPolicyBinary>()?;
     m.add("MAX_COMMANDS", uavtrack_policy::MAX_COMMANDS)?;
     m.add("PROB_BITS", uavtrack_policy::PROB_BITS)?;
+    m.add("BINARY_FORMAT_VERSION", uavtrack_policy::VERSION)?;
     Ok(())
 }

@@ -9,7 +9,8 @@
  * or an error code; null pointers give UAVTRACK_POLICY_E_NULL_POINTER.
  *
  * Use: open once (header, offsets, CRC-32), validate once at boot (decodes every block; after
- * it succeeds no lookup of a finite state or an in-range flat index fails), then look up.
+ * it succeeds no lookup of a finite state or an in-range flat index fails), then look up. A
+ * lookup decodes at most R rows of at most n1 runs, R * n1 <= 7281 (FORMAT.md, "Limits").
  * The bytes passed to uavtrack_policy_open must stay valid and unchanged while the struct is
  * used. The struct holds no pointer into itself and may be copied. Functions only read the
  * struct, so concurrent lookups on one struct are safe.
@@ -28,12 +29,17 @@ extern "C" {
 #define UAVTRACK_POLICY_MIXED 255
 /* Largest |C|. */
 #define UAVTRACK_POLICY_MAX_COMMANDS 15
+/* Bytes of the config digest (uavtrack_policy_config_digest). */
+#define UAVTRACK_POLICY_DIGEST_SIZE 32
+/* The format version the library reads (FORMAT.md); other versions are refused with
+ * UAVTRACK_POLICY_E_UNSUPPORTED_VERSION. */
+#define UAVTRACK_POLICY_FORMAT_VERSION 2
 /* 64-bit words of the reader's parsed header inside uavtrack_policy_t. */
 #define UAVTRACK_POLICY_READER_WORDS 64
 
 typedef enum uavtrack_policy_error {
     UAVTRACK_POLICY_OK = 0,
-    /* 1 ... 20: the reader's errors (uavtrack_policy::Error, in its order). */
+    /* 1 ... 23: the reader's errors (uavtrack_policy::Error, in its order). */
     UAVTRACK_POLICY_E_TRUNCATED = 1,
     UAVTRACK_POLICY_E_BAD_MAGIC = 2,
     UAVTRACK_POLICY_E_UNSUPPORTED_VERSION = 3,
@@ -54,6 +60,9 @@ typedef enum uavtrack_policy_error {
     UAVTRACK_POLICY_E_STAGE_OUT_OF_RANGE = 18,
     UAVTRACK_POLICY_E_INDEX_OUT_OF_RANGE = 19,
     UAVTRACK_POLICY_E_NON_FINITE_STATE = 20,
+    UAVTRACK_POLICY_E_BAD_FILE_SIZE = 21,
+    UAVTRACK_POLICY_E_BAD_LENGTH_CODE = 22,
+    UAVTRACK_POLICY_E_BAD_CHECKPOINT_SPACING = 23,
     /* The C interface's own. */
     UAVTRACK_POLICY_E_NULL_POINTER = 100,
     UAVTRACK_POLICY_E_NOT_OPEN = 101,
@@ -112,6 +121,13 @@ int uavtrack_policy_command_rad(const uavtrack_policy_t *p, uint32_t index, floa
 
 /* The slot of stage number `number`; UAVTRACK_POLICY_E_STAGE_OUT_OF_RANGE if not stored. */
 int uavtrack_policy_find_stage(const uavtrack_policy_t *p, uint32_t number, uint32_t *slot);
+
+/* Copies the config digest (the SHA-256 of the configuration the policy was solved from, as
+ * 32 bytes; all zeros when none was recorded) to out[0 .. UAVTRACK_POLICY_DIGEST_SIZE). */
+int uavtrack_policy_config_digest(const uavtrack_policy_t *p, uint8_t *out);
+
+/* The format version the library reads (UAVTRACK_POLICY_FORMAT_VERSION as built). */
+uint32_t uavtrack_policy_format_version(void);
 
 /* Sizes (0 when p is NULL or not opened). */
 uint32_t uavtrack_policy_n_states(const uavtrack_policy_t *p);

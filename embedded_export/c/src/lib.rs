@@ -9,7 +9,7 @@
 //!   `unwrap`, `expect` and `panic!`, and null pointers or an unopened struct give an error
 //!   code. The `#[panic_handler]` that a `no_std` static library must define is therefore never
 //!   reached; it loops (there is no unwinding without std).
-//! * Error codes: 0 is success, 1 … 20 mirror [`Error`] (in its declaration order), 100 and up
+//! * Error codes: 0 is success, 1 … 23 mirror [`Error`] (in its declaration order), 100 and up
 //!   are the ABI's own (null pointer, not opened, no values, buffer too small).
 //!
 //! Safety contract (stated in the header): every pointer is either null (an error) or valid for
@@ -47,6 +47,8 @@ use uavtrack_policy::{Action, Error, PolicyFile, MAX_COMMANDS};
 pub const READER_WORDS: usize = 64;
 /// [`uavtrack_policy_t::state`] of an opened struct (private to the library).
 pub const STATE_OPEN: u32 = 0x5541_5650; // "UAVP"
+/// Bytes of the config digest (`UAVTRACK_POLICY_DIGEST_SIZE`).
+pub const DIGEST_SIZE: usize = uavtrack_policy::format::DIGEST_SIZE;
 /// The command code of a mixed state (`UAVTRACK_POLICY_MIXED`).
 pub const MIXED: u8 = uavtrack_policy::MIXED_ACTION;
 
@@ -104,23 +106,26 @@ fn error_code(e: Error) -> i32 {
         Error::StageOutOfRange => 18,
         Error::IndexOutOfRange => 19,
         Error::NonFiniteState => 20,
+        Error::BadFileSize => 21,
+        Error::BadLengthCode => 22,
+        Error::BadCheckpointSpacing => 23,
         _ => code::UNKNOWN,
     }
 }
 
-/// The message of every code: the reader's [`Error::message`] for 1 … 20 (a test checks that
+/// The message of every code: the reader's [`Error::message`] for 1 … 23 (a test checks that
 /// they agree), NUL-terminated.
 fn message(code: i32) -> &'static CStr {
     match code {
         code::OK => c"success",
         1 => c"file truncated",
         2 => c"not a uavtrack policy file (bad magic)",
-        3 => c"unsupported format version",
+        3 => c"unsupported format version (this reader reads version 2)",
         4 => c"bad header size or reserved field",
         5 => c"unknown or inconsistent flags",
         6 => c"checksum mismatch",
         7 => c"bad grid axis",
-        8 => c"dimensions out of the format's limits",
+        8 => c"grid dimensions out of the format's limits (n1 <= 4096, N < 2^32) or N disagrees with the axes",
         9 => c"bad command table",
         10 => c"bad stage table",
         11 => c"section offset or length outside the file",
@@ -133,6 +138,9 @@ fn message(code: i32) -> &'static CStr {
         18 => c"stage slot out of range",
         19 => c"state index out of range",
         20 => c"state coordinate is not finite",
+        21 => c"header file size below the format's minimum (233 bytes)",
+        22 => c"Exp-Golomb order k of the run lengths above 4",
+        23 => c"checkpoint spacing R outside 1 ... floor(65535 / (9*n1 + 2)) (max 255)",
         code::NULL_POINTER => c"null pointer",
         code::NOT_OPEN => c"policy not opened",
         code::NO_VALUES => c"the stage stores no values",
@@ -440,6 +448,34 @@ pub unsafe extern "C" fn uavtrack_policy_find_stage(
     }
 }
 
+/// Copies the file's config digest (32 bytes: the SHA-256 of the configuration the policy was
+/// solved from, all zeros when none was recorded) to `out[0..32]`.
+///
+/// # Safety
+/// `p` as for `validate`; `out` null or valid for writing 32 bytes.
+#[no_mangle]
+pub unsafe extern "C" fn uavtrack_policy_config_digest(
+    p: *const uavtrack_policy_t,
+    out: *mut u8,
+) -> c_int {
+    // SAFETY: forwarded contract.
+    let f = try_c!(unsafe { reader(p) });
+    if out.is_null() {
+        return code::NULL_POINTER;
+    }
+    let d = f.config_digest();
+    // SAFETY: non-null and valid for DIGEST_SIZE bytes (the caller's contract).
+    let o = unsafe { core::slice::from_raw_parts_mut(out, DIGEST_SIZE) };
+    o.copy_from_slice(&d);
+    code::OK
+}
+
+/// The format version the library reads (`UAVTRACK_POLICY_FORMAT_VERSION`).
+#[no_mangle]
+pub extern "C" fn uavtrack_policy_format_version() -> u32 {
+    uavtrack_policy::VERSION as u32
+}
+
 /// States per stage (0 when `p` is null or not opened).
 ///
 /// # Safety
@@ -534,6 +570,27 @@ mod tests {
             "#define UAVTRACK_POLICY_READER_WORDS {READER_WORDS}"
         )));
         assert!(h.contains(&format!("#define UAVTRACK_POLICY_MIXED {MIXED}")));
+        assert!(h.contains(&format!(
+            "#define UAVTRACK_POLICY_DIGEST_SIZE {DIGEST_SIZE}"
+        )));
+        assert!(h.contains(&format!(
+            "#define UAVTRACK_POLICY_FORMAT_VERSION {}",
+            uavtrack_policy::VERSION
+        )));
+        // Every exported function is declared in the header.
+        let src = include_str!("lib.rs");
+        for line in src.lines() {
+            let line = line.trim_start();
+            let Some(rest) = line
+                .strip_prefix("pub unsafe extern \"C\" fn ")
+                .or_else(|| line.strip_prefix("pub extern \"C\" fn "))
+            else {
+                continue;
+            };
+            let name = rest.split('(').next().unwrap();
+            let declared = h.contains(&format!(" {name}(")) || h.contains(&format!("*{name}("));
+            assert!(declared, "header lacks {name}");
+        }
     }
 
     #[test]
@@ -591,6 +648,16 @@ mod tests {
             assert_eq!(uavtrack_policy_lookup(&p, 0, nan.as_ptr(), &mut cmd), 20);
             let s = CStr::from_ptr(uavtrack_policy_strerror(6));
             assert_eq!(s.to_str().unwrap(), "checksum mismatch");
+            let mut d = [0xffu8; DIGEST_SIZE];
+            assert_eq!(uavtrack_policy_config_digest(&p, d.as_mut_ptr()), 0);
+            assert_eq!(d, core::array::from_fn(|i| i as u8));
+            assert_eq!(
+                uavtrack_policy_config_digest(&p, core::ptr::null_mut()),
+                code::NULL_POINTER
+            );
+            assert_eq!(uavtrack_policy_format_version(), 2);
+            let v1 = include_bytes!("../../tests/fixtures/v1/tiny.bin");
+            assert_eq!(uavtrack_policy_open(v1.as_ptr(), v1.len(), &mut p), 3);
         }
     }
 }

@@ -22,6 +22,8 @@ pub(crate) struct CodecInput<'a> {
     pub checkpoint_rows: u32,
     /// Exp-Golomb parameter k; `None`: the one giving the smallest file.
     pub length_k: Option<u32>,
+    /// The config digest of the trailer (zeros: not recorded).
+    pub config_digest: [u8; fmt::DIGEST_SIZE],
 }
 
 /// One validated stage.
@@ -700,6 +702,8 @@ pub(crate) fn encode(input: &CodecInput<'_>) -> Result<Encoded, EncodeError> {
         put_u32(&mut out, rec + stage::RESERVED, 0);
     }
     pad(&mut out);
+    // The trailer: the config digest, then (below) the CRC-32.
+    out.extend_from_slice(&input.config_digest);
     let file_size = out.len() + fmt::CHECKSUM_SIZE;
     if file_size > u32::MAX as usize {
         return Err(EncodeError::FileTooLarge { bytes: file_size });

@@ -50,11 +50,16 @@ pub struct EncodeStage<'a> {
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct EncodeOptions {
     /// Checkpoint spacing R in rows (a lookup decodes at most R rows). Default: 16, or the
-    /// largest the row length allows ([`crate::format::max_checkpoint_rows`]).
+    /// largest the row length allows ([`crate::format::max_checkpoint_rows`], which readers
+    /// enforce), whichever is smaller.
     pub checkpoint_rows: Option<u32>,
     /// Exp-Golomb parameter k (0..=4) of the run lengths. Default: the one giving the
     /// smallest file.
     pub length_k: Option<u32>,
+    /// The config digest stored in the trailer: the SHA-256 of the canonical JSON of the
+    /// configuration the policy was solved from (`uavtrack.Config.digest()`). Default: all
+    /// zeros, "not recorded".
+    pub config_digest: [u8; pf::DIGEST_SIZE],
 }
 
 /// Default checkpoint spacing R.
@@ -271,6 +276,7 @@ fn validate<'a>(input: &EncodeInput<'a>) -> Result<codec::CodecInput<'a>, Encode
         stages,
         checkpoint_rows,
         length_k: input.options.length_k,
+        config_digest: input.options.config_digest,
     })
 }
 

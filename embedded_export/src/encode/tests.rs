@@ -310,6 +310,7 @@ fn round_trip_every_option_and_edge_shape() {
                 let opts = EncodeOptions {
                     checkpoint_rows: r.map(|r: u32| r.min(r_max)),
                     length_k: k,
+                    ..EncodeOptions::default()
                 };
                 let (bytes, rep) = p.encode(opts).unwrap();
                 if let Some(k) = k {
@@ -429,12 +430,12 @@ fn validation_errors_name_the_argument() {
 
     let r = EncodeOptions {
         checkpoint_rows: Some(0),
-        length_k: None,
+        ..EncodeOptions::default()
     };
     assert!(msg(run(p.axes, &cmds, &good, r)).starts_with("options.checkpoint_rows"));
     let k = EncodeOptions {
-        checkpoint_rows: None,
         length_k: Some(5),
+        ..EncodeOptions::default()
     };
     assert!(msg(run(p.axes, &cmds, &good, k)).starts_with("options.length_k"));
 }
@@ -661,15 +662,34 @@ pub(crate) fn tiny_fixture() -> Vec<u8> {
         options: EncodeOptions {
             checkpoint_rows: Some(2),
             length_k: Some(0),
+            config_digest: TINY_DIGEST,
         },
     })
     .unwrap()
 }
 
+/// The config digest of tiny.bin: the bytes 0, 1, …, 31 (FORMAT.md's dump shows them).
+pub(crate) const TINY_DIGEST: [u8; 32] = {
+    let mut d = [0u8; 32];
+    let mut i = 0;
+    while i < 32 {
+        d[i] = i as u8;
+        i += 1;
+    }
+    d
+};
+
+/// The config digest of stochastic.bin (game.bin records none: all zeros).
+pub(crate) const STOCHASTIC_DIGEST: [u8; 32] = [0xa5; 32];
+
 /// A stochastic-policy fixture: 40 × 37 × 6 × 5 × 3 states, stage 0, no values.
 pub(crate) fn stochastic_fixture() -> Vec<u8> {
     let p = Owned::random([40, 37, 6, 5, 3], 5, &[0], 0.003, 0.0, false, 2024);
-    p.encode(EncodeOptions::default()).unwrap().0
+    let options = EncodeOptions {
+        config_digest: STOCHASTIC_DIGEST,
+        ..EncodeOptions::default()
+    };
+    p.encode(options).unwrap().0
 }
 
 /// The policy of [`game_fixture`].
@@ -684,7 +704,7 @@ fn game_policy() -> Owned {
 pub(crate) fn game_fixture() -> Vec<u8> {
     let options = EncodeOptions {
         checkpoint_rows: Some(4),
-        length_k: None,
+        ..EncodeOptions::default()
     };
     game_policy().encode(options).unwrap().0
 }
@@ -694,6 +714,11 @@ fn fixtures_round_trip() {
     let p = Owned::random([40, 37, 6, 5, 3], 5, &[0], 0.003, 0.0, false, 2024);
     check_round_trip(&p, &stochastic_fixture());
     check_round_trip(&game_policy(), &game_fixture());
+    let digest = |b: &[u8]| PolicyFile::open(b).unwrap().config_digest();
+    assert_eq!(digest(&tiny_fixture()), TINY_DIGEST);
+    assert_eq!(digest(&stochastic_fixture()), STOCHASTIC_DIGEST);
+    assert_eq!(digest(&game_fixture()), [0; 32]);
+    assert!(!PolicyFile::open(&game_fixture()).unwrap().has_config_digest());
 }
 
 /// The committed fixtures are exactly what the encoder writes today (set

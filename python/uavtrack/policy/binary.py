@@ -68,7 +68,8 @@ def encode(policy: Policy, *, all_stages: bool = False, values: bool = False
             "values": np.ascontiguousarray(policy.values[k]) if values else None,
         })
     data, report = _core.encode_policy(policy.config.axes_si(),
-                                       [float(c) for c in policy.commands], stages)
+                                       [float(c) for c in policy.commands], stages,
+                                       config_digest=policy.config.digest())
     return bytes(data), dict(report)
 
 
@@ -106,7 +107,7 @@ def export_policy(
 
 def open_binary(path: str | os.PathLike[str]) -> _core.PolicyBinary:
     """Opens and validates a policy binary with the no_std reader (magic, version, sizes,
-    checksum)."""
+    every section offset, checksum; not the bodies: see ``PolicyBinary.validate``)."""
     p = Path(path)
     try:
         data = p.read_bytes()
@@ -115,4 +116,9 @@ def open_binary(path: str | os.PathLike[str]) -> _core.PolicyBinary:
     try:
         return _core.PolicyBinary(data)
     except PolicyFormatError as e:
-        raise PolicyFormatError(f"{p}: {e}", e.kind) from None
+        detail = ""
+        if e.kind == "UnsupportedVersion" and len(data) >= 10:
+            found = int.from_bytes(data[8:10], "little")
+            detail = (f"; the file says version {found}: export the policy again with this "
+                      f"uavtrack (`uavtrack export POLICY.npz --format bin`)")
+        raise PolicyFormatError(f"{p}: {e}{detail}", e.kind) from None

@@ -23,8 +23,11 @@ Checks and their tolerances:
   exactly: the game is deterministic) and re-solved by linprog; the largest gain of a pure
   deviation of either player against the stored strategies, and the value difference, must be
   below 1e-4 of the value.
-- ``binary`` (with ``bin``): every grid state of the exported file decodes to the policy's
-  action (γ*: its distribution within the format's quantization bound).
+- ``binary`` (with ``bin``): the exported file validates (every body decodes) and every grid
+  state decodes to the policy's action (γ*: its distribution within the format's quantization
+  bound).
+- ``binary_digest`` (with ``bin``): the config digest the binary carries equals the policy
+  file's (the binary was exported from this configuration).
 """
 
 from __future__ import annotations
@@ -34,13 +37,13 @@ from pathlib import Path
 from uavtrack import _core
 from uavtrack._utils.checks import check_seed
 from uavtrack.policy import FORMAT_VERSION, Policy, read_policy
-from uavtrack.verify.binary import check_binary
+from uavtrack.verify.binary import check_binary, check_binary_digest
 from uavtrack.verify.game import _check_game
 from uavtrack.verify.report import Check, VerifyReport
 from uavtrack.verify.stochastic import _check_stochastic
 from uavtrack.verify.tables import _check_config, _check_table
 
-__all__ = ["Check", "VerifyReport", "check_binary", "verify"]
+__all__ = ["Check", "VerifyReport", "check_binary", "check_binary_digest", "verify"]
 
 
 def verify(
@@ -72,4 +75,5 @@ def verify(
             checks += _check_stochastic(pol, states, seed, z, resolve_samples)
     if bin is not None:
         checks.append(check_binary(pol, bin))
+        checks.append(check_binary_digest(pol, bin, meta.get("config_digest")))
     return VerifyReport(source, pol.config.model, checks)
