@@ -127,3 +127,23 @@ impl BitReader<'_> {
         Ok(Some(if negative { -(z as i32) } else { z as i32 }))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::BitReader;
+    use crate::Error;
+
+    /// FORMAT.md, "Codes": an Exp-Golomb code has at most 24 zero bits; a 25th is invalid.
+    #[test]
+    fn exp_golomb_allows_24_zero_bits_and_not_25() {
+        // 24 zero bits, the one bit (bit 24), then a 24-bit field of zeros.
+        let ok = [0u8, 0, 0, 0x01, 0, 0, 0, 0];
+        assert_eq!(BitReader::new(&ok, 0).exp_golomb(0), Ok((1 << 24) - 1));
+        let mut rd = BitReader::new(&ok, 0);
+        assert_eq!(rd.exp_golomb(0).map(|_| rd.pos()), Ok(49));
+        // 25 zero bits, with bits enough after them: Corrupt, not a read past the end.
+        let bad = [0u8, 0, 0, 0x02, 0xff, 0xff, 0xff, 0xff];
+        assert_eq!(BitReader::new(&bad, 0).exp_golomb(0), Err(Error::Corrupt));
+        assert_eq!(BitReader::new(&bad, 0).exp_golomb(4), Err(Error::Corrupt));
+    }
+}
