@@ -1,5 +1,5 @@
 """The reader's C interface (crate ``uavtrack-policy-c``): the static library is built, the C
-example ``embedded_export/c/examples/query.c`` is compiled against it with the system ``cc``,
+example ``embedded_export/examples/c/query.c`` is compiled against it with the system ``cc``,
 and its answers on the committed fixtures are compared with the Rust reader's (through
 ``uavtrack._core.PolicyBinary``); damaged files give the stated error codes and messages."""
 
@@ -19,6 +19,7 @@ from uavtrack import _core
 
 ROOT = Path(__file__).resolve().parents[1]
 CRATE = ROOT / "embedded_export" / "c"
+EXAMPLE = ROOT / "embedded_export" / "examples" / "c" / "query.c"
 FIXTURES = sorted((ROOT / "embedded_export" / "tests" / "fixtures").glob("*.bin"))
 MIXED = 255
 
@@ -26,12 +27,18 @@ pytestmark = pytest.mark.skipif(shutil.which("cc") is None or shutil.which("carg
                                 reason="needs the system C compiler `cc` and `cargo`")
 
 
-@pytest.fixture(scope="module")
-def query(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The compiled C example."""
+STUB = ROOT / "tests" / "data" / "c" / "rust_eh_personality.c"
+BUILDS = ("std", "no_std")
+"""The library as the host's release build links it (std for the unwinding panic runtime), and
+the pure no_std build (profile ``embedded``, panic = "abort") that a flight computer links."""
+
+
+def build_library(kind: str) -> Path:
+    """The static library of `kind` (cargo's JSON output names it)."""
     env = dict(os.environ)
     env.setdefault("PYO3_PYTHON", str(ROOT / ".venv" / "bin" / "python"))
-    out = subprocess.run(["cargo", "build", "-p", "uavtrack-policy-c", "--release",
+    profile = ["--release"] if kind == "std" else ["--profile", "embedded"]
+    out = subprocess.run(["cargo", "build", "-p", "uavtrack-policy-c", *profile,
                           "--message-format=json-render-diagnostics"], cwd=ROOT, env=env,
                          check=True, capture_output=True, text=True).stdout
     libs = [f for line in out.splitlines() if line.startswith("{")
@@ -39,11 +46,24 @@ def query(tmp_path_factory: pytest.TempPathFactory) -> Path:
             and m["target"]["name"] == "uavtrack_policy_c"
             for f in m["filenames"] if f.endswith(".a")]
     assert libs, "cargo built no static library"
-    exe = tmp_path_factory.mktemp("c_abi") / "query"
+    return Path(libs[0])
+
+
+def compile_example(lib: Path, kind: str, exe: Path) -> Path:
+    """query.c linked against `lib`; the no_std build gets the host-only personality shim."""
+    extra = [str(STUB)] if kind == "no_std" else ["-lpthread", "-ldl", "-lm"]
     subprocess.run(["cc", "-O2", "-Wall", "-Wextra", "-Werror", "-I", str(CRATE / "include"),
-                    str(CRATE / "examples" / "query.c"), libs[0], "-o", str(exe),
-                    "-lpthread", "-ldl", "-lm"], check=True)
+                    str(EXAMPLE), *extra, str(lib), "-Wl,--gc-sections", "-o", str(exe)],
+                   check=True)
     return exe
+
+
+@pytest.fixture(scope="module", params=BUILDS)
+def query(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The compiled C example, against each build of the library."""
+    kind = request.param
+    return compile_example(build_library(kind), kind,
+                           tmp_path_factory.mktemp(f"c_abi_{kind}") / "query")
 
 
 def run(exe: Path, path: Path, queries: list[str]) -> list[str]:
@@ -68,9 +88,10 @@ def test_c_example_agrees_with_the_rust_reader(query: Path, path: Path) -> None:
                             rng.uniform(-7, 14, 300), rng.uniform(-0.7, 0.7, 300),
                             rng.uniform(-2, 25, 300)]).astype(np.float32).astype(np.float64)
     for slot in range(len(b.stages)):
-        queries = ["v"] + [f"f {slot} {i}" for i in flat]
+        queries = ["d", "v"] + [f"f {slot} {i}" for i in flat]
         queries += [f"z {slot} " + " ".join(f32(x) for x in z) for z in zeta]
         lines = run(query, path, queries)
+        assert lines.pop(2) == f"ok {b.config_digest or '0' * 64}"
         assert lines[0] == "open 0 success"
         info = lines[1].split()
         assert info[:4] == ["info", str(n), str(len(b.stages)), str(nc)]
@@ -152,3 +173,43 @@ def test_c_lookup_cost(query: Path, capsys: pytest.CaptureFixture[str]) -> None:
     with capsys.disabled():
         print(f"\n[c_abi] {p.name}: {float(per):.0f} ns per lookup (incl. clock), "
               f"max {float(worst) / 1e3:.1f} µs")
+
+
+def _imports(exe: Path) -> set[str]:
+    out = subprocess.run(["nm", "-D", "--undefined-only", str(exe)], check=True,
+                         capture_output=True, text=True).stdout
+    return {line.split()[-1].split("@")[0] for line in out.splitlines() if line.strip()}
+
+
+@pytest.mark.skipif(shutil.which("nm") is None or shutil.which("ar") is None,
+                    reason="needs binutils `nm` and `ar`")
+def test_no_std_library_needs_neither_std_nor_an_allocator(tmp_path: Path) -> None:
+    """The embedded build contains only core, compiler_builtins and the two crates (no std,
+    alloc, unwinder or libc crate), and a C program linked with it imports from the C library
+    nothing but what the program itself calls and the mem* functions that core's code uses:
+    no allocator, threads, unwinding, TLS or I/O of Rust's. The std build fails both checks
+    (so the checks can fail)."""
+    members = {}
+    for kind in BUILDS:
+        names = subprocess.run(["ar", "t", str(build_library(kind))], check=True,
+                               capture_output=True, text=True).stdout.split()
+        members[kind] = {n.split("-")[0] for n in names if "-" in n}
+    forbidden = {"std", "alloc", "panic_unwind", "unwind", "libc", "hashbrown", "std_detect"}
+    assert not members["no_std"] & forbidden, members["no_std"]
+    assert {"core", "uavtrack_policy", "uavtrack_policy_c"} <= members["no_std"]
+    assert {"std", "alloc", "panic_unwind"} <= members["std"]
+
+    # What query.c itself needs from libc: the undefined symbols of its object file.
+    obj = tmp_path / "query.o"
+    subprocess.run(["cc", "-O2", "-c", "-I", str(CRATE / "include"), str(EXAMPLE), "-o",
+                    str(obj)], check=True)
+    own = subprocess.run(["nm", "--undefined-only", str(obj)], check=True,
+                         capture_output=True, text=True).stdout.split()
+    own_libc = {s for s in own if s != "U" and not s.startswith("uavtrack_policy_")}
+    allowed = own_libc | {"memcpy", "memmove", "memset", "memcmp", "bcmp",
+                          "__libc_start_main", "__cxa_finalize", "__gmon_start__",
+                          "_ITM_deregisterTMCloneTable", "_ITM_registerTMCloneTable"}
+    no_std = _imports(compile_example(build_library("no_std"), "no_std", tmp_path / "q_nostd"))
+    assert no_std <= allowed, sorted(no_std - allowed)
+    std = _imports(compile_example(build_library("std"), "std", tmp_path / "q_std"))
+    assert std - allowed, "the std build imports nothing more: the check proves nothing"

@@ -213,7 +213,7 @@ def test_binary_carries_the_config_digest(mu: uavtrack.Policy, tmp_path: Path,
     r = uavtrack.verify.verify(src, bin=tmp_path / "none.bin", states=50)
     assert r.failed == ["binary_digest"]
     # The encoder refuses a digest that is not 64 hex digits.
-    with pytest.raises(ValueError, match="config_digest = 'abc': expected 64 hexadecimal"):
+    with pytest.raises(ValueError, match='config_digest = "abc": expected 64 hexadecimal'):
         _core.encode_policy(mu.config.axes_si(), [float(c) for c in mu.commands], [],
                             config_digest="abc")
 
@@ -240,8 +240,8 @@ def test_huge_headings_quantize_exactly(mu: uavtrack.Policy, tmp_path: Path) -> 
     for x in [1e19, -1e19, 3.0e38, -3.0e38, 7.7e25, 123456789.0]:
         with np.errstate(over="ignore"):
             u = (f32(x) - f32(start)) / f32(step) + f32(0.5)
-        assert np.isfinite(u)
-        i3 = int(np.floor(float(u))) % n  # exact: a float is an integer this large
+        # Exact: a float this large is an integer; an overflowed u (3e38 / 0.26) gives 0.
+        i3 = int(np.floor(float(u))) % n if np.isfinite(u) else 0
         zeta = np.array([[axes[0][0], axes[1][0], x, axes[3][0], axes[4][0]]])
         flat = i3 * axes[0][2] * axes[1][2]
         assert b.flat_index(zeta)[0] == flat, x

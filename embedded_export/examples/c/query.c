@@ -8,13 +8,14 @@
  *   z SLOT Z1 Z2 Z3 Z4 Z5    lookup at zeta  -> "ok CMD FLAT" | "err ..."
  *   b SLOT COUNT             time COUNT lookups at pseudo-random flat indices
  *                                            -> "ok NS_PER_LOOKUP MAX_NS"
+ *   d                        config digest   -> "ok HEX" (64 hex digits; all zeros: none)
  *
  * The first line is "open CODE MESSAGE"; after a successful open the second is
  * "info N_STATES N_STAGES N_COMMANDS C0 ... (rad)".
  *
  * Build (from the repository root):
  *   cargo build -p uavtrack-policy-c --release
- *   cc -O2 -I embedded_export/c/include embedded_export/c/examples/query.c \
+ *   cc -O2 -I embedded_export/c/include embedded_export/examples/c/query.c \
  *      target/release/libuavtrack_policy_c.a -o query      (add -lpthread -ldl -lm if needed)
  *   ./query embedded_export/tests/fixtures/stochastic.bin <<< "f 0 123"
  */
@@ -86,7 +87,17 @@ int main(int argc, char **argv) {
     while (fgets(line, sizeof line, stdin)) {
         unsigned slot = 0, flat = 0, count = 0;
         float z[5];
-        if (line[0] == 'v') {
+        if (line[0] == 'd') {
+            uint8_t digest[UAVTRACK_POLICY_DIGEST_SIZE];
+            rc = uavtrack_policy_config_digest(&policy, digest);
+            if (rc) {
+                print_err(rc);
+                continue;
+            }
+            printf("ok ");
+            for (int i = 0; i < UAVTRACK_POLICY_DIGEST_SIZE; i++) printf("%02x", digest[i]);
+            printf("\n");
+        } else if (line[0] == 'v') {
             rc = uavtrack_policy_validate(&policy);
             if (rc) print_err(rc);
             else printf("ok\n");
