@@ -119,7 +119,10 @@ impl PolicyBinary {
         let f = self.file()?;
         Ok(zeta
             .iter()
-            .map(|z| f.quantize(z.map(|x| x as f32)).and_then(|i| f.flat_index(i)))
+            .map(|z| {
+                f.quantize(z.map(|x| x as f32))
+                    .and_then(|i| f.flat_index(i))
+            })
             .collect::<std::result::Result<_, _>>()?)
     }
 

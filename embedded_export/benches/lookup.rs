@@ -8,6 +8,14 @@
 //! the crate's encoder (`uavtrack_policy::encode`, feature `alloc`), checks lookups against the
 //! table, then prints the file size, the bits per state and the lookup times.
 //!
+//! It also prints the time of `validate()` on that file (one decode of every row: what flight
+//! code pays once at boot), and the **worst-case lookup time the format's limits allow**: a
+//! lookup decodes at most R rows of at most n1 runs with R ≤ ⌊65535 / (9·n1 + 2)⌋, so the bench
+//! encodes, for several n1 at their largest R, blocks whose every row has n1 runs (and, second
+//! pattern, rows alternating between n1 runs and 32), and times the lookup of the last column
+//! of the last row of a segment (the most decoding there is), best of 20 so that interrupts
+//! do not count. The largest work is R·n1 = 7281 runs (n1 = 2427, R = 3).
+//!
 //! `-- FILE.bin` benchmarks an existing policy file instead (no correctness check);
 //! `UAVTRACK_BENCH_R=32` picks another checkpoint spacing for the synthetic table.
 
@@ -15,6 +23,7 @@ use std::hint::black_box;
 use std::time::Instant;
 
 use uavtrack_policy::encode::{encode_with_report, EncodeInput, EncodeOptions, EncodeStage};
+use uavtrack_policy::format::{max_checkpoint_rows, MAX_LOOKUP_RUNS};
 use uavtrack_policy::{Action, Axis, PolicyFile};
 
 /// SplitMix64.
@@ -162,7 +171,7 @@ fn main() {
                 stages: &stages,
                 options: EncodeOptions {
                     checkpoint_rows: Some(r),
-                    length_k: None,
+                    ..EncodeOptions::default()
                 },
             };
             let t0 = Instant::now();
@@ -203,6 +212,19 @@ fn main() {
         bytes.len() as f64 * 8.0 / n as f64,
         n as f64 / bytes.len() as f64,
         open_time
+    );
+
+    let validate_time = (0..3)
+        .map(|_| {
+            let t = Instant::now();
+            f.validate().expect("validate");
+            t.elapsed()
+        })
+        .min()
+        .unwrap_or_default();
+    println!(
+        "validate (every row of every block decoded once, as at boot): {validate_time:.2?} \
+         (best of 3)"
     );
 
     let mut rng = Mix(7);
@@ -320,5 +342,107 @@ fn main() {
         percentile(&seg_times, 0.99),
         worst.0,
         worst.1
+    );
+    worst_case_allowed();
+}
+
+/// A file whose lookups do the most work the limits allow for rows of `n1`: R at its bound,
+/// one block of R rows (+1) per ζ3 index, every row of `pattern` (0: n1 runs in every row;
+/// 1: rows alternating between n1 runs and 32). Returns the file and R.
+fn worst_file(n1: u32, pattern: u32) -> (Vec<u8>, u32) {
+    let r = max_checkpoint_rows(n1);
+    let n2 = r + 1;
+    let n3 = 4u32;
+    let nc = 15usize;
+    let mut rng = Mix(99 + n1 as u64);
+    let mut table = Vec::with_capacity((n1 * n2 * n3) as usize);
+    for _ in 0..n3 {
+        for row in 0..n2 {
+            let runs = if pattern == 1 && row % 2 == 1 {
+                32.min(n1)
+            } else {
+                n1
+            };
+            let mut s = rng.below(nc as u64) as u8;
+            for col in 0..n1 {
+                if col % n1.div_ceil(runs) == 0 && col > 0 {
+                    // A different symbol, far from the last (longer delta codes).
+                    s = ((s as u64 + 1 + rng.below(nc as u64 - 1)) % nc as u64) as u8;
+                }
+                table.push(s);
+            }
+        }
+    }
+    let stages = [EncodeStage {
+        stage: 0,
+        actions: &table,
+        mixed_states: &[],
+        mixed_probs: &[],
+        values: None,
+    }];
+    let commands: Vec<f64> = (0..nc).map(|c| c as f64 * 0.05 - 0.35).collect();
+    let counts = [n1, n2, n3, 1, 1];
+    let input = EncodeInput {
+        axes: std::array::from_fn(|d| Axis {
+            count: counts[d],
+            start: 0.0,
+            step: 1.0,
+            periodic: d == 2,
+        }),
+        commands: &commands,
+        stages: &stages,
+        options: EncodeOptions {
+            checkpoint_rows: Some(r),
+            ..EncodeOptions::default()
+        },
+    };
+    let (bytes, _) = encode_with_report(&input).expect("encode worst case");
+    (bytes, r)
+}
+
+/// Prints the slowest lookup of the files of [`worst_file`] (FORMAT.md, "Limits").
+fn worst_case_allowed() {
+    let mut overall = (0u64, 0u32, 0u32, 0u32, 0usize);
+    println!(
+        "worst case the limits allow (R = max for n1, rows of n1 runs; last column of a \
+         segment's last row; best of 20, ns):"
+    );
+    for n1 in [1u32, 16, 127, 809, 2427, 4096] {
+        for pattern in [0u32, 1] {
+            let (bytes, r) = worst_file(n1, pattern);
+            let f = PolicyFile::open(&bytes).expect("open worst case");
+            f.validate().expect("validate worst case");
+            let n2 = f.counts()[1];
+            let mut slowest = 0u64;
+            for b in 0..f.counts()[2] {
+                let flat = (b * n2 + (r - 1)) * n1 + (n1 - 1);
+                let best = (0..20)
+                    .map(|_| {
+                        let t = Instant::now();
+                        black_box(f.lookup_flat(0, black_box(flat)).ok());
+                        t.elapsed().as_nanos() as u64
+                    })
+                    .min()
+                    .unwrap_or(0);
+                slowest = slowest.max(best);
+            }
+            println!(
+                "  n1 = {n1:4}, R = {r:3}, R·n1 = {:4} runs, pattern {pattern}: {slowest} ns \
+                 ({} bytes)",
+                r * n1,
+                bytes.len()
+            );
+            if slowest > overall.0 {
+                overall = (slowest, n1, r, pattern, bytes.len());
+            }
+        }
+    }
+    println!(
+        "worst-case lookup the limits allow: {:.1} µs (n1 = {}, R = {}, pattern {}; the bound \
+         R·n1 ≤ {MAX_LOOKUP_RUNS} runs)",
+        overall.0 as f64 / 1e3,
+        overall.1,
+        overall.2,
+        overall.3
     );
 }

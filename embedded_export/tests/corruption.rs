@@ -208,7 +208,12 @@ fn absurd_dimensions() {
     field(header::N_COMMANDS, 1, 0, &[Error::BadCommands]);
     field(header::N_COMMANDS, 1, 16, &[Error::BadCommands]);
     field(format::COMMANDS_AT, 4, 0x7FC0_0000, &[Error::BadCommands]);
-    field(header::CHECKPOINT_ROWS, 1, 0, &[Error::BadCheckpointSpacing]);
+    field(
+        header::CHECKPOINT_ROWS,
+        1,
+        0,
+        &[Error::BadCheckpointSpacing],
+    );
     field(header::LENGTH_K, 1, 5, &[Error::BadLengthCode]);
     field(header::LENGTH_K, 1, 255, &[Error::BadLengthCode]);
     field(header::N_STAGES, 2, 0, &[Error::BadStageTable]);

@@ -41,7 +41,13 @@ fn sigma_one() -> Vec<u8> {
         values: None,
     }];
     encode(&EncodeInput {
-        axes: [plain_axis(5), plain_axis(1), plain_axis(1), plain_axis(1), plain_axis(1)],
+        axes: [
+            plain_axis(5),
+            plain_axis(1),
+            plain_axis(1),
+            plain_axis(1),
+            plain_axis(1),
+        ],
         commands: &[0.0],
         stages: &stages,
         options: EncodeOptions {
@@ -89,7 +95,11 @@ fn segment_lengths_must_be_the_rows_bits_and_padding_zero() {
         let mut v = TINY.to_vec();
         v[0xd0] = len;
         fix_crc(&mut v);
-        assert_eq!(open(&v).validate(), Err(Error::BadCheckpoints), "length {len}");
+        assert_eq!(
+            open(&v).validate(),
+            Err(Error::BadCheckpoints),
+            "length {len}"
+        );
     }
     // A padding bit of block 0 (bits 17–23) set: every lookup answers, validate refuses.
     let mut v = TINY.to_vec();
@@ -124,7 +134,7 @@ fn tiny_with_mixed_entry(extra: u32) -> Vec<u8> {
     for (_, p) in &entries {
         p.iter().for_each(|u| v.extend(u.to_le_bytes()));
     }
-    while v.len() % 4 != 0 {
+    while !v.len().is_multiple_of(4) {
         v.push(0);
     }
     let values_at = v.len();
@@ -144,7 +154,10 @@ fn mixed_entries_are_exactly_the_mixed_states_and_one_hot_rows_are_valid() {
     for extra in [20, 30, 0, 35] {
         let v = tiny_with_mixed_entry(extra);
         let f = open(&v);
-        assert!((0..36).all(|s| f.lookup_flat(0, s).is_ok()), "entry {extra}");
+        assert!(
+            (0..36).all(|s| f.lookup_flat(0, s).is_ok()),
+            "entry {extra}"
+        );
         assert_eq!(f.validate(), Err(Error::BadMixedTable), "entry {extra}");
     }
     // A mixed state without an entry.

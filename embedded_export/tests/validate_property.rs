@@ -123,12 +123,15 @@ fn axis_of(count: u32, start: f64, step: f64, periodic: bool) -> Axis {
     }
 }
 
+/// (n1, n2, n3, |C|, mixed, R, κ, noise) of a generated file.
+type Shape = (u32, u32, u32, usize, bool, Option<u32>, Option<u32>, f64);
+
 /// Files of other shapes than the fixtures, written by the encoder.
 fn generated() -> Vec<(String, Vec<u8>)> {
     let mut out = Vec::new();
     let mut rng = Mix(77);
     // (n1, n2, n3, |C|, mixed, R, κ, noise)
-    let shapes: [(u32, u32, u32, usize, bool, Option<u32>, Option<u32>, f64); 7] = [
+    let shapes: [Shape; 7] = [
         (5, 4, 2, 1, false, Some(2), Some(0), 0.0), // Σ = 1: every row one run
         (9, 7, 2, 2, false, Some(3), Some(1), 0.3), // Σ = 2: TB(1) reads nothing
         (70, 5, 2, 3, false, Some(2), Some(0), 0.9), // rows of more than 32 runs
@@ -300,8 +303,16 @@ fn validated_files_answer_every_state() {
         let b = |v: u64| v;
         let header_fields: [(usize, usize, &[u64]); 9] = [
             (header::FLAGS, 4, &[0, 1, 2, 3, 4, u32::MAX as u64]),
-            (header::FILE_SIZE, 4, &[0, 232, 233, len as u64 - 1, len as u64 + 1]),
-            (header::N_STATES, 4, &[0, 1, f.n_states() as u64 + 1, u32::MAX as u64]),
+            (
+                header::FILE_SIZE,
+                4,
+                &[0, 232, 233, len as u64 - 1, len as u64 + 1],
+            ),
+            (
+                header::N_STATES,
+                4,
+                &[0, 1, f.n_states() as u64 + 1, u32::MAX as u64],
+            ),
             (header::N_COMMANDS, 1, &[0, 1, 2, 14, 15, 16, 255]),
             (header::CHECKPOINT_ROWS, 1, &[0, 1, 2, 3, 57, 254, 255]),
             (header::LENGTH_K, 1, &[0, 1, 2, 3, 4, 5, 255]),

@@ -176,7 +176,10 @@ impl PyPolicyBinary {
             return Ok(None);
         }
         Ok(Some(
-            f.config_digest().iter().map(|b| format!("{b:02x}")).collect(),
+            f.config_digest()
+                .iter()
+                .map(|b| format!("{b:02x}"))
+                .collect(),
         ))
     }
 

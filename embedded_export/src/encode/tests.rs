@@ -718,7 +718,9 @@ fn fixtures_round_trip() {
     assert_eq!(digest(&tiny_fixture()), TINY_DIGEST);
     assert_eq!(digest(&stochastic_fixture()), STOCHASTIC_DIGEST);
     assert_eq!(digest(&game_fixture()), [0; 32]);
-    assert!(!PolicyFile::open(&game_fixture()).unwrap().has_config_digest());
+    assert!(!PolicyFile::open(&game_fixture())
+        .unwrap()
+        .has_config_digest());
 }
 
 /// The committed fixtures are exactly what the encoder writes today (set
