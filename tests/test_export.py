@@ -242,6 +242,8 @@ def test_huge_headings_quantize_exactly(mu: uavtrack.Policy, tmp_path: Path) -> 
             u = (f32(x) - f32(start)) / f32(step) + f32(0.5)
         # Exact: a float this large is an integer; an overflowed u (3e38 / 0.26) gives 0.
         i3 = int(np.floor(float(u))) % n if np.isfinite(u) else 0
+        if x == 1e19:
+            assert (n, i3) == (12, 8)  # FORMAT.md's example (i64 saturation gave 7)
         zeta = np.array([[axes[0][0], axes[1][0], x, axes[3][0], axes[4][0]]])
         flat = i3 * axes[0][2] * axes[1][2]
         assert b.flat_index(zeta)[0] == flat, x

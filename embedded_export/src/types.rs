@@ -291,16 +291,19 @@ mod tests {
 
     #[test]
     fn periodic_floor_is_exact_for_every_finite_value() {
-        // Today's bug in another form: saturating to i64 gave i3 = 7 at ζ3 = 1e19 on a
-        // 24-point 15° heading axis; the exact floor gives 8.
+        // The quick policy's heading axis (12 points of 30°): saturating ⌊u⌋ to i64 gave
+        // i3 = 7 at ζ3 = 1e19; the exact floor gives 8 (FORMAT.md's example).
         let h = Quantizer {
-            count: 24,
+            count: 12,
             start: 0.0,
-            step: (15f64.to_radians()) as f32,
+            step: (30f64.to_radians()) as f32,
             periodic: true,
         };
         let y = (1e19f32 - 0.0) / h.step + 0.5;
-        assert_eq!(h.quantize(1e19), Ok(exact_floor_mod(y, 24)));
+        assert_eq!(y, 19_098_591_741_259_808_768.0);
+        assert_eq!(h.quantize(1e19), Ok(8));
+        assert_eq!(exact_floor_mod(y, 12), 8);
+        assert_eq!(i64::MAX.rem_euclid(12), 7);
         let mut x = 1u32;
         for n in [1u32, 2, 3, 7, 24, 127, 65_536, 1_000_003, u32::MAX] {
             let mut bits = 0x3f80_0000u32; // 1.0
