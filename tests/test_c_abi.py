@@ -128,6 +128,15 @@ def test_damaged_files_give_the_stated_codes(query: Path, tmp_path: Path) -> Non
         "truncated": (data[: len(data) // 2], "open 1 file truncated"),
         "bad_crc": (data[:-1] + bytes([data[-1] ^ 0xFF]), "open 6 checksum mismatch"),
         "bad_magic": (b"X" + data[1:], "open 2 not a uavtrack policy file (bad magic)"),
+        # stochastic.bin has n1 = 40: R <= floor(65535 / 362) = 181.
+        "r_beyond_bound": (with_crc(data[:25] + bytes([182]) + data[26:]),
+                           "open 23 checkpoint spacing R outside 1 ... floor(65535 / (9*n1 + 2))"
+                           " (max 255)"),
+        "length_code": (with_crc(data[:26] + bytes([5]) + data[27:]),
+                        "open 22 Exp-Golomb order k of the run lengths above 4"),
+        "version_1": ((ROOT / "embedded_export" / "tests" / "fixtures" / "v1" / "tiny.bin")
+                      .read_bytes(),
+                      "open 3 unsupported format version (this reader reads version 2)"),
     }
     for name, (bad, want) in cases.items():
         p = tmp_path / f"{name}.bin"
