@@ -605,6 +605,17 @@ def test_binary_refuses_a_config_it_was_not_solved_with(mu: uavtrack.Policy,
         sim.BinaryPolicyController(data[:-3], QUICK)
     with pytest.raises(PolicyFileError, match="cannot read policy binary"):
         sim.BinaryPolicyController("/nonexistent/mu.bin", QUICK)
+    # A binary that opens but does not validate (the MIXED flag set on a stochastic one, CRC
+    # recomputed) is refused when the controller is made, as flight code validates at boot.
+    import zlib
+
+    bad = bytearray(data)
+    bad[12] |= 1
+    bad[-4:] = (zlib.crc32(bytes(bad[:-4])) & 0xFFFFFFFF).to_bytes(4, "little")
+    _core_binary(bytes(bad))  # opens
+    with pytest.raises(PolicyFormatError, match="binary bytes: policy binary") as e:
+        sim.BinaryPolicyController(bytes(bad), QUICK)
+    assert e.value.kind in ("Corrupt", "MixedMissing", "BadCheckpoints", "BadMixedTable")
 
 
 def test_rich_policies_t1_seven_commands(rich: uavtrack.Policy, rich_game: uavtrack.Policy

@@ -41,6 +41,7 @@ from uavtrack._utils.angles import wrap_angle
 from uavtrack._utils.fields import check_arg, choice, number
 from uavtrack._utils.sampling import pick_from_cdf
 from uavtrack.config import Config
+from uavtrack.exceptions import PolicyFormatError
 from uavtrack.policy import Policy
 from uavtrack.policy.binary import open_binary
 from uavtrack.sim._checks import SECONDS
@@ -265,8 +266,13 @@ class BinaryPolicyController(_Planned):
 
 
 def _check_binary(b: _core.PolicyBinary, config: Config, game: bool, source: str) -> None:
-    """The binary ``b`` against the grid, roll set and model of ``config``."""
+    """The binary ``b`` against the grid, roll set and model of ``config``, after it validates
+    (every body decoded once, as flight code does at boot: then no lookup can fail)."""
     what = f"binary {source}"
+    try:
+        b.validate()
+    except PolicyFormatError as e:
+        raise PolicyFormatError(f"{what}: {e}", e.kind) from None
     if b.n_states != config.n_states:
         shape = " × ".join(str(a.count) for a in config.axes())
         raise ValueError(f"{what}: {b.n_states:,} states; the config {config.name} has "
