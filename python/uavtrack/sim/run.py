@@ -39,6 +39,7 @@ from uavtrack.sim.gimbal import Gimbal
 from uavtrack.sim.streams import run_streams
 from uavtrack.sim.targets.base import Observation, TargetModel
 from uavtrack.sim.trajectory import Trajectory
+from uavtrack.sim.jsbsim import JSBSimAircraft, JSBSimTruth, attitude_cost, attitude_line_of_sight
 from uavtrack.sim.truth import DEFAULT_DT, TruthModel, _Aircraft
 
 __all__ = ["DEFAULT_LOG_DT", "Scenario", "check_decision_period", "simulate", "simulate_batch",
@@ -57,7 +58,9 @@ class Scenario:
     ``duration`` (s, warm-up included) and ``warmup`` (s, left out of the metrics); ``wind``
     (w1, w2) m/s, the steady wind (the direction it blows to); the controller's wind estimate is
     ``wind + wind_error`` plus, per run, independent N(0, ``wind_error_std``²) errors per axis;
-    ``observation``: what the controller sees of the target; ``truth``: the aircraft;
+    ``observation``: what the controller sees of the target; ``truth``: the aircraft (the
+    kinematic :class:`~uavtrack.sim.truth.TruthModel` or JSBSim's
+    :class:`~uavtrack.sim.jsbsim.JSBSimTruth`);
     ``dt`` and ``log_dt``: integration and sampling steps (s); the UAV starts level at a distance
     uniform on ``initial_range`` (m) from the target, at a uniform bearing and heading.
     ``config`` supplies the airspeed, gravity, altitude, cost, camera and roll set C (default:
@@ -72,7 +75,7 @@ class Scenario:
     wind_error: tuple[float, float] = field(default=(0.0, 0.0), metadata=WIND.meta)
     wind_error_std: float = field(default=0.0, metadata=number(ge=0, unit="m/s").meta)
     observation: Observation = field(default_factory=Observation)
-    truth: TruthModel = field(default_factory=TruthModel)
+    truth: TruthModel | JSBSimTruth = field(default_factory=TruthModel)
     dt: float = field(default=DEFAULT_DT, metadata=SECONDS.meta)
     log_dt: float = field(default=DEFAULT_LOG_DT, metadata=SECONDS.meta)
     initial_range: tuple[float, float] = field(default=(80.0, 200.0),
@@ -88,8 +91,9 @@ class Scenario:
         whole_steps(self.duration, self.log_dt, "duration")
         if not isinstance(self.observation, Observation):
             raise ValueError("observation: expected a uavtrack.sim.targets.Observation")
-        if not isinstance(self.truth, TruthModel):
-            raise ValueError("truth: expected a uavtrack.sim.TruthModel")
+        if not isinstance(self.truth, TruthModel | JSBSimTruth):
+            raise ValueError("truth: expected a uavtrack.sim.TruthModel or a "
+                             "uavtrack.sim.JSBSimTruth")
 
     def with_(self, **changes: Any) -> Scenario:
         """A copy with some fields changed."""
@@ -132,11 +136,14 @@ def simulate_batch(
     runs: Sequence[int] | int = 1,
     winds: ArrayLike | None = None,
     progress: Callable[[float], None] | None = None,
+    parallel: bool = True,
 ) -> list[Trajectory]:
     """Simulates the runs ``runs`` (indices, or a count: 0 … n − 1) of ``seed`` together,
     vectorized across runs. ``winds`` (len(runs), 2), m/s, gives each run its own steady wind
     in place of the scenario's (the estimate errors apply to each). ``progress(fraction)`` is
-    called as simulated time passes."""
+    called as simulated time passes. With the JSBSim truth model the runs are spread over
+    its ``workers`` processes (unless ``parallel`` is False); a run's result does not depend
+    on how the runs are split."""
     ctrl = as_controller(controller)
     if not isinstance(target, TargetModel):
         raise ValueError(f"target: {type(target).__name__}; expected a uavtrack.sim.targets "
@@ -169,13 +176,23 @@ def simulate_batch(
         bearing = rng.uniform(0.0, 2 * math.pi)
         start[k] = (tgt0[k, 0] + rng_r * math.cos(bearing),
                     tgt0[k, 1] + rng_r * math.sin(bearing), rng.uniform(0.0, 2 * math.pi), 0.0)
-    ac = _Aircraft(tr, cfg, sc.dt, start, [s["truth"] for s in streams])
     if winds is None:
         wind = np.tile(np.asarray(sc.wind), (n_runs, 1))
     else:
         wind = np.array(winds, dtype=np.float64)
         if wind.shape != (n_runs, 2) or not np.all(np.isfinite(wind)):
             raise ValueError(f"winds: shape {wind.shape}; expected finite ({n_runs}, 2) m/s")
+    if isinstance(tr, JSBSimTruth):
+        workers = tr.n_workers(n_runs) if parallel else 1
+        if workers > 1:
+            from uavtrack.sim._parallel import simulate_parallel
+
+            return simulate_parallel(ctrl, target, scenario=sc, seed=seed, runs=run_ids,
+                                     winds=wind, workers=workers, progress=progress)
+        ac: _Aircraft | JSBSimAircraft = JSBSimAircraft(tr, cfg, sc.dt, start,
+                                                         [s["truth"] for s in streams], wind)
+    else:
+        ac = _Aircraft(tr, cfg, sc.dt, start, [s["truth"] for s in streams])
     est = wind + np.asarray(sc.wind_error)
     if sc.wind_error_std > 0:
         est = est + np.stack([s["wind"].normal(0.0, sc.wind_error_std, 2) for s in streams])
@@ -188,8 +205,12 @@ def simulate_batch(
     gust_wind = np.empty((n_runs, n, 2))
     held = np.empty((n_runs, n))
     uav[:, 0], rate[:, 0] = ac.state(), ac.p
-    speed[:, 0] = cfg.uav.airspeed + ac.ou[:, 1]
-    gust_wind[:, 0] = wind + ac.ou[:, 2:4]
+    first = ac.first_sample(wind)
+    speed[:, 0], gust_wind[:, 0] = first["airspeed"][:, 0], first["wind"][:, 0]
+    extra = {k: np.empty((n_runs, n, *v.shape[2:])) for k, v in first.items()
+             if k in ("attitude", "altitude")}
+    for k, arr in extra.items():
+        arr[:, 0] = first[k][:, 0]
     last_cmd = np.zeros(n_runs)
     seen: Array | None = None
     for i in range(0, n - 1, chunk):
@@ -214,15 +235,25 @@ def simulate_batch(
         rate[:, i + 1 : i + 1 + m] = got["roll_rate"]
         speed[:, i + 1 : i + 1 + m] = got["airspeed"]
         gust_wind[:, i + 1 : i + 1 + m] = got["wind"]
+        for k, arr in extra.items():
+            arr[:, i + 1 : i + 1 + m] = got[k]
         held[:, i + 1 : i + 1 + m] = last_cmd[:, None]
         if progress is not None:
             progress((i + m) / (n - 1))
     track = batch.track
     if not np.all(np.isfinite(track)):
         raise ValueError(f"target {target.name}: produced non-finite states")
-    zeta = model.relative_state(uav.reshape(-1, 4), track.reshape(-1, 4))
-    az, el, rho = model.line_of_sight(zeta, cfg.uav.altitude)
-    g = model.cost(zeta, cfg)
+    if extra:
+        # JSBSim: the line of sight in the body frame of the aircraft's attitude and height.
+        att = extra["attitude"].reshape(-1, 3)
+        az, el, rho = attitude_line_of_sight(uav.reshape(-1, 4)[:, :2], track.reshape(-1, 4)[:, :2],
+                                             att[:, 0], att[:, 1], uav.reshape(-1, 4)[:, 3],
+                                             extra["altitude"].reshape(-1))
+        g = attitude_cost(az, el, rho, cfg)
+    else:
+        zeta = model.relative_state(uav.reshape(-1, 4), track.reshape(-1, 4))
+        az, el, rho = model.line_of_sight(zeta, cfg.uav.altitude)
+        g = model.cost(zeta, cfg)
     gim = Gimbal.from_config(cfg)
     pan, tilt = gim.pan(az), gim.tilt(el)
     in_for, in_fov = gim.in_field_of_regard(az), gim.in_field_of_view(az, el)
@@ -240,6 +271,9 @@ def simulate_batch(
             seed=int(seed), run=r, warmup=sc.warmup,
             commands_deg=tuple(float(c) for c in cfg.uav.roll_commands_deg),
             decision_period=float(ctrl.period),
+            pitch=extra["attitude"][k, :, 1] if extra else None,
+            sideslip=extra["attitude"][k, :, 2] if extra else None,
+            altitude=extra["altitude"][k] if extra else None,
         ))
     return out
 

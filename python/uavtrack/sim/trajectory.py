@@ -32,6 +32,7 @@ if TYPE_CHECKING:
     import os
 
 __all__ = [
+    "ATTITUDE_CSV_COLUMNS",
     "RUN_CSV_COLUMNS",
     "STOPPED_SPEED",
     "Track",
@@ -58,6 +59,13 @@ RUN_CSV_COLUMNS: tuple[tuple[str, str], ...] = (
 )
 """Columns of a run CSV (:meth:`Trajectory.to_csv`) and their units."""
 
+ATTITUDE_CSV_COLUMNS: tuple[tuple[str, str], ...] = (
+    ("pitch_deg", "deg, body pitch"), ("sideslip_deg", "deg"),
+    ("altitude", "m, height above the target"),
+)
+"""Columns a run CSV adds after :data:`RUN_CSV_COLUMNS` when the run recorded the attitude
+(the JSBSim truth model: :class:`uavtrack.sim.jsbsim.JSBSimTruth`)."""
+
 
 
 
@@ -72,7 +80,9 @@ class Trajectory:
     default: the default preset's, :func:`uavtrack.sim.metrics.default_commands_deg`) and the
     controller's ``decision_period`` (s: a policy's replan period, by default its hold T; a
     baseline's own period; 0 when unknown): the controller decided at t = 0,
-    ``decision_period``, 2·``decision_period``, … (:meth:`decision_times`)."""
+    ``decision_period``, 2·``decision_period``, … (:meth:`decision_times`). Runs of the
+    JSBSim truth model also record the body ``pitch`` and ``sideslip`` (rad) and the
+    ``altitude`` (m above the target); None for the kinematic model."""
 
     t: Array
     uav: Array
@@ -97,6 +107,15 @@ class Trajectory:
     warmup: float = 0.0
     commands_deg: tuple[float, ...] = field(default_factory=default_commands_deg)
     decision_period: float = 0.0
+    pitch: Array | None = None
+    sideslip: Array | None = None
+    altitude: Array | None = None
+
+    @property
+    def csv_columns(self) -> tuple[tuple[str, str], ...]:
+        """The run CSV's columns and units: :data:`RUN_CSV_COLUMNS`, plus
+        :data:`ATTITUDE_CSV_COLUMNS` when the attitude was recorded."""
+        return RUN_CSV_COLUMNS + (ATTITUDE_CSV_COLUMNS if self.pitch is not None else ())
 
     def decision_times(self) -> Array:
         """The times (s) at which the controller decided: every ``decision_period`` from 0
@@ -124,7 +143,7 @@ class Trajectory:
                                commands_deg=self.commands_deg)
 
     def columns(self) -> dict[str, Array]:
-        """The run CSV's columns (:data:`RUN_CSV_COLUMNS`)."""
+        """The run CSV's columns (:attr:`csv_columns`)."""
         return {
             "t": self.t, "uav_x": self.uav[:, 0], "uav_y": self.uav[:, 1],
             "uav_psi": wrap_angle(self.uav[:, 2]), "uav_phi": self.uav[:, 3],
@@ -136,12 +155,14 @@ class Trajectory:
             "pan_deg": np.degrees(self.pan), "tilt_deg": np.degrees(self.tilt),
             "in_for": self.in_for.astype(np.float64), "in_fov": self.in_fov.astype(np.float64),
             "airspeed": self.airspeed, "wind_x": self.wind[:, 0], "wind_y": self.wind[:, 1],
-        }
+        } | ({} if self.pitch is None or self.sideslip is None or self.altitude is None else {
+            "pitch_deg": np.degrees(self.pitch), "sideslip_deg": np.degrees(self.sideslip),
+            "altitude": self.altitude})
 
     def to_csv(self, path: str | os.PathLike[str]) -> Path:
-        """Writes the run as CSV (header :data:`RUN_CSV_COLUMNS`), atomically."""
+        """Writes the run as CSV (header :attr:`csv_columns`), atomically."""
         cols = self.columns()
-        names = [c for c, _ in RUN_CSV_COLUMNS]
+        names = [c for c, _ in self.csv_columns]
         data = np.column_stack([cols[c] for c in names])
         ints = {"in_for", "in_fov"}
         fmts = ["%d" if c in ints else "%.10g" for c in names]

@@ -211,6 +211,12 @@ class _Aircraft:
             x = out[:, b0 + k - 1]
         return out
 
+    def first_sample(self, wind: Array) -> dict[str, Array]:
+        """The current airspeed (N, 1) and wind with gusts (N, 1, 2), as :meth:`advance`
+        gives its samples, in the steady ``wind`` (N, 2)."""
+        return {"airspeed": (self.airspeed + self.ou[:, 1])[:, None],
+                "wind": (wind + self.ou[:, 2:4])[:, None, :]}
+
     def advance(self, steps: int, wind: Array, every: int) -> dict[str, Array]:
         """Integrate ``steps`` steps of ``dt`` in the steady ``wind`` (N, 2); returns the
         states at every ``every``-th step (N, steps // every, ...)."""
