@@ -30,6 +30,7 @@ STATE_COUNTS = {
     "quick-stochastic": 225_000,
     "road-stochastic": 37_935_408,
     "quick-road": 262_500,
+    "j3cub-stochastic": 225_000,
 }
 
 

@@ -31,6 +31,7 @@ LAYERS: dict[str, int] = {
     "uavtrack.sim": 6,
     "uavtrack.evaluate": 7,
     "uavtrack.identify": 7,
+    "uavtrack.identify_roll": 7,
     "uavtrack.plots": 7,
     "uavtrack.report": 8,
     "uavtrack.cli": 9,

@@ -18,6 +18,7 @@ interval, the relative difference and the losses of sight of each (:class:`Paire
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from collections.abc import Sequence
@@ -585,7 +586,7 @@ def _settings(sc: Scenario, direction: float, ctrls: list[Controller],
         "wind_error_std_mps": sc.wind_error_std,
         "observation": {"noise_std_m": ob.noise_std, "velocity": ob.velocity,
                         "window_s": ob.window},
-        "truth": {k: getattr(tr, k) for k in tr.__dataclass_fields__},
+        "truth": {"model": type(tr).__name__} | dataclasses.asdict(tr),
         "dt_s": sc.dt,
         "log_dt_s": sc.log_dt,
         "initial_range_m": list(sc.initial_range),

@@ -1,5 +1,5 @@
 """Command-line interface: ``uavtrack info``, ``run``, ``solve``, ``verify``, ``export``,
-``simulate``, ``evaluate``, ``target-track``, ``fit-target`` and ``plot``.
+``simulate``, ``evaluate``, ``target-track``, ``fit-target``, ``identify-roll`` and ``plot``.
 
 Each subcommand is a module of this package with ``HELP``, ``add_arguments(parser)`` and
 ``run(args) -> exit status``, named in :data:`COMMANDS` (a hyphen in the command is an
@@ -23,7 +23,7 @@ from uavtrack.exceptions import ConfigError
 __all__ = ["COMMANDS", "build_parser", "command", "main", "print_config"]
 
 COMMANDS: tuple[str, ...] = ("info", "run", "solve", "verify", "export", "simulate",
-                             "evaluate", "target-track", "fit-target", "plot")
+                             "evaluate", "target-track", "fit-target", "identify-roll", "plot")
 """The subcommands (modules ``uavtrack.cli.NAME``, hyphens as underscores), in the order
 ``--help`` lists them."""
 

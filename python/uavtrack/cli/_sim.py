@@ -14,8 +14,13 @@ from uavtrack.config import PRESETS
 
 if TYPE_CHECKING:
     from uavtrack.policy import Policy
-    from uavtrack.sim import Controller, Scenario, TargetModel
+    from uavtrack.sim import Controller, JSBSimTruth, Scenario, TargetModel, TruthModel
 
+TRUTH_CHOICES = ("default", "planning", "jsbsim")
+"""The ``--truth-model`` choices."""
+DEFAULT_AIRCRAFT = "J3Cub"
+"""The default ``--aircraft`` (:data:`uavtrack.sim.jsbsim.DEFAULT_AIRCRAFT`, kept here so
+``--help`` imports no simulator)."""
 TARGET_CHOICES = ("stochastic", "evasive", "road", "replay")
 """The ``--target`` models of ``simulate`` and ``evaluate``."""
 BASELINE_CHOICES = ("lgvf", "orbit")
@@ -132,9 +137,20 @@ def add_sim_arguments(parser: argparse.ArgumentParser, *, evaluate: bool) -> Non
     parser.add_argument("--velocity", choices=["truth", "track"], default="truth",
                         help="target heading/speed the controller uses: true, or estimated "
                              "from the observed track (default: truth)")
-    parser.add_argument("--truth-model", choices=["default", "planning"], default="default",
-                        help="simulated aircraft: the richer truth model, or the planning "
-                             "model (first-order roll, no disturbances)")
+    parser.add_argument("--truth-model", choices=TRUTH_CHOICES, default="default",
+                        help="simulated aircraft: the richer kinematic truth model, the "
+                             "planning model (first-order roll, no disturbances), or jsbsim "
+                             "(the JSBSim flight-dynamics engine flying --aircraft with our "
+                             "autopilot; the world's airspeed and altitude come from the "
+                             "policy's config)")
+    parser.add_argument("--aircraft", metavar="NAME", default=None,
+                        help="the --truth-model jsbsim aircraft: one shipped with jsbsim "
+                             f"(default {DEFAULT_AIRCRAFT}, the slowest powered one), or an "
+                             "aircraft folder DIR holding DIR/<DIR's name>.xml")
+    parser.add_argument("--turbulence", metavar="W20", type=float_in(0, ">= 0 (m/s)"),
+                        default=None,
+                        help="--truth-model jsbsim: intensity of JSBSim's Dryden turbulence, "
+                             "the wind speed at 20 ft of MIL-F-8785C, m/s (default 5; 0: none)")
     parser.add_argument("--standoff", metavar="R", default=None,
                         help="LGVF standoff radius, m" + (", or 'auto' to sweep it first"
                                                            if evaluate else "")
@@ -179,16 +195,36 @@ def scenario(args: argparse.Namespace, wind: tuple[float, float]) -> Scenario:
 
     if len(args.wind_error) != 2:
         raise ValueError(f"--wind-error {args.wind_error}: expected two numbers E1,E2 (m/s)")
-    truth = sim.TruthModel.planning() if args.truth_model == "planning" else \
-        sim.TruthModel(gust_std=args.gusts)
-    if args.truth_model == "planning" and args.gusts:
-        raise ValueError("--gusts: the planning truth model has no gusts")
+    truth = truth_model(args)
     return sim.Scenario(
         duration=args.warmup + 60.0 * args.minutes, warmup=args.warmup, wind=wind,
         wind_error=tuple(args.wind_error), wind_error_std=args.wind_error_std,
         observation=sim.Observation(noise_std=args.obs_noise, velocity=args.velocity),
         truth=truth,
     )
+
+
+def truth_model(args: argparse.Namespace) -> TruthModel | JSBSimTruth:
+    """The aircraft of ``--truth-model`` (with ``--gusts``, ``--aircraft``, ``--turbulence``)."""
+    from uavtrack import sim
+
+    jsb = args.truth_model == "jsbsim"
+    for opt, value in (("--aircraft", args.aircraft), ("--turbulence", args.turbulence)):
+        if value is not None and not jsb:
+            raise ValueError(f"{opt} {value}: only used with --truth-model jsbsim")
+    if args.gusts and args.truth_model != "default":
+        raise ValueError(f"--gusts: the {args.truth_model} truth model has no gusts"
+                         + (" (JSBSim's turbulence is set with --turbulence)" if jsb else ""))
+    if jsb:
+        try:
+            return sim.JSBSimTruth(
+                aircraft=DEFAULT_AIRCRAFT if args.aircraft is None else args.aircraft,
+                **({} if args.turbulence is None else {"turbulence_w20": args.turbulence}))
+        except ValueError as e:
+            raise ValueError(f"--aircraft: {e}") from None
+    if args.truth_model == "planning":
+        return sim.TruthModel.planning()
+    return sim.TruthModel(gust_std=args.gusts)
 
 
 def standoff(text: str | None) -> float | None:

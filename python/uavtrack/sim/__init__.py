@@ -6,6 +6,8 @@ The package, bottom up (each module imports only those above it, and none import
 - :mod:`.metrics`: the closed-loop statistics (Table 7 and additions) of one trajectory;
 - :mod:`.streams`: the seeded random streams of a run (:func:`run_streams`);
 - :mod:`.truth`: the simulated aircraft (:class:`TruthModel`; :func:`fly` flies it alone);
+- :mod:`.jsbsim`: the JSBSim truth model (:class:`JSBSimTruth`, its :class:`Autopilot`;
+  :func:`fly_commands` flies one aircraft alone), and the line of sight with the attitude;
 - :mod:`.gimbal`: the pan-tilt gimbal and the camera's field of view (:class:`Gimbal`);
 - :mod:`.trajectory`: a simulated run (:class:`Trajectory`, its run CSV) and a recorded target
   track (:class:`Track`, its CSV file);
@@ -14,6 +16,7 @@ The package, bottom up (each module imports only those above it, and none import
 - :mod:`.controllers`: the controller interface, policies flown in receding horizon
   (:class:`PolicyController`, from a solved policy; :class:`BinaryPolicyController`, from its
   exported compact binary) and the baselines (:class:`LGVF`, :class:`ConstantBank`);
+- :mod:`._parallel`: JSBSim batches spread over processes;
 - :mod:`.run`: the loop itself (:class:`Scenario`, :func:`simulate`, :func:`simulate_batch`,
   :func:`check_decision_period`);
 - :mod:`.baselines`: the baselines with the LGVF standoff sweep (:func:`standoff_sweep`).
@@ -37,6 +40,15 @@ from uavtrack.sim.controllers import (
     as_controller,
 )
 from uavtrack.sim.gimbal import CAMERA_HALF_FOV_DEG, TILT_LIMITS_DEG, Gimbal
+from uavtrack.sim.jsbsim import (
+    DEFAULT_AIRCRAFT,
+    Autopilot,
+    JSBSimTruth,
+    attitude_cost,
+    attitude_line_of_sight,
+    fly_commands,
+    shipped_aircraft,
+)
 from uavtrack.sim.metrics import (
     STATISTICS,
     Metrics,
@@ -71,6 +83,7 @@ from uavtrack.sim.targets import (
     zoh_states,
 )
 from uavtrack.sim.trajectory import (
+    ATTITUDE_CSV_COLUMNS,
     RUN_CSV_COLUMNS,
     Track,
     Trajectory,
@@ -80,7 +93,9 @@ from uavtrack.sim.trajectory import (
 from uavtrack.sim.truth import DEFAULT_DT, ROLL_MODELS, TruthModel, fly
 
 __all__ = [
+    "ATTITUDE_CSV_COLUMNS",
     "CAMERA_HALF_FOV_DEG",
+    "DEFAULT_AIRCRAFT",
     "DEFAULT_DT",
     "DEFAULT_LOG_DT",
     "DEFAULT_RADII",
@@ -95,12 +110,14 @@ __all__ = [
     "SWEEP_SEED",
     "TILT_LIMITS_DEG",
     "VELOCITY_ESTIMATES",
+    "Autopilot",
     "BinaryPolicyController",
     "ConstantBank",
     "Controller",
     "ControllerInput",
     "EvasiveTarget",
     "Gimbal",
+    "JSBSimTruth",
     "Metrics",
     "Observation",
     "PolicyController",
@@ -120,17 +137,21 @@ __all__ = [
     "aggregate",
     "apparent_rows",
     "as_controller",
+    "attitude_cost",
+    "attitude_line_of_sight",
     "baselines",
     "check_decision_period",
     "compute_metrics",
     "default_commands_deg",
     "drive_route",
     "fly",
+    "fly_commands",
     "generate_road_network",
     "metrics",
     "read_track_csv",
     "roll_share_key",
     "run_streams",
+    "shipped_aircraft",
     "simulate",
     "simulate_batch",
     "standoff_sweep",

@@ -171,7 +171,7 @@ class Autopilot:
     pitch_limit_deg: float = field(default=11.5, metadata=number(gt=0, unit="deg").meta)
     k_theta: float = field(default=4.0, metadata=number(ge=0, unit="per rad").meta)
     k_q: float = field(default=1.0, metadata=number(ge=0, unit="per rad/s").meta)
-    k_turn: float = field(default=1.0, metadata=number(ge=0).meta)
+    k_turn: float = field(default=3.0, metadata=number(ge=0).meta)
     k_v: float = field(default=0.2, metadata=number(ge=0, unit="per m/s").meta)
     k_vi: float = field(default=0.05, metadata=number(ge=0, unit="per m").meta)
     integral_limit: float = field(default=0.5, metadata=number(gt=0).meta)

@@ -36,10 +36,10 @@ from uavtrack.policy import Policy
 from uavtrack.sim._checks import MINUTES, RUNS, SECONDS, WIND, whole_steps
 from uavtrack.sim.controllers import Controller, ControllerInput, as_controller
 from uavtrack.sim.gimbal import Gimbal
+from uavtrack.sim.jsbsim import JSBSimAircraft, JSBSimTruth, attitude_cost, attitude_line_of_sight
 from uavtrack.sim.streams import run_streams
 from uavtrack.sim.targets.base import Observation, TargetModel
 from uavtrack.sim.trajectory import Trajectory
-from uavtrack.sim.jsbsim import JSBSimAircraft, JSBSimTruth, attitude_cost, attitude_line_of_sight
 from uavtrack.sim.truth import DEFAULT_DT, TruthModel, _Aircraft
 
 __all__ = ["DEFAULT_LOG_DT", "Scenario", "check_decision_period", "simulate", "simulate_batch",
