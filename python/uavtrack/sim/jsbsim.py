@@ -68,12 +68,10 @@ FDM_RATE_HZ = 120
 DEFAULT_AIRCRAFT = "J3Cub"
 """The default aircraft: the Piper J-3 Cub of the jsbsim package. It is the slowest powered
 fixed-wing aircraft the wheel ships (no small UAV is shipped): it trims in level flight from
-18 m/s at our altitude, close to the paper's 18 m/s UAV, where a c172p needs about 28 m/s. Its
-preset (``j3cub-stochastic``) flies it at 20 m/s, which leaves a margin above the stall in a
-30° bank (the load factor 1/cos 30° = 1.15 raises the stall speed by 7 %)."""
-
-_WARNED_DIRS: set[str] = set()
-
+18 m/s at our altitude, close to the paper's 18 m/s UAV, where a c172p needs 25 m/s. Its
+preset (``j3cub-stochastic``) flies it at 22 m/s: at 20 m/s its elevator saturates in a
+sustained 30° bank (the turn's pitch rate and load factor need more than the tail gives at low
+power) and it sinks, at 22 m/s the autopilot holds such a turn within 1 m."""
 
 @cache
 def _jsbsim() -> Any:
@@ -149,14 +147,16 @@ class Autopilot:
       δr = −``k_beta``·β + ``k_r``·(r − r_c) (JSBSim: δr > 0 yaws left and raises β).
     - Altitude hold on the elevator (JSBSim: δe > 0 pitches down): a pitch command
       θ_c = θ_trim + clip(``k_h``·(h_c − h) − ``k_hdot``·ḣ + ``k_hi``·∫(h_c − h)dt,
-      ±``pitch_limit_deg``), then δe = −``k_theta``·(θ_c − θ) + ``k_q``·q
-      − ``k_turn``·(1/cos φ − 1) (the extra lift of a banked turn, fed forward).
+      ±``pitch_limit_deg``), then δe = −``k_theta``·(θ_c − θ) + ``k_q``·(q − q_c)
+      − ``k_turn``·(1/cos φ − 1), with q_c = r_c·tan φ the pitch rate of the steady
+      coordinated turn (so the damper does not fight the turn) and the last term the extra
+      lift of a banked turn, fed forward.
     - Airspeed hold on the throttle: δt = δt_trim + ``k_v``·(V_c − V) + ``k_vi``·∫(V_c − V)dt.
 
     Each integral term is limited to ±``integral_limit`` (normalized command; rad for the pitch
     loop) against wind-up. The loops run every ``every`` FDM steps (default 2: 60 Hz).
-    The defaults were tuned on the J3Cub at 20 m/s, 170 m (steps of 15° settle within about
-    2 s, the policies' hold T, to within ±2°); another aircraft may need its own gains.
+    The defaults were tuned on the J3Cub at 20–22 m/s, 170 m (steps of 15° settle within
+    about 2 s, the policies' hold T, to within ±2°); another aircraft may need its own gains.
     """
 
     k_phi: float = field(default=5.0, metadata=number(ge=0, unit="1/s").meta)
@@ -260,14 +260,18 @@ class _Flight:
         fdm["ic/long-gc-deg"] = 0.0
         fdm["ic/terrain-elevation-ft"] = 0.0
         fdm["ic/h-agl-ft"] = u.altitude / FT
-        fdm["ic/vt-fps"] = u.airspeed / FT
-        fdm["ic/psi-true-rad"] = math.pi / 2 - psi
-        fdm["ic/vw-north-fps"] = w2 / FT
-        fdm["ic/vw-east-fps"] = w1 / FT
-        fdm["ic/vw-down-fps"] = 0.0
+        # The heading, the steady wind (JSBSim's initial condition takes it as a magnitude and
+        # the direction it blows to, clockwise from north; ours is (w1, w2) = east, north) and
+        # the ground velocity = air velocity along the heading + wind, NED; run_ic hands the
+        # wind to the atmosphere and the trim settles the airspeed (checked below).
+        psi_j = math.pi / 2 - psi
+        fdm["ic/psi-true-rad"] = psi_j
+        fdm["ic/vw-mag-fps"] = math.hypot(w1, w2) / FT
+        fdm["ic/vw-dir-deg"] = math.degrees(math.atan2(w1, w2)) % 360.0
+        fdm["ic/vn-fps"] = (u.airspeed * math.cos(psi_j) + w2) / FT
+        fdm["ic/ve-fps"] = (u.airspeed * math.sin(psi_j) + w1) / FT
+        fdm["ic/vd-fps"] = 0.0
         fdm["fcs/mixture-cmd-norm"] = 1.0
-        fdm["atmosphere/wind-north-fps"] = w2 / FT
-        fdm["atmosphere/wind-east-fps"] = w1 / FT
         fdm["atmosphere/randomseed"] = seed
         with _quiet():
             fdm.run_ic()
@@ -275,6 +279,12 @@ class _Flight:
             trimmed = _trim(fdm)
         if not trimmed:
             raise ValueError(_untrimmable(truth.aircraft, config))
+        got = (fdm["atmosphere/wind-east-fps"] * FT, fdm["atmosphere/wind-north-fps"] * FT)
+        vt, beta = fdm["velocities/vt-fps"] * FT, fdm["aero/beta-deg"]
+        if abs(got[0] - w1) > 1e-6 or abs(got[1] - w2) > 1e-6 or \
+                abs(vt - u.airspeed) > 0.01 or abs(beta) > 0.5:
+            raise RuntimeError(f"JSBSim: trimmed with wind {got} m/s (set {wind}), airspeed "
+                               f"{vt:.3f} m/s (set {u.airspeed:g}), sideslip {beta:.2f} deg")
         if truth.turbulence_w20 > 0:
             fdm["atmosphere/turb-type"] = 3
             fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = \
@@ -310,7 +320,8 @@ class _Flight:
         thc = self.theta0 + _clip(ap.k_h * eh - ap.k_hdot * hdot + ap.k_hi * self.i_alt,
                                   math.radians(ap.pitch_limit_deg))
         cphi = max(math.cos(phi), 0.2)
-        elev = -ap.k_theta * (thc - theta) + ap.k_q * q - ap.k_turn * (1.0 / cphi - 1.0)
+        qc = rc * math.sin(phi) / cphi  # the steady turn's pitch rate, (g/V)·sin φ·tan φ·cos θ
+        elev = -ap.k_theta * (thc - theta) + ap.k_q * (q - qc) - ap.k_turn * (1.0 / cphi - 1.0)
         ev = self.v_cmd - v
         self.i_speed = _clip(self.i_speed + ev * dt, lim / ap.k_vi if ap.k_vi else 0.0)
         thr = self.throttle0 + ap.k_v * ev + ap.k_vi * self.i_speed
@@ -330,10 +341,11 @@ class _Flight:
                 raise RuntimeError(f"JSBSim stopped the simulation at t = "
                                    f"{f['simulation/sim-time-sec']:.2f} s")
             self.steps += 1
-        if f["position/h-agl-ft"] <= 0:
-            raise RuntimeError(f"JSBSim: the aircraft hit the ground at t = "
-                               f"{f['simulation/sim-time-sec']:.2f} s (autopilot unable to "
-                               "hold altitude)")
+        h = f["position/h-agl-ft"] * FT
+        if h < 0.25 * self.h_cmd:
+            raise RuntimeError(f"JSBSim: the aircraft fell to {h:.1f} m above the target (the "
+                               f"autopilot holds {self.h_cmd:g} m) at t = "
+                               f"{f['simulation/sim-time-sec']:.2f} s")
 
     def sample(self) -> tuple[float, ...]:
         """(x, y, ψ_a unwrapped, φ, φ̇, airspeed, wind x, wind y, ψ body, θ, β, height)."""
