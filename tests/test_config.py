@@ -86,8 +86,10 @@ def test_presets_load_with_state_counts(name: str) -> None:
 
 
 @pytest.mark.parametrize("name", PRESETS)
-def test_preset_files_are_complete_and_commented(name: str) -> None:
+def test_preset_files_are_complete_and_commented(name: str,
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
     path = Path(__file__).parents[1] / "python" / "uavtrack" / "presets" / f"{name}.toml"
+    monkeypatch.chdir(path.parent)  # a preset's relative csv_path is beside it
     text = path.read_text(encoding="utf-8")
     assert text.startswith("#")
     if "road" in name:
@@ -100,6 +102,12 @@ def test_preset_files_are_complete_and_commented(name: str) -> None:
         assert "uavtrack fit-target drive10?.csv --period 1 --parts speed" in src
     else:
         assert "Table" in text.splitlines()[0]
+    if name == "j3cub-stochastic":
+        # The identified roll library says how it was made.
+        assert ("uavtrack identify-roll --preset j3cub-stochastic --aircraft J3Cub --trials 20 "
+                "--seed 1") in text
+        assert (path.parent / "j3cub-roll.csv").read_text().startswith(
+            "# roll responses of JSBSim J3Cub (uavtrack identify-roll)")
     data = tomllib.loads(text)
     assert "preset" not in data
     assert Config.from_dict(data) == load_preset(name)
