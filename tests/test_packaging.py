@@ -44,14 +44,15 @@ def test_modules_import_only_declared_dependencies() -> None:
             bad += [f"{path.relative_to(ROOT)}:{node.lineno}: {n}" for n in names
                     if n.split(".")[0] not in allowed]
     assert not bad, "undeclared runtime dependencies: " + "; ".join(bad)
-    assert {"numpy", "matplotlib", "scipy"} <= _declared()
+    assert {"numpy", "matplotlib", "scipy", "jsbsim"} <= _declared()
 
 
 @pytest.mark.skipif(os.environ.get("UAVTRACK_SKIP_INSTALL_TEST") == "1",
                     reason="UAVTRACK_SKIP_INSTALL_TEST=1")
 def test_plain_install_runs_the_cli(tmp_path: Path) -> None:
     """``pip install .`` without extras, then the main job on both quick presets and verify,
-    export, evaluate and plot, in a virtualenv that has nothing else."""
+    export, evaluate and plot, and identify-roll → solve → evaluate in JSBSim, in a virtualenv
+    that has nothing else."""
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     py, exe = venv / "bin" / "python", venv / "bin" / "uavtrack"
@@ -78,4 +79,14 @@ def test_plain_install_runs_the_cli(tmp_path: Path) -> None:
         "--runs", "2", "--minutes", "1", "-o", "ev", "--no-progress")
     cli("plot", "surface", "quick-game/policy.npz", "-o", "surface.png")
     assert (tmp_path / "mu.bin").stat().st_size > 0
+    # JSBSim in the loop (issue 13): identify the roll response, solve with it, evaluate in
+    # JSBSim; the J3Cub preset and its committed library come with the package.
+    cli("identify-roll", "--trials", "2", "-o", "roll.csv")
+    (tmp_path / "j3.toml").write_text('preset = "j3cub-stochastic"\n'
+                                      '[uav.roll_response]\ncsv_path = "roll.csv"\n')
+    cli("solve", "--config", "j3.toml", "-o", "j3.npz", "--no-progress")
+    out = cli("evaluate", "--policy", "j3.npz", "--baseline", "lgvf", "--truth-model", "jsbsim",
+              "--runs", "2", "--minutes", "1", "-o", "evj", "--no-progress")
+    assert (tmp_path / "evj-paired.csv").is_file(), out
+    cli("solve", "--preset", "j3cub-stochastic", "-o", "j3p.npz", "--no-progress")
     assert (tmp_path / "surface.png").stat().st_size > 0

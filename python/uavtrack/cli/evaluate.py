@@ -54,6 +54,9 @@ def run(args: argparse.Namespace) -> int:
     policies, pol_ctrls = _sim.load_controllers(args, args.policy)
     target = _sim.load_target(args, policies)
     scenario = _sim.scenario(args, (0.0, 0.0))
+    world = next((c.config for c in pol_ctrls if c.config is not None), None)
+    if world is not None:  # the sweep flies in the policies' world (airspeed, altitude, cost)
+        scenario = scenario.with_(config=world)
     radius = _sim.standoff(args.standoff)
     if "lgvf" in args.baseline and args.standoff == "auto":
         bar = Progress("standoff sweep", not args.no_progress)
