@@ -220,3 +220,12 @@ def test_cli_truth_model_jsbsim(tmp_path: Path, mu: sim.PolicyController,
                  "jsbsim", "--runs", "2", "--minutes", "0.5", "--warmup", "10", "--wind", "0,6",
                  "--no-progress", "-o", str(tmp_path / "ev")]) == 0
     assert (tmp_path / "ev-paired.csv").is_file()
+
+
+def test_an_airspeed_too_slow_for_a_sustained_bank_is_refused() -> None:
+    """At 20 m/s the J3Cub trims but cannot hold its height in a sustained 30° bank: the run
+    stops with an error naming the airspeed rather than flying on into the ground."""
+    slow = CFG.with_overrides({"uav": {"airspeed": 20.0}})
+    with pytest.raises(ValueError, match=r"uav.airspeed = 20 m/s: the aircraft fell to .* "
+                                         r"could not hold uav.altitude = 170 m"):
+        sim.fly_commands([30.0], 180.0, config=slow, truth=CALM)

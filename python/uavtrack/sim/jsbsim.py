@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import math
 import os
+import sys
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -119,8 +120,6 @@ def _quiet() -> Iterator[None]:
         yield
         return
     try:
-        import sys
-
         sys.stdout.flush()
         with open(os.devnull, "w") as null:
             os.dup2(null.fileno(), 1)
@@ -343,9 +342,11 @@ class _Flight:
             self.steps += 1
         h = f["position/h-agl-ft"] * FT
         if h < 0.25 * self.h_cmd:
-            raise RuntimeError(f"JSBSim: the aircraft fell to {h:.1f} m above the target (the "
-                               f"autopilot holds {self.h_cmd:g} m) at t = "
-                               f"{f['simulation/sim-time-sec']:.2f} s")
+            raise ValueError(f"uav.airspeed = {self.v_cmd:g} m/s: the aircraft fell to {h:.1f} m "
+                             f"above the target at t = {f['simulation/sim-time-sec']:.2f} s (the "
+                             f"autopilot could not hold uav.altitude = {self.h_cmd:g} m); "
+                             "expected an airspeed at which the aircraft holds its altitude in "
+                             "the turns flown (a faster one)")
 
     def sample(self) -> tuple[float, ...]:
         """(x, y, ψ_a unwrapped, φ, φ̇, airspeed, wind x, wind y, ψ body, θ, β, height)."""
