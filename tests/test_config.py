@@ -31,6 +31,7 @@ STATE_COUNTS = {
     "road-stochastic": 37_935_408,
     "quick-road": 262_500,
     "j3cub-stochastic": 225_000,
+    "j3cub-paper": 34_838_640,
 }
 
 

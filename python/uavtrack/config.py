@@ -81,7 +81,7 @@ __all__ = [
 ]
 
 PRESETS: tuple[str, ...] = ("paper-game", "paper-stochastic", "quick-game", "quick-stochastic",
-                           "road-stochastic", "quick-road", "j3cub-stochastic")
+                           "road-stochastic", "quick-road", "j3cub-stochastic", "j3cub-paper")
 """Names of the bundled presets (files ``presets/NAME.toml``)."""
 
 DEFAULT_PRESET: str = "quick-stochastic"
