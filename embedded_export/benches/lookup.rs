@@ -127,6 +127,18 @@ fn synthesize() -> Vec<u8> {
     t
 }
 
+/// The fastest of `reps` timed lookups of stage 0 at `flat` (ns).
+fn best_lookup_ns(f: &PolicyFile<'_>, flat: u32, reps: usize) -> u64 {
+    (0..reps)
+        .map(|_| {
+            let t = Instant::now();
+            black_box(f.lookup_flat(0, black_box(flat)).ok());
+            t.elapsed().as_nanos() as u64
+        })
+        .min()
+        .unwrap_or(0)
+}
+
 fn percentile(sorted: &[u64], p: f64) -> u64 {
     sorted[((sorted.len() - 1) as f64 * p).round() as usize]
 }
@@ -320,14 +332,7 @@ fn main() {
     }
     let mut seg_times = Vec::with_capacity(ends.len());
     for &s in &ends {
-        let best = (0..5)
-            .map(|_| {
-                let t = Instant::now();
-                black_box(f.lookup_flat(0, black_box(s)).ok());
-                t.elapsed().as_nanos() as u64
-            })
-            .min()
-            .unwrap_or(0);
+        let best = best_lookup_ns(&f, s, 5);
         seg_times.push(best);
         if best > worst.0 {
             worst = (best, s);
@@ -416,14 +421,7 @@ fn worst_case_allowed() {
             let mut slowest = 0u64;
             for b in 0..f.counts()[2] {
                 let flat = (b * n2 + (r - 1)) * n1 + (n1 - 1);
-                let best = (0..20)
-                    .map(|_| {
-                        let t = Instant::now();
-                        black_box(f.lookup_flat(0, black_box(flat)).ok());
-                        t.elapsed().as_nanos() as u64
-                    })
-                    .min()
-                    .unwrap_or(0);
+                let best = best_lookup_ns(&f, flat, 20);
                 slowest = slowest.max(best);
             }
             println!(
