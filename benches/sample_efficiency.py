@@ -203,7 +203,7 @@ def paper_part(args: argparse.Namespace, out: Path) -> dict[str, object]:
     res = {"wall_s": walls, "ratio": walls[a] / walls[b], "verify_passed": rep.passed,
            "verify_bellman": bell.summary,
            "v0_rms_between": float(np.sqrt(np.mean(e**2))), "agree_between": agree,
-           "closed_loop": {"a": d.a, "b": d.b, "mean_a": d.mean_a, "mean_b": d.mean_b,
+           "closed_loop": {"a": b, "b": a, "mean_a": d.mean_a, "mean_b": d.mean_b,
                            "diff": d.mean, "ci": list(d.ci), "relative_pct": d.relative,
                            "lost_a": d.lost_a, "lost_b": d.lost_b, "runs": args.runs,
                            "minutes": args.minutes}}
@@ -211,7 +211,7 @@ def paper_part(args: argparse.Namespace, out: Path) -> dict[str, object]:
           f"faster; V_0 differs {100 * res['v0_rms_between']:.2f} % RMS, commands agree at "
           f"{100 * agree:.2f} %")
     print(f"closed loop ({args.runs} runs x {args.minutes:g} min, stochastic target, paired): "
-          f"avg g {d.a} {d.mean_a:.4f} vs {d.b} {d.mean_b:.4f}: {d.mean:+.4f} "
+          f"avg g {b} {d.mean_a:.4f} vs {a} {d.mean_b:.4f}: {d.mean:+.4f} "
           f"[{d.ci[0]:+.4f}, {d.ci[1]:+.4f}] ({d.relative:+.2f} %); losses of sight "
           f"{d.lost_a} vs {d.lost_b}")
     return res
