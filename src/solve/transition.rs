@@ -42,10 +42,14 @@ pub fn check_grid(grid: &Grid) -> Result<()> {
 }
 
 /// g(ζ) at every grid point, as f32: V_K of eq. (25) and the stage cost of eqs (15) and (27).
+///
+/// Eqs (11)–(12) do not involve the target's speed ζ5 (the slowest axis of the flat order), so
+/// g is computed on the first ζ5 block and repeated over the others: the same values, |ζ5|
+/// times less work.
 pub fn grid_costs(grid: &Grid, cost: &CostParams) -> Vec<f32> {
-    map_indices(grid.len(), |f| {
-        cost.cost(&grid.point(grid.unflat(f))) as f32
-    })
+    let block = grid.len() / grid.axes[4].count;
+    let first = map_indices(block, |f| cost.cost(&grid.point(grid.unflat(f))) as f32);
+    first.repeat(grid.axes[4].count)
 }
 
 /// One hold's motion of each agent in its own frame at the start of the hold: displacement
@@ -88,4 +92,34 @@ pub fn rigid_successor(grid: &Grid, i3: usize, u: &Motion, t: &Motion) -> (usize
         ax[4].quantize(t.end),
     );
     (next, warp)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::grid::Axis;
+
+    #[test]
+    fn costs_repeated_over_speed_are_the_costs_at_every_point() {
+        let pos = Axis::new("x", -100.0, 25.0, 9, false).unwrap();
+        let grid = Grid {
+            axes: [
+                pos,
+                pos,
+                Axis::new("psi", 0.0, 0.5, 13, true).unwrap(),
+                Axis::new("phi", -0.5, 0.25, 5, false).unwrap(),
+                Axis::new("v", 0.0, 2.0, 4, false).unwrap(),
+            ],
+        };
+        let cost = CostParams::paper();
+        let g = grid_costs(&grid, &cost);
+        assert_eq!(g.len(), grid.len());
+        for (f, &v) in g.iter().enumerate() {
+            assert_eq!(
+                v,
+                cost.cost(&grid.point(grid.unflat(f))) as f32,
+                "state {f}"
+            );
+        }
+    }
 }
