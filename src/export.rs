@@ -223,13 +223,7 @@ mod tests {
         let g = grid([127, 33, 24, 5, 3]);
         let mut rng = Mix::new(9);
         let actions = table(&g, 5, &mut rng);
-        let stages = [EncodeStage {
-            stage: 0,
-            actions: &actions,
-            mixed_states: &[],
-            mixed_probs: &[],
-            values: None,
-        }];
+        let stages = [EncodeStage::pure(0, &actions)];
         let (bytes, _) = encode(&g, &commands(&g), &stages, EncodeOptions::default()).unwrap();
         let f = PolicyFile::open(&bytes).unwrap();
         let mut checked = 0;

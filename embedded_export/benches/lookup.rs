@@ -165,13 +165,7 @@ fn main() {
                 .iter()
                 .map(|d| d.to_radians())
                 .collect();
-            let stages = [EncodeStage {
-                stage: 0,
-                actions: &table,
-                mixed_states: &[],
-                mixed_probs: &[],
-                values: None,
-            }];
+            let stages = [EncodeStage::pure(0, &table)];
             let input = EncodeInput {
                 axes: std::array::from_fn(|d| Axis {
                     count: COUNTS[d],
@@ -378,13 +372,7 @@ fn worst_file(n1: u32, pattern: u32) -> (Vec<u8>, u32) {
             }
         }
     }
-    let stages = [EncodeStage {
-        stage: 0,
-        actions: &table,
-        mixed_states: &[],
-        mixed_probs: &[],
-        values: None,
-    }];
+    let stages = [EncodeStage::pure(0, &table)];
     let commands: Vec<f64> = (0..nc).map(|c| c as f64 * 0.05 - 0.35).collect();
     let counts = [n1, n2, n3, 1, 1];
     let input = EncodeInput {

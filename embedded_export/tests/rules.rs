@@ -33,13 +33,7 @@ fn plain_axis(count: u32) -> Axis {
 /// A one-command file (Σ = 1): 5 × 1 states, every row one run, body one byte `1` (v = 0).
 fn sigma_one() -> Vec<u8> {
     let actions = [0u8; 5];
-    let stages = [EncodeStage {
-        stage: 0,
-        actions: &actions,
-        mixed_states: &[],
-        mixed_probs: &[],
-        values: None,
-    }];
+    let stages = [EncodeStage::pure(0, &actions)];
     encode(&EncodeInput {
         axes: [
             plain_axis(5),

@@ -10,19 +10,26 @@
 //!   stream; the pools are bit-identical to those of earlier versions).
 //! - [`Sampling::Lhs`]: Latin hypercube. In each pool and each dimension the N_p points take the
 //!   N_p strata [k/N_p, (k+1)/N_p) once each, in an order given by a permutation drawn from the
-//!   pool's stream, with a uniform jitter inside the stratum from the sample's stream. With the
-//!   item's random pairing π of UAV and target samples this is a Latin hypercube over all four
-//!   dimensions of the item. Each point is still uniform on (0, 1)^d, so every estimate stays
-//!   unbiased; the stratification removes the additive part of the integrand's variance.
+//!   pool's stream, with a uniform jitter inside the stratum from the point's own stream. Items
+//!   pair UAV and target samples by a random permutation π (one per slice, common to its
+//!   commands), so each item's points are a Latin hypercube over all four dimensions. Each
+//!   point is still uniform on (0, 1)^d, so every estimate stays unbiased; the stratification
+//!   removes the additive part of the integrand's variance.
 //! - [`Sampling::Sobol`]: randomized quasi-Monte Carlo. Point i of every pool is point i of the
 //!   4-dimensional Sobol' sequence (Joe–Kuo direction numbers, Gray-code order), UAV pools using
 //!   dimensions 0–1 and target pools dimensions 2–3, each dimension Owen-scrambled with a seed
 //!   from the pool's stream (the hash-based nested uniform scramble of Burley 2020). Items pair
 //!   UAV sample i with target sample i, so each item's N_p points are the first N_p points of a
 //!   scrambled 4-D Sobol' sequence; each point is uniform on (0, 1)^4, so estimates stay unbiased.
+//! - [`Sampling::Lattice`]: a rank-1 Korobov lattice of exactly N_p points in four dimensions
+//!   ([`korobov_generator`]), split between the pools as Sobol' is and paired by index, shifted
+//!   by a uniform random vector per pool (so each point is uniform on (0, 1)^4) and
+//!   baker-transformed ([`lattice_point`]).
 //!
-//! All schemes are seeded by (seed, stage, pool) only, so the results do not depend on the
-//! thread count, and they need no memory beyond the pools and one permutation per pool.
+//! The variance-reduced schemes give the UAV pools of every command of one roll the same points
+//! (common random numbers across the commands compared in one minimum). All schemes are seeded
+//! by (seed, stage, pool) only, so the results do not depend on the thread count, and they need
+//! no memory beyond the pools and one permutation per pool.
 
 use crate::parallel::map_indices;
 use crate::rng::StreamRng;
@@ -85,17 +92,18 @@ pub fn open_unit<R: RngCore + ?Sized>(rng: &mut R) -> f64 {
     ((rng.next_u64() >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
 }
 
-/// Per dimension, a uniformly random permutation of the strata 0..n (Fisher–Yates).
+/// A uniformly random permutation of 0..n (Fisher–Yates, from the last position down).
+pub fn permutation(rng: &mut StreamRng, n: usize) -> Vec<u32> {
+    let mut p: Vec<u32> = (0..n as u32).collect();
+    for i in (1..n).rev() {
+        p.swap(i, rng.random_range(0..=i));
+    }
+    p
+}
+
+/// Per dimension, a uniformly random permutation of the strata 0..n.
 pub fn strata(rng: &mut StreamRng, n: usize, dims: usize) -> Vec<Vec<u32>> {
-    (0..dims)
-        .map(|_| {
-            let mut p: Vec<u32> = (0..n as u32).collect();
-            for i in (1..n).rev() {
-                p.swap(i, rng.random_range(0..=i));
-            }
-            p
-        })
-        .collect()
+    (0..dims).map(|_| permutation(rng, n)).collect()
 }
 
 /// Point (stratum + jitter)/n of a Latin hypercube, in (0, 1) for a jitter in (0, 1).

@@ -30,8 +30,8 @@ use crate::rng::{inverse_normal, rng_for};
 use crate::solve::kernel::{accumulate, SimdPath, SliceShape, Warp};
 use crate::solve::output::StageOutput;
 use crate::solve::sampling::{
-    bits_to_unit, korobov_generator, lattice_point, open_unit, owen_scramble, sobol_bits, strata,
-    stratified, Sampling, SOBOL_DIMS,
+    bits_to_unit, korobov_generator, lattice_point, open_unit, owen_scramble, permutation,
+    sobol_bits, strata, stratified, Sampling, SOBOL_DIMS,
 };
 use crate::solve::transition::{check_grid, grid_costs, rigid_successor, Motion};
 use crate::{Error, Result};
@@ -83,11 +83,13 @@ pub struct StochasticProblem {
     pub seed: u64,
 }
 
-/// The stream path of a pool's strata permutations.
-fn strata_path(pool: &[u64]) -> Vec<u64> {
-    std::iter::once(STREAM_STRATA)
+/// The stream (stream id `id`, then the pool's path, then `extra`) of a pool's scheme.
+fn pool_stream(seed: u64, id: u64, pool: &[u64], extra: &[u64]) -> crate::rng::StreamRng {
+    let path: Vec<u64> = std::iter::once(id)
         .chain(pool.iter().copied())
-        .collect()
+        .chain(extra.iter().copied())
+        .collect();
+    rng_for(seed, &path)
 }
 
 /// A UAV sample as the rigid motion of eq. (9) (its end value: the roll φ').
@@ -108,33 +110,6 @@ fn target_motion(g: &TargetSample) -> Motion {
         dpsi: g.dpsi,
         end: g.v_next,
     }
-}
-
-/// The stream of point `i`'s jitters in a Latin-hypercube pool.
-fn point_stream(seed: u64, pool: &[u64], i: usize) -> crate::rng::StreamRng {
-    let path: Vec<u64> = std::iter::once(STREAM_POINTS)
-        .chain(pool.iter().copied())
-        .chain(std::iter::once(i as u64))
-        .collect();
-    rng_for(seed, &path)
-}
-
-/// A pool's random shift per lattice dimension, uniform on [0, 1).
-fn lattice_shifts(seed: u64, pool: &[u64]) -> [f64; SOBOL_DIMS] {
-    let path: Vec<u64> = std::iter::once(STREAM_SCRAMBLE)
-        .chain(pool.iter().copied())
-        .collect();
-    let mut rng = rng_for(seed, &path);
-    std::array::from_fn(|_| open_unit(&mut rng))
-}
-
-/// A pool's Owen-scramble seed per Sobol' dimension.
-fn scramble_seeds(seed: u64, pool: &[u64]) -> [u32; SOBOL_DIMS] {
-    let path: Vec<u64> = std::iter::once(STREAM_SCRAMBLE)
-        .chain(pool.iter().copied())
-        .collect();
-    let mut rng = rng_for(seed, &path);
-    std::array::from_fn(|_| rng.random())
 }
 
 /// One sample of an item, ready for the kernel.
@@ -311,21 +286,23 @@ impl StochasticProblem {
         let n = self.samples;
         match self.sampling {
             Sampling::Mc | Sampling::Lhs => {
-                let st = strata(&mut rng_for(self.seed, &strata_path(pool)), n, 2);
+                let st = strata(&mut pool_stream(self.seed, STREAM_STRATA, pool, &[]), n, 2);
                 map_indices(n, |i| {
-                    let mut rng = point_stream(self.seed, pool, i);
+                    let mut rng = pool_stream(self.seed, STREAM_POINTS, pool, &[i as u64]);
                     let u0 = stratified(st[0][i], open_unit(&mut rng), n);
                     [u0, stratified(st[1][i], open_unit(&mut rng), n)]
                 })
             }
             Sampling::Sobol => {
-                let sc = scramble_seeds(self.seed, pool);
+                let mut rng = pool_stream(self.seed, STREAM_SCRAMBLE, pool, &[]);
+                let sc: [u32; SOBOL_DIMS] = std::array::from_fn(|_| rng.random());
                 map_indices(n, |i| {
                     dims.map(|d| bits_to_unit(owen_scramble(sobol_bits(i as u32, d), sc[d])))
                 })
             }
             Sampling::Lattice => {
-                let shift = lattice_shifts(self.seed, pool);
+                let mut rng = pool_stream(self.seed, STREAM_SCRAMBLE, pool, &[]);
+                let shift: [f64; SOBOL_DIMS] = std::array::from_fn(|_| open_unit(&mut rng));
                 map_indices(n, |i| {
                     dims.map(|d| lattice_point(i as u64, lattice[d], n as u64, shift[d]))
                 })
@@ -346,10 +323,12 @@ impl StochasticProblem {
         let uav = &pools.uav[i4 * n + command];
         let tgt = &pools.target[i5];
         let np = self.samples;
-        // π: a Fisher–Yates permutation from the item's own stream.
-        let mut perm: Vec<u32> = (0..np as u32).collect();
-        if !self.sampling.pairs_by_index() {
-            // Plain MC draws π per item; Latin hypercube per slice (one for every command).
+        // π pairs UAV sample i with target sample π(i): drawn per item for plain MC, per slice
+        // (common to its commands) for the Latin hypercube, the identity for the joint point
+        // sets of Sobol' and the lattice.
+        let perm: Vec<u32> = if self.sampling.pairs_by_index() {
+            (0..np as u32).collect()
+        } else {
             let path = [
                 STREAM_PAIRING,
                 stage as u64,
@@ -363,32 +342,25 @@ impl StochasticProblem {
             } else {
                 &path[..5]
             };
-            let mut rng = rng_for(self.seed, path);
-            for i in (1..np).rev() {
-                perm.swap(i, rng.random_range(0..=i));
-            }
-        }
-        let pairs: Vec<(u32, u32)> = perm
-            .iter()
-            .enumerate()
-            .map(|(i, &t)| (i as u32, t))
-            .collect();
-        self.order_samples(uav, tgt, i3, &pairs)
+            permutation(&mut rng_for(self.seed, path), np)
+        };
+        self.order_samples(uav, tgt, i3, &perm)
     }
 
-    /// The item samples of the (UAV, target) index `pairs` at heading index `i3`, ordered
-    /// (stably) by next slice.
+    /// The item samples pairing UAV sample i with target sample `perm[i]` at heading index
+    /// `i3`, ordered (stably) by next slice.
     fn order_samples(
         &self,
         uav: &[UavSample],
         tgt: &[TargetSample],
         i3: usize,
-        pairs: &[(u32, u32)],
+        perm: &[u32],
     ) -> Vec<ItemSample> {
-        let mut out: Vec<ItemSample> = pairs
+        let mut out: Vec<ItemSample> = perm
             .iter()
-            .map(|&(iu, it)| {
-                let (u, g) = (&uav[iu as usize], &tgt[it as usize]);
+            .enumerate()
+            .map(|(i, &it)| {
+                let (iu, u, g) = (i as u32, &uav[i], &tgt[it as usize]);
                 let (next, warp) =
                     rigid_successor(&self.grid, i3, &uav_motion(u), &target_motion(g));
                 ItemSample {

@@ -46,6 +46,19 @@ pub struct EncodeStage<'a> {
     pub values: Option<&'a [f32]>,
 }
 
+impl<'a> EncodeStage<'a> {
+    /// Stage `stage` of a pure policy: one command index per state, no mixed states, no values.
+    pub fn pure(stage: u32, actions: &'a [u8]) -> Self {
+        EncodeStage {
+            stage,
+            actions,
+            mixed_states: &[],
+            mixed_probs: &[],
+            values: None,
+        }
+    }
+}
+
 /// Options of [`encode`].
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct EncodeOptions {

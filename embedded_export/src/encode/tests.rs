@@ -335,13 +335,7 @@ fn repeats_of_rows_with_too_many_runs() {
     }
     let axes = grid(80, 16, 1, 3, 1);
     let cmds = commands(3);
-    let stages = [EncodeStage {
-        stage: 0,
-        actions: &actions,
-        mixed_states: &[],
-        mixed_probs: &[],
-        values: None,
-    }];
+    let stages = [EncodeStage::pure(0, &actions)];
     let input = EncodeInput {
         axes,
         commands: &cmds,
