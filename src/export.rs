@@ -64,59 +64,111 @@ pub struct Decoded {
     pub n_commands: usize,
 }
 
-/// A policy binary held in memory, validated once (magic, version, sizes, every offset, the
-/// checksum) by the reader of `uavtrack-policy`.
-#[derive(Debug, Clone)]
+self_cell::self_cell!(
+    /// The file's bytes and the reader parsed over them, kept together.
+    struct Opened {
+        owner: Vec<u8>,
+        #[covariant]
+        dependent: PolicyFile,
+    }
+    impl {Debug}
+);
+
+/// Everything the header and the stage table of an opened binary say (FORMAT.md, "Header",
+/// "Axis table", "Command table", "Stage table", "Config digest").
+#[derive(Debug, Clone, PartialEq)]
+pub struct Header {
+    /// The format version.
+    pub version: u16,
+    /// The header flags (`MIXED` = 1, `VALUES` = 2).
+    pub flags: u32,
+    /// States per stage.
+    pub n_states: u32,
+    /// The five axes as stored (start and step in f64).
+    pub axes: [uavtrack_policy::Axis; 5],
+    /// The roll set C (rad, f32 as stored).
+    pub commands: Vec<f32>,
+    /// The checkpoint spacing R.
+    pub checkpoint_rows: u32,
+    /// The Exp-Golomb order κ of run lengths.
+    pub length_k: u32,
+    /// The stage records in slot order.
+    pub stages: Vec<uavtrack_policy::StageInfo>,
+    /// The trailer's config digest (all zeros: none recorded).
+    pub config_digest: [u8; uavtrack_policy::format::DIGEST_SIZE],
+}
+
+/// A policy binary held in memory with its reader: opened once (magic, version, sizes, every
+/// offset, the checksum: `PolicyFile::open` of the `uavtrack-policy` crate), so that a lookup
+/// costs the lookup and nothing else.
+#[derive(Debug)]
 pub struct PolicyBinary {
-    data: Vec<u8>,
+    opened: Opened,
 }
 
 impl PolicyBinary {
     /// Opens and validates `data` (the file's bytes).
     pub fn open(data: Vec<u8>) -> Result<Self> {
-        PolicyFile::open(&data)?;
-        Ok(PolicyBinary { data })
+        let opened = Opened::try_new(data, |d| PolicyFile::open(d))?;
+        Ok(PolicyBinary { opened })
     }
 
     /// The reader over the bytes.
-    pub fn file(&self) -> Result<PolicyFile<'_>> {
-        // Validated with the checksum in `open`; the bytes are immutable since.
-        Ok(PolicyFile::open_without_checksum(&self.data)?)
+    pub fn file(&self) -> &PolicyFile<'_> {
+        self.opened.borrow_dependent()
+    }
+
+    /// What the header and the stage table say.
+    pub fn header(&self) -> Result<Header> {
+        let f = self.file();
+        Ok(Header {
+            version: f.version(),
+            flags: f.flags(),
+            n_states: f.n_states(),
+            axes: f.axes(),
+            commands: self.commands(),
+            checkpoint_rows: f.checkpoint_rows(),
+            length_k: f.length_k(),
+            stages: (0..f.n_stages())
+                .map(|k| f.stage(k))
+                .collect::<std::result::Result<_, _>>()?,
+            config_digest: f.config_digest(),
+        })
     }
 
     /// The stored stage numbers, in file order (slot order).
     pub fn stage_numbers(&self) -> Result<Vec<u32>> {
-        let f = self.file()?;
+        let f = self.file();
         Ok((0..f.n_stages())
             .map(|k| f.stage(k).map(|s| s.number))
             .collect::<std::result::Result<_, _>>()?)
     }
 
     /// The roll set C (rad, as stored: f32).
-    pub fn commands(&self) -> Result<Vec<f32>> {
-        let f = self.file()?;
-        Ok((0..f.n_commands())
+    pub fn commands(&self) -> Vec<f32> {
+        let f = self.file();
+        (0..f.n_commands())
             .filter_map(|i| f.command_rad(i))
-            .collect())
+            .collect()
     }
 
     /// The actions of the flat states `flat` at stage slot `slot`.
     pub fn lookup_flat(&self, slot: usize, flat: &[u32]) -> Result<Decoded> {
-        let f = self.file()?;
-        decode(&f, flat.iter().map(|&s| f.lookup_flat(slot, s)))
+        let f = self.file();
+        decode(f, flat.iter().map(|&s| f.lookup_flat(slot, s)))
     }
 
     /// The actions at the continuous states `zeta` (quantized as the reader does, in f32) at
     /// stage slot `slot`.
     pub fn lookup(&self, slot: usize, zeta: &[[f64; 5]]) -> Result<Decoded> {
-        let f = self.file()?;
-        decode(&f, zeta.iter().map(|z| f.lookup(slot, z.map(|x| x as f32))))
+        let f = self.file();
+        decode(f, zeta.iter().map(|z| f.lookup(slot, z.map(|x| x as f32))))
     }
 
     /// The flat indices of the grid states nearest `zeta` (quantized as the reader does, in
     /// f32: FORMAT.md, "Quantization").
     pub fn flat_index(&self, zeta: &[[f64; 5]]) -> Result<Vec<u32>> {
-        let f = self.file()?;
+        let f = self.file();
         Ok(zeta
             .iter()
             .map(|z| {
@@ -128,11 +180,16 @@ impl PolicyBinary {
 
     /// The decoded values V_k at the flat states `flat` (NaN where the stage stores none).
     pub fn values(&self, slot: usize, flat: &[u32]) -> Result<Vec<f32>> {
-        let f = self.file()?;
+        let f = self.file();
         Ok(flat
             .iter()
             .map(|&s| f.value(slot, s).map(|v| v.unwrap_or(f32::NAN)))
             .collect::<std::result::Result<_, _>>()?)
+    }
+
+    /// Decodes every body once (`PolicyFile::validate`).
+    pub fn validate(&self) -> Result<()> {
+        Ok(self.file().validate()?)
     }
 }
 
@@ -282,7 +339,12 @@ mod tests {
         assert_eq!(report.bytes, bytes.len());
         let b = PolicyBinary::open(bytes.clone()).unwrap();
         assert_eq!(b.stage_numbers().unwrap(), vec![2]);
-        assert_eq!(b.commands().unwrap().len(), 3);
+        assert_eq!(b.commands().len(), 3);
+        let h = b.header().unwrap();
+        assert_eq!((h.n_states, h.commands.len(), h.flags), (108, 3, 3));
+        assert_eq!(h.axes[0].start, -252.0);
+        assert_eq!(h.stages.len(), 1);
+        assert!(h.stages[0].has_values && h.stages[0].n_mixed == 1);
         let d = b.lookup_flat(0, &[3, 4, 5]).unwrap();
         assert_eq!(d.actions, vec![actions[3], MIXED, actions[5]]);
         assert_eq!(d.n_commands, 3);

@@ -337,14 +337,13 @@ impl<'a> PolicyFile<'a> {
             data_start,
             data_end,
         };
+        // Per stage, in slot order: every check of one stage before the next (FORMAT.md, "What a
+        // reader validates", step 5).
         let mut any_values = false;
-        let mut last_number = 0u32;
+        let mut last_number = None;
         for slot in 0..n_stages as usize {
-            let st = f.validate_stage(slot)?;
-            if slot > 0 && st.number <= last_number {
-                return Err(Error::BadStageTable);
-            }
-            last_number = st.number;
+            let st = f.validate_stage(slot, last_number)?;
+            last_number = Some(st.number);
             any_values |= st.values != 0;
         }
         if any_values != (flags & format::FLAG_VALUES != 0) {
@@ -370,35 +369,59 @@ impl<'a> PolicyFile<'a> {
         })
     }
 
-    fn validate_stage(&self, slot: usize) -> Result<StageRec, Error> {
+    /// Step 5 of FORMAT.md's "What a reader validates" for one stage, in its order: (a) the
+    /// record, (b) the placement of every section, (c) the block index, (d) the checkpoint
+    /// index, (e) the mixed table, (f) the values header. `previous` is the stage number of the
+    /// slot before (None for slot 0).
+    fn validate_stage(&self, slot: usize, previous: Option<u32>) -> Result<StageRec, Error> {
         let st = self.stage_rec(slot)?;
         let d = self.data;
         let b = at(self.stages_at, slot, format::STAGE_RECORD_SIZE)?;
-        if u32_at(d, b + stage::RESERVED)? != 0 {
+
+        // (a) The record: reserved field zero, stage numbers strictly increasing.
+        if u32_at(d, b + stage::RESERVED)? != 0 || previous.is_some_and(|p| st.number <= p) {
             return Err(Error::BadStageTable);
         }
+
+        // (b) Placement, in this order: block index, body (its length is the block index's
+        // last entry), checkpoint index, mixed table (when M > 0), values (when stored).
         let (lo, hi) = (self.data_start, self.data_end);
         let align = format::SECTION_ALIGN as u64;
         let nb = self.n_blocks as u64;
-
-        // Block index and body.
+        let nc = self.n_commands as u64;
         section(st.block_index as u64, 4 * (nb + 1), lo, hi, align)?;
         let body_len = u32_at(d, at(st.block_index, self.n_blocks as usize, 4)?)? as u64;
         section(st.body as u64, body_len, lo, hi, 1)?;
-        if u32_at(d, st.block_index)? != 0 {
-            return Err(Error::BadBlockIndex);
-        }
-
-        // Checkpoint index, checked block by block together with the block index.
         let per_block = self.checkpoints_per_block.saturating_sub(1) as u64;
         section(st.checkpoints as u64, 2 * per_block * nb, lo, hi, align)?;
-        let mut prev = 0u32;
-        for blk in 0..self.n_blocks as usize {
-            let next = u32_at(d, at(st.block_index, blk + 1, 4)?)?;
+        let m = st.n_mixed as u64;
+        if m > 0 {
+            section(st.mixed as u64, 4 * m + 2 * nc * m, lo, hi, align)?;
+        }
+        if st.values != 0 {
+            let len = format::VALUES_HEADER_SIZE as u64 + 2 * self.n_states as u64;
+            section(st.values as u64, len, lo, hi, align)?;
+        }
+
+        // (c) Block index: entry 0 is 0, entries strictly increase.
+        let mut prev = u32_at(d, st.block_index)?;
+        if prev != 0 {
+            return Err(Error::BadBlockIndex);
+        }
+        for blk in 1..=self.n_blocks as usize {
+            let next = u32_at(d, at(st.block_index, blk, 4)?)?;
             if next <= prev {
                 return Err(Error::BadBlockIndex);
             }
-            let bits = (next - prev) as u64 * 8;
+            prev = next;
+        }
+
+        // (d) Checkpoint index, block by block: each length >= 1 (in order), then their sum
+        // below the block's bits.
+        let mut prev = 0u32;
+        for blk in 0..self.n_blocks as usize {
+            let next = u32_at(d, at(st.block_index, blk + 1, 4)?)?;
+            let bits = (next.saturating_sub(prev)) as u64 * 8;
             let mut sum = 0u64;
             for j in 0..per_block as usize {
                 let i = at(blk * per_block as usize, j, 1)?;
@@ -414,8 +437,8 @@ impl<'a> PolicyFile<'a> {
             prev = next;
         }
 
-        // Mixed table.
-        let m = st.n_mixed as u64;
+        // (e) Mixed table: offset 0 when M = 0; else the MIXED flag, M <= N, then entry by
+        // entry the flat index (< N, strictly increasing) and its row's sum.
         if m == 0 {
             if st.mixed != 0 {
                 return Err(Error::BadMixedTable);
@@ -424,8 +447,6 @@ impl<'a> PolicyFile<'a> {
             if self.flags & format::FLAG_MIXED == 0 || m > self.n_states as u64 {
                 return Err(Error::BadMixedTable);
             }
-            let nc = self.n_commands as u64;
-            section(st.mixed as u64, 4 * m + 2 * nc * m, lo, hi, align)?;
             let probs = at(st.mixed, st.n_mixed as usize, 4)?;
             let mut last = 0u32;
             for i in 0..st.n_mixed as usize {
@@ -445,10 +466,8 @@ impl<'a> PolicyFile<'a> {
             }
         }
 
-        // Values.
+        // (f) Values header: finite offset, finite scale >= 0.
         if st.values != 0 {
-            let len = format::VALUES_HEADER_SIZE as u64 + 2 * self.n_states as u64;
-            section(st.values as u64, len, lo, hi, align)?;
             let offset = f32_at(d, st.values)?;
             let scale = f32_at(d, st.values + 4)?;
             if !offset.is_finite() || !scale.is_finite() || scale < 0.0 {

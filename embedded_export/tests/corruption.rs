@@ -268,7 +268,9 @@ fn indices_pointing_outside_the_file() {
                 size - 8,
                 &[Error::OffsetOutOfRange, Error::UnknownFlags],
             ),
-            (stage::N_MIXED, u32::MAX, &[Error::BadMixedTable]),
+            // M = 2^32 - 1: its table cannot be placed (FORMAT.md, open step 5.2, before the
+            // mixed table's own checks in 5.5).
+            (stage::N_MIXED, u32::MAX, &[Error::OffsetOutOfRange]),
             (stage::RESERVED, 1, &[Error::BadStageTable]),
         ];
         for (f, value, want) in cases {

@@ -17,8 +17,17 @@ _F32: TypeAlias = NDArray[np.float32]
 _U8: TypeAlias = NDArray[np.uint8]
 _U32: TypeAlias = NDArray[np.uint32]
 
+
+class _StageInfo(TypedDict):
+    number: int
+    n_mixed: int
+    has_values: bool
+    value_offset: float
+    value_scale: float
+
 __all__ = [
     "BINARY_FORMAT_VERSION",
+    "BINARY_MAGIC",
     "MAX_COMMANDS",
     "MAX_TARGET_ACTIONS",
     "MIXED",
@@ -68,6 +77,7 @@ SIMD_PATHS: Final[tuple[str, ...]]
 MAX_COMMANDS: Final[int]
 """The largest roll set |C| of a policy binary (15)."""
 BINARY_FORMAT_VERSION: Final[int]
+BINARY_MAGIC: Final[bytes]
 """The policy-binary format version the reader opens and the encoder writes (2)."""
 PROB_BITS: Final[int]
 """Bits of the policy binary's probability unit: mixed probabilities are multiples of
@@ -318,6 +328,19 @@ class PolicyBinary:
         """64 hex digits (``Config.digest()``), or None when the file records none."""
     @property
     def format_version(self) -> int: ...
+    @property
+    def axes(self) -> list[tuple[float, float, int, bool]]:
+        """(start, step, count, periodic) per axis, as stored (``Config.axes_si()`` order)."""
+    @property
+    def flags(self) -> int:
+        """Header flags: bit 0 MIXED, bit 1 VALUES."""
+    @property
+    def checkpoint_rows(self) -> int: ...
+    @property
+    def length_k(self) -> int: ...
+    @property
+    def stage_info(self) -> list[_StageInfo]:
+        """Per slot: number, n_mixed, has_values, value_offset, value_scale."""
     def validate(self) -> None:
         """Decodes every body once; raises PolicyFormatError if a lookup could fail."""
     def lookup_flat(self, flat: _U32, slot: int = 0) -> tuple[_U8, _F32]: ...

@@ -151,8 +151,8 @@ impl PyPolicyBinary {
 
     /// Number of states per stage.
     #[getter]
-    fn n_states(&self) -> PyResult<u32> {
-        Ok(self.inner.file()?.n_states())
+    fn n_states(&self) -> u32 {
+        self.inner.file().n_states()
     }
 
     /// The stored stage numbers, in file order (slot order).
@@ -163,44 +163,91 @@ impl PyPolicyBinary {
 
     /// The roll set C (rad, as stored: f32).
     #[getter]
-    fn commands(&self) -> PyResult<Vec<f32>> {
-        Ok(self.inner.commands()?)
+    fn commands(&self) -> Vec<f32> {
+        self.inner.commands()
+    }
+
+    /// The five axes as stored: (start, step, count, periodic) per axis, start and step as the
+    /// file's f64 (the order of `Config.axes_si()`).
+    #[getter]
+    fn axes(&self) -> Vec<AxisTuple> {
+        self.inner
+            .file()
+            .axes()
+            .iter()
+            .map(|a| (a.start, a.step, a.count as usize, a.periodic))
+            .collect()
+    }
+
+    /// The header flags: bit 0 MIXED, bit 1 VALUES (FORMAT.md, "Header").
+    #[getter]
+    fn flags(&self) -> u32 {
+        self.inner.file().flags()
+    }
+
+    /// The checkpoint spacing R (rows).
+    #[getter]
+    fn checkpoint_rows(&self) -> u32 {
+        self.inner.file().checkpoint_rows()
+    }
+
+    /// The Exp-Golomb order κ of the run lengths.
+    #[getter]
+    fn length_k(&self) -> u32 {
+        self.inner.file().length_k()
+    }
+
+    /// The stage records in slot order, as dicts: number, n_mixed, has_values, value_offset,
+    /// value_scale (f32 as stored; 0 when the stage stores no values).
+    #[getter]
+    fn stage_info<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        self.inner
+            .header()?
+            .stages
+            .iter()
+            .map(|st| {
+                let d = PyDict::new(py);
+                d.set_item("number", st.number)?;
+                d.set_item("n_mixed", st.n_mixed)?;
+                d.set_item("has_values", st.has_values)?;
+                d.set_item("value_offset", st.value_offset)?;
+                d.set_item("value_scale", st.value_scale)?;
+                Ok(d)
+            })
+            .collect()
     }
 
     /// The config digest in the trailer as 64 hex digits (`Config.digest()` of the
     /// configuration the policy was solved from), or None when the writer recorded none.
     #[getter]
-    fn config_digest(&self) -> PyResult<Option<String>> {
-        let f = self.inner.file()?;
-        if !f.has_config_digest() {
-            return Ok(None);
-        }
-        Ok(Some(
+    fn config_digest(&self) -> Option<String> {
+        let f = self.inner.file();
+        f.has_config_digest().then(|| {
             f.config_digest()
                 .iter()
                 .map(|b| format!("{b:02x}"))
-                .collect(),
-        ))
+                .collect()
+        })
     }
 
     /// The format version of the file (the reader opens only `uavtrack_policy::VERSION`).
     #[getter]
-    fn format_version(&self) -> PyResult<u16> {
-        Ok(self.inner.file()?.version())
+    fn format_version(&self) -> u16 {
+        self.inner.file().version()
     }
 
     /// Decodes every body once (`PolicyFile::validate`): raises PolicyFormatError if any
     /// lookup of this file could fail; after it returns, none can.
     fn validate(&self, py: Python<'_>) -> PyResult<()> {
         let b = &self.inner;
-        py.detach(|| -> crate::Result<()> { Ok(b.file()?.validate()?) })?;
+        py.detach(|| b.validate())?;
         Ok(())
     }
 
     /// Whether the file holds mixed strategies (a game policy).
     #[getter]
-    fn has_mixed(&self) -> PyResult<bool> {
-        Ok(self.inner.file()?.has_mixed())
+    fn has_mixed(&self) -> bool {
+        self.inner.file().has_mixed()
     }
 
     /// Decodes the actions of flat states `flat` at stage slot `slot`: (command index (N,) u8,
@@ -263,5 +310,9 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("MAX_COMMANDS", uavtrack_policy::MAX_COMMANDS)?;
     m.add("PROB_BITS", uavtrack_policy::PROB_BITS)?;
     m.add("BINARY_FORMAT_VERSION", uavtrack_policy::VERSION)?;
+    m.add(
+        "BINARY_MAGIC",
+        PyBytes::new(m.py(), &uavtrack_policy::format::MAGIC),
+    )?;
     Ok(())
 }

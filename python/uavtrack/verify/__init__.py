@@ -23,11 +23,16 @@ Checks and their tolerances:
   exactly: the game is deterministic) and re-solved by linprog; the largest gain of a pure
   deviation of either player against the stored strategies, and the value difference, must be
   below 1e-4 of the value.
-- ``binary`` (with ``bin``): the exported file validates (every body decodes) and every grid
-  state decodes to the policy's action (γ*: its distribution within the format's quantization
-  bound).
-- ``binary_digest`` (with ``bin``): the config digest the binary carries equals the policy
-  file's (the binary was exported from this configuration).
+- with ``bin``, the exported binary against the policy, every field that changes what flies
+  (:mod:`uavtrack.verify.binary`): ``binary_header`` (version, MIXED flag), ``binary_axes``
+  (count, start, step, periodic of each axis, exactly), ``binary_commands`` (C, bit for bit in
+  f32), ``binary_stages`` (stage 0, or every stage), ``binary_values`` (offset and scale as the
+  format's quantization of V_k, every value within its bound), ``binary_digest`` (the config
+  digest equals the policy file's), and ``binary`` (the file validates, and every grid state of
+  every stored stage decodes to the policy's action; γ*: its distribution within the format's
+  quantization bound). Each failure names the field, the binary's value and the expected one.
+  A ``bin`` file that is missing or unreadable raises :class:`PolicyFileError` (the CLI's exit
+  2); one the reader refuses fails ``binary``.
 """
 
 from __future__ import annotations
@@ -36,14 +41,27 @@ from pathlib import Path
 
 from uavtrack import _core
 from uavtrack._utils.checks import check_seed
+from uavtrack.exceptions import PolicyFileError
 from uavtrack.policy import FORMAT_VERSION, Policy, read_policy
-from uavtrack.verify.binary import check_binary, check_binary_digest
+from uavtrack.verify.binary import check_binary, check_binary_digest, check_binary_file
 from uavtrack.verify.game import _check_game
 from uavtrack.verify.report import Check, VerifyReport
 from uavtrack.verify.stochastic import _check_stochastic
 from uavtrack.verify.tables import _check_config, _check_table
 
-__all__ = ["Check", "VerifyReport", "check_binary", "check_binary_digest", "verify"]
+__all__ = ["Check", "VerifyReport", "check_binary", "check_binary_digest", "check_binary_file",
+           "verify"]
+
+
+def _check_readable(path: str | Path) -> None:
+    """A ``bin`` that is missing or unreadable is unusable input (before any check runs)."""
+    p = Path(path)
+    try:
+        with p.open("rb"):
+            pass
+    except OSError as e:
+        raise PolicyFileError(f"--bin {p}: cannot read policy binary: {e.strerror or e}"
+                              ) from None
 
 
 def verify(
@@ -67,6 +85,8 @@ def verify(
     seed = check_seed(seed)
     if isinstance(states, bool) or not isinstance(states, int) or states < 1:
         raise ValueError(f"states = {states!r}: expected an integer >= 1")
+    if bin is not None:
+        _check_readable(bin)
     checks = [_check_config(pol, meta), _check_table(pol)]
     if checks[0].passed:
         if pol.is_game:
@@ -74,6 +94,5 @@ def verify(
         else:
             checks += _check_stochastic(pol, states, seed, z, resolve_samples)
     if bin is not None:
-        checks.append(check_binary(pol, bin))
-        checks.append(check_binary_digest(pol, bin, meta.get("config_digest")))
+        checks += check_binary_file(pol, bin, meta.get("config_digest"))
     return VerifyReport(source, pol.config.model, checks)
