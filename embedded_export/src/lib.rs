@@ -54,6 +54,7 @@ extern crate alloc;
 mod bits;
 mod bytes;
 mod crc;
+mod decode;
 #[cfg(feature = "alloc")]
 pub mod encode;
 mod error;
