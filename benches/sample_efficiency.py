@@ -77,8 +77,8 @@ def solve_with_library(cfg: uavtrack.Config, seed: int, *, keep_v1: bool = False
         if k == 0 and keep_v1:
             v1 = v.astype(np.float64)
         out = solver.stage(k, g, v)
-        v = out["values"]
-    return v.astype(np.float64), out["actions"], v1
+        v = out.values
+    return v.astype(np.float64), out.actions, v1
 
 
 def solved(cfg: uavtrack.Config, seed: int, out: Path, *, keep_v1: bool = False

@@ -56,7 +56,7 @@ def one_stage(simd: str) -> tuple[float, int]:
     g = solver.costs(None)
     t = time.perf_counter()
     stats = solver.stage(cfg.solver.horizon - 1, g, g, simd=simd)
-    return time.perf_counter() - t, int(stats["lookups"])
+    return time.perf_counter() - t, stats.lookups
 
 
 def numpy_rate(samples: int = 200) -> float:

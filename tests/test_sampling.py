@@ -34,7 +34,7 @@ def _speed_slice_mean(cfg: uavtrack.Config, seed: int, i5: int) -> float:
     out = solver.stage(0, g, v_next)
     flat = np.flatnonzero(np.broadcast_to(
         (np.arange(counts[4]) == i5)[:, None, None, None, None], counts[::-1]).ravel())
-    est = (out["values"][flat].astype(np.float64) - g[flat])
+    est = (out.values[flat].astype(np.float64) - g[flat])
     # Every state of the slice sees the same samples of v' (the UAV does not change v').
     assert np.ptp(est) < 1e-4
     return float(est.mean())

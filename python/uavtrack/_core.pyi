@@ -1,7 +1,7 @@
 """Type stub of the compiled extension ``uavtrack._core`` (kept by hand; the bindings are in
 src/python/). Checked against the built extension by ``python -m mypy.stubtest uavtrack._core``.
 
-The underscore names (``_StageResult``, ``_GameTables``, ...) exist only here, for type
+The underscore names (``_ItemSamples``, ``_StageInfo``, ...) exist only here, for type
 checking: import them under ``if TYPE_CHECKING:``.
 """
 
@@ -39,6 +39,8 @@ __all__ = [
     "GameSolver",
     "PolicyBinary",
     "RollLibrary",
+    "StageResult",
+    "StageTables",
     "StochasticSolver",
     "__version__",
     "apparent_target",
@@ -71,7 +73,7 @@ MIXED: Final[int]
 MAX_TARGET_ACTIONS: Final[int]
 """The most target actions |D(v)| (9): the row length of a game stage's ``target_mixed``."""
 SAMPLINGS: Final[tuple[str, ...]]
-"""Every ``sampling=`` scheme of ``StochasticSolver``: ("mc", "lhs", "sobol")."""
+"""Every ``sampling=`` scheme of ``StochasticSolver``: ("mc", "lhs", "sobol", "lattice")."""
 SIMD_PATHS: Final[tuple[str, ...]]
 """Every kernel-path name ``simd=`` accepts: ("auto", "avx512", "avx2", "scalar")."""
 MAX_COMMANDS: Final[int]
@@ -168,35 +170,48 @@ class RollLibrary:
 
 # -- solvers --------------------------------------------------------------------------------
 
-class _GameTables(TypedDict):
+@final
+class StageTables:
     """The rest of a game stage's equilibrium (M mixed states)."""
 
-    target_pure: _U8
-    """(N,) the target's slot in D(v) where its strategy is pure, MIXED where mixed."""
-    mixed_states: _U32
-    """(M,) increasing flat indices of the mixed states."""
-    uav_mixed: _F32
-    """(M, |C|) γ over C at each mixed state."""
-    target_mixed: _F32
-    """(M, MAX_TARGET_ACTIONS) κ over the slots of D(v) at each mixed state."""
+    @property
+    def target_pure(self) -> _U8:
+        """(N,) the target's slot in D(v) where its strategy is pure, MIXED where mixed."""
+    @property
+    def mixed_states(self) -> _U32:
+        """(M,) increasing flat indices of the mixed states."""
+    @property
+    def uav_mixed(self) -> NDArray[np.float32]:
+        """(M, |C|) γ over C at each mixed state."""
+    @property
+    def target_mixed(self) -> NDArray[np.float32]:
+        """(M, MAX_TARGET_ACTIONS) κ over the slots of D(v) at each mixed state."""
 
-class _StageResult(TypedDict):
+@final
+class StageResult:
     """What both solvers' ``stage`` return."""
 
-    values: _F32
-    """(N,) V_k."""
-    actions: _U8
-    """(N,) the UAV's command index, MIXED where γ* is mixed."""
-    simd: str
-    """The kernel path that ran."""
-    lookups: int
-    """μ*: state-samples looked up; γ*: 0."""
-    items: int
-    """μ*: (slice, command) items; γ*: states solved."""
-    max_gap: float
-    """γ*: the largest value gap of the mixed games; μ*: 0.0."""
-    tables: _GameTables | None
-    """γ*: the rest of the equilibrium; μ*: None."""
+    @property
+    def values(self) -> _F32:
+        """(N,) V_k."""
+    @property
+    def actions(self) -> _U8:
+        """(N,) the UAV's command index, MIXED where γ* is mixed."""
+    @property
+    def simd(self) -> str:
+        """The kernel path that ran."""
+    @property
+    def lookups(self) -> int:
+        """μ*: state-samples looked up; γ*: 0."""
+    @property
+    def items(self) -> int:
+        """μ*: (slice, command) items; γ*: states solved."""
+    @property
+    def max_gap(self) -> float:
+        """γ*: the largest value gap of the mixed games; μ*: 0.0."""
+    @property
+    def tables(self) -> StageTables | None:
+        """γ*: the rest of the equilibrium; μ*: None."""
 
 class _ItemSamples(TypedDict):
     """The ordered samples of one (slice, command) item of the stochastic stage."""
@@ -242,7 +257,7 @@ class StochasticSolver:
         *,
         simd: str = "auto",
         threads: int | None = None,
-    ) -> _StageResult: ...
+    ) -> StageResult: ...
     def item_samples(
         self, stage: int, i3: int, i4: int, i5: int, command: int
     ) -> _ItemSamples: ...
@@ -268,7 +283,7 @@ class GameSolver:
         *,
         simd: str = "auto",
         threads: int | None = None,
-    ) -> _StageResult:
+    ) -> StageResult:
         """``stage`` is accepted for the signature both solvers share; the game stage does not
         depend on it."""
 

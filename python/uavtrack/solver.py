@@ -102,16 +102,17 @@ def solve(
     max_gap = 0.0
     for done, k in enumerate(reversed(range(k_max)), start=1):
         st = solver.stage(k, costs, v, simd=path, threads=threads)
-        v = st["values"]
-        last = (st["actions"], v, GameTables.from_stage(st["tables"]))
-        lookups += int(st["lookups"])
-        max_gap = max(max_gap, float(st["max_gap"]))
-        used = str(st["simd"])
+        v = st.values
+        last = (st.actions, v, GameTables.from_stage(st.tables))
+        lookups += st.lookups
+        max_gap = max(max_gap, st.max_gap)
+        used = st.simd
         if all_stages or (keep_v1 and k == 1):
             kept.append(last)
         bar.update(done, work=lookups or done * config.n_states)
         if on_stage is not None:
-            on_stage(k, {key: val for key, val in st.items() if key in _STAGE_FIGURES})
+            on_stage(k, {"lookups": st.lookups, "items": st.items, "simd": st.simd,
+                         "max_gap": st.max_gap})
     assert last is not None
     wall = time.perf_counter() - t0
     if all_stages:
@@ -131,6 +132,4 @@ def solve(
                   report=report,
                   game=None if tables[0] is None else tables)  # type: ignore[arg-type]
 
-
-_STAGE_FIGURES = ("lookups", "items", "simd", "max_gap")
 """The figures of a stage passed to ``on_stage`` (the stage dict without its tables)."""

@@ -1,7 +1,7 @@
 //! Bindings of the solvers (`crate::solve`): one backward stage per call (Python drives the
 //! loop), the item samples of the stochastic solve, and batches of matrix games.
 
-use numpy::{IntoPyArray, PyArray1, PyReadonlyArray1, PyReadonlyArray3};
+use numpy::{IntoPyArray, PyArray1, PyArray2, PyReadonlyArray1, PyReadonlyArray3};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -13,32 +13,102 @@ use super::model::PyRollLibrary;
 use crate::model::{target, uav};
 use crate::parallel::with_threads;
 use crate::solve::matrix_game::{self, MAX_COLS};
-use crate::solve::{GameProblem, Sampling, SimdPath, StageOutput, StochasticProblem};
+use crate::solve::{GameProblem, Sampling, SimdPath, StageOutput, StageSolver, StochasticProblem};
 
-/// A stage's result as the dict both solvers' `stage` return: values, actions, simd, lookups,
-/// items, max_gap, tables (None for μ*; for γ* target_pure, mixed_states, uav_mixed,
-/// target_mixed).
-fn stage_dict(py: Python<'_>, out: StageOutput) -> PyResult<Bound<'_, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("values", out.values.into_pyarray(py))?;
-    d.set_item("actions", out.actions.into_pyarray(py))?;
-    d.set_item("simd", out.simd.name())?;
-    d.set_item("lookups", out.lookups)?;
-    d.set_item("items", out.items)?;
-    d.set_item("max_gap", out.max_gap)?;
-    match out.tables {
-        None => d.set_item("tables", py.None())?,
-        Some(t) => {
-            let m = t.mixed_states.len();
-            let td = PyDict::new(py);
-            td.set_item("target_pure", t.target_pure.into_pyarray(py))?;
-            td.set_item("mixed_states", t.mixed_states.into_pyarray(py))?;
-            td.set_item("uav_mixed", matrix(py, m, t.n_commands, t.uav_mixed)?)?;
-            td.set_item("target_mixed", matrix(py, m, MAX_COLS, t.target_mixed)?)?;
-            d.set_item("tables", td)?;
-        }
+/// The rest of a game stage's equilibrium (`StageResult.tables`; M mixed states).
+#[pyclass(name = "StageTables", module = "uavtrack._core", frozen)]
+struct PyStageTables {
+    /// (N,) u8: the target's slot in D(v) where its strategy is pure, MIXED where mixed.
+    #[pyo3(get)]
+    target_pure: Py<PyArray1<u8>>,
+    /// (M,) u32: increasing flat indices of the mixed states.
+    #[pyo3(get)]
+    mixed_states: Py<PyArray1<u32>>,
+    /// (M, |C|) f32: γ over C at each mixed state.
+    #[pyo3(get)]
+    uav_mixed: Py<PyArray2<f32>>,
+    /// (M, MAX_TARGET_ACTIONS) f32: κ over the slots of D(v) at each mixed state.
+    #[pyo3(get)]
+    target_mixed: Py<PyArray2<f32>>,
+}
+
+/// One solved stage k, as both solvers' `stage` return it (`crate::solve::StageOutput`).
+#[pyclass(name = "StageResult", module = "uavtrack._core", frozen)]
+struct PyStageResult {
+    /// (N,) f32: V_k.
+    #[pyo3(get)]
+    values: Py<PyArray1<f32>>,
+    /// (N,) u8: the UAV's command index, MIXED where γ* is mixed.
+    #[pyo3(get)]
+    actions: Py<PyArray1<u8>>,
+    /// The kernel path that ran.
+    #[pyo3(get)]
+    simd: String,
+    /// μ*: state-samples looked up; γ*: 0.
+    #[pyo3(get)]
+    lookups: u64,
+    /// μ*: (slice, command) items; γ*: states solved.
+    #[pyo3(get)]
+    items: u64,
+    /// γ*: the largest value gap of the mixed games; μ*: 0.
+    #[pyo3(get)]
+    max_gap: f64,
+    /// γ*: the rest of the equilibrium; μ*: None.
+    #[pyo3(get)]
+    tables: Option<Py<PyStageTables>>,
+}
+
+impl PyStageResult {
+    fn new(py: Python<'_>, out: StageOutput) -> PyResult<Self> {
+        let tables = match out.tables {
+            None => None,
+            Some(t) => {
+                let m = t.mixed_states.len();
+                let tables = PyStageTables {
+                    target_pure: t.target_pure.into_pyarray(py).unbind(),
+                    mixed_states: t.mixed_states.into_pyarray(py).unbind(),
+                    uav_mixed: matrix(py, m, t.n_commands, t.uav_mixed)?.unbind(),
+                    target_mixed: matrix(py, m, MAX_COLS, t.target_mixed)?.unbind(),
+                };
+                Some(Py::new(py, tables)?)
+            }
+        };
+        Ok(PyStageResult {
+            values: out.values.into_pyarray(py).unbind(),
+            actions: out.actions.into_pyarray(py).unbind(),
+            simd: out.simd.name().to_string(),
+            lookups: out.lookups,
+            items: out.items,
+            max_gap: out.max_gap,
+            tables,
+        })
     }
-    Ok(d)
+}
+
+/// `costs` of either solver: g at every grid point, with the GIL released.
+fn solver_costs<'py, S: StageSolver>(
+    py: Python<'py>,
+    solver: &S,
+    threads: Option<usize>,
+) -> PyResult<Bound<'py, PyArray1<f32>>> {
+    let g = py.detach(|| with_threads(threads, || solver.costs()))?;
+    Ok(g.into_pyarray(py))
+}
+
+/// `stage` of either solver, with the GIL released.
+fn solver_stage<S: StageSolver>(
+    py: Python<'_>,
+    solver: &S,
+    stage: usize,
+    costs: PyReadonlyArray1<f32>,
+    v_next: PyReadonlyArray1<f32>,
+    simd: &str,
+    threads: Option<usize>,
+) -> PyResult<PyStageResult> {
+    let path = SimdPath::from_name(simd)?;
+    let (g, v) = (costs.as_slice()?, v_next.as_slice()?);
+    let out = py.detach(|| with_threads(threads, || solver.stage(stage, g, v, path)))??;
+    PyStageResult::new(py, out)
 }
 
 /// The stochastic value iteration of eqs (25)–(27), one stage per call (Python drives the loop).
@@ -102,9 +172,7 @@ impl PyStochasticSolver {
         py: Python<'py>,
         threads: Option<usize>,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        let p = &self.inner;
-        let g = py.detach(|| with_threads(threads, || p.costs()))?;
-        Ok(g.into_pyarray(py))
+        solver_costs(py, &self.inner, threads)
     }
 
     /// Command indices of U(C[roll_index]) in tie-breaking order.
@@ -112,25 +180,19 @@ impl PyStochasticSolver {
         Ok(self.inner.checked_actions(roll_index)?)
     }
 
-    /// One stage k (`stage`) of eq. (27) from V_{k+1} (`v_next`) and g (`costs`). Returns a dict:
-    /// values (V_k, f32 (N,)), actions (μ_k, u8 (N,) command indices), simd (the kernel path
-    /// run), lookups (state-samples), items ((slice, command) items), max_gap (0.0) and tables
-    /// (None): the keys of `GameSolver.stage`.
+    /// One stage k (`stage`) of eq. (27) from V_{k+1} (`v_next`) and g (`costs`), as a
+    /// `StageResult` (values V_k, actions μ_k, simd, lookups, items; max_gap 0, tables None).
     #[pyo3(signature = (stage, costs, v_next, *, simd="auto", threads=None))]
-    fn stage<'py>(
+    fn stage(
         &self,
-        py: Python<'py>,
+        py: Python<'_>,
         stage: usize,
         costs: PyReadonlyArray1<f32>,
         v_next: PyReadonlyArray1<f32>,
         simd: &str,
         threads: Option<usize>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let path = SimdPath::from_name(simd)?;
-        let (g, v) = (costs.as_slice()?, v_next.as_slice()?);
-        let p = &self.inner;
-        let out = py.detach(|| with_threads(threads, || p.stage(stage, g, v, path)))??;
-        stage_dict(py, out)
+    ) -> PyResult<PyStageResult> {
+        solver_stage(py, &self.inner, stage, costs, v_next, simd, threads)
     }
 
     /// The ordered samples of one item, exactly as the stage uses them. Returns a dict of
@@ -221,34 +283,25 @@ impl PyGameSolver {
         py: Python<'py>,
         threads: Option<usize>,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-        let p = &self.inner;
-        let g = py.detach(|| with_threads(threads, || p.costs()))?;
-        Ok(g.into_pyarray(py))
+        solver_costs(py, &self.inner, threads)
     }
 
-    /// One stage of eq. (16) from V_{k+1} (`v_next`) and g (`costs`). `stage` is accepted for
-    /// the signature both solvers share; the game stage is deterministic and does not depend
-    /// on it. Returns the dict of `StochasticSolver.stage`: values (V_k, f32 (N,)), actions (the
-    /// UAV's command index, u8 (N,), MIXED where mixed), simd, lookups (0), items (states
-    /// solved), max_gap (the largest value gap of the mixed games) and tables: target_pure (u8
-    /// (N,), MIXED where mixed), mixed_states (u32 (M,)), uav_mixed ((M, |C|) f32 over C),
-    /// target_mixed ((M, MAX_TARGET_ACTIONS) f32 over the slots of D(v)).
+    /// One stage of eq. (16) from V_{k+1} (`v_next`) and g (`costs`), as a `StageResult`:
+    /// values V_k, actions (the UAV's command index, MIXED where mixed), simd, lookups (0),
+    /// items (states solved), max_gap (the largest value gap of the mixed games) and tables.
+    /// `stage` is accepted for the signature both solvers share; the game stage is
+    /// deterministic and does not depend on it.
     #[pyo3(signature = (stage, costs, v_next, *, simd="auto", threads=None))]
-    fn stage<'py>(
+    fn stage(
         &self,
-        py: Python<'py>,
+        py: Python<'_>,
         stage: usize,
         costs: PyReadonlyArray1<f32>,
         v_next: PyReadonlyArray1<f32>,
         simd: &str,
         threads: Option<usize>,
-    ) -> PyResult<Bound<'py, PyDict>> {
-        let _ = stage; // deterministic: the same for every stage number
-        let path = SimdPath::from_name(simd)?;
-        let (g, v) = (costs.as_slice()?, v_next.as_slice()?);
-        let p = &self.inner;
-        let out = py.detach(|| with_threads(threads, || p.stage(g, v, path)))??;
-        stage_dict(py, out)
+    ) -> PyResult<PyStageResult> {
+        solver_stage(py, &self.inner, stage, costs, v_next, simd, threads)
     }
 }
 
@@ -289,6 +342,8 @@ fn simd_paths() -> Vec<&'static str> {
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyStochasticSolver>()?;
     m.add_class::<PyGameSolver>()?;
+    m.add_class::<PyStageResult>()?;
+    m.add_class::<PyStageTables>()?;
     m.add_function(wrap_pyfunction!(matrix_games, m)?)?;
     m.add_function(wrap_pyfunction!(simd_paths, m)?)?;
     m.add("SAMPLE_BLOCK", crate::solve::stochastic::SAMPLE_BLOCK)?;

@@ -16,7 +16,7 @@ use crate::model::uav::{self, UavParams};
 use crate::model::CostParams;
 use crate::solve::kernel::{accumulate, SimdPath, SliceShape, Warp};
 use crate::solve::matrix_game::{self, MAX_COLS, MAX_ROWS};
-use crate::solve::output::StageOutput;
+use crate::solve::output::{GameTables, StageOutput, StageSolver};
 use crate::solve::transition::{check_grid, grid_costs, rigid_successor, Motion};
 use crate::{Error, Result};
 use rayon::prelude::*;
@@ -150,7 +150,21 @@ impl GameProblem {
     /// result does not depend on k).
     pub fn stage(&self, costs: &[f32], v_next: &[f32], path: SimdPath) -> Result<StageOutput> {
         let st = self.solve_stage(costs, v_next, path)?;
-        Ok(StageOutput::game(st, self.grid.axes[3].count, path))
+        Ok(StageOutput {
+            items: st.values.len() as u64,
+            values: st.values,
+            actions: st.uav_pure,
+            simd: path,
+            lookups: 0,
+            max_gap: st.max_gap,
+            tables: Some(GameTables {
+                target_pure: st.target_pure,
+                mixed_states: st.mixed_states,
+                uav_mixed: st.uav_mixed,
+                target_mixed: st.target_mixed,
+                n_commands: self.grid.axes[3].count,
+            }),
+        })
     }
 
     /// One backward stage of eq. (16) with G from eq. (20): V_k and the equilibrium strategies
@@ -244,5 +258,22 @@ impl GameProblem {
             stage.max_gap = stage.max_gap.max(sl.max_gap);
         }
         Ok(stage)
+    }
+}
+
+impl StageSolver for GameProblem {
+    fn costs(&self) -> Vec<f32> {
+        GameProblem::costs(self)
+    }
+
+    /// The game stage is deterministic: the same for every stage number.
+    fn stage(
+        &self,
+        _stage: usize,
+        costs: &[f32],
+        v_next: &[f32],
+        path: SimdPath,
+    ) -> Result<StageOutput> {
+        GameProblem::stage(self, costs, v_next, path)
     }
 }

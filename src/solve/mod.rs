@@ -11,6 +11,6 @@ pub mod transition;
 
 pub use game::{GameProblem, GameStage, MIXED};
 pub use kernel::{SimdPath, Warp};
-pub use output::{GameTables, StageOutput};
+pub use output::{GameTables, StageOutput, StageSolver};
 pub use sampling::Sampling;
 pub use stochastic::{ItemDetail, StageStats, StochasticProblem};

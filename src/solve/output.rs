@@ -1,9 +1,25 @@
-//! What one backward stage returns: the same shape for the stochastic policy μ* and the game
-//! policy γ*, so that a driver treats both alike.
+//! What a driver needs of a solver and what one backward stage returns: the same contract for
+//! the stochastic policy μ* and the game policy γ*, so that a driver (the Python binding, the
+//! benches) treats both alike. The solvers implement [`StageSolver`] and build their
+//! [`StageOutput`]; this module depends on neither.
 
-use crate::solve::game::GameStage;
 use crate::solve::kernel::SimdPath;
-use crate::solve::stochastic::StageStats;
+use crate::Result;
+
+/// A backward value iteration over the grid, one stage per call.
+pub trait StageSolver: Sync {
+    /// g at every grid point (f32, flat order with ζ1 fastest): V_K.
+    fn costs(&self) -> Vec<f32>;
+
+    /// Stage `stage` from V_{k+1} (`v_next`) and g (`costs`) on the kernel path `path`.
+    fn stage(
+        &self,
+        stage: usize,
+        costs: &[f32],
+        v_next: &[f32],
+        path: SimdPath,
+    ) -> Result<StageOutput>;
+}
 
 /// One solved stage k.
 #[derive(Debug, Clone, PartialEq)]
@@ -39,43 +55,4 @@ pub struct GameTables {
     pub target_mixed: Vec<f32>,
     /// |C|: the row length of `uav_mixed`.
     pub n_commands: usize,
-}
-
-impl StageOutput {
-    /// A stochastic stage: V_k, μ_k and the work counts.
-    pub fn stochastic(
-        values: Vec<f32>,
-        actions: Vec<u8>,
-        stats: StageStats,
-        simd: SimdPath,
-    ) -> Self {
-        StageOutput {
-            values,
-            actions,
-            simd,
-            lookups: stats.lookups,
-            items: stats.items,
-            max_gap: 0.0,
-            tables: None,
-        }
-    }
-
-    /// A game stage over a grid of |C| = `n_commands` commands.
-    pub fn game(stage: GameStage, n_commands: usize, simd: SimdPath) -> Self {
-        StageOutput {
-            items: stage.values.len() as u64,
-            values: stage.values,
-            actions: stage.uav_pure,
-            simd,
-            lookups: 0,
-            max_gap: stage.max_gap,
-            tables: Some(GameTables {
-                target_pure: stage.target_pure,
-                mixed_states: stage.mixed_states,
-                uav_mixed: stage.uav_mixed,
-                target_mixed: stage.target_mixed,
-                n_commands,
-            }),
-        }
-    }
 }

@@ -28,7 +28,7 @@ use crate::model::CostParams;
 use crate::parallel::map_indices;
 use crate::rng::{inverse_normal, rng_for};
 use crate::solve::kernel::{accumulate, SimdPath, SliceShape, Warp};
-use crate::solve::output::StageOutput;
+use crate::solve::output::{StageOutput, StageSolver};
 use crate::solve::sampling::{
     bits_to_unit, korobov_generator, lattice_point, open_unit, owen_scramble, permutation,
     sobol_bits, strata, stratified, Sampling, SOBOL_DIMS,
@@ -419,7 +419,15 @@ impl StochasticProblem {
         let mut values = vec![0.0f32; n];
         let mut actions = vec![0u8; n];
         let stats = self.solve_stage(stage, costs, v_next, &mut values, &mut actions, path)?;
-        Ok(StageOutput::stochastic(values, actions, stats, path))
+        Ok(StageOutput {
+            values,
+            actions,
+            simd: path,
+            lookups: stats.lookups,
+            items: stats.items,
+            max_gap: 0.0,
+            tables: None,
+        })
     }
 
     /// One backward stage of eq. (27): from V_{k+1} (`v_next`) and g (`costs`) to V_k (`v_out`)
@@ -502,6 +510,22 @@ impl StochasticProblem {
             lookups: items * (self.samples * p) as u64,
             items,
         })
+    }
+}
+
+impl StageSolver for StochasticProblem {
+    fn costs(&self) -> Vec<f32> {
+        StochasticProblem::costs(self)
+    }
+
+    fn stage(
+        &self,
+        stage: usize,
+        costs: &[f32],
+        v_next: &[f32],
+        path: SimdPath,
+    ) -> Result<StageOutput> {
+        StochasticProblem::stage(self, stage, costs, v_next, path)
     }
 }
 

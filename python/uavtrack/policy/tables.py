@@ -9,7 +9,6 @@ wrapped, positions, roll and speed clamped to the grid's edge.
 from __future__ import annotations
 
 import os
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, overload
@@ -64,9 +63,12 @@ class GameTables:
     target_mixed: NDArray[np.float32]
 
     @classmethod
-    def from_stage(cls, tables: Mapping[str, Any] | None) -> GameTables | None:
-        """The tables of one solver stage (its ``tables`` entry; None for μ*, which has none)."""
-        return None if tables is None else cls(**tables)
+    def from_stage(cls, tables: _core.StageTables | None) -> GameTables | None:
+        """The tables of one solver stage (its ``StageResult.tables``; None for μ*)."""
+        if tables is None:
+            return None
+        return cls(target_pure=tables.target_pure, mixed_states=tables.mixed_states,
+                   uav_mixed=tables.uav_mixed, target_mixed=tables.target_mixed)
 
     @property
     def pure_share(self) -> float:
