@@ -3,11 +3,12 @@
 //! scalar path; on an AVX-512 CPU also the gather ceiling: the same gathers, accumulation and
 //! memory traffic with the per-lane index arithmetic taken out (each sample's source indices of
 //! one row, computed beforehand and shifted by whole rows), which bounds what any faster index
-//! computation could gain.
+//! computation could gain. The same for the bilinear (multilinear-successor) kernel of every
+//! path (`*-ml`), whose ceiling is a quarter of the gather ceiling: four gathers per lane.
 
 use rand::{Rng, SeedableRng};
 use std::time::Instant;
-use uavtrack::solve::kernel::{accumulate, SimdPath, SliceShape, Warp};
+use uavtrack::solve::kernel::{accumulate, accumulate_bilinear, SimdPath, SliceShape, Warp};
 
 /// One contender: adds every sample's warped slice into the accumulators once.
 type Sweep<'a> = Box<dyn FnMut(&mut [f32]) + 'a>;
@@ -56,6 +57,23 @@ fn main() {
                 }
             }),
         ));
+        let name: &str = match path {
+            SimdPath::Scalar => "scalar-ml",
+            SimdPath::Avx2 => "avx2-ml",
+            SimdPath::Avx512 => "avx512-ml",
+        };
+        contenders.push((
+            name,
+            Box::new(move |acc: &mut [f32]| {
+                for (ns, w) in samples {
+                    for r0 in (0..shape.n2).step_by(8) {
+                        let rows = r0..(r0 + 8).min(shape.n2);
+                        let src = &v[ns * p..(ns + 1) * p];
+                        accumulate_bilinear(path, w, src, acc, shape, rows);
+                    }
+                }
+            }),
+        ));
     }
     #[cfg(target_arch = "x86_64")]
     if SimdPath::Avx512.is_available() {
@@ -94,7 +112,7 @@ fn main() {
     let mut best = vec![0.0f64; contenders.len()];
     for _ in 0..5 {
         for ((name, run), best) in contenders.iter_mut().zip(&mut best) {
-            let reps = if *name == "scalar" { 1 } else { 4 };
+            let reps = if name.starts_with("scalar") { 1 } else { 4 };
             let t = Instant::now();
             for _ in 0..reps {
                 run(&mut acc);
@@ -110,7 +128,7 @@ fn main() {
             ""
         };
         println!(
-            "{name:>7}: {rate:.3e} lookups/s on one thread ({:.2}x scalar){note}",
+            "{name:>9}: {rate:.3e} lookups/s on one thread ({:.2}x scalar){note}",
             rate / base
         );
     }
@@ -121,6 +139,16 @@ fn main() {
         println!(
             " avx512 kernel at {:.0} % of the gather ceiling",
             100.0 * best[k] / best[c]
+        );
+    }
+    if let (Some(k), Some(c)) = (
+        contenders.iter().position(|c| c.0 == "avx512-ml"),
+        contenders.iter().position(|c| c.0 == "ceiling"),
+    ) {
+        println!(
+            " avx512-ml kernel at {:.0} % of its ceiling (a quarter of the gather ceiling: four \
+             gathers per lane)",
+            400.0 * best[k] / best[c]
         );
     }
     std::hint::black_box(&acc);

@@ -12,6 +12,7 @@ use super::convert::{
 use super::model::PyRollLibrary;
 use crate::model::{target, uav};
 use crate::parallel::with_threads;
+use crate::solve::kernel::Successor;
 use crate::solve::matrix_game::{self, MAX_COLS};
 use crate::solve::{GameProblem, Sampling, SimdPath, StageOutput, StageSolver, StochasticProblem};
 
@@ -122,7 +123,7 @@ impl PyStochasticSolver {
     /// A solver for grid `axes` (five (start, step, count, periodic) tuples in SI units), the cost
     /// parameters `cost`, the stochastic UAV `uav` and target `target` parameters, and `library`.
     #[new]
-    #[pyo3(signature = (axes, *, cost, uav, target, library, roll_step, period, samples, seed, sampling = "mc"))]
+    #[pyo3(signature = (axes, *, cost, uav, target, library, roll_step, period, samples, seed, sampling = "mc", successor = "nearest"))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         axes: Vec<AxisTuple>,
@@ -135,6 +136,7 @@ impl PyStochasticSolver {
         samples: usize,
         seed: u64,
         sampling: &str,
+        successor: &str,
     ) -> PyResult<Self> {
         let inner = StochasticProblem {
             grid: grid_of(axes)?,
@@ -154,6 +156,7 @@ impl PyStochasticSolver {
             period,
             samples,
             sampling: Sampling::parse(sampling)?,
+            successor: Successor::parse(successor)?,
             seed,
         };
         inner.check()?;
@@ -354,6 +357,10 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add(
         "SIMD_PATHS",
         pyo3::types::PyTuple::new(m.py(), SimdPath::NAMES)?,
+    )?;
+    m.add(
+        "SUCCESSORS",
+        pyo3::types::PyTuple::new(m.py(), Successor::NAMES)?,
     )?;
     m.add(
         "SAMPLINGS",

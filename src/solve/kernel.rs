@@ -22,6 +22,22 @@
 //! Paths: `scalar` (portable); `avx2` (indices 8 lanes at a time, then scalar loads: on the
 //! AMD cores this was tuned on, `vgatherdps` is slower than plain loads); `avx512` (indices and
 //! gathers 16 lanes at a time).
+//!
+//! **Multilinear successors** (`[solver] successor = "multilinear"`, [`accumulate_bilinear`]):
+//! instead of the nearest grid point, V_{k+1} is interpolated bilinearly in (ζ1, ζ2) at the
+//! warped point, from the same fixed-point warp without the ½ of rounding:
+//!
+//! ```text
+//! u1 = clamp(a11·j1 + a12·j2 + b1 − ½, 0, (n1 − 1)·2¹⁴),  t1 = u1 >> 14,  f1 = (u1 mod 2¹⁴)·2⁻¹⁴
+//! u2 = clamp(a21·j1 + a22·j2 + b2 − ½, 0, (n2 − 1)·2¹⁴),  t2 = u2 >> 14,  f2 = (u2 mod 2¹⁴)·2⁻¹⁴
+//! t1⁺ = min(t1 + 1, n1 − 1),  t2⁺ = min(t2 + 1, n2 − 1)
+//! a = V[t2, t1] + f1·(V[t2, t1⁺] − V[t2, t1]),  b = V[t2⁺, t1] + f1·(V[t2⁺, t1⁺] − V[t2⁺, t1])
+//! acc[j2·stride + j1] += a + f2·(b − a)                                      (f32, no FMA)
+//! ```
+//!
+//! The weights are exact f32 (14-bit fractions), every operation is one rounded f32 operation
+//! in this order in every path (no fused multiply-add), so the paths agree bit for bit. A warped
+//! point beyond an edge is clamped onto it, so it reads the edge's values, as q does.
 
 use crate::{Error, Result};
 
@@ -184,6 +200,59 @@ impl SimdPath {
     }
 }
 
+/// How V_{k+1} is read at a sampled successor ζ' (`[solver] successor`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Successor {
+    /// The nearest grid point q(ζ') of eq. (19): the paper's successor.
+    #[default]
+    Nearest,
+    /// Bilinear interpolation of V_{k+1} in (ζ1, ζ2) at ζ' (heading, roll and speed stay
+    /// nearest: roll lives on its command set C).
+    Multilinear,
+}
+
+impl Successor {
+    /// Every successor, in the order of [`Successor::NAMES`].
+    pub const ALL: [Successor; 2] = [Successor::Nearest, Successor::Multilinear];
+    /// The accepted names of `[solver] successor`.
+    pub const NAMES: [&'static str; 2] = ["nearest", "multilinear"];
+
+    /// The successor's name.
+    pub fn name(self) -> &'static str {
+        Self::NAMES[self as usize]
+    }
+
+    /// The successor called `name`.
+    pub fn parse(name: &str) -> Result<Self> {
+        Self::ALL
+            .into_iter()
+            .find(|s| s.name() == name)
+            .ok_or_else(|| {
+                Error::invalid(
+                    "successor",
+                    format!("{name:?}"),
+                    &format!("expected one of {}", Self::NAMES.join(", ")),
+                )
+            })
+    }
+}
+
+/// [`accumulate`] or [`accumulate_bilinear`], by `successor`.
+pub fn accumulate_with(
+    successor: Successor,
+    path: SimdPath,
+    w: &Warp,
+    src: &[f32],
+    acc: &mut [f32],
+    shape: SliceShape,
+    rows: std::ops::Range<usize>,
+) {
+    match successor {
+        Successor::Nearest => accumulate(path, w, src, acc, shape, rows),
+        Successor::Multilinear => accumulate_bilinear(path, w, src, acc, shape, rows),
+    }
+}
+
 /// Accumulates one sample's warped gather of `src` (an n1 × n2 slice) into rows `rows` of `acc`
 /// (rows of `shape.stride` lanes).
 ///
@@ -231,6 +300,86 @@ fn accumulate_scalar(
             let t1 = ((w.a11 * j1 as i32 + r1) >> FRAC_BITS).clamp(0, n1m);
             let t2 = ((w.a21 * j1 as i32 + r2) >> FRAC_BITS).clamp(0, n2m);
             *slot += src[(t2 * shape.n1 as i32 + t1) as usize];
+        }
+    }
+}
+
+/// Half a grid step in the warp's fixed point (the ½ that `Warp::from_affine` folds into b).
+const HALF: i32 = 1 << (FRAC_BITS - 1);
+/// The fractional bits of a fixed-point coordinate.
+const FRAC_MASK: i32 = (1 << FRAC_BITS) - 1;
+/// 2⁻¹⁴: a fraction's weight per unit (exact in f32).
+const WEIGHT_UNIT: f32 = 1.0 / (1u32 << FRAC_BITS) as f32;
+
+/// Accumulates one sample's bilinear interpolation of `src` (an n1 × n2 slice) at the warped
+/// points of rows `rows` into `acc` (module documentation: "Multilinear successors").
+///
+/// Panics if `src` or `acc` is too short for `shape` and `rows` (a caller bug, never user input).
+pub fn accumulate_bilinear(
+    path: SimdPath,
+    w: &Warp,
+    src: &[f32],
+    acc: &mut [f32],
+    shape: SliceShape,
+    rows: std::ops::Range<usize>,
+) {
+    assert!(src.len() >= shape.n1 * shape.n2, "source slice too short");
+    assert!(rows.end <= shape.n2 && acc.len() >= rows.end * shape.stride);
+    assert!(shape.stride.is_multiple_of(16) && shape.stride >= shape.n1);
+    assert!(shape.stride <= MAX_AXIS_POINTS && shape.n2 <= MAX_AXIS_POINTS);
+    match path {
+        // SAFETY: as in `accumulate`: the path is available and the asserts bound every access.
+        #[cfg(target_arch = "x86_64")]
+        SimdPath::Avx2 if path.is_available() => unsafe {
+            x86::bilinear_avx2(w, src, acc, shape, rows)
+        },
+        #[cfg(target_arch = "x86_64")]
+        SimdPath::Avx512 if path.is_available() => unsafe {
+            x86::bilinear_avx512(w, src, acc, shape, rows)
+        },
+        _ => bilinear_scalar(w, src, acc, shape, rows),
+    }
+}
+
+/// The interpolated value from the four corners and the weights: the one formula of every path.
+#[inline(always)]
+fn bilinear(v00: f32, v01: f32, v10: f32, v11: f32, f1: f32, f2: f32) -> f32 {
+    let a = v00 + f1 * (v01 - v00);
+    let b = v10 + f1 * (v11 - v10);
+    a + f2 * (b - a)
+}
+
+fn bilinear_scalar(
+    w: &Warp,
+    src: &[f32],
+    acc: &mut [f32],
+    shape: SliceShape,
+    rows: std::ops::Range<usize>,
+) {
+    let (n1m, n2m) = ((shape.n1 - 1) as i32, (shape.n2 - 1) as i32);
+    let (u1max, u2max) = (n1m << FRAC_BITS, n2m << FRAC_BITS);
+    let n1 = shape.n1 as i32;
+    for j2 in rows {
+        let r1 = w.a12 * j2 as i32 + w.b1 - HALF;
+        let r2 = w.a22 * j2 as i32 + w.b2 - HALF;
+        let row = &mut acc[j2 * shape.stride..(j2 + 1) * shape.stride];
+        for (j1, slot) in row.iter_mut().enumerate() {
+            let u1 = (w.a11 * j1 as i32 + r1).clamp(0, u1max);
+            let u2 = (w.a21 * j1 as i32 + r2).clamp(0, u2max);
+            let (t1, t2) = (u1 >> FRAC_BITS, u2 >> FRAC_BITS);
+            let f1 = (u1 & FRAC_MASK) as f32 * WEIGHT_UNIT;
+            let f2 = (u2 & FRAC_MASK) as f32 * WEIGHT_UNIT;
+            let i00 = (t2 * n1 + t1) as usize;
+            let d1 = usize::from(t1 < n1m);
+            let d2 = if t2 < n2m { shape.n1 } else { 0 };
+            *slot += bilinear(
+                src[i00],
+                src[i00 + d1],
+                src[i00 + d2],
+                src[i00 + d2 + d1],
+                f1,
+                f2,
+            );
         }
     }
 }
@@ -341,6 +490,170 @@ mod x86 {
             }
         }
     }
+
+    /// Corner index, steps to the ζ1 and ζ2 neighbours, and the weights of one row, 8 lanes at
+    /// a time (the bilinear form of `row_indices_avx2`).
+    #[target_feature(enable = "avx2")]
+    unsafe fn row_corners_avx2(w: &Warp, shape: SliceShape, j2: usize, out: CornerPtrs) {
+        let lane = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let zero = _mm256_setzero_si256();
+        let one = _mm256_set1_epi32(1);
+        let n1 = _mm256_set1_epi32(shape.n1 as i32);
+        let n1m = _mm256_set1_epi32(shape.n1 as i32 - 1);
+        let n2m = _mm256_set1_epi32(shape.n2 as i32 - 1);
+        let u1max = _mm256_set1_epi32((shape.n1 as i32 - 1) << SHIFT);
+        let u2max = _mm256_set1_epi32((shape.n2 as i32 - 1) << SHIFT);
+        let mask = _mm256_set1_epi32(super::FRAC_MASK);
+        let unit = _mm256_set1_ps(super::WEIGHT_UNIT);
+        let j2 = j2 as i32;
+        let mut u1 = _mm256_add_epi32(
+            _mm256_set1_epi32(w.a12 * j2 + w.b1 - super::HALF),
+            _mm256_mullo_epi32(lane, _mm256_set1_epi32(w.a11)),
+        );
+        let mut u2 = _mm256_add_epi32(
+            _mm256_set1_epi32(w.a22 * j2 + w.b2 - super::HALF),
+            _mm256_mullo_epi32(lane, _mm256_set1_epi32(w.a21)),
+        );
+        let (d1, d2) = (_mm256_set1_epi32(8 * w.a11), _mm256_set1_epi32(8 * w.a21));
+        let mut c = 0;
+        while c < shape.stride {
+            let c1 = _mm256_min_epi32(_mm256_max_epi32(u1, zero), u1max);
+            let c2 = _mm256_min_epi32(_mm256_max_epi32(u2, zero), u2max);
+            let t1 = _mm256_srai_epi32::<SHIFT>(c1);
+            let t2 = _mm256_srai_epi32::<SHIFT>(c2);
+            let i = _mm256_add_epi32(_mm256_mullo_epi32(t2, n1), t1);
+            // 1 where t < n − 1 (cmpgt gives −1), times the step.
+            let s1 = _mm256_and_si256(_mm256_cmpgt_epi32(n1m, t1), one);
+            let s2 = _mm256_and_si256(_mm256_cmpgt_epi32(n2m, t2), n1);
+            let f1 = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(c1, mask)), unit);
+            let f2 = _mm256_mul_ps(_mm256_cvtepi32_ps(_mm256_and_si256(c2, mask)), unit);
+            _mm256_storeu_si256(out.idx.add(c) as *mut __m256i, i);
+            _mm256_storeu_si256(out.step1.add(c) as *mut __m256i, s1);
+            _mm256_storeu_si256(out.step2.add(c) as *mut __m256i, s2);
+            _mm256_storeu_ps(out.f1.add(c), f1);
+            _mm256_storeu_ps(out.f2.add(c), f2);
+            u1 = _mm256_add_epi32(u1, d1);
+            u2 = _mm256_add_epi32(u2, d2);
+            c += 8;
+        }
+    }
+
+    /// One row's corners and weights (`row_corners_avx2`), MAX_AXIS_POINTS entries each.
+    #[derive(Clone, Copy)]
+    struct CornerPtrs {
+        idx: *mut i32,
+        step1: *mut i32,
+        step2: *mut i32,
+        f1: *mut f32,
+        f2: *mut f32,
+    }
+
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn bilinear_avx2(
+        w: &Warp,
+        src: &[f32],
+        acc: &mut [f32],
+        shape: SliceShape,
+        rows: std::ops::Range<usize>,
+    ) {
+        // Every entry read below is written first by `row_corners_avx2` (through raw pointers:
+        // no reference to the uninitialized buffers is made).
+        const N: usize = super::MAX_AXIS_POINTS;
+        let mut ints = std::mem::MaybeUninit::<[i32; 3 * N]>::uninit();
+        let mut floats = std::mem::MaybeUninit::<[f32; 2 * N]>::uninit();
+        let (pi, pf) = (
+            ints.as_mut_ptr() as *mut i32,
+            floats.as_mut_ptr() as *mut f32,
+        );
+        let k = CornerPtrs {
+            idx: pi,
+            step1: pi.add(N),
+            step2: pi.add(2 * N),
+            f1: pf,
+            f2: pf.add(N),
+        };
+        let base = src.as_ptr();
+        for j2 in rows {
+            row_corners_avx2(w, shape, j2, k);
+            let out = acc.as_mut_ptr().add(j2 * shape.stride);
+            for c in 0..shape.stride {
+                // Corners are clamped into the slice by `row_corners_avx2`.
+                let i = *k.idx.add(c) as usize;
+                let s1 = *k.step1.add(c) as usize;
+                let s2 = *k.step2.add(c) as usize;
+                *out.add(c) += super::bilinear(
+                    *base.add(i),
+                    *base.add(i + s1),
+                    *base.add(i + s2),
+                    *base.add(i + s2 + s1),
+                    *k.f1.add(c),
+                    *k.f2.add(c),
+                );
+            }
+        }
+    }
+
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn bilinear_avx512(
+        w: &Warp,
+        src: &[f32],
+        acc: &mut [f32],
+        shape: SliceShape,
+        rows: std::ops::Range<usize>,
+    ) {
+        let lane = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
+        let zero = _mm512_setzero_si512();
+        let one = _mm512_set1_epi32(1);
+        let n1 = _mm512_set1_epi32(shape.n1 as i32);
+        let n1m = _mm512_set1_epi32(shape.n1 as i32 - 1);
+        let n2m = _mm512_set1_epi32(shape.n2 as i32 - 1);
+        let u1max = _mm512_set1_epi32((shape.n1 as i32 - 1) << FRAC_BITS);
+        let u2max = _mm512_set1_epi32((shape.n2 as i32 - 1) << FRAC_BITS);
+        let mask = _mm512_set1_epi32(super::FRAC_MASK);
+        let unit = _mm512_set1_ps(super::WEIGHT_UNIT);
+        let (d1, d2) = (_mm512_set1_epi32(16 * w.a11), _mm512_set1_epi32(16 * w.a21));
+        let base = src.as_ptr();
+        for j2 in rows {
+            let j2i = j2 as i32;
+            let mut u1 = _mm512_add_epi32(
+                _mm512_set1_epi32(w.a12 * j2i + w.b1 - super::HALF),
+                _mm512_mullo_epi32(lane, _mm512_set1_epi32(w.a11)),
+            );
+            let mut u2 = _mm512_add_epi32(
+                _mm512_set1_epi32(w.a22 * j2i + w.b2 - super::HALF),
+                _mm512_mullo_epi32(lane, _mm512_set1_epi32(w.a21)),
+            );
+            let out = acc.as_mut_ptr().add(j2 * shape.stride);
+            let mut c = 0;
+            while c < shape.stride {
+                let c1 = _mm512_min_epi32(_mm512_max_epi32(u1, zero), u1max);
+                let c2 = _mm512_min_epi32(_mm512_max_epi32(u2, zero), u2max);
+                let t1 = _mm512_srai_epi32::<FRAC_BITS>(c1);
+                let t2 = _mm512_srai_epi32::<FRAC_BITS>(c2);
+                let i00 = _mm512_add_epi32(_mm512_mullo_epi32(t2, n1), t1);
+                let s1 = _mm512_maskz_mov_epi32(_mm512_cmplt_epi32_mask(t1, n1m), one);
+                let s2 = _mm512_maskz_mov_epi32(_mm512_cmplt_epi32_mask(t2, n2m), n1);
+                let i01 = _mm512_add_epi32(i00, s1);
+                let i10 = _mm512_add_epi32(i00, s2);
+                let i11 = _mm512_add_epi32(i10, s1);
+                let v00 = _mm512_i32gather_ps::<4>(i00, base);
+                let v01 = _mm512_i32gather_ps::<4>(i01, base);
+                let v10 = _mm512_i32gather_ps::<4>(i10, base);
+                let v11 = _mm512_i32gather_ps::<4>(i11, base);
+                let f1 = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_and_si512(c1, mask)), unit);
+                let f2 = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_and_si512(c2, mask)), unit);
+                // The formula of `super::bilinear`, one rounded operation at a time.
+                let a = _mm512_add_ps(v00, _mm512_mul_ps(f1, _mm512_sub_ps(v01, v00)));
+                let b = _mm512_add_ps(v10, _mm512_mul_ps(f1, _mm512_sub_ps(v11, v10)));
+                let v = _mm512_add_ps(a, _mm512_mul_ps(f2, _mm512_sub_ps(b, a)));
+                let p = out.add(c);
+                _mm512_storeu_ps(p, _mm512_add_ps(_mm512_loadu_ps(p), v));
+                u1 = _mm512_add_epi32(u1, d1);
+                u2 = _mm512_add_epi32(u2, d2);
+                c += 16;
+            }
+        }
+    }
 }
 
 #[cfg(test)]
@@ -412,5 +725,130 @@ mod tests {
                 assert_eq!(acc[j2 * shape.stride + j1], (j2 * 7 + j1) as f32);
             }
         }
+    }
+
+    /// Every available path interpolates exactly what the scalar path does.
+    fn assert_bilinear_paths_match_scalar(w: &Warp, src: &[f32], shape: SliceShape) {
+        let n2 = shape.n2;
+        let mut want = vec![0.0f32; shape.stride * n2];
+        accumulate_bilinear(SimdPath::Scalar, w, src, &mut want, shape, 0..n2);
+        for path in [SimdPath::Avx2, SimdPath::Avx512] {
+            if path.is_available() {
+                let mut got = vec![0.0f32; shape.stride * n2];
+                accumulate_bilinear(path, w, src, &mut got, shape, 0..n2);
+                let same = got
+                    .iter()
+                    .zip(&want)
+                    .all(|(a, b)| a.to_bits() == b.to_bits());
+                assert!(
+                    same,
+                    "{path:?} bilinear differs from scalar ({shape:?}, {w:?})"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn bilinear_paths_match_scalar_exactly() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        for (n1, n2) in [(127, 127), (5, 3), (17, 17), (1, 4), (4, 1), (33, 2)] {
+            let shape = SliceShape::new(n1, n2);
+            let src: Vec<f32> = (0..n1 * n2).map(|_| rng.random::<f32>() * 300.0).collect();
+            for trial in 0..200 {
+                let th: f64 = rng.random_range(-3.2..3.2) * if trial % 2 == 0 { 1.0 } else { 0.03 };
+                let (s, c) = th.sin_cos();
+                let k: f64 = [1.0, 0.5, 2.0, 1.25][trial % 4];
+                let off = [n1 as f64, n2 as f64].map(|n| rng.random_range(-0.5 * n..1.5 * n));
+                let w = Warp::from_affine([[c * k, s], [-s * k, c]], off);
+                assert_bilinear_paths_match_scalar(&w, &src, shape);
+            }
+        }
+    }
+
+    #[test]
+    fn bilinear_is_exact_on_affine_values() {
+        // V = 3 + 2·t1 − 5·t2 (grid units): its interpolation at any warped point inside the
+        // slice is V at that point, exactly (small integers and 14-bit weights: no rounding).
+        let (n1, n2) = (40, 30);
+        let shape = SliceShape::new(n1, n2);
+        let v = |x: f64, y: f64| 3.0 + 2.0 * x - 5.0 * y;
+        let src: Vec<f32> = (0..n1 * n2)
+            .map(|i| v((i % n1) as f64, (i / n1) as f64) as f32)
+            .collect();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let mut inside = 0;
+        for _ in 0..100 {
+            let th: f64 = rng.random_range(-0.6..0.6);
+            let (s, c) = th.sin_cos();
+            let off = [rng.random_range(-8.0..8.0), rng.random_range(-8.0..8.0)];
+            let w = Warp::from_affine([[c, s], [-s, c]], off);
+            for path in [SimdPath::Scalar, SimdPath::Avx2, SimdPath::Avx512] {
+                if !path.is_available() {
+                    continue;
+                }
+                let mut acc = vec![0.0f32; shape.stride * n2];
+                accumulate_bilinear(path, &w, &src, &mut acc, shape, 0..n2);
+                for j2 in 0..n2 {
+                    for j1 in 0..n1 {
+                        // The warped point in grid units, as the kernel's fixed point has it.
+                        let u1 = w.a11 * j1 as i32 + w.a12 * j2 as i32 + w.b1 - HALF;
+                        let u2 = w.a21 * j1 as i32 + w.a22 * j2 as i32 + w.b2 - HALF;
+                        let max1 = ((n1 - 1) as i32) << FRAC_BITS;
+                        let max2 = ((n2 - 1) as i32) << FRAC_BITS;
+                        if !(0..=max1).contains(&u1) || !(0..=max2).contains(&u2) {
+                            continue;
+                        }
+                        let (x, y) = (u1 as f64 / ONE, u2 as f64 / ONE);
+                        assert_eq!(acc[j2 * shape.stride + j1] as f64, v(x, y), "{path:?}");
+                        inside += 1;
+                    }
+                }
+            }
+        }
+        assert!(inside > 50_000, "{inside}");
+    }
+
+    #[test]
+    fn bilinear_clamps_onto_the_edges_like_q() {
+        // Points beyond the slice read its edge: a shift of 100 steps in +ζ1 reads column n1 − 1
+        // everywhere, as the nearest successor does; beyond a corner both read the corner.
+        let (n1, n2) = (9, 7);
+        let shape = SliceShape::new(n1, n2);
+        let src: Vec<f32> = (0..n1 * n2).map(|i| (i * i % 17) as f32).collect();
+        for (b, path) in [
+            ([100.0, 0.0], SimdPath::Scalar),
+            ([100.0, -50.0], SimdPath::detect()),
+        ] {
+            let w = Warp::from_affine([[1.0, 0.0], [0.0, 1.0]], b);
+            let mut near = vec![0.0f32; shape.stride * n2];
+            let mut lin = vec![0.0f32; shape.stride * n2];
+            accumulate(path, &w, &src, &mut near, shape, 0..n2);
+            accumulate_bilinear(path, &w, &src, &mut lin, shape, 0..n2);
+            for j2 in 0..n2 {
+                for j1 in 0..n1 {
+                    let k = j2 * shape.stride + j1;
+                    assert_eq!(lin[k], near[k], "({j1}, {j2}) with b = {b:?}");
+                }
+            }
+        }
+        // Halfway between two columns on the edge row: their mean.
+        let w = Warp::from_affine([[1.0, 0.0], [0.0, 1.0]], [0.5, -50.0]);
+        let mut lin = vec![0.0f32; shape.stride * n2];
+        accumulate_bilinear(SimdPath::Scalar, &w, &src, &mut lin, shape, 0..n2);
+        assert_eq!(lin[3], 0.5 * (src[3] + src[4]));
+    }
+
+    #[test]
+    fn successor_names_parse_and_bad_ones_are_refused() {
+        assert_eq!(Successor::parse("nearest").unwrap(), Successor::Nearest);
+        assert_eq!(
+            Successor::parse("multilinear").unwrap(),
+            Successor::Multilinear
+        );
+        let e = Successor::parse("cubic").unwrap_err().to_string();
+        assert!(
+            e.contains("successor") && e.contains("nearest, multilinear"),
+            "{e}"
+        );
     }
 }

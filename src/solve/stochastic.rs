@@ -27,7 +27,7 @@ use crate::model::uav::{self, StochasticUavParams, UavSample};
 use crate::model::CostParams;
 use crate::parallel::map_indices;
 use crate::rng::{inverse_normal, rng_for};
-use crate::solve::kernel::{accumulate, SimdPath, SliceShape, Warp};
+use crate::solve::kernel::{accumulate_with, SimdPath, SliceShape, Successor, Warp};
 use crate::solve::output::{StageOutput, StageSolver};
 use crate::solve::sampling::{
     bits_to_unit, korobov_generator, lattice_point, open_unit, owen_scramble, permutation,
@@ -79,6 +79,9 @@ pub struct StochasticProblem {
     pub samples: usize,
     /// How the pools' samples are drawn.
     pub sampling: Sampling,
+    /// How V_{k+1} is read at a sampled successor: the nearest grid point (eq. 19) or its
+    /// bilinear interpolation in (ζ1, ζ2) (`kernel`, "Multilinear successors").
+    pub successor: Successor,
     /// The seed of every random stream.
     pub seed: u64,
 }
@@ -482,7 +485,15 @@ impl StochasticProblem {
                             for smp in block {
                                 let ns = smp.next_slice as usize;
                                 let src = &v_next[ns * p..(ns + 1) * p];
-                                accumulate(path, &smp.warp, src, &mut acc32, shape, rows.clone());
+                                accumulate_with(
+                                    self.successor,
+                                    path,
+                                    &smp.warp,
+                                    src,
+                                    &mut acc32,
+                                    shape,
+                                    rows.clone(),
+                                );
                             }
                             for j2 in rows {
                                 let a = &acc32[j2 * shape.stride..j2 * shape.stride + n1];
@@ -582,6 +593,7 @@ mod tests {
             period: 2.0,
             samples,
             sampling: Sampling::Mc,
+            successor: Successor::Nearest,
             seed: 1,
         }
     }
@@ -603,17 +615,43 @@ mod tests {
 
     #[test]
     fn paths_and_thread_counts_agree_bit_for_bit() {
-        for sampling in Sampling::ALL {
-            let p = StochasticProblem {
-                sampling,
-                ..tiny(70)
-            };
-            let (v, mu) = solve(&p, SimdPath::Scalar, 1);
-            let (v2, mu2) = solve(&p, SimdPath::detect(), 2);
-            assert_eq!(v, v2, "{sampling:?}");
-            assert_eq!(mu, mu2, "{sampling:?}");
-            assert!(v.iter().all(|x| x.is_finite() && *x >= 0.0));
+        for successor in Successor::ALL {
+            for sampling in Sampling::ALL {
+                let p = StochasticProblem {
+                    sampling,
+                    successor,
+                    ..tiny(70)
+                };
+                let (v, mu) = solve(&p, SimdPath::Scalar, 1);
+                for path in [SimdPath::Avx2, SimdPath::Avx512] {
+                    if !path.is_available() {
+                        continue;
+                    }
+                    let (v2, mu2) = solve(&p, path, 2);
+                    let same = v.iter().zip(&v2).all(|(a, b)| a.to_bits() == b.to_bits());
+                    assert!(same, "{sampling:?} {successor:?} {path:?}");
+                    assert_eq!(mu, mu2, "{sampling:?} {successor:?} {path:?}");
+                }
+                assert!(v.iter().all(|x| x.is_finite() && *x >= 0.0));
+            }
         }
+    }
+
+    #[test]
+    fn multilinear_successors_change_the_values_but_not_their_scale() {
+        let near = solve(&tiny(70), SimdPath::Scalar, 1).0;
+        let p = StochasticProblem {
+            successor: Successor::Multilinear,
+            ..tiny(70)
+        };
+        let lin = solve(&p, SimdPath::Scalar, 1).0;
+        assert_ne!(near, lin);
+        let mean = |v: &[f32]| v.iter().map(|&x| x as f64).sum::<f64>() / v.len() as f64;
+        let (a, b) = (mean(&near), mean(&lin));
+        assert!(
+            (a - b).abs() < 0.1 * a,
+            "mean V_0: nearest {a}, multilinear {b}"
+        );
     }
 
     #[test]
