@@ -5,6 +5,8 @@ The package, bottom up (each module imports only those above it, and none import
 
 - :mod:`.metrics`: the closed-loop statistics (Table 7 and additions) of one trajectory;
 - :mod:`.streams`: the seeded random streams of a run (:func:`run_streams`);
+- :mod:`.aircraft`: the interface of a truth model (:class:`Truth`) and of the aircraft it
+  makes for a batch of runs (:class:`Aircraft`), which the loop flies whichever it is;
 - :mod:`.truth`: the simulated aircraft (:class:`TruthModel`; :func:`fly` flies it alone);
 - :mod:`.jsbsim`: the JSBSim truth model (:class:`JSBSimTruth`, its :class:`Autopilot`;
   :func:`fly_commands` flies one aircraft alone), and the line of sight with the attitude;
@@ -12,13 +14,15 @@ The package, bottom up (each module imports only those above it, and none import
 - :mod:`.trajectory`: a simulated run (:class:`Trajectory`, its run CSV) and a recorded target
   track (:class:`Track`, its CSV file);
 - :mod:`.targets`: the target models, one module each, and what the controller sees of them
-  (:class:`Observation`);
+  (:class:`Observation`, and the :class:`TargetObserver` it makes for a batch);
 - :mod:`.controllers`: the controller interface, policies flown in receding horizon
   (:class:`PolicyController`, from a solved policy; :class:`BinaryPolicyController`, from its
   exported compact binary) and the baselines (:class:`LGVF`, :class:`ConstantBank`);
 - :mod:`._parallel`: JSBSim batches spread over processes;
-- :mod:`.run`: the loop itself (:class:`Scenario`, :func:`simulate`, :func:`simulate_batch`,
-  :func:`check_decision_period`);
+- :mod:`.run`: the loop itself (:class:`Scenario`, :func:`simulate`, :func:`simulate_batch`),
+  and what is decided once for it: the world (:func:`world_config`), a flight's duration
+  (:func:`flight_scenario`), the decision period (:func:`check_decision_period`) and a steady
+  wind (:func:`wind_vector`);
 - :mod:`.baselines`: the baselines with the LGVF standoff sweep (:func:`standoff_sweep`).
 
 Every public name of those modules is importable from here.
@@ -26,6 +30,7 @@ Every public name of those modules is importable from here.
 
 from uavtrack.exceptions import TrackFileError
 from uavtrack.sim import baselines, metrics, targets
+from uavtrack.sim.aircraft import Aircraft, Truth
 from uavtrack.sim.baselines import DEFAULT_RADII, SWEEP_SEED, SweepResult, standoff_sweep
 from uavtrack.sim.controllers import (
     DEFAULT_STANDOFF,
@@ -60,10 +65,13 @@ from uavtrack.sim.metrics import (
 )
 from uavtrack.sim.run import (
     DEFAULT_LOG_DT,
+    DEFAULT_WARMUP,
     Scenario,
     check_decision_period,
+    flight_scenario,
     simulate,
     simulate_batch,
+    wind_vector,
     world_config,
 )
 from uavtrack.sim.streams import STREAMS, run_streams
@@ -78,6 +86,7 @@ from uavtrack.sim.targets import (
     StochasticTarget,
     TargetBatch,
     TargetModel,
+    TargetObserver,
     drive_route,
     generate_road_network,
     zoh_states,
@@ -90,7 +99,7 @@ from uavtrack.sim.trajectory import (
     read_track_csv,
     write_track_csv,
 )
-from uavtrack.sim.truth import DEFAULT_DT, ROLL_MODELS, TruthModel, fly
+from uavtrack.sim.truth import DEFAULT_DT, ROLL_MODELS, KinematicAircraft, TruthModel, fly
 
 __all__ = [
     "ATTITUDE_CSV_COLUMNS",
@@ -100,6 +109,7 @@ __all__ = [
     "DEFAULT_LOG_DT",
     "DEFAULT_RADII",
     "DEFAULT_STANDOFF",
+    "DEFAULT_WARMUP",
     "LGVF",
     "ROLL_MODELS",
     "ROLL_STATES",
@@ -110,6 +120,7 @@ __all__ = [
     "SWEEP_SEED",
     "TILT_LIMITS_DEG",
     "VELOCITY_ESTIMATES",
+    "Aircraft",
     "Autopilot",
     "BinaryPolicyController",
     "ConstantBank",
@@ -118,6 +129,7 @@ __all__ = [
     "EvasiveTarget",
     "Gimbal",
     "JSBSimTruth",
+    "KinematicAircraft",
     "Metrics",
     "Observation",
     "PolicyController",
@@ -130,9 +142,11 @@ __all__ = [
     "SweepResult",
     "TargetBatch",
     "TargetModel",
+    "TargetObserver",
     "Track",
     "TrackFileError",
     "Trajectory",
+    "Truth",
     "TruthModel",
     "aggregate",
     "apparent_rows",
@@ -144,6 +158,7 @@ __all__ = [
     "compute_metrics",
     "default_commands_deg",
     "drive_route",
+    "flight_scenario",
     "fly",
     "fly_commands",
     "generate_road_network",
@@ -156,6 +171,7 @@ __all__ = [
     "simulate_batch",
     "standoff_sweep",
     "targets",
+    "wind_vector",
     "world_config",
     "write_track_csv",
     "zoh_states",

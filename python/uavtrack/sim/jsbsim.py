@@ -3,7 +3,8 @@
 :class:`JSBSimTruth` describes it: an aircraft of the ``jsbsim`` package (or a user's aircraft
 folder) flown by our own autopilot (:class:`Autopilot`), which the policy commands with its roll
 command as on a real airframe. :class:`JSBSimAircraft` flies N such aircraft for the closed loop
-(:mod:`uavtrack.sim.run`) with the interface of the kinematic truth model; :func:`fly_commands`
+(:mod:`uavtrack.sim.run`) with the truth-model interface of :mod:`uavtrack.sim.aircraft`, as
+the kinematic truth model does; :func:`fly_commands`
 flies one alone through held roll commands (used by the roll-response identification,
 :mod:`uavtrack.identify_roll`).
 
@@ -31,7 +32,7 @@ from __future__ import annotations
 import math
 import os
 import sys
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cache
@@ -228,6 +229,30 @@ class JSBSimTruth:
             cores = os.cpu_count() or 1
         return max(1, min(cores, runs))
 
+    # The truth-model interface (uavtrack.sim.aircraft.Truth).
+
+    def make_aircraft(self, config: Config, dt: float, uav: Array,
+                 rngs: Sequence[np.random.Generator], wind: Array) -> JSBSimAircraft:
+        """The N aircraft of a batch (:class:`JSBSimAircraft`), trimmed in the steady
+        ``wind``."""
+        return JSBSimAircraft(self, config, dt, uav, list(rngs), wind)
+
+    def view(self, target: Array, recorded: Mapping[str, Array], config: Config
+             ) -> tuple[Array, Array, Array, Array]:
+        """The line of sight in the body frame of the recorded attitude and height
+        (:func:`attitude_line_of_sight`) and its cost (:func:`attitude_cost`)."""
+        uav, att = recorded["uav"], recorded["attitude"]
+        az, el, rho = attitude_line_of_sight(uav[:, :2], target[:, :2], att[:, 0], att[:, 1],
+                                             uav[:, 3], recorded["altitude"])
+        return az, el, rho, attitude_cost(az, el, rho, config)
+
+    def trajectory_fields(self, recorded: Mapping[str, Array]) -> dict[str, Array]:
+        """The body ``pitch`` and ``sideslip`` (rad) and the ``altitude`` (m above the
+        target)."""
+        att = recorded["attitude"]
+        return {"pitch": att[:, :, 1], "sideslip": att[:, :, 2],
+                "altitude": recorded["altitude"]}
+
 
 # ------------------------------------------------------------------------------------------------
 # One aircraft
@@ -413,12 +438,12 @@ def _untrimmable(aircraft: str, config: Config) -> str:
 
 
 # ------------------------------------------------------------------------------------------------
-# The closed loop's aircraft: N flights with the kinematic truth model's interface
+# The closed loop's aircraft: N flights with the interface of uavtrack.sim.aircraft.Aircraft
 
 
 class JSBSimAircraft:
-    """N JSBSim aircraft for :func:`uavtrack.sim.run.simulate_batch`: the interface of the
-    kinematic model's aircraft (``command``, ``state``, ``advance``, ``first_sample``).
+    """N JSBSim aircraft for :func:`uavtrack.sim.run.simulate_batch` (an
+    :class:`uavtrack.sim.aircraft.Aircraft`: ``command``, ``state``, ``sample``, ``advance``).
 
     ``dt`` is the scenario's integration step; the aircraft integrate at 1/120 s, so every
     span asked of them (a sampling interval) must be a whole number of 1/120-s steps."""
@@ -447,8 +472,9 @@ class JSBSimAircraft:
         """The roll rates φ̇ (rad/s)."""
         return self._last[:, 4].copy()
 
-    def first_sample(self, wind: Array) -> dict[str, Array]:
-        """The t = 0 sample's airspeed, wind and attitude (as :meth:`advance` gives them)."""
+    def sample(self, wind: Array) -> dict[str, Array]:
+        """The current sample (the wind was set at the start; as :meth:`advance` gives
+        them)."""
         return _fields(self._last[:, None, :])
 
     def _fdm_steps(self, steps: int, what: str) -> int:

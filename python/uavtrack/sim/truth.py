@@ -3,7 +3,9 @@
 :class:`TruthModel` describes it: a second-order roll autopilot with dead time, a roll-rate limit
 and roll turbulence, a fluctuating airspeed, steady wind and optional gusts; the ground velocity
 is the air velocity plus the wind. :func:`fly` flies it alone through a sequence of held roll
-commands; the closed loop (:mod:`uavtrack.sim.run`) integrates it between decisions.
+commands; the closed loop (:mod:`uavtrack.sim.run`) integrates it between decisions, through
+the truth-model interface of :mod:`uavtrack.sim.aircraft` (:meth:`TruthModel.make_aircraft`
+makes the :class:`KinematicAircraft` of a batch of runs).
 
 Integration (per step ``dt``): the roll autopilot is linear, φ̈ = ω_n²(r − φ) − 2ζω_n φ̇, and is
 advanced by its exact discretization, then the roll rate is clipped to the limit; the heading
@@ -15,6 +17,7 @@ processes held over each step.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -26,7 +29,7 @@ from uavtrack.config import Config
 from uavtrack.sim._checks import SECONDS, WIND
 from uavtrack.sim.streams import run_streams
 
-__all__ = ["DEFAULT_DT", "ROLL_MODELS", "TruthModel", "fly"]
+__all__ = ["DEFAULT_DT", "ROLL_MODELS", "KinematicAircraft", "TruthModel", "fly"]
 
 Array = NDArray[np.float64]
 
@@ -86,6 +89,31 @@ class TruthModel:
                 f"{self.roll_noise_deg:g} deg, airspeed σ {self.airspeed_std:g} m/s, gusts σ "
                 f"{self.gust_std:g} m/s")
 
+    # The truth-model interface (uavtrack.sim.aircraft.Truth).
+
+    def make_aircraft(self, config: Config, dt: float, uav: Array,
+                 rngs: Sequence[np.random.Generator], wind: Array) -> KinematicAircraft:
+        """The N aircraft of a batch (:class:`KinematicAircraft`); the steady ``wind`` is
+        given at each step instead."""
+        return KinematicAircraft(self, config, dt, uav, list(rngs))
+
+    def n_workers(self, runs: int) -> int:
+        """1: a batch is vectorized across runs in this process."""
+        return 1
+
+    def view(self, target: Array, recorded: Mapping[str, Array], config: Config
+             ) -> tuple[Array, Array, Array, Array]:
+        """The line of sight and the cost of the rolled, level aircraft at the config's
+        altitude: ζ from eqs (9)–(10), (ϑ, φ_el, ρ) of PAPER_NOTES.md's body frame and g of
+        eqs (11)–(12)."""
+        zeta = model.relative_state(recorded["uav"], target)
+        az, el, rho = model.line_of_sight(zeta, config.uav.altitude)
+        return az, el, rho, model.cost(zeta, config)
+
+    def trajectory_fields(self, recorded: Mapping[str, Array]) -> dict[str, Array]:
+        """No fields: the kinematic model records no attitude beyond the roll."""
+        return {}
+
 
 def _expm2(a: Array) -> Array:
     """exp(A) of a 2 × 2 matrix (scaling and squaring of the Taylor series)."""
@@ -100,8 +128,9 @@ def _expm2(a: Array) -> Array:
     return out
 
 
-class _Aircraft:
-    """The truth model's state for N runs and its integration over whole steps."""
+class KinematicAircraft:
+    """The kinematic truth model's state for N runs and its integration over whole steps (an
+    :class:`uavtrack.sim.aircraft.Aircraft`)."""
 
     def __init__(self, truth: TruthModel, config: Config, dt: float, uav: Array,
                  rngs: list[np.random.Generator]) -> None:
@@ -211,10 +240,11 @@ class _Aircraft:
             x = out[:, b0 + k - 1]
         return out
 
-    def first_sample(self, wind: Array) -> dict[str, Array]:
-        """The current airspeed (N, 1) and wind with gusts (N, 1, 2), as :meth:`advance`
-        gives its samples, in the steady ``wind`` (N, 2)."""
-        return {"airspeed": (self.airspeed + self.ou[:, 1])[:, None],
+    def sample(self, wind: Array) -> dict[str, Array]:
+        """The current state (N, 1, 4), roll rate (N, 1), airspeed (N, 1) and wind with gusts
+        (N, 1, 2), as :meth:`advance` gives its samples, in the steady ``wind`` (N, 2)."""
+        return {"uav": self.state()[:, None, :], "roll_rate": self.p[:, None],
+                "airspeed": (self.airspeed + self.ou[:, 1])[:, None],
                 "wind": (wind + self.ou[:, 2:4])[:, None, :]}
 
     def advance(self, steps: int, wind: Array, every: int) -> dict[str, Array]:
@@ -282,7 +312,7 @@ def fly(
     if steps < 1 or abs(steps * dt - period) > 1e-9 * period:
         raise ValueError(f"period = {period!r}: expected a positive whole multiple of dt = {dt}")
     rngs = [run_streams(seed, r)["truth"] for r in range(u.shape[0])]
-    ac = _Aircraft(TruthModel() if truth is None else truth, config, dt, u, rngs)
+    ac = KinematicAircraft(TruthModel() if truth is None else truth, config, dt, u, rngs)
     w = np.tile(np.asarray(check_arg("wind", wind, WIND)), (u.shape[0], 1))
     out = [ac.state()]
     for k in range(c.shape[1]):

@@ -19,7 +19,8 @@ one module each:
 What they share (:mod:`.base`): the :class:`TargetModel` interface and its
 :class:`TargetBatch`, :func:`zoh_states` (eq. 4 with (ω, a) held), and :class:`Observation`,
 what the controller sees: the target position with optional Gaussian noise, and its heading
-and speed either true or estimated from the observed track.
+and speed either true or estimated from the observed track (through the
+:class:`TargetObserver` it makes for a batch of runs).
 """
 
 from uavtrack.exceptions import TrackFileError
@@ -28,6 +29,7 @@ from uavtrack.sim.targets.base import (
     Observation,
     TargetBatch,
     TargetModel,
+    TargetObserver,
     zoh_states,
 )
 from uavtrack.sim.targets.evasive import EvasiveTarget
@@ -47,6 +49,7 @@ __all__ = [
     "StochasticTarget",
     "TargetBatch",
     "TargetModel",
+    "TargetObserver",
     "Track",
     "TrackFileError",
     "drive_route",

@@ -1,12 +1,16 @@
 """What every target model shares: the :class:`TargetModel` interface and its
 :class:`TargetBatch` of states, eq. (4) with held (ω, a) (:func:`zoh_states`), and the
-controller's view of the target (:class:`Observation`)."""
+controller's view of the target: :class:`Observation` describes it, and the
+:class:`TargetObserver` it makes for a batch of runs (:meth:`Observation.observer`) turns the
+true target states into what the controller sees, at the one place the closed loop asks
+(:mod:`uavtrack.sim.run`)."""
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -20,6 +24,7 @@ __all__ = [
     "Observation",
     "TargetBatch",
     "TargetModel",
+    "TargetObserver",
     "zoh_states",
 ]
 
@@ -83,6 +88,17 @@ class TargetModel(ABC):
 # ------------------------------------------------------------------------------------------------
 # What the controller sees
 
+
+class TargetObserver(Protocol):
+    """What the controller sees of the targets of a batch of N runs: made once per batch,
+    before the first decision, and asked at every decision."""
+
+    def observe(self, i: int, track: Array, uav: Array) -> Array:
+        """The target states (N, 4) = (x, y, ψ_g, v) the controller sees at sample ``i``,
+        given the true target states ``track`` (N, n, 4), filled at least up to ``i``, and the
+        UAV states (N, 4) = (x, y, ψ_a, φ) at sample ``i``."""
+
+
 VELOCITY_ESTIMATES: tuple[str, ...] = ("truth", "track")
 """Accepted values of :attr:`Observation.velocity`."""
 
@@ -132,3 +148,23 @@ class Observation:
         seen[:, 2] = np.where(speed >= 0.5, heading, prev)
         seen[:, 3] = speed
         return seen
+
+    def observer(self, rngs: Sequence[np.random.Generator], n: int, log_dt: float
+                 ) -> TargetObserver:
+        """The observer of a batch of ``len(rngs)`` runs of ``n`` samples ``log_dt`` seconds
+        apart: the position errors are drawn now from ``rngs`` (each run's ``observation``
+        stream, :meth:`noise`), and each decision sees :meth:`observe` of the true track."""
+        return _NoisyObserver(self, self.noise(rngs, n), log_dt)
+
+
+class _NoisyObserver:
+    """:class:`Observation`'s :class:`TargetObserver`: the true states with the batch's
+    position errors, the velocity true or estimated from the observed track."""
+
+    def __init__(self, observation: Observation, noise: Array, log_dt: float) -> None:
+        self.observation, self.noise, self.log_dt = observation, noise, log_dt
+        self.last: Array | None = None
+
+    def observe(self, i: int, track: Array, uav: Array) -> Array:
+        self.last = self.observation.observe(track, self.noise, i, self.log_dt, self.last)
+        return self.last
