@@ -79,23 +79,32 @@ def test_run_calls_main_job(
 ) -> None:
     calls: list[dict[str, Any]] = []
 
-    def run_main_job(config: Config, *, samples: int, seed: int, out: Any, folder: Any) -> int:
-        calls.append({"config": config, "samples": samples, "seed": seed, "folder": folder})
-        out.write("job done\n")
-        return seed  # the exit status is 0 whatever the job returns
+    def run_job(config: Config, *, model_draws: int, seed: int | None, stream: Any,
+                folder: Any) -> int:
+        calls.append({"config": config, "model_draws": model_draws, "seed": seed,
+                      "folder": folder})
+        stream.write("job done\n")
+        return 7  # the exit status is 0 whatever the job returns
 
-    monkeypatch.setattr("uavtrack.cli.run.run_main_job", run_main_job)
+    monkeypatch.setattr("uavtrack.job.run_job", run_job)
     assert cli.main(["run", "--preset", "quick-game"]) == 0
-    assert calls[-1]["samples"] == 2000 and calls[-1]["seed"] == 1
+    assert calls[-1]["model_draws"] == 2000 and calls[-1]["seed"] is None  # the config's
     assert calls[-1]["config"] == load_preset("quick-game")
     out = capsys.readouterr().out
     assert "states: 138,720" in out and out.endswith("job done\n")
-    assert cli.main(["run", "--samples", "5", "--seed", "9"]) == 0
-    assert (calls[-1]["samples"], calls[-1]["seed"]) == (5, 9)
+    assert cli.main(["run", "--model-draws", "5", "--seed", "9"]) == 0
+    assert (calls[-1]["model_draws"], calls[-1]["seed"]) == (5, 9)
     assert calls[-1]["config"].name == "quick-stochastic"
     assert calls[-1]["folder"] == "out"
     assert cli.main(["run", "--no-files"]) == 0 and calls[-1]["folder"] is None
+    assert cli.main(["run", "--model-draws", "0"]) == 2
+    capsys.readouterr()
+    # --samples, the old name of --model-draws, still works, hidden, with a warning.
+    assert cli.main(["run", "--samples", "6"]) == 0 and calls[-1]["model_draws"] == 6
+    assert "--samples is deprecated; use --model-draws" in capsys.readouterr().err
     assert cli.main(["run", "--samples", "0"]) == 2
+    assert cli.main(["run", "--help"]) == 0
+    assert "--samples" not in capsys.readouterr().out
 
 
 def test_python_dash_m() -> None:

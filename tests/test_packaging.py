@@ -71,7 +71,7 @@ def test_plain_install_runs_the_cli(tmp_path: Path) -> None:
         return r.stdout
 
     for preset in ("quick-stochastic", "quick-game"):
-        out = cli("run", "--preset", preset, "--samples", "200", "--out", preset)
+        out = cli("run", "--preset", preset, "--model-draws", "200", "--out", preset)
         assert "all checks passed" in out, out
     cli("verify", "quick-game/policy.npz", "--states", "20")
     cli("export", "quick-stochastic/policy.npz", "--format", "bin", "-o", "mu.bin")

@@ -29,6 +29,7 @@ from typing import Any
 import numpy as np
 
 from uavtrack import _core
+from uavtrack._utils.choices import SPREADS
 from uavtrack._utils.fields import check_arg, choice, integer, number, numbers
 from uavtrack._utils.format import fmt_stat, text_table
 from uavtrack._utils.io import write_atomic
@@ -46,9 +47,11 @@ from uavtrack.sim import (
     aggregate,
     as_controller,
     check_decision_period,
-    default_commands_deg,
+    flight_scenario,
     roll_share_key,
     simulate_batch,
+    wind_vector,
+    world_config,
 )
 from uavtrack.sim._checks import MINUTES, RUNS, SEED
 
@@ -93,9 +96,8 @@ PAPER_TABLE9: dict[float, dict[str, float]] = {
 }
 """The paper's Table 9: μ* in steady wind (Aviones simulation)."""
 
-SPREADS: tuple[str, ...] = ("sd", "se")
-"""What the ± of the tables shows: the standard deviation over runs (``sd``, n − 1) or the
-standard error of the mean (``se`` = sd/√n)."""
+# SPREADS, what the ± of the tables shows (sd or se), is defined in uavtrack._utils.choices
+# (the CLI's --help shows it without loading the simulator) and exported from here.
 PAIRED_STATISTIC = "g_mean"
 """The statistic paired comparisons difference by default: the mean cost g, what the policies
 minimize."""
@@ -524,15 +526,10 @@ def evaluate(
     wind_direction_deg = check_arg("wind_direction_deg", wind_direction_deg, _WIND_DIRECTION)
     seed = check_arg("seed", seed, SEED)
     batch_size = check_arg("batch_size", batch_size, _BATCH_SIZE)
-    base = scenario if scenario is not None else Scenario(duration=60.0 + 60.0 * minutes)
-    sc = base.with_(duration=base.warmup + 60.0 * minutes)
-    world = sc.config or next((c.config for c in ctrls if c.config is not None), None)
-    if world is not None and sc.config is None:
-        sc = sc.with_(config=world)
-    commands = world.uav.roll_commands_deg if world is not None else default_commands_deg()
+    sc = flight_scenario(minutes, scenario).in_world_of(ctrls)
+    commands = world_config(ctrls, sc).uav.roll_commands_deg
     for c in ctrls:
         check_decision_period(c, sc)
-    a = math.radians(wind_direction_deg)
     labels = _labels(ctrls)
     # Batches of (wind, run) pairs, vectorized; every pair draws from its run's streams.
     pairs = [(w, r) for w in ws for r in range(runs)]
@@ -550,7 +547,7 @@ def evaluate(
     )
     for label, ctrl in zip(labels, ctrls, strict=True):
         for batch in batches:
-            wind_rows = np.array([[w * math.cos(a), w * math.sin(a)] for w, _ in batch])
+            wind_rows = np.array([wind_vector(w, wind_direction_deg) for w, _ in batch])
 
             def tick(f: float, done: int = done, n: int = len(batch), label: str = label) -> None:
                 bar.update((done + f * n) / total, label)

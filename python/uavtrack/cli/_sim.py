@@ -9,6 +9,7 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from uavtrack._utils.choices import DEFAULT_AIRCRAFT
 from uavtrack.cli._args import add_seed_argument, float_in, float_list, int_in, load_from_args
 from uavtrack.config import PRESETS
 
@@ -18,9 +19,6 @@ if TYPE_CHECKING:
 
 TRUTH_CHOICES = ("default", "planning", "jsbsim")
 """The ``--truth-model`` choices."""
-DEFAULT_AIRCRAFT = "J3Cub"
-"""The default ``--aircraft`` (:data:`uavtrack.sim.jsbsim.DEFAULT_AIRCRAFT`, kept here so
-``--help`` imports no simulator)."""
 TARGET_CHOICES = ("stochastic", "evasive", "road", "replay")
 """The ``--target`` models of ``simulate`` and ``evaluate``."""
 BASELINE_CHOICES = ("lgvf", "orbit")
@@ -190,14 +188,15 @@ def load_target(args: argparse.Namespace, policies: list[Policy]) -> TargetModel
 
 
 def scenario(args: argparse.Namespace, wind: tuple[float, float]) -> Scenario:
-    """The scenario of the options, with the steady ``wind`` (m/s)."""
+    """The scenario of the options (``--warmup`` plus ``--minutes``), with the steady ``wind``
+    (m/s)."""
     from uavtrack import sim
 
     if len(args.wind_error) != 2:
         raise ValueError(f"--wind-error {args.wind_error}: expected two numbers E1,E2 (m/s)")
     truth = truth_model(args)
-    return sim.Scenario(
-        duration=args.warmup + 60.0 * args.minutes, warmup=args.warmup, wind=wind,
+    return sim.Scenario.flight(
+        args.minutes, warmup=args.warmup, wind=wind,
         wind_error=tuple(args.wind_error), wind_error_std=args.wind_error_std,
         observation=sim.Observation(noise_std=args.obs_noise, velocity=args.velocity),
         truth=truth,
@@ -218,7 +217,7 @@ def truth_model(args: argparse.Namespace) -> TruthModel | JSBSimTruth:
     if jsb:
         try:
             return sim.JSBSimTruth(
-                aircraft=DEFAULT_AIRCRAFT if args.aircraft is None else args.aircraft,
+                **({} if args.aircraft is None else {"aircraft": args.aircraft}),
                 **({} if args.turbulence is None else {"turbulence_w20": args.turbulence}))
         except ValueError as e:
             raise ValueError(f"--aircraft: {e}") from None

@@ -6,16 +6,13 @@ report)."""
 from __future__ import annotations
 
 import argparse
-import math
 from pathlib import Path
 
+from uavtrack._utils.choices import SPREADS
 from uavtrack.cli import _sim
 
 HELP = ("fly policies and baselines over many runs and winds; print and write Table 7- and "
         "Tables 8/9-style statistics")
-SPREADS = ("sd", "se")
-"""The ``--spread`` choices (:data:`uavtrack.evaluate.SPREADS`, kept here so ``--help`` imports
-no simulator)."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -53,10 +50,8 @@ def run(args: argparse.Namespace) -> int:
                          "own period)")
     policies, pol_ctrls = _sim.load_controllers(args, args.policy)
     target = _sim.load_target(args, policies)
-    scenario = _sim.scenario(args, (0.0, 0.0))
-    world = next((c.config for c in pol_ctrls if c.config is not None), None)
-    if world is not None:  # the sweep flies in the policies' world (airspeed, altitude, cost)
-        scenario = scenario.with_(config=world)
+    # The sweep and the evaluation fly in the policies' world (the baselines have no config).
+    scenario = _sim.scenario(args, (0.0, 0.0)).in_world_of(pol_ctrls)
     radius = _sim.standoff(args.standoff)
     if "lgvf" in args.baseline and args.standoff == "auto":
         bar = Progress("standoff sweep", not args.no_progress)
@@ -84,12 +79,11 @@ def run(args: argparse.Namespace) -> int:
     if args.report is not None:
         from uavtrack.report import write_report
 
-        a = math.radians(args.wind_direction)
         w0 = args.wind[0] if args.wind else 0.0
-        first = _sim.scenario(args, (w0 * math.cos(a), w0 * math.sin(a)))
+        first = scenario.with_(wind=sim.wind_vector(w0, args.wind_direction))
         runs = {label: sim.simulate(c, target, scenario=first, seed=args.seed)
                 for label, c in zip(ev.controllers, ctrls, strict=True)}
-        world = sim.world_config(ctrls[0], first)
+        world = sim.world_config(ctrls, first)
         path = write_report(args.report, ev, controllers=ctrls, runs=runs, config=world,
                             argv=args.argv, spread=args.spread)
         print(f"wrote {path}")

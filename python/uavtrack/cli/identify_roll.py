@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import argparse
 
-from uavtrack.cli import _sim
+from uavtrack._utils.choices import DEFAULT_AIRCRAFT
 from uavtrack.cli._args import add_seed_argument, float_in, int_in, output_file
 from uavtrack.config import PRESETS, ConfigError, resolve
 
@@ -24,9 +24,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                             f"and hold T: one of {', '.join(PRESETS)} (default: "
                             f"{DEFAULT_CONFIG})")
     group.add_argument("--config", metavar="FILE", help="a TOML config instead of --preset")
-    parser.add_argument("--aircraft", metavar="NAME", default=_sim.DEFAULT_AIRCRAFT,
+    parser.add_argument("--aircraft", metavar="NAME", default=DEFAULT_AIRCRAFT,
                         help="an aircraft shipped with jsbsim, or an aircraft folder DIR "
-                             f"holding DIR/<DIR's name>.xml (default: {_sim.DEFAULT_AIRCRAFT})")
+                             f"holding DIR/<DIR's name>.xml (default: {DEFAULT_AIRCRAFT})")
     parser.add_argument("--turbulence", metavar="W20", type=float_in(0, ">= 0 (m/s)"),
                         default=5.0, help="Dryden turbulence intensity, the wind speed at 20 ft "
                                           "of MIL-F-8785C, m/s (default: 5)")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 
 from uavtrack.cli import _sim
 from uavtrack.cli._args import output_file
@@ -34,8 +33,7 @@ def run(args: argparse.Namespace) -> int:
                          "own period)")
     policies, ctrls = _sim.load_controllers(args, [args.policy] if args.policy else [])
     target = _sim.load_target(args, policies)
-    a = math.radians(args.wind_direction)
-    scenario = _sim.scenario(args, (args.wind * math.cos(a), args.wind * math.sin(a)))
+    scenario = _sim.scenario(args, sim.wind_vector(args.wind, args.wind_direction))
     ctrl = ctrls[0] if ctrls else _sim.baseline(args.baseline, args,
                                                 _sim.standoff(args.standoff))
     sim.check_decision_period(ctrl, scenario)

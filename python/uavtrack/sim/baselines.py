@@ -18,7 +18,7 @@ from uavtrack._utils.fields import check_arg, numbers
 from uavtrack.sim._checks import MINUTES, RUNS, SEED
 from uavtrack.sim.controllers import DEFAULT_STANDOFF, LGVF, ConstantBank
 from uavtrack.sim.metrics import aggregate
-from uavtrack.sim.run import Scenario, simulate_batch
+from uavtrack.sim.run import Scenario, flight_scenario, simulate_batch
 from uavtrack.sim.targets.base import TargetModel
 from uavtrack.sim.targets.stochastic import StochasticTarget
 
@@ -84,8 +84,7 @@ def standoff_sweep(
     minutes = check_arg("minutes", minutes, MINUTES)
     seed = check_arg("seed", seed, SEED)
     tgt = StochasticTarget() if target is None else target
-    base = scenario if scenario is not None else Scenario(duration=60.0 + 60.0 * minutes)
-    sc = base.with_(duration=base.warmup + 60.0 * minutes)
+    sc = flight_scenario(minutes, scenario)
     means, sds = [], []
     for k, r in enumerate(rs):
         def part(f: float, k: int = k) -> None:
@@ -96,5 +95,4 @@ def standoff_sweep(
         means.append(m)
         sds.append(s)
     best = rs[int(np.argmin(means))]
-    return SweepResult(tuple(rs), tuple(means), tuple(sds), best, runs,
-                       (sc.duration - sc.warmup) / 60.0, seed)
+    return SweepResult(tuple(rs), tuple(means), tuple(sds), best, runs, sc.minutes, seed)

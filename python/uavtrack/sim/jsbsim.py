@@ -43,6 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uavtrack import model
+from uavtrack._utils.choices import DEFAULT_AIRCRAFT
 from uavtrack._utils.fields import check_fields, integer, number, string
 from uavtrack.config import Config
 
@@ -67,13 +68,8 @@ FT = 0.3048
 FDM_RATE_HZ = 120
 """JSBSim's integration rate, Hz (its default, 1/120 s steps)."""
 
-DEFAULT_AIRCRAFT = "J3Cub"
-"""The default aircraft: the Piper J-3 Cub of the jsbsim package. It is the slowest powered
-fixed-wing aircraft the wheel ships (no small UAV is shipped): it trims in level flight from
-18 m/s at our altitude, close to the paper's 18 m/s UAV, where a c172p needs 25 m/s. Its
-preset (``j3cub-stochastic``) flies it at 22 m/s: at 20 m/s its elevator saturates in a
-sustained 30° bank (the turn's pitch rate and load factor need more than the tail gives at low
-power) and it sinks, at 22 m/s the autopilot holds such a turn within 1 m."""
+# DEFAULT_AIRCRAFT (the J3Cub; uavtrack._utils.choices says why) is defined below every
+# layer, so that the CLI's --help shows it without loading the simulator.
 
 @cache
 def _jsbsim() -> Any:
