@@ -27,10 +27,9 @@ def main() -> None:
     mu = sim.PolicyController(solve(cfg, progress=False))
     lgvf = sim.LGVF(sim.DEFAULT_STANDOFF)
     target = sim.StochasticTarget()
-    jsb = sim.Scenario(duration=60.0 + 60.0 * args.minutes, warmup=60.0,
-                       truth=sim.JSBSimTruth(), config=cfg)
+    jsb = sim.Scenario.flight(args.minutes, warmup=60.0, truth=sim.JSBSimTruth(), config=cfg)
     kin = jsb.with_(truth=sim.TruthModel())
-    flown = (60.0 + 60.0 * args.minutes) / 60.0
+    flown = jsb.duration / 60.0
     print(f"one closed-loop run of {flown:g} simulated minutes (60-s warm-up + "
           f"{args.minutes:g} min), stochastic target, one core, best of {args.repeat}:")
     for label, ctrl, sc in (("JSBSim J3Cub, mu*", mu, jsb), ("JSBSim J3Cub, LGVF", lgvf, jsb),

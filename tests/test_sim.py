@@ -5,6 +5,7 @@ independent integrator, the roll-rate limit, wind, the receding-horizon policy l
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -680,3 +681,153 @@ def test_cli_simulate_binary_and_replan(tmp_path: Path, mu: uavtrack.Policy,
     assert cli.main(["simulate", "--policy", str(npz), "--replan", "0", "-o",
                      str(tmp_path / "x.csv")]) == 2
     assert "expected a number > 0 (s)" in capsys.readouterr().err
+
+
+# ------------------------------------------------------------------------------------------------
+# The truth-model interface, the observation seam and what is decided once (issue 21)
+
+
+@dataclass(frozen=True)
+class Wrapped:
+    """A truth model of the test's own: the kinematic model's behaviour behind the interface,
+    counting the aircraft it makes (the loop must fly it without knowing its type)."""
+
+    inner: sim.TruthModel = QUIET
+    dead_time: float = 0.1
+    made: list[int] = field(default_factory=list)
+
+    def describe(self) -> str:
+        return "wrapped " + self.inner.describe()
+
+    def make_aircraft(self, config, dt, uav, rngs, wind):
+        self.made.append(uav.shape[0])
+        return self.inner.make_aircraft(config, dt, uav, rngs, wind)
+
+    def n_workers(self, runs: int) -> int:
+        return 1
+
+    def view(self, target, recorded, config):
+        return self.inner.view(target, recorded, config)
+
+    def trajectory_fields(self, recorded):
+        return {"altitude": np.full(recorded["uav"].shape[:2], 170.0)}
+
+
+def test_the_loop_flies_any_truth_model_through_its_interface(mu: uavtrack.Policy) -> None:
+    """Both shipped truth models are sim.Truth; a model of one's own that only implements the
+    interface flies the same runs as the model it wraps, and its extra fields reach the
+    trajectory."""
+    assert isinstance(sim.TruthModel(), sim.Truth) and isinstance(sim.JSBSimTruth(), sim.Truth)
+    assert not isinstance(object(), sim.Truth)
+    wrapped = Wrapped(dead_time=QUIET.dead_time)
+    sc = sim.Scenario(duration=30.0, warmup=0.0, truth=QUIET)
+    ref = sim.simulate_batch(mu, targets.StochasticTarget(), scenario=sc, seed=2, runs=3)
+    got = sim.simulate_batch(mu, targets.StochasticTarget(), scenario=sc.with_(truth=wrapped),
+                             seed=2, runs=3)
+    assert wrapped.made == [3]
+    for a, b in zip(ref, got, strict=True):
+        assert np.array_equal(a.uav, b.uav) and np.array_equal(a.g, b.g)
+        assert a.altitude is None and b.altitude is not None and b.altitude.shape == b.t.shape
+    with pytest.raises(ValueError, match=r"truth: expected a uavtrack\.sim\.TruthModel"):
+        sim.Scenario(duration=90.0, truth=object())  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True, kw_only=True)
+class Offset(sim.Observation):
+    """An observation of the test's own: the controller sees the target 50 m east of where it
+    is (the seam a camera and a tracker will use)."""
+
+    def observer(self, rngs, n, log_dt):
+        return OffsetObserver()
+
+
+class OffsetObserver:
+    def observe(self, i, track, uav):
+        seen = track[:, i].copy()
+        seen[:, 0] += 50.0
+        return seen
+
+
+class Recorder(sim.Controller):
+    """Records what it is shown; flies wings level."""
+
+    name = "recorder"
+    period = 2.0
+
+    def __init__(self) -> None:
+        self.seen: list[np.ndarray] = []
+
+    def __call__(self, inp):
+        self.seen.append(inp.target.copy())
+        return np.zeros(inp.uav.shape[0])
+
+
+def test_what_the_controller_sees_comes_from_the_scenarios_observer() -> None:
+    """The target states handed to the controller are the observer's, at every decision; the
+    recorded target stays the truth."""
+    ctrl = Recorder()
+    sc = sim.Scenario(duration=10.0, warmup=0.0, observation=Offset())
+    tr = sim.simulate(ctrl, targets.StochasticTarget(), scenario=sc, seed=3)
+    assert len(ctrl.seen) == 5
+    for k, seen in enumerate(ctrl.seen):
+        true = tr.target[20 * k]
+        assert seen[0, 0] == pytest.approx(true[0] + 50.0) and seen[0, 1] == true[1]
+    # Observation's own observer gives what Observation.observe does.
+    obs = sim.Observation(noise_std=2.0, velocity="track")
+    track = np.cumsum(np.ones((2, 50, 4)), axis=1)
+    rngs = [np.random.default_rng(k) for k in range(2)]
+    noise = obs.noise([np.random.default_rng(k) for k in range(2)], 50)
+    ob = obs.observer(rngs, 50, 0.1)
+    last = None
+    for i in (0, 20, 40):
+        want = obs.observe(track, noise, i, 0.1, last)
+        got = ob.observe(i, track, np.zeros((2, 4)))
+        assert np.array_equal(got, want)
+        last = want
+
+
+def test_world_flight_and_wind_are_decided_once(mu: uavtrack.Policy) -> None:
+    """The world: the scenario's config, else the first controller's with one, else the
+    default preset (Scenario.in_world_of and world_config agree); a flight lasts its warm-up
+    plus the minutes; a wind vector from speed and direction."""
+    from uavtrack.config import DEFAULT_PRESET, load_preset
+
+    base = sim.Scenario.flight(2.0, warmup=30.0)
+    assert (base.duration, base.warmup, base.minutes) == (150.0, 30.0, 2.0)
+    assert sim.Scenario.flight(1.5).duration == 60.0 + 90.0 == sim.flight_scenario(1.5).duration
+    assert base.with_minutes(0.5).duration == 60.0
+    assert sim.flight_scenario(0.5, base) == base.with_minutes(0.5)
+    with pytest.raises(ValueError, match="minutes = 0"):
+        base.with_minutes(0.0)
+    lgvf = sim.LGVF()
+    assert base.in_world_of([lgvf]) is base
+    assert base.in_world_of([lgvf, mu]).config is mu.config
+    assert base.in_world_of(mu).config is mu.config
+    assert base.with_(config=QUICK_GAME).in_world_of(mu).config is QUICK_GAME
+    assert sim.world_config([lgvf, mu], base) is mu.config
+    assert sim.world_config([lgvf]) == load_preset(DEFAULT_PRESET)
+    w = sim.wind_vector(3.0, 90.0)
+    assert w[0] == pytest.approx(0.0, abs=1e-12) and w[1] == 3.0
+    assert sim.wind_vector(4.5, 0.0) == (4.5, 0.0)
+
+
+def test_the_parallel_module_imports_nothing_of_the_loop() -> None:
+    """sim._parallel gets the batch function from sim.run, which imports it: no import of the
+    loop runs in sim._parallel (only type-checking ones)."""
+    import ast
+    import inspect
+
+    from uavtrack.sim import _parallel
+
+    found = []
+
+    def visit(node: ast.AST) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.If) and getattr(child.test, "id", "") == "TYPE_CHECKING":
+                continue
+            if isinstance(child, ast.ImportFrom) and child.module == "uavtrack.sim.run":
+                found.append(child.lineno)
+            visit(child)
+
+    visit(ast.parse(inspect.getsource(_parallel)))
+    assert found == []
