@@ -22,7 +22,8 @@ structurally.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, Protocol, runtime_checkable
+from dataclasses import Field
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import NDArray
@@ -60,12 +61,16 @@ class Aircraft(Protocol):
 
 @runtime_checkable
 class Truth(Protocol):
-    """A truth model: the description of the simulated aircraft (a frozen dataclass, picklable,
-    so that a batch can be spread over processes)."""
+    """A truth model: the description of the simulated aircraft, a frozen dataclass (picklable,
+    so that a batch can be spread over processes; its fields are recorded in an evaluation's
+    settings)."""
 
-    dead_time: float
-    """Seconds from a roll command to its effect; the controller's decision period must be
-    at least this (:func:`uavtrack.sim.run.check_decision_period`)."""
+    __dataclass_fields__: ClassVar[dict[str, Field[Any]]]
+
+    @property
+    def dead_time(self) -> float:
+        """Seconds from a roll command to its effect; the controller's decision period must be
+        at least this (:func:`uavtrack.sim.run.check_decision_period`)."""
 
     def describe(self) -> str:
         """A one-line summary."""
