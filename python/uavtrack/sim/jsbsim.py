@@ -3,7 +3,8 @@
 :class:`JSBSimTruth` describes it: an aircraft of the ``jsbsim`` package (or a user's aircraft
 folder) flown by our own autopilot (:class:`Autopilot`), which the policy commands with its roll
 command as on a real airframe. :class:`JSBSimAircraft` flies N such aircraft for the closed loop
-(:mod:`uavtrack.sim.run`) with the interface of the kinematic truth model; :func:`fly_commands`
+(:mod:`uavtrack.sim.run`) with the truth-model interface of :mod:`uavtrack.sim.aircraft`, as
+the kinematic truth model does; :func:`fly_commands`
 flies one alone through held roll commands (used by the roll-response identification,
 :mod:`uavtrack.identify_roll`).
 
@@ -31,7 +32,7 @@ from __future__ import annotations
 import math
 import os
 import sys
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from functools import cache
@@ -42,6 +43,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uavtrack import model
+from uavtrack._utils.choices import DEFAULT_AIRCRAFT
 from uavtrack._utils.fields import check_fields, integer, number, string
 from uavtrack.config import Config
 
@@ -66,13 +68,8 @@ FT = 0.3048
 FDM_RATE_HZ = 120
 """JSBSim's integration rate, Hz (its default, 1/120 s steps)."""
 
-DEFAULT_AIRCRAFT = "J3Cub"
-"""The default aircraft: the Piper J-3 Cub of the jsbsim package. It is the slowest powered
-fixed-wing aircraft the wheel ships (no small UAV is shipped): it trims in level flight from
-18 m/s at our altitude, close to the paper's 18 m/s UAV, where a c172p needs 25 m/s. Its
-preset (``j3cub-stochastic``) flies it at 22 m/s: at 20 m/s its elevator saturates in a
-sustained 30° bank (the turn's pitch rate and load factor need more than the tail gives at low
-power) and it sinks, at 22 m/s the autopilot holds such a turn within 1 m."""
+# DEFAULT_AIRCRAFT (the J3Cub; uavtrack._utils.choices says why) is defined below every
+# layer, so that the CLI's --help shows it without loading the simulator.
 
 @cache
 def _jsbsim() -> Any:
@@ -227,6 +224,30 @@ class JSBSimTruth:
         except AttributeError:  # not on Linux
             cores = os.cpu_count() or 1
         return max(1, min(cores, runs))
+
+    # The truth-model interface (uavtrack.sim.aircraft.Truth).
+
+    def make_aircraft(self, config: Config, dt: float, uav: Array,
+                 rngs: Sequence[np.random.Generator], wind: Array) -> JSBSimAircraft:
+        """The N aircraft of a batch (:class:`JSBSimAircraft`), trimmed in the steady
+        ``wind``."""
+        return JSBSimAircraft(self, config, dt, uav, list(rngs), wind)
+
+    def view(self, target: Array, recorded: Mapping[str, Array], config: Config
+             ) -> tuple[Array, Array, Array, Array]:
+        """The line of sight in the body frame of the recorded attitude and height
+        (:func:`attitude_line_of_sight`) and its cost (:func:`attitude_cost`)."""
+        uav, att = recorded["uav"], recorded["attitude"]
+        az, el, rho = attitude_line_of_sight(uav[:, :2], target[:, :2], att[:, 0], att[:, 1],
+                                             uav[:, 3], recorded["altitude"])
+        return az, el, rho, attitude_cost(az, el, rho, config)
+
+    def trajectory_fields(self, recorded: Mapping[str, Array]) -> dict[str, Array]:
+        """The body ``pitch`` and ``sideslip`` (rad) and the ``altitude`` (m above the
+        target)."""
+        att = recorded["attitude"]
+        return {"pitch": att[:, :, 1], "sideslip": att[:, :, 2],
+                "altitude": recorded["altitude"]}
 
 
 # ------------------------------------------------------------------------------------------------
@@ -413,12 +434,12 @@ def _untrimmable(aircraft: str, config: Config) -> str:
 
 
 # ------------------------------------------------------------------------------------------------
-# The closed loop's aircraft: N flights with the kinematic truth model's interface
+# The closed loop's aircraft: N flights with the interface of uavtrack.sim.aircraft.Aircraft
 
 
 class JSBSimAircraft:
-    """N JSBSim aircraft for :func:`uavtrack.sim.run.simulate_batch`: the interface of the
-    kinematic model's aircraft (``command``, ``state``, ``advance``, ``first_sample``).
+    """N JSBSim aircraft for :func:`uavtrack.sim.run.simulate_batch` (an
+    :class:`uavtrack.sim.aircraft.Aircraft`: ``command``, ``state``, ``sample``, ``advance``).
 
     ``dt`` is the scenario's integration step; the aircraft integrate at 1/120 s, so every
     span asked of them (a sampling interval) must be a whole number of 1/120-s steps."""
@@ -447,8 +468,9 @@ class JSBSimAircraft:
         """The roll rates φ̇ (rad/s)."""
         return self._last[:, 4].copy()
 
-    def first_sample(self, wind: Array) -> dict[str, Array]:
-        """The t = 0 sample's airspeed, wind and attitude (as :meth:`advance` gives them)."""
+    def sample(self, wind: Array) -> dict[str, Array]:
+        """The current sample (the wind was set at the start; as :meth:`advance` gives
+        them)."""
         return _fields(self._last[:, None, :])
 
     def _fdm_steps(self, steps: int, what: str) -> int:
