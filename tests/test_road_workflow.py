@@ -1,6 +1,6 @@
-"""The road-traffic workflow of the README ("Your own vehicle"), end to end on the quick grid:
-tracks → fit-target → a config including the fit over quick-road → solve → export → evaluate
-of the binary against LGVF on a held-out replay, with the paired table."""
+"""The road-traffic workflow of docs/own-vehicle.md ("Your own vehicle"), end to end on the
+quick grid: tracks → fit-target → a config including the fit over quick-road → solve → export →
+evaluate of the binary against LGVF on a held-out replay, with the paired table."""
 
 from __future__ import annotations
 
