@@ -51,6 +51,7 @@ markdown_extensions:
   - tables
   - toc:
       permalink: true
+  - pymdownx.betterem     # μ*, γ*, κ* are symbols, not the start of an emphasis
   - pymdownx.details
   - pymdownx.highlight
   - pymdownx.inlinehilite
