@@ -31,6 +31,7 @@ theme:
     - navigation.footer
     - navigation.indexes
     - toc.follow
+    - toc.integrate       # the page's contents in the left column: wide tables and code get the width
     - search.highlight
     - content.code.copy
   palette:
@@ -42,6 +43,9 @@ theme:
       scheme: slate
       primary: indigo
       toggle: {icon: material/weather-sunny, name: Light mode}
+
+extra_css:
+  - stylesheets/extra.css
 
 markdown_extensions:
   - admonition
@@ -78,6 +82,7 @@ plugins:
             show_symbol_type_heading: true
             show_symbol_type_toc: true
             members_order: source
+            merge_init_into_class: true    # a class's signature is its constructor's (dataclass fields)
             separate_signature: true
             show_signature_annotations: true
             signature_crossrefs: true

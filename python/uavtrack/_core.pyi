@@ -62,7 +62,7 @@ MIXED: Final[int]
 MAX_TARGET_ACTIONS: Final[int]
 """The most target actions |D(v)| (9): the row length of a game stage's ``target_mixed``."""
 SAMPLINGS: Final[tuple[str, ...]]
-"""Every ``sampling=`` scheme of ``StochasticSolver``: ("mc", "lhs", "sobol")."""
+"""Every ``sampling=`` scheme of ``StochasticSolver``: ("mc", "lhs", "sobol", "lattice")."""
 SIMD_PATHS: Final[tuple[str, ...]]
 """Every kernel-path name ``simd=`` accepts: ("auto", "avx512", "avx2", "scalar")."""
 MAX_COMMANDS: Final[int]
