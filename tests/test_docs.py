@@ -266,3 +266,22 @@ def test_marked_shell_block_runs(block: Block, tmp_path: Path) -> None:
     done = subprocess.run(["/bin/bash", "-e", "-c", block.code], cwd=work, env=env,
                           capture_output=True, text=True, timeout=120, check=False)
     assert done.returncode == 0, f"{block.where}: exit {done.returncode}\n{done.stderr[-3000:]}"
+
+
+# -- the site's notation hook ----------------------------------------------------------------
+
+
+def test_notation_hook_marks_up_symbols_not_identifiers() -> None:
+    """docs/_ext/hooks.py: subscripts of one-letter symbols, in text only."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("docs_hooks", ROOT / "docs/_ext/hooks.py")
+    assert spec and spec.loader
+    hooks = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(hooks)
+    html = ("V_{k+1}(q(ζ'_i)) over N_p, N_p^−0.5; G_ij, θ̇_d; uav_step, n_states, a_b_c, JOB_RUNS"
+            " <code>μ_0</code> <h2 class=\"doc doc-heading\">x_1</h2>")
+    assert hooks.math_html(html) == (
+        "V<sub>k+1</sub>(q(ζ'<sub>i</sub>)) over N<sub>p</sub>, N<sub>p</sub><sup>−0.5</sup>; "
+        "G<sub>ij</sub>, θ̇<sub>d</sub>; uav_step, n_states, a_b_c, JOB_RUNS"
+        " <code>μ_0</code> <h2 class=\"doc doc-heading\">x_1</h2>")
