@@ -279,9 +279,11 @@ def test_notation_hook_marks_up_symbols_not_identifiers() -> None:
     assert spec and spec.loader
     hooks = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(hooks)
-    html = ("V_{k+1}(q(ζ'_i)) over N_p, N_p^−0.5; G_ij, θ̇_d; uav_step, n_states, a_b_c, JOB_RUNS"
+    html = ("V_{k+1}(q(ζ'_i)) over N_p, N_p^−0.5; G_ij, θ̇_d, σ_s², 2ζω_n; uav_step, n_states,"
+            " a_b_c, JOB_RUNS"
             " <code>μ_0</code> <h2 class=\"doc doc-heading\">x_1</h2>")
     assert hooks.math_html(html) == (
         "V<sub>k+1</sub>(q(ζ'<sub>i</sub>)) over N<sub>p</sub>, N<sub>p</sub><sup>−0.5</sup>; "
-        "G<sub>ij</sub>, θ̇<sub>d</sub>; uav_step, n_states, a_b_c, JOB_RUNS"
+        "G<sub>ij</sub>, θ̇<sub>d</sub>, σ<sub>s</sub>², 2ζω<sub>n</sub>; uav_step, n_states,"
+        " a_b_c, JOB_RUNS"
         " <code>μ_0</code> <h2 class=\"doc doc-heading\">x_1</h2>")

@@ -1,10 +1,11 @@
 """MkDocs hooks of the docs build (``hooks:`` in mkdocs.yml).
 
 - **Subscripts.** The pages and docstrings write the paper's notation as plain text, as the
-  README always did and as GitHub shows it: ``μ_0``, ``V_{k+1}``, ``N_p^−0.5``. On the site, a
-  single-letter symbol's ``_x`` / ``_xy`` / ``_{...}`` becomes a subscript and a ``^−0.5`` after it a
-  superscript, in the text of a page only (never in code or in the API reference's headings,
-  so identifiers such as ``uav_step`` or ``n_states`` and every code block stay as written).
+  README always did and as GitHub shows it: ``μ_0``, ``V_{k+1}``, ``N_p^−0.5``. On the site,
+  a single-letter symbol's ``_x`` / ``_xy`` / ``_{...}`` becomes a subscript and a ``^−0.5``
+  after it a superscript, in the text of a page only (never in code or in the API reference's
+  headings, so identifiers such as ``uav_step`` or ``n_states`` and every code block stay as
+  written).
 - **Included documents.** Pages that include a document written for the repository rather
   than for the site (``docs/format.md`` includes ``embedded_export/FORMAT.md`` whole) may hold
   text such as ``L[b][j]`` (segment j of block b), which Markdown reads as a reference link
@@ -27,7 +28,8 @@ _TAG = re.compile(r"(<[^>]*>)")
 _VERBATIM = {"code", "pre", "script", "style", "kbd", "samp"}
 _LETTER = "A-Za-zα-ωΑ-Ωϑϱϕℓ"
 _SUBSCRIPT = re.compile(
-    rf"(?<![\w'])([{_LETTER}][\u0300-\u036f]?'?)_(\{{([^{{}}<>]+)\}}|[{_LETTER}0-9]{{1,2}})(?![_\w])"
+    rf"(?<![A-Za-z0-9_'])([{_LETTER}][\u0300-\u036f]?'?)_(\{{([^{{}}<>]+)\}}|[{_LETTER}0-9]{{1,2}})"
+    rf"(?![_{_LETTER}0-9])"
     r"(?:\^([−-]?[0-9.]*[0-9]))?"
 )
 
