@@ -1,0 +1,64 @@
+"""Regression pin of :meth:`Config.digest` (issue #21): every policy file stores its config's
+digest, so a refactoring of :mod:`uavtrack.config` must not change it for any config.
+
+The values below were computed from the code before the config module was split into a package
+(commit 362e9ee); they are correct by construction only in that sense. The roll-response CSV
+path of the J3Cub presets is resolved to an absolute path when they load, so their digest
+depends on where the package lives: it is pinned with that path made relative to the package.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+import pytest
+
+import uavtrack
+from uavtrack.config import PRESETS, Config, load_preset
+
+PACKAGE = Path(uavtrack.__file__).parent
+
+PRESET_DIGESTS = {
+    "paper-game": "1eeb80b89a2f44b4e4804ead6e14fb474ab2c731291884d0a43b286ca0441e21",
+    "paper-stochastic": "51b04c8e25bcea35222d24cdab77731f4a59b0f9a0dcaa8ced11b5c916a6fb8c",
+    "quick-game": "d7b2d92437a40419201261b94fa7cd84f52a6ff1b8acd38c1893d9d71a402e3e",
+    "quick-stochastic": "e034d9050ba82be8ebf3b25eb3a5128c04c8003c057f2a4af4fe81fd0960300b",
+    "road-stochastic": "56ef7707618f705f61e1f0be25341b4d37862ab4347af13c441b5ebee7d42710",
+    "quick-road": "151f8a24c8499dac004784159f2a0b9b02df23c1ea0ccc03a8e0376c90bcd916",
+    "j3cub-stochastic": "24410213f058a733c59d9f9fa355fc8f94a7bdeaeed07c03545c5b339f2f58b3",
+    "j3cub-paper": "317157aa3bc6476d10850f4a930c59e75bd45d2a4ffa51de7ed2bfec4c2a8c09",
+}
+
+OVERRIDE_DIGESTS = [  # quick-stochastic with these overrides
+    ({"solver": {"sampling": "lhs"}},
+     "6515222642630b2db7a7413a8a97955e3c18dc7b0c900918440b9cbf7d1cee0d"),
+    ({"solver": {"sampling": "sobol", "samples": 64}},
+     "dfa0701cc2e73df40fc7c85527a583ef5a76a848ba54f488ea8846c2ca2c0a2c"),
+    ({"seed": 7, "target": {"accel_std": 0.25}},
+     "d5220e27237a7ceddabb032a9fbdc1e418b2bc0a4c3d1462120fc815417b20eb"),
+]
+
+
+def _portable(cfg: Config) -> Config:
+    """``cfg`` with a roll-response CSV inside the package named relative to the package."""
+    rr = cfg.roll_response
+    if rr.source != "csv":
+        return cfg
+    rel = Path(rr.csv_path).relative_to(PACKAGE).as_posix()
+    return dataclasses.replace(cfg, roll_response=dataclasses.replace(rr, csv_path=rel))
+
+
+def test_every_shipped_preset_is_pinned() -> None:
+    shipped = {p.stem for p in (PACKAGE / "presets").glob("*.toml")}
+    assert shipped == set(PRESETS) == set(PRESET_DIGESTS)
+
+
+@pytest.mark.parametrize("preset", sorted(PRESET_DIGESTS))
+def test_preset_digest_is_unchanged(preset: str) -> None:
+    assert _portable(load_preset(preset)).digest() == PRESET_DIGESTS[preset]
+
+
+@pytest.mark.parametrize(("overrides", "digest"), OVERRIDE_DIGESTS)
+def test_overridden_digest_is_unchanged(overrides: dict, digest: str) -> None:
+    assert load_preset("quick-stochastic").with_overrides(overrides).digest() == digest
