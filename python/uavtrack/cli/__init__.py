@@ -16,7 +16,7 @@ import importlib
 import sys
 from types import ModuleType
 
-from uavtrack import __version__
+from uavtrack._core import __version__
 from uavtrack.cli._args import PROG, print_config
 from uavtrack.exceptions import ConfigError
 

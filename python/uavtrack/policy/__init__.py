@@ -1,5 +1,9 @@
 """Solved policies: the tables and their lookups (:mod:`.tables`), the ``.npz`` policy file
-(:mod:`.file`) and the compact binary for the aircraft (:mod:`.binary`)."""
+(:mod:`.file`) and the compact binary for the aircraft (:mod:`.binary`).
+
+Bottom up: :mod:`._npz` (the ``.npz`` layout and its writer) and :mod:`.binary` need a policy
+only as what they are given; :mod:`.tables` (:class:`Policy`, whose ``save`` and ``export``
+call them); :mod:`.file` (reading a policy file back into a :class:`Policy`)."""
 
 from uavtrack.exceptions import PolicyFileError, PolicyFormatError
 from uavtrack.policy.binary import (

@@ -8,14 +8,16 @@ from __future__ import annotations
 import os
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from uavtrack import _core
 from uavtrack._utils.io import write_atomic
 from uavtrack.exceptions import PolicyFileError, PolicyFormatError
-from uavtrack.policy.tables import Policy
+
+if TYPE_CHECKING:
+    from uavtrack.policy.tables import Policy
 
 __all__ = ["FORMATS", "PROB_UNIT", "ExportReport", "encode", "export_policy", "open_binary"]
 
@@ -92,9 +94,9 @@ def export_policy(
     n = policy.config.n_states
     if format == "npz":
         if not all_stages and len(policy.stages) > 1:
-            policy = Policy(config=policy.config, seed=policy.seed, mu=policy.mu[:1],
-                            values=policy.values[:1], stages=(0,), meta=policy.meta,
-                            game=None if policy.game is None else policy.game[:1])
+            policy = type(policy)(config=policy.config, seed=policy.seed, mu=policy.mu[:1],
+                                  values=policy.values[:1], stages=(0,), meta=policy.meta,
+                                  game=None if policy.game is None else policy.game[:1])
         policy.save(dest)
         size = dest.stat().st_size
         s = len(policy.stages)

@@ -12,7 +12,7 @@ import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, Literal, overload
+from typing import Any, Literal, overload
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -21,9 +21,8 @@ from uavtrack import _core
 from uavtrack._utils.sampling import pick_from_cdf
 from uavtrack.config import Config
 from uavtrack.model import apparent_target, as_rows, as_vector, relative_state
-
-if TYPE_CHECKING:
-    from uavtrack.policy.binary import ExportReport
+from uavtrack.policy._npz import write_policy
+from uavtrack.policy.binary import ExportReport, export_policy
 
 __all__ = ["MAX_TARGET_ACTIONS", "MIXED", "GameTables", "Policy", "SolveReport"]
 
@@ -278,14 +277,10 @@ class Policy:
     def export(self, path: str | os.PathLike[str], *, format: str = "bin",
                all_stages: bool = False, values: bool = False) -> ExportReport:
         """Writes the policy for the aircraft (see :func:`uavtrack.policy.export_policy`)."""
-        from uavtrack.policy.binary import export_policy
-
         return export_policy(self, path, format=format, all_stages=all_stages, values=values)
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Writes the policy to ``path`` (.npz) atomically: a temporary file, then a rename."""
-        from uavtrack.policy.file import write_policy
-
         return write_policy(self, path)
 
     def __repr__(self) -> str:
