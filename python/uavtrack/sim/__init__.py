@@ -1,25 +1,38 @@
 """Closed-loop simulation: a controller flies the UAV after a ground target (Section 4.1).
 
-The package, bottom up (each module imports only those above it, and none imports this
-``__init__``):
+The package, bottom up: each module imports only modules listed before it, none imports
+another of its own group, and none imports this ``__init__`` (``tests/test_layers.py`` checks
+it, lazy imports included):
 
-- :mod:`.metrics`: the closed-loop statistics (Table 7 and additions) of one trajectory;
+1. what needs nothing else of the simulator:
+
+- :mod:`._checks`: the argument checks the modules share (seconds, minutes, runs, wind, seed);
 - :mod:`.streams`: the seeded random streams of a run (:func:`run_streams`);
-- :mod:`.truth`: the simulated aircraft (:class:`TruthModel`; :func:`fly` flies it alone);
+- :mod:`.metrics`: the closed-loop statistics (Table 7 and additions) of one trajectory;
+- :mod:`.gimbal`: the pan-tilt gimbal and the camera's field of view (:class:`Gimbal`);
 - :mod:`.jsbsim`: the JSBSim truth model (:class:`JSBSimTruth`, its :class:`Autopilot`;
   :func:`fly_commands` flies one aircraft alone), and the line of sight with the attitude;
-- :mod:`.gimbal`: the pan-tilt gimbal and the camera's field of view (:class:`Gimbal`);
+
+2. on those:
+
+- :mod:`.truth`: the simulated aircraft (:class:`TruthModel`; :func:`fly` flies it alone);
 - :mod:`.trajectory`: a simulated run (:class:`Trajectory`, its run CSV) and a recorded target
   track (:class:`Track`, its CSV file);
-- :mod:`.targets`: the target models, one module each, and what the controller sees of them
-  (:class:`Observation`);
 - :mod:`.controllers`: the controller interface, policies flown in receding horizon
   (:class:`PolicyController`, from a solved policy; :class:`BinaryPolicyController`, from its
   exported compact binary) and the baselines (:class:`LGVF`, :class:`ConstantBank`);
+
+3. then, one group each:
+
+- :mod:`.targets`: the target models, one module each, and what the controller sees of them
+  (:class:`Observation`);
 - :mod:`._parallel`: JSBSim batches spread over processes;
 - :mod:`.run`: the loop itself (:class:`Scenario`, :func:`simulate`, :func:`simulate_batch`,
   :func:`check_decision_period`);
 - :mod:`.baselines`: the baselines with the LGVF standoff sweep (:func:`standoff_sweep`).
+
+(One known exception until the simulator's restructuring lands: :mod:`._parallel`'s workers
+import :func:`simulate_batch` from :mod:`.run`, lazily.)
 
 Every public name of those modules is importable from here.
 """
