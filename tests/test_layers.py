@@ -62,6 +62,12 @@ LAYERS: Layers = {
         ("cli",),
         ("__main__",),
     ),
+    "uavtrack.config": (
+        ("toml", "tables"),
+        ("presets", "validate"),
+        ("load",),
+        ("schema",),
+    ),
     "uavtrack._utils": (
         ("angles", "checks", "format", "io", "progress", "sampling"),
         ("fields",),
