@@ -12,7 +12,7 @@ import pytest
 from uavtrack import model, sim
 from uavtrack.cli import main
 from uavtrack.config import load_preset
-from uavtrack.identify_roll import identify_roll, roll_pairs, write_roll_csv
+from uavtrack.identify.roll import identify_roll, roll_pairs, write_roll_csv
 from uavtrack.sim.jsbsim import FDM_RATE_HZ
 
 CFG = load_preset("j3cub-stochastic")

@@ -57,8 +57,8 @@ LAYERS: Layers = {
         ("solver",),
         ("verify",),
         ("sim",),
-        ("evaluate", "identify", "identify_roll", "plots"),
-        ("report",),
+        ("evaluate", "identify", "plots"),
+        ("identify_roll", "report"),
         ("cli",),
         ("__main__",),
     ),
@@ -67,6 +67,11 @@ LAYERS: Layers = {
         ("presets", "validate"),
         ("load",),
         ("schema",),
+    ),
+    "uavtrack.identify": (
+        ("configs", "holds", "roll", "window"),
+        ("estimate", "heldout", "output"),
+        ("fit",),
     ),
     "uavtrack._utils": (
         ("angles", "checks", "format", "io", "progress", "sampling"),

@@ -1,6 +1,6 @@
 """``uavtrack identify-roll``: fly roll-command steps in JSBSim and write the measured roll
 responses as the CSV that ``[uav.roll_response] source = "csv"`` loads
-(:mod:`uavtrack.identify_roll`)."""
+(:mod:`uavtrack.identify.roll`)."""
 
 from __future__ import annotations
 
@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
     import numpy as np
 
     from uavtrack import sim
-    from uavtrack.identify_roll import identify_roll, roll_pairs, write_roll_csv
+    from uavtrack.identify.roll import identify_roll, roll_pairs, write_roll_csv
 
     out = output_file(args.output)
     try:
