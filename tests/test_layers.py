@@ -617,13 +617,16 @@ def test_every_package_of_more_than_six_modules_has_sub_layers() -> None:
             assert len(LAYERS[package]) > 1, f"{package}: {len(inside) + 1} modules, one layer"
 
 
-def test_the_sim_docstring_lists_its_modules_bottom_up() -> None:
-    """``uavtrack.sim``'s docstring names each of its modules once, in an order the layers
-    allow (each imports only modules listed before it)."""
-    doc = ast.get_docstring(ast.parse((ROOT / "sim" / "__init__.py").read_text("utf-8"))) or ""
+@pytest.mark.parametrize("package", ["uavtrack.sim", "uavtrack.config"])
+def test_the_package_docstring_lists_its_modules_bottom_up(package: str) -> None:
+    """The ``__init__`` docstrings of ``uavtrack.sim`` and ``uavtrack.config`` name each of
+    their modules once, one per item, in an order the layers allow (each imports only modules
+    listed before it)."""
+    init = ROOT.joinpath(*package.split(".")[1:], "__init__.py")
+    doc = ast.get_docstring(ast.parse(init.read_text(encoding="utf-8"))) or ""
     listed = re.findall(r"^- :mod:`\.(\w+)`", doc, flags=re.MULTILINE)
-    assert sorted(listed) == sorted(layer_names(LAYERS)["uavtrack.sim"])
-    ranks = [rank("uavtrack.sim", u, LAYERS) for u in listed]
+    assert sorted(listed) == sorted(layer_names(LAYERS)[package])
+    ranks = [rank(package, u, LAYERS) for u in listed]
     assert ranks == sorted(ranks), list(zip(listed, ranks, strict=True))
 
 
