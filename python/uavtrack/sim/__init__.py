@@ -6,7 +6,7 @@ it, lazy imports included):
 
 1. what needs nothing else of the simulator:
 
-- :mod:`._checks`: the argument checks the modules share (seconds, minutes, runs, wind, seed);
+- :mod:`._checks`: the argument checks the modules share (durations, runs, wind, seed, grids);
 - :mod:`.streams`: the seeded random streams of a run (:func:`run_streams`);
 - :mod:`.metrics`: the closed-loop statistics (Table 7 and additions) of one trajectory;
 - :mod:`.gimbal`: the pan-tilt gimbal and the camera's field of view (:class:`Gimbal`);
