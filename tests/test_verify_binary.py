@@ -248,3 +248,14 @@ def test_the_binding_keeps_the_parsed_reader(mu_bin: Path) -> None:
     for _ in range(3):
         assert np.array_equal(b.lookup_flat(flat)[0], first)
     assert b.axes[2][3] is True and b.flags == 0 and b.checkpoint_rows >= 1
+
+
+def test_the_binary_magic_comes_from_the_reader(mu_bin: Path) -> None:
+    from uavtrack import _core
+    from uavtrack.cli._sim import BINARY_MAGIC, is_binary
+
+    assert BINARY_MAGIC is _core.BINARY_MAGIC
+    assert mu_bin.read_bytes()[:8] == _core.BINARY_MAGIC == b"\x89UAVPOL\x1a"
+    renamed = mu_bin.with_suffix(".policy")
+    renamed.write_bytes(mu_bin.read_bytes())
+    assert is_binary(str(renamed))

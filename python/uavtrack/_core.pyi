@@ -34,6 +34,7 @@ __all__ = [
     "PROB_BITS",
     "SAMPLE_BLOCK",
     "SAMPLINGS",
+    "SUCCESSORS",
     "SIMD_PATHS",
     "WARP_FRAC_BITS",
     "GameSolver",
@@ -74,6 +75,8 @@ MAX_TARGET_ACTIONS: Final[int]
 """The most target actions |D(v)| (9): the row length of a game stage's ``target_mixed``."""
 SAMPLINGS: Final[tuple[str, ...]]
 """Every ``sampling=`` scheme of ``StochasticSolver``: ("mc", "lhs", "sobol", "lattice")."""
+SUCCESSORS: Final[tuple[str, ...]]
+"""Every ``successor=`` of ``StochasticSolver``: ("nearest", "multilinear")."""
 SIMD_PATHS: Final[tuple[str, ...]]
 """Every kernel-path name ``simd=`` accepts: ("auto", "avx512", "avx2", "scalar")."""
 MAX_COMMANDS: Final[int]
@@ -244,6 +247,7 @@ class StochasticSolver:
         samples: int,
         seed: int,
         sampling: str = "mc",
+        successor: str = "nearest",
     ) -> StochasticSolver: ...
     @property
     def n_states(self) -> int: ...

@@ -38,6 +38,7 @@ def stochastic_solver(config: Config, seed: int | None = None) -> _core.Stochast
         samples=config.solver.samples,
         seed=s,
         sampling=config.solver.sampling,
+        successor=config.solver.successor,
     )
 
 

@@ -9,6 +9,7 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from uavtrack._core import BINARY_MAGIC
 from uavtrack._utils.choices import DEFAULT_AIRCRAFT
 from uavtrack.cli._args import add_seed_argument, float_in, float_list, int_in, load_from_args
 from uavtrack.config import PRESETS
@@ -23,8 +24,6 @@ TARGET_CHOICES = ("stochastic", "evasive", "road", "replay")
 """The ``--target`` models of ``simulate`` and ``evaluate``."""
 BASELINE_CHOICES = ("lgvf", "orbit")
 """The ``--baseline`` controllers."""
-BINARY_MAGIC = b"\x89UAVPOL\x1a"
-"""The first bytes of a compact policy binary (embedded_export/FORMAT.md)."""
 
 POLICY_HELP = ("a solved policy to fly: a policy file (.npz), or its compact binary (.bin, "
                "from `uavtrack export --format bin`) with --preset/--config naming the config "

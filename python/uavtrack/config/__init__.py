@@ -31,7 +31,7 @@ checks it):
 - :mod:`.tables`: the dataclasses of the tables (:class:`UavConfig`, :class:`RollResponseConfig`,
   :class:`TargetConfig`, :class:`CostConfig`, :class:`CameraConfig`, :class:`GridConfig` and its
   :class:`Axis`, :class:`SolverConfig`) with their field specs, and the accepted values
-  (:data:`MODELS`, :data:`SAMPLINGS`, :data:`ROLL_SOURCES`);
+  (:data:`MODELS`, :data:`SAMPLINGS`, :data:`SUCCESSORS`, :data:`ROLL_SOURCES`);
 - :mod:`.presets`: the bundled presets (:data:`PRESETS`, :data:`DEFAULT_PRESET`) and their files;
 - :mod:`.validate`: the parser of the field specs and the checks across fields;
 - :mod:`.load`: files, ``preset = "NAME"``, the ``target = "FILE"`` include, overrides;
@@ -48,6 +48,7 @@ from uavtrack.config.tables import MODELS as MODELS
 from uavtrack.config.tables import ROLL_SOURCES as ROLL_SOURCES
 from uavtrack.config.tables import (
     SAMPLINGS,
+    SUCCESSORS,
     Axis,
     CameraConfig,
     CostConfig,
@@ -64,6 +65,7 @@ __all__ = [
     "DEFAULT_PRESET",
     "PRESETS",
     "SAMPLINGS",
+    "SUCCESSORS",
     "Axis",
     "CameraConfig",
     "Config",

@@ -44,6 +44,10 @@ from uavtrack.exceptions import ConfigError
 __all__ = ["Config", "load_config", "load_preset", "resolve"]
 
 
+_LATER_DEFAULTS = (("sampling", "mc"), ("successor", "nearest"))
+"""``[solver]`` fields added after the first release, with the defaults the digest leaves out."""
+
+
 @dataclass(frozen=True)
 class Config:
     """A complete, validated configuration (``source`` is excluded from equality and digest)."""
@@ -126,11 +130,13 @@ class Config:
 
     def digest(self) -> str:
         """SHA-256 hex digest of the canonical JSON of :meth:`to_dict`, without the fields added
-        after the first release while they hold their default (``solver.sampling = "mc"``), so
-        a policy solved before such a field existed keeps matching its config."""
+        after the first release while they hold their default (``solver.sampling = "mc"``,
+        ``solver.successor = "nearest"``), so a policy solved before such a field existed keeps
+        matching its config."""
         d = self.to_dict()
-        if d["solver"]["sampling"] == "mc":
-            del d["solver"]["sampling"]
+        for key, default in _LATER_DEFAULTS:
+            if d["solver"][key] == default:
+                del d["solver"][key]
         text = json.dumps(
             d, sort_keys=True, separators=(",", ":"), ensure_ascii=True,
             allow_nan=False,

@@ -19,6 +19,7 @@ __all__ = [
     "MODELS",
     "ROLL_SOURCES",
     "SAMPLINGS",
+    "SUCCESSORS",
     "Axis",
     "CameraConfig",
     "CostConfig",
@@ -34,6 +35,8 @@ MODELS: tuple[str, ...] = ("stochastic", "game")
 
 SAMPLINGS: tuple[str, ...] = tuple(_core.SAMPLINGS)
 """Accepted values of ``solver.sampling`` (the Rust solver's schemes)."""
+SUCCESSORS: tuple[str, ...] = tuple(_core.SUCCESSORS)
+"""Accepted values of ``solver.successor``: how V_{k+1} is read at a sampled successor."""
 
 ROLL_SOURCES: tuple[str, ...] = ("generated", "csv")
 """Accepted values of ``uav.roll_response.source``."""
@@ -218,9 +221,13 @@ class GridConfig:
 class SolverConfig:
     """Dynamic programming: horizon K (steps), hold period T (s), samples N_p per pair and how
     they are drawn (``sampling``, one of :data:`SAMPLINGS`; stochastic model only: plain Monte
-    Carlo ``"mc"``, Latin hypercube ``"lhs"`` or scrambled Sobol' points ``"sobol"``)."""
+    Carlo ``"mc"``, Latin hypercube ``"lhs"``, scrambled Sobol' points ``"sobol"`` or a shifted
+    rank-1 lattice ``"lattice"``), and how V_{k+1} is read at a sampled successor
+    (``successor``, one of :data:`SUCCESSORS`; stochastic model only: the nearest grid point of
+    eq. 19, ``"nearest"``, or its bilinear interpolation in (ζ1, ζ2), ``"multilinear"``)."""
 
     horizon: int = field(metadata=integer(ge=1).meta)
     period: float = field(metadata=number(gt=0, unit="s").meta)
     samples: int = field(metadata=integer(ge=1).meta)
     sampling: str = field(default="mc", metadata=choice(SAMPLINGS).meta)
+    successor: str = field(default="nearest", metadata=choice(SUCCESSORS).meta)

@@ -284,6 +284,10 @@ def _build(cls: type[Config], data: Mapping[str, Any], source: str, base_dir: Pa
             raise st.fail("sampling", solver.sampling,
                           "'mc' with model = 'game' (the game solve is deterministic: it draws "
                           "no samples)")
+        if solver.successor != "nearest":
+            raise st.fail("successor", solver.successor,
+                          "'nearest' with model = 'game' (the game solve reads V_{k+1} at the "
+                          "nearest grid point of eq. 19)")
         if not max_speed < airspeed:
             raise g.fail("max_speed", g.data["max_speed"],
                          f"a finite number < uav.airspeed = {fmt_g(airspeed)} (m/s)",

@@ -1,6 +1,6 @@
 """Grid arithmetic in numpy, independent of the Rust core's src/grid.rs: flat indices, grid
-points, the quantization q of eq. (19), U(φ) (eq. 3), stratified state draws and the successor
-ζ' of eqs (9)–(10)."""
+points, the quantization q of eq. (19), the multilinear read of V at a successor, U(φ)
+(eq. 3), stratified state draws and the successor ζ' of eqs (9)–(10)."""
 
 from __future__ import annotations
 
@@ -40,6 +40,33 @@ def _q(cfg: Config, zeta: np.ndarray) -> np.ndarray:
         k = np.floor((zeta[..., d] - start) / step + 0.5).astype(np.int64)
         idx[..., d] = np.mod(k, count) if periodic else np.clip(k, 0, count - 1)
     return idx
+
+def _read(cfg: Config, v: np.ndarray, zeta: np.ndarray) -> np.ndarray:
+    """V (flat, the grid's) at the successors ζ' (M, 5) as the config's ``solver.successor``
+    reads it: at q(ζ') (eq. 19), or (``"multilinear"``) interpolated bilinearly in (ζ1, ζ2)
+    with ζ3, ζ4, ζ5 at their nearest points, positions clamped to the grid's edges. In f64,
+    independent of the solver's fixed-point kernel (which places points within 2⁻¹⁴ of a step
+    of these)."""
+    idx = _q(cfg, zeta)
+    if cfg.solver.successor == "nearest":
+        return v[_flat(cfg, idx)].astype(np.float64)
+    corners = []
+    weights = []
+    for d in (0, 1):
+        start, step, count, _ = cfg.axes_si()[d]
+        u = np.clip((zeta[:, d] - start) / step, 0.0, count - 1)
+        lo = np.floor(u).astype(np.int64)
+        corners.append((lo, np.minimum(lo + 1, count - 1)))
+        weights.append(u - lo)
+    out = np.zeros(zeta.shape[0])
+    for a in (0, 1):
+        for b in (0, 1):
+            k = idx.copy()
+            k[:, 0], k[:, 1] = corners[0][a], corners[1][b]
+            w = (weights[0] if a else 1.0 - weights[0]) * (weights[1] if b else 1.0 - weights[1])
+            out += w * v[_flat(cfg, k)].astype(np.float64)
+    return out
+
 
 def _actions(cfg: Config, i4: int) -> list[int]:
     c = cfg.uav.roll_commands

@@ -1,5 +1,7 @@
 """μ*: eq. (27) recomputed at stratified states with fresh samples (checks ``bellman`` and
-``value``)."""
+``value``), V_1 read at each sampled successor as the config's ``solver.successor`` says (the
+nearest point q of eq. 19, or the bilinear interpolation of ``verify.grid._read``, written
+independently of the solver's kernel)."""
 
 from __future__ import annotations
 
@@ -10,7 +12,7 @@ import numpy as np
 from uavtrack import model
 from uavtrack._utils.checks import SEED_BOUND
 from uavtrack.policy import Policy
-from uavtrack.verify.grid import _actions, _flat, _point, _q, _stratified_states, _successors
+from uavtrack.verify.grid import _actions, _flat, _point, _read, _stratified_states, _successors
 from uavtrack.verify.report import Check
 from uavtrack.verify.values import _v1
 
@@ -44,7 +46,7 @@ def _check_stochastic(policy: Policy, states: int, seed: int, z: float,
             u = model.sample_uav(float(c_deg[i4]), float(c_deg[a]), cfg, n=n_p, seed=key,
                                  library=lib)
             t = model.sample_target(np.full(n_p, v), cfg, seed=key ^ (k + 1))
-            vals = v1[_flat(cfg, _q(cfg, _successors(zeta[s], u, t)))].astype(np.float64)
+            vals = _read(cfg, v1, _successors(zeta[s], u, t))
             q_by[a] = g[s] + vals.mean()
             se_by[a] = vals.std(ddof=1) / math.sqrt(n_p) if n_p > 1 else 0.0
         best = min(q_by, key=q_by.get)
