@@ -234,8 +234,9 @@ def main() -> int:
                            "wall_s": float(r["wall"])}
                     rows.append(row)
                     print(f"  {successor:<11} {sampling:<7} {step:>4g} m  N_p {n_p:>4}: V_0 RMS "
-                          f"{100 * row['v0_rms']:6.2f} %, agree {100 * row['command_agreement']:5.1f}"
-                          f" %, near-opt {100 * row['near_optimal']:5.1f} %, "
+                          f"{100 * row['v0_rms']:6.2f} %, agree "
+                          f"{100 * row['command_agreement']:5.1f} %, near-opt "
+                          f"{100 * row['near_optimal']:5.1f} %, "
                           f"{row['wall_s']:6.1f} s", flush=True)
 
     fits = {}

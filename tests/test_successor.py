@@ -86,6 +86,6 @@ def test_bad_successors_are_refused_with_the_accepted_ones() -> None:
                                           r"'nearest', 'multilinear'"):
         uavtrack.load_preset("quick-stochastic").with_overrides(
             {"solver": {"successor": "cubic"}})
-    with pytest.raises(ConfigError, match="solver.successor = 'multilinear'.*model = 'game'"):
+    with pytest.raises(ConfigError, match=r"solver\.successor = 'multilinear'.*model = 'game'"):
         uavtrack.load_preset("quick-game").with_overrides(
             {"solver": {"successor": "multilinear"}})
