@@ -46,8 +46,10 @@ def main() -> int:
             "quick γ_0": (game, dict()),
             "quick γ*, all 15 stages": (game, dict(all_stages=True)),
         }
-        print(f"{'binary':<32} {'bytes':>11} {'lookup_flat (1 state)':>22} "
-              f"{'open (each call before)':>24}")
+        print(
+            f"{'binary':<32} {'bytes':>11} {'lookup_flat (1 state)':>22} "
+            f"{'open (each call before)':>24}"
+        )
         for k, (name, (policy, opts)) in enumerate(files.items()):
             path = Path(d) / f"b{k}.bin"
             export_policy(policy, path, **opts)
@@ -55,7 +57,7 @@ def main() -> int:
             b = open_binary(path)
             rng = np.random.default_rng(k)
             states = rng.integers(0, b.n_states, 64).astype(np.uint32)
-            one = [states[i:i + 1] for i in range(states.size)]
+            one = [states[i : i + 1] for i in range(states.size)]
             i = iter(range(1 << 62))
 
             def lookup(b=b, one=one, i=i) -> None:
@@ -63,8 +65,11 @@ def main() -> int:
 
             per_call = best_of(lookup)
             per_open = best_of(lambda data=data: _core.PolicyBinary(data), number=50)
-            print(f"{name:<32} {len(data):>11,} {per_call * 1e6:>19.2f} µs "
-                  f"{per_open * 1e6:>21.1f} µs", flush=True)
+            print(
+                f"{name:<32} {len(data):>11,} {per_call * 1e6:>19.2f} µs "
+                f"{per_open * 1e6:>21.1f} µs",
+                flush=True,
+            )
     return 0
 
 

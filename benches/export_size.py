@@ -40,14 +40,20 @@ def main() -> int:
     xz = len(lzma.compress(raw, preset=9 | lzma.PRESET_EXTREME))
     t_xz = time.perf_counter() - t
     p = policy.config.axes()[0].count * policy.config.axes()[1].count
-    zl = sum(len(zlib.compress(raw[i:i + p], 9)) for i in range(0, n, p))
+    zl = sum(len(zlib.compress(raw[i : i + p], 9)) for i in range(0, n, p))
     print(f"{policy.config.name}: {n:,} states, one byte per state = {n:,} bytes")
-    print(f"  binary (random access) : {len(data):>10,} bytes  {n / len(data):6.1f}×  "
-          f"{8 * len(data) / n:.4f} bits/state  ({t_bin:.2f} s)")
-    print(f"  xz -9e, whole table    : {xz:>10,} bytes  {n / xz:6.1f}×  (no random access, "
-          f"{t_xz:.1f} s)")
-    print(f"  zlib -9 per slice      : {zl:>10,} bytes  {n / zl:6.1f}×  (decode a whole slice "
-          "per lookup)")
+    print(
+        f"  binary (random access) : {len(data):>10,} bytes  {n / len(data):6.1f}×  "
+        f"{8 * len(data) / n:.4f} bits/state  ({t_bin:.2f} s)"
+    )
+    print(
+        f"  xz -9e, whole table    : {xz:>10,} bytes  {n / xz:6.1f}×  (no random access, "
+        f"{t_xz:.1f} s)"
+    )
+    print(
+        f"  zlib -9 per slice      : {zl:>10,} bytes  {n / zl:6.1f}×  (decode a whole slice "
+        "per lookup)"
+    )
     return 0
 
 

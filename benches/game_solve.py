@@ -36,19 +36,26 @@ print(json.dumps({"wall": wall, "pure": p.pure_share(), "simd": p.report.simd,
 
 def lp_value(g: np.ndarray) -> float:
     m, n = g.shape
-    r = linprog(np.r_[np.zeros(m), 1.0], A_ub=np.c_[g.T, -np.ones(n)], b_ub=np.zeros(n),
-                A_eq=np.r_[np.ones(m), 0.0][None], b_eq=[1.0],
-                bounds=[(0, None)] * m + [(None, None)], method="highs")
+    r = linprog(
+        np.r_[np.zeros(m), 1.0],
+        A_ub=np.c_[g.T, -np.ones(n)],
+        b_ub=np.zeros(n),
+        A_eq=np.r_[np.ones(m), 0.0][None],
+        b_eq=[1.0],
+        bounds=[(0, None)] * m + [(None, None)],
+        method="highs",
+    )
     return float(r.x[-1])
 
 
 def main() -> int:
-    out = subprocess.run([sys.executable, "-c", CHILD], check=True, capture_output=True,
-                         text=True)
+    out = subprocess.run([sys.executable, "-c", CHILD], check=True, capture_output=True, text=True)
     full = json.loads(out.stdout.strip().splitlines()[-1])
-    print(f"paper-game solve : {full['wall']:.1f} s wall, peak RSS {full['rss_mb']:.0f} MB, "
-          f"pure saddle at {100 * full['pure']:.2f} % of states (stage 0), "
-          f"max value gap of mixed games {full['gap']:.2e}, SIMD {full['simd']}")
+    print(
+        f"paper-game solve : {full['wall']:.1f} s wall, peak RSS {full['rss_mb']:.0f} MB, "
+        f"pure saddle at {100 * full['pure']:.2f} % of states (stage 0), "
+        f"max value gap of mixed games {full['gap']:.2e}, SIMD {full['simd']}"
+    )
     print(f"γ_0 shares       : {full['shares']}")
     rng = np.random.default_rng(7)
     games = rng.normal(50, 20, (20_000, 3, 9))
@@ -61,8 +68,10 @@ def main() -> int:
     lp = [lp_value(g) for g in games[:k]]
     t_lp = (time.perf_counter() - t) / k
     assert np.allclose(lp, ours[:k], atol=1e-9 * 50)
-    print(f"matrix games 3×9 : ours {t_ours * 1e6:.2f} µs/game ({len(games)} mixed games, "
-          f"2 threads); linprog(HiGHS) {t_lp * 1e6:.0f} µs/game ⇒ {t_lp / t_ours:.0f}× faster")
+    print(
+        f"matrix games 3×9 : ours {t_ours * 1e6:.2f} µs/game ({len(games)} mixed games, "
+        f"2 threads); linprog(HiGHS) {t_lp * 1e6:.0f} µs/game ⇒ {t_lp / t_ours:.0f}× faster"
+    )
     try:
         import nashpy
     except ImportError:
@@ -76,8 +85,10 @@ def main() -> int:
         if next(iter(nashpy.Game(-g, g).support_enumeration()), None) is None:
             missed += 1
     t_np = (time.perf_counter() - t) / k
-    print(f"nashpy           : {t_np * 1e6:.0f} µs/game (support enumeration; no equilibrium "
-          f"found for {missed} of {k}) ⇒ {t_np / t_ours:.0f}× slower than ours")
+    print(
+        f"nashpy           : {t_np * 1e6:.0f} µs/game (support enumeration; no equilibrium "
+        f"found for {missed} of {k}) ⇒ {t_np / t_ours:.0f}× slower than ours"
+    )
     return 0
 
 

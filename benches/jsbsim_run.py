@@ -30,24 +30,33 @@ def main() -> None:
     jsb = sim.Scenario.flight(args.minutes, warmup=60.0, truth=sim.JSBSimTruth(), config=cfg)
     kin = jsb.with_(truth=sim.TruthModel())
     flown = jsb.duration / 60.0
-    print(f"one closed-loop run of {flown:g} simulated minutes (60-s warm-up + "
-          f"{args.minutes:g} min), stochastic target, one core, best of {args.repeat}:")
-    for label, ctrl, sc in (("JSBSim J3Cub, mu*", mu, jsb), ("JSBSim J3Cub, LGVF", lgvf, jsb),
-                            ("kinematic truth, mu*", mu, kin)):
+    print(
+        f"one closed-loop run of {flown:g} simulated minutes (60-s warm-up + "
+        f"{args.minutes:g} min), stochastic target, one core, best of {args.repeat}:"
+    )
+    for label, ctrl, sc in (
+        ("JSBSim J3Cub, mu*", mu, jsb),
+        ("JSBSim J3Cub, LGVF", lgvf, jsb),
+        ("kinematic truth, mu*", mu, kin),
+    ):
         best = float("inf")
         for r in range(args.repeat):
             t0 = time.perf_counter()
-            tr = sim.simulate_batch(ctrl, target, scenario=sc, seed=1, runs=[r],
-                                    parallel=False)[0]
+            tr = sim.simulate_batch(ctrl, target, scenario=sc, seed=1, runs=[r], parallel=False)[0]
             best = min(best, time.perf_counter() - t0)
         m = tr.metrics()
-        print(f"  {label:22s} {best:6.2f} s wall  ({60 * flown / best:,.0f}x real time; "
-              f"avg g {m.g_mean:.2f}, lost {m.lost_count})")
+        print(
+            f"  {label:22s} {best:6.2f} s wall  ({60 * flown / best:,.0f}x real time; "
+            f"avg g {m.g_mean:.2f}, lost {m.lost_count})"
+        )
     t0 = time.perf_counter()
-    sim.simulate_batch(mu, target, scenario=jsb.with_(truth=sim.JSBSimTruth(workers=2)),
-                       seed=1, runs=4)
-    print(f"  JSBSim mu*, 4 runs on 2 processes: {time.perf_counter() - t0:.2f} s wall "
-          "(process start included)")
+    sim.simulate_batch(
+        mu, target, scenario=jsb.with_(truth=sim.JSBSimTruth(workers=2)), seed=1, runs=4
+    )
+    print(
+        f"  JSBSim mu*, 4 runs on 2 processes: {time.perf_counter() - t0:.2f} s wall "
+        "(process start included)"
+    )
 
 
 if __name__ == "__main__":

@@ -55,22 +55,33 @@ def medium_config(step: float) -> uavtrack.Config:
     n = round(span / step)
     if abs(n * step - span) > 1e-9:
         raise SystemExit(f"--position-step {step}: must divide the paper's span {span} m")
-    return paper.with_overrides({"name": "medium-stochastic", "grid": {
-        "position": {"start": pos.start, "stop": pos.stop, "step": step}}})
+    return paper.with_overrides(
+        {
+            "name": "medium-stochastic",
+            "grid": {"position": {"start": pos.start, "stop": pos.stop, "step": step}},
+        }
+    )
 
 
-def solve_with_library(cfg: uavtrack.Config, seed: int, *, keep_v1: bool = False
-                       ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+def solve_with_library(
+    cfg: uavtrack.Config, seed: int, *, keep_v1: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
     """Backward value iteration as :func:`uavtrack.solve` runs it, but with the roll library of
     the config's own seed whatever the sampling ``seed``: every solve of the comparison shares
     one model (Section 3.2's library), so the errors measured are the sampler's alone."""
     u = cfg.uav
     solver = _core.StochasticSolver(
-        cfg.axes_si(), cost=model.cost_params(cfg),
+        cfg.axes_si(),
+        cost=model.cost_params(cfg),
         uav={"airspeed_mean": u.airspeed, "airspeed_std": u.airspeed_std, "gravity": u.gravity},
-        target=model.target_params(cfg), library=model.roll_library(cfg), roll_step=u.roll_step,
-        period=cfg.solver.period, samples=cfg.solver.samples, seed=seed,
-        sampling=cfg.solver.sampling)
+        target=model.target_params(cfg),
+        library=model.roll_library(cfg),
+        roll_step=u.roll_step,
+        period=cfg.solver.period,
+        samples=cfg.solver.samples,
+        seed=seed,
+        sampling=cfg.solver.sampling,
+    )
     g = solver.costs(None)
     v, v1 = g, None
     for k in reversed(range(cfg.solver.horizon)):
@@ -81,8 +92,9 @@ def solve_with_library(cfg: uavtrack.Config, seed: int, *, keep_v1: bool = False
     return v.astype(np.float64), out.actions, v1
 
 
-def solved(cfg: uavtrack.Config, seed: int, out: Path, *, keep_v1: bool = False
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, float]:
+def solved(
+    cfg: uavtrack.Config, seed: int, out: Path, *, keep_v1: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None, float]:
     """(V_0 f64, μ_0, V_1 or None, wall s) of ``cfg`` at sampling ``seed``, cached in ``out``."""
     f = out / f"solve-{cfg.digest()[:16]}-{seed}{'-v1' if keep_v1 else ''}.npz"
     if f.exists():
@@ -97,8 +109,9 @@ def solved(cfg: uavtrack.Config, seed: int, out: Path, *, keep_v1: bool = False
     return v0, mu0, v1, wall
 
 
-def reference_q(cfg: uavtrack.Config, v1: np.ndarray, n_states: int, n_samples: int,
-                seed: int) -> dict[str, np.ndarray]:
+def reference_q(
+    cfg: uavtrack.Config, v1: np.ndarray, n_states: int, n_samples: int, seed: int
+) -> dict[str, np.ndarray]:
     """Q_ref and its standard error per command at ``n_states`` stratified states."""
     rng = np.random.default_rng(seed)
     idx = _stratified_states(cfg, n_states, rng)
@@ -113,8 +126,14 @@ def reference_q(cfg: uavtrack.Config, v1: np.ndarray, n_states: int, n_samples: 
         i4, v = int(idx[s, 3]), float(zeta[s, 4])
         t = model.sample_target(np.full(n_samples, v), cfg, seed=int(rng.integers(2**62)))
         for a in _actions(cfg, i4):
-            u = model.sample_uav(float(c_deg[i4]), float(c_deg[a]), cfg, n=n_samples,
-                                 seed=int(rng.integers(2**62)), library=lib)
+            u = model.sample_uav(
+                float(c_deg[i4]),
+                float(c_deg[a]),
+                cfg,
+                n=n_samples,
+                seed=int(rng.integers(2**62)),
+                library=lib,
+            )
             vals = v1[_flat(cfg, _q(cfg, _successors(zeta[s], u, t)))]
             q[s, a] = g[s] + vals.mean()
             se[s, a] = vals.std(ddof=1) / math.sqrt(n_samples)
@@ -132,11 +151,20 @@ def near_optimal(mu: np.ndarray, ref: dict[str, np.ndarray]) -> float:
     return float(np.mean(gap <= tol))
 
 
-def metrics(v0: np.ndarray, mu0: np.ndarray, v_ref: np.ndarray, mu_ref: np.ndarray,
-            ref_q: dict[str, np.ndarray]) -> dict[str, float]:
+def metrics(
+    v0: np.ndarray,
+    mu0: np.ndarray,
+    v_ref: np.ndarray,
+    mu_ref: np.ndarray,
+    ref_q: dict[str, np.ndarray],
+) -> dict[str, float]:
     e = np.abs(v0 - v_ref) / v_ref
-    return {"rms": float(np.sqrt(np.mean(e**2))), "p99": float(np.percentile(e, 99)),
-            "agree": float(np.mean(mu0 == mu_ref)), "near": near_optimal(mu0, ref_q)}
+    return {
+        "rms": float(np.sqrt(np.mean(e**2))),
+        "p99": float(np.percentile(e, 99)),
+        "agree": float(np.mean(mu0 == mu_ref)),
+        "near": near_optimal(mu0, ref_q),
+    }
 
 
 def figure(rows: list[dict[str, object]], ref_err: float, path: Path) -> None:
@@ -150,12 +178,19 @@ def figure(rows: list[dict[str, object]], ref_err: float, path: Path) -> None:
         sub = [r for r in rows if r["sampling"] == scheme]
         n = [int(r["samples"]) for r in sub]  # type: ignore[call-overload]
         for ax, key in zip(axes, ("rms", "p99", "disagree"), strict=True):
-            y = [100 * (1 - float(r["agree"])) if key == "disagree"  # type: ignore[arg-type]
-                 else 100 * float(r[key]) for r in sub]  # type: ignore[arg-type]
+            y = [
+                100 * (1 - float(r["agree"]))
+                if key == "disagree"  # type: ignore[arg-type]
+                else 100 * float(r[key])
+                for r in sub
+            ]  # type: ignore[arg-type]
             ax.loglog(n, y, "o-", label=scheme)
     axes[0].axhline(100 * ref_err, color="grey", ls=":", label="reference's own error")
-    titles = ("V_0 RMS relative error (%)", "V_0 99th-percentile relative error (%)",
-              "states whose command differs from μ_ref (%)")
+    titles = (
+        "V_0 RMS relative error (%)",
+        "V_0 99th-percentile relative error (%)",
+        "states whose command differs from μ_ref (%)",
+    )
     for ax, title in zip(axes, titles, strict=True):
         ax.set_xlabel("N_p (samples per state and action)")
         ax.set_title(title, fontsize=10)
@@ -173,9 +208,12 @@ def paper_part(args: argparse.Namespace, out: Path) -> dict[str, object]:
     from uavtrack.sim import targets
 
     paper = uavtrack.load_preset("paper-stochastic")
-    cfgs = {"mc-1000": paper,
-            f"{args.scheme}-{args.scheme_samples}": paper.with_overrides(
-                {"solver": {"sampling": args.scheme, "samples": args.scheme_samples}})}
+    cfgs = {
+        "mc-1000": paper,
+        f"{args.scheme}-{args.scheme_samples}": paper.with_overrides(
+            {"solver": {"sampling": args.scheme, "samples": args.scheme_samples}}
+        ),
+    }
     policies: dict[str, Policy] = {}
     walls: dict[str, float] = {}
     for label, cfg in cfgs.items():
@@ -185,35 +223,64 @@ def paper_part(args: argparse.Namespace, out: Path) -> dict[str, object]:
         walls[label] = time.perf_counter() - t
         p.save(f)
         policies[label] = p
-        print(f"paper scale, {label}: {walls[label]:.1f} s "
-              f"({p.report.lookups_per_second:.3g} state-samples/s)", flush=True)
+        print(
+            f"paper scale, {label}: {walls[label]:.1f} s "
+            f"({p.report.lookups_per_second:.3g} state-samples/s)",
+            flush=True,
+        )
     a, b = list(cfgs)
     from uavtrack.verify import verify
 
     rep = verify(policies[b], states=500)
     bell = next(c for c in rep.checks if c.name == "bellman")
-    print(f"uavtrack verify of {b} (fresh plain-MC samples, 500 states): "
-          f"{'passed' if rep.passed else 'FAILED'}; bellman: {bell.summary}", flush=True)
+    print(
+        f"uavtrack verify of {b} (fresh plain-MC samples, 500 states): "
+        f"{'passed' if rep.passed else 'FAILED'}; bellman: {bell.summary}",
+        flush=True,
+    )
     v_a, v_b = policies[a].values[0].astype(np.float64), policies[b].values[0].astype(np.float64)
     e = np.abs(v_b - v_a) / v_a
     agree = float(np.mean(policies[a].mu[0] == policies[b].mu[0]))
-    ev = evaluate([policies[a], policies[b]], targets.StochasticTarget(), minutes=args.minutes,
-                  runs=args.runs, seed=1)
+    ev = evaluate(
+        [policies[a], policies[b]],
+        targets.StochasticTarget(),
+        minutes=args.minutes,
+        runs=args.runs,
+        seed=1,
+    )
     d = ev.paired(ev.controllers[1], ev.controllers[0])
-    res = {"wall_s": walls, "ratio": walls[a] / walls[b], "verify_passed": rep.passed,
-           "verify_bellman": bell.summary,
-           "v0_rms_between": float(np.sqrt(np.mean(e**2))), "agree_between": agree,
-           "closed_loop": {"a": b, "b": a, "mean_a": d.mean_a, "mean_b": d.mean_b,
-                           "diff": d.mean, "ci": list(d.ci), "relative_pct": d.relative,
-                           "lost_a": d.lost_a, "lost_b": d.lost_b, "runs": args.runs,
-                           "minutes": args.minutes}}
-    print(f"paper scale: {b} {walls[b]:.1f} s vs {a} {walls[a]:.1f} s: {res['ratio']:.2f}x "
-          f"faster; V_0 differs {100 * res['v0_rms_between']:.2f} % RMS, commands agree at "
-          f"{100 * agree:.2f} %")
-    print(f"closed loop ({args.runs} runs x {args.minutes:g} min, stochastic target, paired): "
-          f"avg g {b} {d.mean_a:.4f} vs {a} {d.mean_b:.4f}: {d.mean:+.4f} "
-          f"[{d.ci[0]:+.4f}, {d.ci[1]:+.4f}] ({d.relative:+.2f} %); losses of sight "
-          f"{d.lost_a} vs {d.lost_b}")
+    res = {
+        "wall_s": walls,
+        "ratio": walls[a] / walls[b],
+        "verify_passed": rep.passed,
+        "verify_bellman": bell.summary,
+        "v0_rms_between": float(np.sqrt(np.mean(e**2))),
+        "agree_between": agree,
+        "closed_loop": {
+            "a": b,
+            "b": a,
+            "mean_a": d.mean_a,
+            "mean_b": d.mean_b,
+            "diff": d.mean,
+            "ci": list(d.ci),
+            "relative_pct": d.relative,
+            "lost_a": d.lost_a,
+            "lost_b": d.lost_b,
+            "runs": args.runs,
+            "minutes": args.minutes,
+        },
+    }
+    print(
+        f"paper scale: {b} {walls[b]:.1f} s vs {a} {walls[a]:.1f} s: {res['ratio']:.2f}x "
+        f"faster; V_0 differs {100 * res['v0_rms_between']:.2f} % RMS, commands agree at "
+        f"{100 * agree:.2f} %"
+    )
+    print(
+        f"closed loop ({args.runs} runs x {args.minutes:g} min, stochastic target, paired): "
+        f"avg g {b} {d.mean_a:.4f} vs {a} {d.mean_b:.4f}: {d.mean:+.4f} "
+        f"[{d.ci[0]:+.4f}, {d.ci[1]:+.4f}] ({d.relative:+.2f} %); losses of sight "
+        f"{d.lost_a} vs {d.lost_b}"
+    )
     return res
 
 
@@ -241,8 +308,11 @@ def main() -> None:
     for s in schemes:
         if s not in SAMPLINGS:
             raise SystemExit(f"--samplers: {s!r} is not one of {', '.join(SAMPLINGS)}")
-    print(f"grid: {base.n_states:,} states ({args.position_step:g}-m positions), K = "
-          f"{base.solver.horizon}, T = {base.solver.period:g} s", flush=True)
+    print(
+        f"grid: {base.n_states:,} states ({args.position_step:g}-m positions), K = "
+        f"{base.solver.horizon}, T = {base.solver.period:g} s",
+        flush=True,
+    )
 
     ref_cfg = base.with_overrides({"solver": {"samples": args.ref_samples}})
     v_ref, mu_ref, v1_ref, wall_ref = solved(ref_cfg, REF_SEEDS[0], out, keep_v1=True)
@@ -250,10 +320,13 @@ def main() -> None:
     assert v1_ref is not None
     e_ab = (v_b - v_ref) / v_ref
     ref_err = float(np.sqrt(np.mean(e_ab**2)) / math.sqrt(2))
-    print(f"reference: plain MC, N_p = {args.ref_samples}, seeds {REF_SEEDS}: {wall_ref:.0f} s "
-          f"per solve; A vs B: V_0 {100 * np.sqrt(np.mean(e_ab**2)):.3f} % RMS, commands agree "
-          f"at {100 * np.mean(mu_b == mu_ref):.2f} % -> the reference's own error "
-          f"{100 * ref_err:.3f} % RMS", flush=True)
+    print(
+        f"reference: plain MC, N_p = {args.ref_samples}, seeds {REF_SEEDS}: {wall_ref:.0f} s "
+        f"per solve; A vs B: V_0 {100 * np.sqrt(np.mean(e_ab**2)):.3f} % RMS, commands agree "
+        f"at {100 * np.mean(mu_b == mu_ref):.2f} % -> the reference's own error "
+        f"{100 * ref_err:.3f} % RMS",
+        flush=True,
+    )
     qf = out / f"refq-{ref_cfg.digest()[:16]}-{args.q_states}.npz"
     if qf.exists():
         ref_q = dict(np.load(qf))
@@ -261,15 +334,18 @@ def main() -> None:
         t = time.perf_counter()
         ref_q = reference_q(ref_cfg, v1_ref, args.q_states, args.ref_samples, seed=7)
         np.savez(qf, **ref_q)
-        print(f"reference Q at {args.q_states} states: {time.perf_counter() - t:.0f} s",
-              flush=True)
+        print(f"reference Q at {args.q_states} states: {time.perf_counter() - t:.0f} s", flush=True)
     near_a, near_b = near_optimal(mu_ref, ref_q), near_optimal(mu_b, ref_q)
-    print(f"  the reference's own command is near-optimal at {100 * near_a:.1f} % of the Q "
-          f"states (μ_B: {100 * near_b:.1f} %)")
+    print(
+        f"  the reference's own command is near-optimal at {100 * near_a:.1f} % of the Q "
+        f"states (μ_B: {100 * near_b:.1f} %)"
+    )
 
     rows: list[dict[str, object]] = []
-    header = (f"{'sampling':9} {'N_p':>5} {'solve s':>8} {'V0 RMS %':>9} {'V0 p99 %':>9} "
-              f"{'same cmd %':>10} {'near-opt %':>10}")
+    header = (
+        f"{'sampling':9} {'N_p':>5} {'solve s':>8} {'V0 RMS %':>9} {'V0 p99 %':>9} "
+        f"{'same cmd %':>10} {'near-opt %':>10}"
+    )
     print(header)
     for scheme in schemes:
         for n in samples:
@@ -279,28 +355,42 @@ def main() -> None:
                 v0, mu0, _, wall = solved(cfg, seed, out)
                 ms.append(metrics(v0, mu0, v_ref, mu_ref, ref_q))
                 walls.append(wall)
-            row: dict[str, object] = {"sampling": scheme, "samples": n, "seeds": len(seeds),
-                                      "wall_s": float(np.mean(walls))}
+            row: dict[str, object] = {
+                "sampling": scheme,
+                "samples": n,
+                "seeds": len(seeds),
+                "wall_s": float(np.mean(walls)),
+            }
             for k in ms[0]:
                 vals = [m[k] for m in ms]
                 row[k] = float(np.mean(vals))
                 row[k + "_sd"] = float(np.std(vals, ddof=1)) if len(vals) > 1 else 0.0
             rows.append(row)
-            print(f"{scheme:9} {n:>5} {row['wall_s']:>8.1f} {100 * row['rms']:>9.3f} "  # type: ignore[operator]
-                  f"{100 * row['p99']:>9.3f} {100 * row['agree']:>10.2f} "  # type: ignore[operator]
-                  f"{100 * row['near']:>10.1f}", flush=True)  # type: ignore[operator]
+            print(
+                f"{scheme:9} {n:>5} {row['wall_s']:>8.1f} {100 * row['rms']:>9.3f} "  # type: ignore[operator]
+                f"{100 * row['p99']:>9.3f} {100 * row['agree']:>10.2f} "  # type: ignore[operator]
+                f"{100 * row['near']:>10.1f}",
+                flush=True,
+            )  # type: ignore[operator]
     prefix = out / "sample_efficiency"
     figure(rows, ref_err, prefix.with_suffix(".png"))
     keys = list(rows[0])
     csv = prefix.with_suffix(".csv")
     tmp = csv.with_suffix(".tmp")
-    tmp.write_text(",".join(keys) + "\n" + "".join(
-        ",".join(str(r[k]) for k in keys) + "\n" for r in rows))
+    tmp.write_text(
+        ",".join(keys) + "\n" + "".join(",".join(str(r[k]) for k in keys) + "\n" for r in rows)
+    )
     tmp.replace(csv)
     result: dict[str, object] = {
-        "grid_states": base.n_states, "position_step": args.position_step,
-        "ref_samples": args.ref_samples, "ref_seeds": REF_SEEDS, "ref_own_error": ref_err,
-        "q_states": args.q_states, "seeds": seeds, "rows": rows}
+        "grid_states": base.n_states,
+        "position_step": args.position_step,
+        "ref_samples": args.ref_samples,
+        "ref_seeds": REF_SEEDS,
+        "ref_own_error": ref_err,
+        "q_states": args.q_states,
+        "seeds": seeds,
+        "rows": rows,
+    }
     if args.paper:
         result["paper"] = paper_part(args, out)
     js = prefix.with_suffix(".json")

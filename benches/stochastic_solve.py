@@ -45,8 +45,7 @@ print(json.dumps({"wall": wall, "lookups": r.lookups, "simd": r.simd,
 
 
 def full_solve() -> dict[str, object]:
-    out = subprocess.run([sys.executable, "-c", CHILD], check=True, capture_output=True,
-                         text=True)
+    out = subprocess.run([sys.executable, "-c", CHILD], check=True, capture_output=True, text=True)
     return json.loads(out.stdout.strip().splitlines()[-1])
 
 
@@ -87,8 +86,12 @@ def _numba_workload(items: int, samples: int) -> tuple[np.ndarray, ...]:
     solver = stochastic_solver(cfg)
     rng = np.random.default_rng(0)
     v = rng.random((64, 127 * 127), dtype=np.float32)
-    warps = np.stack([solver.item_samples(14, 0, 2, 8, 2)["warp"][:samples].astype(np.int64)
-                      for _ in range(items)])
+    warps = np.stack(
+        [
+            solver.item_samples(14, 0, 2, 8, 2)["warp"][:samples].astype(np.int64)
+            for _ in range(items)
+        ]
+    )
     nxt = rng.integers(0, 64, size=(items, samples))
     return v, warps, nxt
 
@@ -132,16 +135,22 @@ def main() -> int:
     ap.add_argument("--skip-full", action="store_true", help="leave out the full solve")
     args = ap.parse_args()
     best = _core.simd_paths()[0]
-    print(f"uavtrack {uavtrack.__version__}, {os.cpu_count()} CPUs, SIMD paths "
-          f"{', '.join(_core.simd_paths())}; paper-stochastic: 34,838,640 states, N_p = 1000, "
-          "K = 15", flush=True)
+    print(
+        f"uavtrack {uavtrack.__version__}, {os.cpu_count()} CPUs, SIMD paths "
+        f"{', '.join(_core.simd_paths())}; paper-stochastic: 34,838,640 states, N_p = 1000, "
+        "K = 15",
+        flush=True,
+    )
     full = None
     if not args.skip_full:
         full = full_solve()
         rate = full["lookups"] / full["wall"]
-        print(f"full solve      : {full['wall']:.1f} s wall ({full['wall'] / 60:.2f} min), "
-              f"{full['lookups']:.3e} state-samples, {rate:.3e} state-samples/s, "
-              f"peak RSS {full['rss_mb']:.0f} MB, SIMD {full['simd']}", flush=True)
+        print(
+            f"full solve      : {full['wall']:.1f} s wall ({full['wall'] / 60:.2f} min), "
+            f"{full['lookups']:.3e} state-samples, {rate:.3e} state-samples/s, "
+            f"peak RSS {full['rss_mb']:.0f} MB, SIMD {full['simd']}",
+            flush=True,
+        )
         print(f"μ_0 shares      : {full['shares']}", flush=True)
     # The SIMD stage runs before and after the scalar one and the faster run counts: this
     # machine's speed drifts by tens of percent within minutes, and bracketing shows by how much.
@@ -149,21 +158,30 @@ def main() -> int:
     t_scalar, _ = one_stage("scalar")
     t_after, _ = one_stage(best)
     t_simd = min(t_before, t_after)
-    print(f"one stage {best:>6}: {t_simd:.1f} s, {n / t_simd:.3e} state-samples/s (runs before "
-          f"and after the scalar stage: {t_before:.1f} s, {t_after:.1f} s)", flush=True)
+    print(
+        f"one stage {best:>6}: {t_simd:.1f} s, {n / t_simd:.3e} state-samples/s (runs before "
+        f"and after the scalar stage: {t_before:.1f} s, {t_after:.1f} s)",
+        flush=True,
+    )
     print(f"one stage scalar: {t_scalar:.1f} s, {n / t_scalar:.3e} state-samples/s", flush=True)
     r_np = numpy_rate()
-    print(f"numpy (1 thread): {r_np:.3e} state-samples/s (reduced workload: 200 samples on a "
-          "127 × 127 slice)")
+    print(
+        f"numpy (1 thread): {r_np:.3e} state-samples/s (reduced workload: 200 samples on a "
+        "127 × 127 slice)"
+    )
     r_nb = numba_rate()
     if r_nb is None:
         print("numba           : not installed (pip install numba); skipped")
     else:
-        print(f"numba ({os.cpu_count()} thr.) : {r_nb:.3e} state-samples/s (reduced workload: 16 "
-              "items x 500 samples on 127 × 127 slices, parallel over items)")
-    print(f"ratios          : {best}/scalar = {t_scalar / t_simd:.2f}x, "
-          f"{best}/numpy = {n / t_simd / r_np:.1f}x"
-          + ("" if r_nb is None else f", {best}/numba = {n / t_simd / r_nb:.1f}x"))
+        print(
+            f"numba ({os.cpu_count()} thr.) : {r_nb:.3e} state-samples/s (reduced workload: 16 "
+            "items x 500 samples on 127 × 127 slices, parallel over items)"
+        )
+    print(
+        f"ratios          : {best}/scalar = {t_scalar / t_simd:.2f}x, "
+        f"{best}/numpy = {n / t_simd / r_np:.1f}x"
+        + ("" if r_nb is None else f", {best}/numba = {n / t_simd / r_nb:.1f}x")
+    )
     self_rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     print(f"(this process, one-stage runs: peak RSS {self_rss:.0f} MB)")
     return 0

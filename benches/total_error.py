@@ -62,10 +62,13 @@ def family(step: float, successor: str, sampling: str, samples: int) -> uavtrack
     n = round(2 * SPAN / step)
     if abs(n * step - 2 * SPAN) > 1e-9:
         raise SystemExit(f"step {step} m: must divide the span {2 * SPAN:g} m")
-    return base.with_overrides({
-        "name": f"total-error-{step:g}m",
-        "grid": {"position": {"start": -SPAN, "stop": SPAN, "step": step}},
-        "solver": {"samples": samples, "sampling": sampling, "successor": successor}})
+    return base.with_overrides(
+        {
+            "name": f"total-error-{step:g}m",
+            "grid": {"position": {"start": -SPAN, "stop": SPAN, "step": step}},
+            "solver": {"samples": samples, "sampling": sampling, "successor": successor},
+        }
+    )
 
 
 def solve(cfg: uavtrack.Config, seed: int, out: Path, keep_v1: bool = False) -> dict:
@@ -77,11 +80,18 @@ def solve(cfg: uavtrack.Config, seed: int, out: Path, keep_v1: bool = False) -> 
         return {k: z[k] for k in z.files}
     u = cfg.uav
     solver = _core.StochasticSolver(
-        cfg.axes_si(), cost=model.cost_params(cfg),
+        cfg.axes_si(),
+        cost=model.cost_params(cfg),
         uav={"airspeed_mean": u.airspeed, "airspeed_std": u.airspeed_std, "gravity": u.gravity},
-        target=model.target_params(cfg), library=model.roll_library(cfg), roll_step=u.roll_step,
-        period=cfg.solver.period, samples=cfg.solver.samples, seed=seed,
-        sampling=cfg.solver.sampling, successor=cfg.solver.successor)
+        target=model.target_params(cfg),
+        library=model.roll_library(cfg),
+        roll_step=u.roll_step,
+        period=cfg.solver.period,
+        samples=cfg.solver.samples,
+        seed=seed,
+        sampling=cfg.solver.sampling,
+        successor=cfg.solver.successor,
+    )
     t = time.perf_counter()
     g = solver.costs(None)
     v, v1 = g, g
@@ -89,8 +99,12 @@ def solve(cfg: uavtrack.Config, seed: int, out: Path, keep_v1: bool = False) -> 
         v1 = v
         st = solver.stage(k, g, v)
         v = st.values
-    res = {"v0": v.astype(np.float64), "mu0": st.actions, "v1": v1.astype(np.float64),
-           "wall": np.float64(time.perf_counter() - t)}
+    res = {
+        "v0": v.astype(np.float64),
+        "mu0": st.actions,
+        "v1": v1.astype(np.float64),
+        "wall": np.float64(time.perf_counter() - t),
+    }
     tmp = f.with_suffix(".tmp.npz")
     np.savez(tmp, **res)
     tmp.replace(f)
@@ -111,8 +125,9 @@ def read(cfg: uavtrack.Config, v: np.ndarray, zeta: np.ndarray) -> np.ndarray:
     return _read(cfg, v, zeta)
 
 
-def reference_q(ref: uavtrack.Config, v1: np.ndarray, n_states: int, n_samples: int,
-                seed: int) -> dict[str, np.ndarray]:
+def reference_q(
+    ref: uavtrack.Config, v1: np.ndarray, n_states: int, n_samples: int, seed: int
+) -> dict[str, np.ndarray]:
     """Reference Q and its standard error per command at stratified reference states."""
     rng = np.random.default_rng(seed)
     idx = _stratified_states(ref, n_states, rng)
@@ -126,8 +141,14 @@ def reference_q(ref: uavtrack.Config, v1: np.ndarray, n_states: int, n_samples: 
         i4, v = int(idx[s, 3]), float(zeta[s, 4])
         t = model.sample_target(np.full(n_samples, v), ref, seed=int(rng.integers(2**62)))
         for a in _actions(ref, i4):
-            u = model.sample_uav(float(c_deg[i4]), float(c_deg[a]), ref, n=n_samples,
-                                 seed=int(rng.integers(2**62)), library=lib)
+            u = model.sample_uav(
+                float(c_deg[i4]),
+                float(c_deg[a]),
+                ref,
+                n=n_samples,
+                seed=int(rng.integers(2**62)),
+                library=lib,
+            )
             vals = read(ref, v1, _successors(zeta[s], u, t))
             q[s, a] = g[s] + vals.mean()
             se[s, a] = vals.std(ddof=1) / math.sqrt(n_samples)
@@ -160,11 +181,19 @@ def fit_error_model(rows: list[dict]) -> dict[str, float]:
         pred = np.hypot(np.exp(lch) * h**a, np.exp(lcn) * n**-b)
         return np.log(pred) - np.log(e)
 
-    fit = least_squares(resid, x0=[math.log(1e-3), 1.0, math.log(0.1), 0.5],
-                        bounds=([-30, 0.0, -30, 0.0], [10, 4.0, 10, 2.0]))
+    fit = least_squares(
+        resid,
+        x0=[math.log(1e-3), 1.0, math.log(0.1), 0.5],
+        bounds=([-30, 0.0, -30, 0.0], [10, 4.0, 10, 2.0]),
+    )
     lch, a, lcn, b = fit.x
-    return {"c_h": math.exp(lch), "a": a, "c_n": math.exp(lcn), "b": b,
-            "rms_log_residual": float(np.sqrt(np.mean(fit.fun**2)))}
+    return {
+        "c_h": math.exp(lch),
+        "a": a,
+        "c_n": math.exp(lcn),
+        "b": b,
+        "rms_log_residual": float(np.sqrt(np.mean(fit.fun**2))),
+    }
 
 
 def predict(m: dict[str, float], h: float, n: float) -> float:
@@ -178,8 +207,11 @@ def cheapest(m: dict[str, float], target: float, lookups: int) -> dict[str, floa
         floor = m["c_h"] * h ** m["a"]
         if floor >= target:
             continue
-        n = (m["c_n"] / math.sqrt(target**2 - floor**2)) ** (1.0 / m["b"]) if m["b"] > 0 \
+        n = (
+            (m["c_n"] / math.sqrt(target**2 - floor**2)) ** (1.0 / m["b"])
+            if m["b"] > 0
             else math.inf
+        )
         n = max(1.0, math.ceil(n))
         cost = n * (2 * SPAN / h + 1) ** 2 * lookups
         if best is None or cost < best["cost"]:
@@ -200,8 +232,10 @@ def main() -> int:
     t0 = time.perf_counter()
 
     ref = family(args.ref_step, "multilinear", "lattice", args.ref_samples)
-    print(f"reference: {ref.n_states:,} states, multilinear, lattice N_p {args.ref_samples}",
-          flush=True)
+    print(
+        f"reference: {ref.n_states:,} states, multilinear, lattice N_p {args.ref_samples}",
+        flush=True,
+    )
     ra = solve(ref, SEEDS[0], args.out)
     rb = solve(ref, SEEDS[1], args.out)
     vref = ra["v0"]
@@ -211,9 +245,12 @@ def main() -> int:
     cz = solve(coarse, SEEDS[0], args.out)
     pts = _point(coarse, _unflat(coarse, np.arange(coarse.n_states)))
     ref_vs_coarse = float(np.sqrt(np.mean((read(ref, vref, pts) - cz["v0"]) ** 2)) / scale)
-    print(f"  its sampling error {100 * ref_sampling:.3f} % (seed A vs B); it differs from the "
-          f"{args.ref_step * 1.5:g}-m grid by {100 * ref_vs_coarse:.3f} % RMS "
-          f"(reference wall {float(ra['wall']):.0f} s)", flush=True)
+    print(
+        f"  its sampling error {100 * ref_sampling:.3f} % (seed A vs B); it differs from the "
+        f"{args.ref_step * 1.5:g}-m grid by {100 * ref_vs_coarse:.3f} % RMS "
+        f"(reference wall {float(ra['wall']):.0f} s)",
+        flush=True,
+    )
     qref = reference_q(ref, ra["v1"], args.q_states, args.ref_samples, 7)
 
     rows: list[dict] = []
@@ -225,19 +262,27 @@ def main() -> int:
                     r = solve(cfg, SEEDS[0], args.out)
                     at = on_reference(cfg, ref)
                     err = r["v0"] - vref[at]
-                    row = {"successor": successor, "sampling": sampling, "step": step,
-                           "samples": n_p, "states": cfg.n_states,
-                           "v0_rms": float(np.sqrt(np.mean(err**2)) / scale),
-                           "v0_bias": float(np.mean(err) / scale),
-                           "command_agreement": float(np.mean(r["mu0"] == ra["mu0"][at])),
-                           "near_optimal": near_optimal(cfg, r["mu0"], qref),
-                           "wall_s": float(r["wall"])}
+                    row = {
+                        "successor": successor,
+                        "sampling": sampling,
+                        "step": step,
+                        "samples": n_p,
+                        "states": cfg.n_states,
+                        "v0_rms": float(np.sqrt(np.mean(err**2)) / scale),
+                        "v0_bias": float(np.mean(err) / scale),
+                        "command_agreement": float(np.mean(r["mu0"] == ra["mu0"][at])),
+                        "near_optimal": near_optimal(cfg, r["mu0"], qref),
+                        "wall_s": float(r["wall"]),
+                    }
                     rows.append(row)
-                    print(f"  {successor:<11} {sampling:<7} {step:>4g} m  N_p {n_p:>4}: V_0 RMS "
-                          f"{100 * row['v0_rms']:6.2f} %, agree "
-                          f"{100 * row['command_agreement']:5.1f} %, near-opt "
-                          f"{100 * row['near_optimal']:5.1f} %, "
-                          f"{row['wall_s']:6.1f} s", flush=True)
+                    print(
+                        f"  {successor:<11} {sampling:<7} {step:>4g} m  N_p {n_p:>4}: V_0 RMS "
+                        f"{100 * row['v0_rms']:6.2f} %, agree "
+                        f"{100 * row['command_agreement']:5.1f} %, near-opt "
+                        f"{100 * row['near_optimal']:5.1f} %, "
+                        f"{row['wall_s']:6.1f} s",
+                        flush=True,
+                    )
 
     fits = {}
     paper = None
@@ -254,24 +299,43 @@ def main() -> int:
     print("\nerror model RMS² = (c_h·h^a)² + (c_n·N_p^−b)²:")
     for key, m in fits.items():
         c = choice[key]
-        where = ("none within the grid range" if c is None else
-                 f"cheapest at the paper's predicted accuracy: {c['step']:g} m, N_p "
-                 f"{c['samples']:.0f} ({paper_cost / c['cost']:.1f}× cheaper than 4 m, N_p 1000, "
-                 "nearest)")
-        print(f"  {key:<20} a = {m['a']:.2f}, b = {m['b']:.2f} (fit residual "
-              f"{m['rms_log_residual']:.2f} in log); {where}")
+        where = (
+            "none within the grid range"
+            if c is None
+            else f"cheapest at the paper's predicted accuracy: {c['step']:g} m, N_p "
+            f"{c['samples']:.0f} ({paper_cost / c['cost']:.1f}× cheaper than 4 m, N_p 1000, "
+            "nearest)"
+        )
+        print(
+            f"  {key:<20} a = {m['a']:.2f}, b = {m['b']:.2f} (fit residual "
+            f"{m['rms_log_residual']:.2f} in log); {where}"
+        )
     print(f"  the paper setting's predicted V_0 RMS: {100 * paper:.2f} %")
 
     with open(args.out / "total-error.csv", "w", newline="") as fh:
         w = csv.DictWriter(fh, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    (args.out / "total-error.json").write_text(json.dumps({
-        "reference": {"step": args.ref_step, "samples": args.ref_samples,
-                      "sampling_error": ref_sampling, "vs_coarser": ref_vs_coarse,
-                      "states": ref.n_states, "wall_s": float(ra["wall"])},
-        "rows": rows, "fits": fits, "paper_predicted_rms": paper, "cheapest": choice,
-        "wall_s": time.perf_counter() - t0}, indent=2))
+    (args.out / "total-error.json").write_text(
+        json.dumps(
+            {
+                "reference": {
+                    "step": args.ref_step,
+                    "samples": args.ref_samples,
+                    "sampling_error": ref_sampling,
+                    "vs_coarser": ref_vs_coarse,
+                    "states": ref.n_states,
+                    "wall_s": float(ra["wall"]),
+                },
+                "rows": rows,
+                "fits": fits,
+                "paper_predicted_rms": paper,
+                "cheapest": choice,
+                "wall_s": time.perf_counter() - t0,
+            },
+            indent=2,
+        )
+    )
     import matplotlib
 
     matplotlib.use("Agg")
@@ -281,10 +345,17 @@ def main() -> int:
     for ax, key in zip(axes.flat, fits, strict=True):
         successor, sampling = key.split("/")
         for step in args.steps:
-            sel = [r for r in rows if r["successor"] == successor and r["sampling"] == sampling
-                   and r["step"] == step]
-            ax.loglog([r["samples"] for r in sel], [100 * r["v0_rms"] for r in sel], "o-",
-                      label=f"{step:g} m")
+            sel = [
+                r
+                for r in rows
+                if r["successor"] == successor and r["sampling"] == sampling and r["step"] == step
+            ]
+            ax.loglog(
+                [r["samples"] for r in sel],
+                [100 * r["v0_rms"] for r in sel],
+                "o-",
+                label=f"{step:g} m",
+            )
         ax.set_title(key)
         ax.grid(True, which="both", alpha=0.3)
     for ax in axes[1]:

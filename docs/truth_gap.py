@@ -26,8 +26,10 @@ def _runs(path: str) -> dict[tuple[str, float], dict[int, dict[str, float]]]:
 
 def main(kin_path: str, jsb_path: str) -> None:
     kin, jsb = _runs(kin_path), _runs(jsb_path)
-    print("| controller | wind (m/s) | avg g kinematic | avg g JSBSim | JSBSim − kinematic "
-          "(± se) | 95 % interval | lost sight kin / JSBSim (runs with a loss) |")
+    print(
+        "| controller | wind (m/s) | avg g kinematic | avg g JSBSim | JSBSim − kinematic "
+        "(± se) | 95 % interval | lost sight kin / JSBSim (runs with a loss) |"
+    )
     print("| --- | --- | --- | --- | --- | --- | --- |")
     for key in kin:
         if key not in jsb:
@@ -44,9 +46,11 @@ def main(kin_path: str, jsb_path: str) -> None:
         half = t.ppf(0.975, n - 1) * se if n > 1 else math.nan
         lk = sum(1 for r in runs if kin[key][r]["lost_count"] > 0)
         lj = sum(1 for r in runs if jsb[key][r]["lost_count"] > 0)
-        print(f"| {key[0]} | {key[1]:g} | {sum(a) / n:.2f} | {sum(b) / n:.2f} | "
-              f"{mean:+.2f} ± {se:.2f} ({100 * mean / (sum(a) / n):+.0f} %) | "
-              f"[{mean - half:+.2f}, {mean + half:+.2f}] | {lk} / {lj} of {n} |")
+        print(
+            f"| {key[0]} | {key[1]:g} | {sum(a) / n:.2f} | {sum(b) / n:.2f} | "
+            f"{mean:+.2f} ± {se:.2f} ({100 * mean / (sum(a) / n):+.0f} %) | "
+            f"[{mean - half:+.2f}, {mean + half:+.2f}] | {lk} / {lj} of {n} |"
+        )
 
 
 if __name__ == "__main__":

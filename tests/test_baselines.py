@@ -48,8 +48,9 @@ def test_lgvf_converges_to_a_counter_clockwise_standoff_orbit() -> None:
 
 def test_lgvf_follows_a_moving_target_in_wind() -> None:
     sc = sim.Scenario(duration=300.0, warmup=0.0, wind=(3.0, 2.0), truth=QUIET)
-    tr = sim.simulate(LGVF(150.0), targets.ReplayTarget(straight_track(8.0, 300.0)), scenario=sc,
-                      seed=2)
+    tr = sim.simulate(
+        LGVF(150.0), targets.ReplayTarget(straight_track(8.0, 300.0)), scenario=sc, seed=2
+    )
     late = tr.t > 100
     assert abs(tr.rho[late].mean() - 150.0) < 25.0
     assert tr.in_for[late].mean() > 0.95
@@ -66,8 +67,9 @@ def test_constant_bank_orbit_radius() -> None:
     late = tr.t > 10
     x, y = tr.uav[late, 0], tr.uav[late, 1]
     # Least-squares circle: x² + y² + D x + E y + F = 0.
-    d, e, _f = np.linalg.lstsq(np.column_stack([x, y, np.ones_like(x)]), -(x * x + y * y),
-                              rcond=None)[0]
+    d, e, _f = np.linalg.lstsq(
+        np.column_stack([x, y, np.ones_like(x)]), -(x * x + y * y), rcond=None
+    )[0]
     r = np.hypot(x + d / 2, y + e / 2)
     want = QUICK.uav.airspeed**2 / (QUICK.uav.gravity * math.tan(math.radians(15.0)))
     assert np.allclose(r, want, rtol=1e-2)
@@ -90,16 +92,22 @@ def test_standoff_sweep_picks_the_lowest_mean_cost() -> None:
 
 def test_baseline_and_sweep_arguments_name_the_argument_and_unit() -> None:
     cases = [
-        (lambda: LGVF(max_roll_deg=95.0),
-         "max_roll_deg = 95.0: expected a finite number in (0, 90) (deg)"),
+        (
+            lambda: LGVF(max_roll_deg=95.0),
+            "max_roll_deg = 95.0: expected a finite number in (0, 90) (deg)",
+        ),
         (lambda: LGVF(gain=0), "gain = 0: expected a finite number > 0 (1/s)"),
         (lambda: LGVF(period=float("nan")), "period = nan: expected a finite number > 0 (s)"),
-        (lambda: LGVF(max_roll_rate_deg=-5),
-         "max_roll_rate_deg = -5: expected a finite number > 0 (deg/s)"),
+        (
+            lambda: LGVF(max_roll_rate_deg=-5),
+            "max_roll_rate_deg = -5: expected a finite number > 0 (deg/s)",
+        ),
         (lambda: ConstantBank(-90), "bank_deg = -90: expected a finite number in (-90, 90) (deg)"),
         (lambda: ConstantBank(period=0), "period = 0: expected a finite number > 0 (s)"),
-        (lambda: standoff_sweep(radii=(100.0, -50.0)),
-         "radii = (100.0, -50.0): expected a non-empty list of finite numbers > 0 (m)"),
+        (
+            lambda: standoff_sweep(radii=(100.0, -50.0)),
+            "radii = (100.0, -50.0): expected a non-empty list of finite numbers > 0 (m)",
+        ),
         (lambda: standoff_sweep(runs=1.5), "runs = 1.5: expected an integer >= 1"),
         (lambda: standoff_sweep(minutes=-1), "minutes = -1: expected a finite number > 0 (min)"),
         (lambda: standoff_sweep(seed=-1), "seed = -1: expected an integer in [0, 2**64)"),
@@ -116,13 +124,19 @@ def test_baseline_and_sweep_arguments_name_the_argument_and_unit() -> None:
 def test_evaluate_arguments_name_the_argument_and_unit() -> None:
     lgvf = LGVF()
     cases = [
-        ({"winds": (3.0, -1.0)},
-         "winds = (3.0, -1.0): expected a non-empty list of finite numbers >= 0 (m/s)"),
-        ({"winds": [float("nan")]},
-         "winds = [nan]: expected a non-empty list of finite numbers >= 0 (m/s)"),
+        (
+            {"winds": (3.0, -1.0)},
+            "winds = (3.0, -1.0): expected a non-empty list of finite numbers >= 0 (m/s)",
+        ),
+        (
+            {"winds": [float("nan")]},
+            "winds = [nan]: expected a non-empty list of finite numbers >= 0 (m/s)",
+        ),
         ({"winds": ()}, "winds = (): expected a non-empty list of finite numbers >= 0 (m/s)"),
-        ({"wind_direction_deg": float("inf")},
-         "wind_direction_deg = inf: expected a finite number (deg)"),
+        (
+            {"wind_direction_deg": float("inf")},
+            "wind_direction_deg = inf: expected a finite number (deg)",
+        ),
         ({"minutes": 0}, "minutes = 0: expected a finite number > 0 (min)"),
         ({"runs": True}, "runs = True: expected an integer >= 1"),
         ({"batch_size": 0}, "batch_size = 0: expected an integer >= 1 (runs)"),
@@ -134,11 +148,19 @@ def test_evaluate_arguments_name_the_argument_and_unit() -> None:
         assert str(err.value) == message
 
 
-def test_evaluate_tables_and_files(tmp_path: Path, mu: uavtrack.Policy,
-                                   gamma: uavtrack.Policy) -> None:
+def test_evaluate_tables_and_files(
+    tmp_path: Path, mu: uavtrack.Policy, gamma: uavtrack.Policy
+) -> None:
     sc = sim.Scenario(duration=90.0, warmup=30.0)
-    ev = evaluate([mu, gamma, LGVF(120.0), ConstantBank(-15.0)], targets.StochasticTarget(),
-                  minutes=1.0, runs=2, winds=(0.0, 4.5), seed=3, scenario=sc)
+    ev = evaluate(
+        [mu, gamma, LGVF(120.0), ConstantBank(-15.0)],
+        targets.StochasticTarget(),
+        minutes=1.0,
+        runs=2,
+        winds=(0.0, 4.5),
+        seed=3,
+        scenario=sc,
+    )
     assert ev.controllers == ["μ*", "γ*", "LGVF 120 m", "orbit -15°"]
     assert len(ev.records) == 4 * 2 * 2
     assert all(r.metrics.samples == 600 for r in ev.records)
@@ -148,8 +170,9 @@ def test_evaluate_tables_and_files(tmp_path: Path, mu: uavtrack.Policy,
     assert "avg g(ζ)" in text and "lost sight" in text and "roll -15°" in text
     assert "4.5 m/s" in text and " ± " in text
     # Same seeds: the per-run statistics are reproducible.
-    again = evaluate([mu], targets.StochasticTarget(), minutes=1.0, runs=2, winds=(0.0, 4.5),
-                     seed=3, scenario=sc)
+    again = evaluate(
+        [mu], targets.StochasticTarget(), minutes=1.0, runs=2, winds=(0.0, 4.5), seed=3, scenario=sc
+    )
     assert [r.metrics for r in again.records] == [r.metrics for r in ev.records[:4]]
     csv_path = ev.to_csv(tmp_path / "ev.csv")
     lines = csv_path.read_text().splitlines()
@@ -157,10 +180,14 @@ def test_evaluate_tables_and_files(tmp_path: Path, mu: uavtrack.Policy,
     assert len(lines) == 1 + 4 * 2 * len(ev.statistics)
     data = json.loads(ev.to_json(tmp_path / "ev.json").read_text())
     assert data["format"] == "uavtrack-evaluation" and len(data["records"]) == 16
-    g = next(r for r in data["summary"] if r["controller"] == "μ*" and r["wind_mps"] == 4.5
-         and r["statistic"] == "g_mean")
-    runs = [r["g_mean"] for r in data["records"] if r["controller"] == "μ*"
-            and r["wind_mps"] == 4.5]
+    g = next(
+        r
+        for r in data["summary"]
+        if r["controller"] == "μ*" and r["wind_mps"] == 4.5 and r["statistic"] == "g_mean"
+    )
+    runs = [
+        r["g_mean"] for r in data["records"] if r["controller"] == "μ*" and r["wind_mps"] == 4.5
+    ]
     assert g["mean"] == pytest.approx(np.mean(runs)) and g["runs"] == 2
     assert not list(tmp_path.glob(".*tmp"))
     with pytest.raises(ValueError, match="a wind speed is repeated"):
@@ -180,33 +207,84 @@ def test_progress_line(capsys: pytest.CaptureFixture[str]) -> None:
     assert capsys.readouterr().err == ""
 
 
-def test_cli_evaluate(tmp_path: Path, mu: uavtrack.Policy, gamma: uavtrack.Policy,
-                      capsys: pytest.CaptureFixture[str]) -> None:
+def test_cli_evaluate(
+    tmp_path: Path, mu: uavtrack.Policy, gamma: uavtrack.Policy, capsys: pytest.CaptureFixture[str]
+) -> None:
     a = mu.save(tmp_path / "mu.npz")
     b = gamma.save(tmp_path / "gamma.npz")
     prefix = tmp_path / "res"
-    argv = ["evaluate", "--policy", str(a), "--policy", str(b), "--baseline", "lgvf",
-            "--target", "evasive", "--minutes", "0.5", "--warmup", "10", "--runs", "2",
-            "--wind", "0,3", "-o", str(prefix), "--no-progress"]
+    argv = [
+        "evaluate",
+        "--policy",
+        str(a),
+        "--policy",
+        str(b),
+        "--baseline",
+        "lgvf",
+        "--target",
+        "evasive",
+        "--minutes",
+        "0.5",
+        "--warmup",
+        "10",
+        "--runs",
+        "2",
+        "--wind",
+        "0,3",
+        "-o",
+        str(prefix),
+        "--no-progress",
+    ]
     assert cli.main(argv) == 0
     out = capsys.readouterr().out
     assert "Table 7-style: evasive" in out and out.count("Tables 8/9-style") == 3
     assert (tmp_path / "res.csv").is_file() and (tmp_path / "res.json").is_file()
     data = json.loads((tmp_path / "res.json").read_text())
     assert [c["name"] for c in data["controllers"]] == ["μ*", "γ*", "LGVF 100 m"]
-    assert cli.main(["evaluate", "--baseline", "lgvf", "--standoff", "auto", "--minutes",
-                     "0.5", "--warmup", "10", "--runs", "1", "-o", str(prefix),
-                     "--no-progress"]) == 0
+    assert (
+        cli.main(
+            [
+                "evaluate",
+                "--baseline",
+                "lgvf",
+                "--standoff",
+                "auto",
+                "--minutes",
+                "0.5",
+                "--warmup",
+                "10",
+                "--runs",
+                "1",
+                "-o",
+                str(prefix),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     assert "LGVF standoff sweep" in capsys.readouterr().out
     assert cli.main(["evaluate", "-o", str(prefix)]) == 2
     assert "at least one --policy" in capsys.readouterr().err
     assert cli.main(["evaluate", "--baseline", "orbit", "--wind", "0,x"]) == 2
     assert "comma-separated numbers" in capsys.readouterr().err
-    assert cli.main(["evaluate", "--baseline", "orbit", "--target", "replay", "--track",
-                     str(tmp_path / "none.csv")]) == 2
+    assert (
+        cli.main(
+            [
+                "evaluate",
+                "--baseline",
+                "orbit",
+                "--target",
+                "replay",
+                "--track",
+                str(tmp_path / "none.csv"),
+            ]
+        )
+        == 2
+    )
     assert "cannot open the track file" in capsys.readouterr().err
-    assert cli.main(["evaluate", "--baseline", "orbit", "-o",
-                     str(tmp_path / "no" / "dir" / "x")]) == 2
+    assert (
+        cli.main(["evaluate", "--baseline", "orbit", "-o", str(tmp_path / "no" / "dir" / "x")]) == 2
+    )
     assert "does not exist" in capsys.readouterr().err
 
 
@@ -218,12 +296,21 @@ def test_evaluate_records_replan_periods_and_checks_them_first(mu: uavtrack.Poli
 
     sc = sim.Scenario(duration=40.0, warmup=10.0)
     binary = sim.BinaryPolicyController(encode(mu)[0], QUICK, replan=1.0)
-    ev = evaluate([sim.PolicyController(mu, replan=1.0), binary, LGVF()],
-                  targets.StochasticTarget(), minutes=0.5, runs=2, seed=3, scenario=sc)
+    ev = evaluate(
+        [sim.PolicyController(mu, replan=1.0), binary, LGVF()],
+        targets.StochasticTarget(),
+        minutes=0.5,
+        runs=2,
+        seed=3,
+        scenario=sc,
+    )
     assert ev.controllers == ["μ* (replan 1 s)", "μ* (replan 1 s) (bin)", "LGVF 100 m"]
     assert ev.roles == ["policy", "policy", "baseline"]
-    assert ev.settings["decision_period_s"] == {"μ* (replan 1 s)": 1.0,
-                                                "μ* (replan 1 s) (bin)": 1.0, "LGVF 100 m": 0.2}
+    assert ev.settings["decision_period_s"] == {
+        "μ* (replan 1 s)": 1.0,
+        "μ* (replan 1 s) (bin)": 1.0,
+        "LGVF 100 m": 0.2,
+    }
     pols = ev.settings["policies"]
     assert [(p["hold_s"], p["replan_s"]) for p in pols] == [(2.0, 1.0), (2.0, 1.0)]
     assert pols[1]["binary"] == "bytes" and "binary" not in pols[0]
@@ -237,6 +324,11 @@ def test_evaluate_records_replan_periods_and_checks_them_first(mu: uavtrack.Poli
             return super().__call__(inp)
 
     with pytest.raises(ValueError, match=r"replan period of μ\* = 0\.15 s: expected a whole"):
-        evaluate([Spy(-15.0), sim.PolicyController(mu, replan=0.15)], Still(), minutes=0.5,
-                 runs=1, scenario=sc)
+        evaluate(
+            [Spy(-15.0), sim.PolicyController(mu, replan=0.15)],
+            Still(),
+            minutes=0.5,
+            runs=1,
+            scenario=sc,
+        )
     assert calls == []  # refused before the first controller flew

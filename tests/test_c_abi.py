@@ -23,8 +23,10 @@ EXAMPLE = ROOT / "embedded_export" / "examples" / "c" / "query.c"
 FIXTURES = sorted((ROOT / "embedded_export" / "tests" / "fixtures").glob("*.bin"))
 MIXED = 255
 
-pytestmark = pytest.mark.skipif(shutil.which("cc") is None or shutil.which("cargo") is None,
-                                reason="needs the system C compiler `cc` and `cargo`")
+pytestmark = pytest.mark.skipif(
+    shutil.which("cc") is None or shutil.which("cargo") is None,
+    reason="needs the system C compiler `cc` and `cargo`",
+)
 
 
 STUB = ROOT / "tests" / "data" / "c" / "rust_eh_personality.c"
@@ -38,13 +40,30 @@ def build_library(kind: str) -> Path:
     env = dict(os.environ)
     env.setdefault("PYO3_PYTHON", str(ROOT / ".venv" / "bin" / "python"))
     profile = ["--release"] if kind == "std" else ["--profile", "embedded"]
-    out = subprocess.run(["cargo", "build", "-p", "uavtrack-policy-c", *profile,
-                          "--message-format=json-render-diagnostics"], cwd=ROOT, env=env,
-                         check=True, capture_output=True, text=True).stdout
-    libs = [f for line in out.splitlines() if line.startswith("{")
-            for m in [json.loads(line)] if m.get("reason") == "compiler-artifact"
-            and m["target"]["name"] == "uavtrack_policy_c"
-            for f in m["filenames"] if f.endswith(".a")]
+    out = subprocess.run(
+        [
+            "cargo",
+            "build",
+            "-p",
+            "uavtrack-policy-c",
+            *profile,
+            "--message-format=json-render-diagnostics",
+        ],
+        cwd=ROOT,
+        env=env,
+        check=True,
+        capture_output=True,
+        text=True,
+    ).stdout
+    libs = [
+        f
+        for line in out.splitlines()
+        if line.startswith("{")
+        for m in [json.loads(line)]
+        if m.get("reason") == "compiler-artifact" and m["target"]["name"] == "uavtrack_policy_c"
+        for f in m["filenames"]
+        if f.endswith(".a")
+    ]
     assert libs, "cargo built no static library"
     return Path(libs[0])
 
@@ -52,9 +71,24 @@ def build_library(kind: str) -> Path:
 def compile_example(lib: Path, kind: str, exe: Path) -> Path:
     """query.c linked against `lib`; the no_std build gets the host-only personality shim."""
     extra = [str(STUB)] if kind == "no_std" else ["-lpthread", "-ldl", "-lm"]
-    subprocess.run(["cc", "-O2", "-Wall", "-Wextra", "-Werror", "-I", str(CRATE / "include"),
-                    str(EXAMPLE), *extra, str(lib), "-Wl,--gc-sections", "-o", str(exe)],
-                   check=True)
+    subprocess.run(
+        [
+            "cc",
+            "-O2",
+            "-Wall",
+            "-Wextra",
+            "-Werror",
+            "-I",
+            str(CRATE / "include"),
+            str(EXAMPLE),
+            *extra,
+            str(lib),
+            "-Wl,--gc-sections",
+            "-o",
+            str(exe),
+        ],
+        check=True,
+    )
     return exe
 
 
@@ -62,13 +96,19 @@ def compile_example(lib: Path, kind: str, exe: Path) -> Path:
 def query(request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The compiled C example, against each build of the library."""
     kind = request.param
-    return compile_example(build_library(kind), kind,
-                           tmp_path_factory.mktemp(f"c_abi_{kind}") / "query")
+    return compile_example(
+        build_library(kind), kind, tmp_path_factory.mktemp(f"c_abi_{kind}") / "query"
+    )
 
 
 def run(exe: Path, path: Path, queries: list[str]) -> list[str]:
-    r = subprocess.run([str(exe), str(path)], input="".join(q + "\n" for q in queries),
-                       capture_output=True, text=True, timeout=120)
+    r = subprocess.run(
+        [str(exe), str(path)],
+        input="".join(q + "\n" for q in queries),
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
     assert r.returncode in (0, 1), r.stderr
     return r.stdout.splitlines()
 
@@ -82,11 +122,22 @@ def test_c_example_agrees_with_the_rust_reader(query: Path, path: Path) -> None:
     b = _core.PolicyBinary(path.read_bytes())
     n, nc = b.n_states, len(b.commands)
     rng = np.random.default_rng(16)
-    flat = np.unique(np.concatenate([np.arange(min(n, 400)), [n - 1],
-                                     rng.integers(0, n, 600)])).astype(np.uint32)
-    zeta = np.column_stack([rng.uniform(-400, 400, 300), rng.uniform(-400, 400, 300),
-                            rng.uniform(-7, 14, 300), rng.uniform(-0.7, 0.7, 300),
-                            rng.uniform(-2, 25, 300)]).astype(np.float32).astype(np.float64)
+    flat = np.unique(
+        np.concatenate([np.arange(min(n, 400)), [n - 1], rng.integers(0, n, 600)])
+    ).astype(np.uint32)
+    zeta = (
+        np.column_stack(
+            [
+                rng.uniform(-400, 400, 300),
+                rng.uniform(-400, 400, 300),
+                rng.uniform(-7, 14, 300),
+                rng.uniform(-0.7, 0.7, 300),
+                rng.uniform(-2, 25, 300),
+            ]
+        )
+        .astype(np.float32)
+        .astype(np.float64)
+    )
     for slot in range(len(b.stages)):
         queries = ["d", "v"] + [f"f {slot} {i}" for i in flat]
         queries += [f"z {slot} " + " ".join(f32(x) for x in z) for z in zeta]
@@ -95,22 +146,24 @@ def test_c_example_agrees_with_the_rust_reader(query: Path, path: Path) -> None:
         assert lines[0] == "open 0 success"
         info = lines[1].split()
         assert info[:4] == ["info", str(n), str(len(b.stages)), str(nc)]
-        assert np.array_equal(np.array(info[4:], dtype=np.float32),
-                              np.array(b.commands, dtype=np.float32))
+        assert np.array_equal(
+            np.array(info[4:], dtype=np.float32), np.array(b.commands, dtype=np.float32)
+        )
         assert lines[2] == "ok"
         cmd, probs = b.lookup_flat(flat, slot)
         values = b.values(flat, slot)
-        got = [ln.split() for ln in lines[3:3 + flat.size]]
+        got = [ln.split() for ln in lines[3 : 3 + flat.size]]
         assert all(g[0] == "ok" for g in got), got[:3]
         assert np.array_equal(np.array([int(g[1]) for g in got]), cmd)
-        c_values = np.array([np.nan if g[2] == "none" else float(g[2]) for g in got],
-                            dtype=np.float32)
+        c_values = np.array(
+            [np.nan if g[2] == "none" else float(g[2]) for g in got], dtype=np.float32
+        )
         assert np.array_equal(c_values, values, equal_nan=True)
         c_probs = np.array([[float(x) for x in g[3:]] for g in got], dtype=np.float32)
         assert c_probs.shape == (flat.size, nc)
         assert np.array_equal(c_probs, probs)
         zcmd, _ = b.lookup(zeta, slot)
-        zgot = [ln.split() for ln in lines[3 + flat.size:]]
+        zgot = [ln.split() for ln in lines[3 + flat.size :]]
         assert len(zgot) == len(zeta)
         assert np.array_equal(np.array([int(g[1]) for g in zgot]), zcmd)
         if b.has_mixed:
@@ -129,14 +182,18 @@ def test_damaged_files_give_the_stated_codes(query: Path, tmp_path: Path) -> Non
         "bad_crc": (data[:-1] + bytes([data[-1] ^ 0xFF]), "open 6 checksum mismatch"),
         "bad_magic": (b"X" + data[1:], "open 2 not a uavtrack policy file (bad magic)"),
         # stochastic.bin has n1 = 40: R <= floor(65535 / 362) = 181.
-        "r_beyond_bound": (with_crc(data[:25] + bytes([182]) + data[26:]),
-                           "open 23 checkpoint spacing R outside 1 ... floor(65535 / (9*n1 + 2))"
-                           " (max 255)"),
-        "length_code": (with_crc(data[:26] + bytes([5]) + data[27:]),
-                        "open 22 Exp-Golomb order k of the run lengths above 4"),
-        "version_1": ((ROOT / "embedded_export" / "tests" / "fixtures" / "v1" / "tiny.bin")
-                      .read_bytes(),
-                      "open 3 unsupported format version (this reader reads version 2)"),
+        "r_beyond_bound": (
+            with_crc(data[:25] + bytes([182]) + data[26:]),
+            "open 23 checkpoint spacing R outside 1 ... floor(65535 / (9*n1 + 2)) (max 255)",
+        ),
+        "length_code": (
+            with_crc(data[:26] + bytes([5]) + data[27:]),
+            "open 22 Exp-Golomb order k of the run lengths above 4",
+        ),
+        "version_1": (
+            (ROOT / "embedded_export" / "tests" / "fixtures" / "v1" / "tiny.bin").read_bytes(),
+            "open 3 unsupported format version (this reader reads version 2)",
+        ),
     }
     for name, (bad, want) in cases.items():
         p = tmp_path / f"{name}.bin"
@@ -145,8 +202,11 @@ def test_damaged_files_give_the_stated_codes(query: Path, tmp_path: Path) -> Non
     # Out-of-range queries on a good file.
     p = ROOT / "embedded_export" / "tests" / "fixtures" / "tiny.bin"
     lines = run(query, p, ["f 0 36", "f 1 0", "z 0 nan 0 0 0 0", "f 0 26"])
-    assert lines[2:5] == ["err 19 state index out of range", "err 18 stage slot out of range",
-                          "err 20 state coordinate is not finite"]
+    assert lines[2:5] == [
+        "err 19 state index out of range",
+        "err 18 stage slot out of range",
+        "err 20 state coordinate is not finite",
+    ]
     assert lines[5].startswith("ok 255 ")
 
 
@@ -157,7 +217,7 @@ def test_validate_catches_a_body_damaged_under_a_good_crc(query: Path, tmp_path:
     b = _core.PolicyBinary(src)
     n = b.n_states
     flat = [str(i) for i in range(0, n, max(1, n // 4000))]
-    body = int.from_bytes(src[152 + 4 * len(b.commands) + 16:][:4], "little")
+    body = int.from_bytes(src[152 + 4 * len(b.commands) + 16 :][:4], "little")
     found = False
     for k in range(64):
         data = bytearray(src)
@@ -180,18 +240,22 @@ def test_c_lookup_cost(query: Path, capsys: pytest.CaptureFixture[str]) -> None:
     ok, per, worst, _ = lines[2].split()
     assert ok == "ok" and float(per) > 0
     with capsys.disabled():
-        print(f"\n[c_abi] {p.name}: {float(per):.0f} ns per lookup (incl. clock), "
-              f"max {float(worst) / 1e3:.1f} µs")
+        print(
+            f"\n[c_abi] {p.name}: {float(per):.0f} ns per lookup (incl. clock), "
+            f"max {float(worst) / 1e3:.1f} µs"
+        )
 
 
 def _imports(exe: Path) -> set[str]:
-    out = subprocess.run(["nm", "-D", "--undefined-only", str(exe)], check=True,
-                         capture_output=True, text=True).stdout
+    out = subprocess.run(
+        ["nm", "-D", "--undefined-only", str(exe)], check=True, capture_output=True, text=True
+    ).stdout
     return {line.split()[-1].split("@")[0] for line in out.splitlines() if line.strip()}
 
 
-@pytest.mark.skipif(shutil.which("nm") is None or shutil.which("ar") is None,
-                    reason="needs binutils `nm` and `ar`")
+@pytest.mark.skipif(
+    shutil.which("nm") is None or shutil.which("ar") is None, reason="needs binutils `nm` and `ar`"
+)
 def test_no_std_library_needs_neither_std_nor_an_allocator(tmp_path: Path) -> None:
     """The embedded build contains only core, compiler_builtins and the two crates (no std,
     alloc, unwinder or libc crate), and a C program linked with it imports from the C library
@@ -200,8 +264,9 @@ def test_no_std_library_needs_neither_std_nor_an_allocator(tmp_path: Path) -> No
     (so the checks can fail)."""
     members = {}
     for kind in BUILDS:
-        names = subprocess.run(["ar", "t", str(build_library(kind))], check=True,
-                               capture_output=True, text=True).stdout.split()
+        names = subprocess.run(
+            ["ar", "t", str(build_library(kind))], check=True, capture_output=True, text=True
+        ).stdout.split()
         members[kind] = {n.split("-")[0] for n in names if "-" in n}
     forbidden = {"std", "alloc", "panic_unwind", "unwind", "libc", "hashbrown", "std_detect"}
     assert not members["no_std"] & forbidden, members["no_std"]
@@ -210,14 +275,25 @@ def test_no_std_library_needs_neither_std_nor_an_allocator(tmp_path: Path) -> No
 
     # What query.c itself needs from libc: the undefined symbols of its object file.
     obj = tmp_path / "query.o"
-    subprocess.run(["cc", "-O2", "-c", "-I", str(CRATE / "include"), str(EXAMPLE), "-o",
-                    str(obj)], check=True)
-    own = subprocess.run(["nm", "--undefined-only", str(obj)], check=True,
-                         capture_output=True, text=True).stdout.split()
+    subprocess.run(
+        ["cc", "-O2", "-c", "-I", str(CRATE / "include"), str(EXAMPLE), "-o", str(obj)], check=True
+    )
+    own = subprocess.run(
+        ["nm", "--undefined-only", str(obj)], check=True, capture_output=True, text=True
+    ).stdout.split()
     own_libc = {s for s in own if s != "U" and not s.startswith("uavtrack_policy_")}
-    allowed = own_libc | {"memcpy", "memmove", "memset", "memcmp", "bcmp",
-                          "__libc_start_main", "__cxa_finalize", "__gmon_start__",
-                          "_ITM_deregisterTMCloneTable", "_ITM_registerTMCloneTable"}
+    allowed = own_libc | {
+        "memcpy",
+        "memmove",
+        "memset",
+        "memcmp",
+        "bcmp",
+        "__libc_start_main",
+        "__cxa_finalize",
+        "__gmon_start__",
+        "_ITM_deregisterTMCloneTable",
+        "_ITM_registerTMCloneTable",
+    }
     no_std = _imports(compile_example(build_library("no_std"), "no_std", tmp_path / "q_nostd"))
     assert no_std <= allowed, sorted(no_std - allowed)
     std = _imports(compile_example(build_library("std"), "std", tmp_path / "q_std"))

@@ -79,10 +79,10 @@ def test_run_calls_main_job(
 ) -> None:
     calls: list[dict[str, Any]] = []
 
-    def run_job(config: Config, *, model_draws: int, seed: int | None, stream: Any,
-                folder: Any) -> int:
-        calls.append({"config": config, "model_draws": model_draws, "seed": seed,
-                      "folder": folder})
+    def run_job(
+        config: Config, *, model_draws: int, seed: int | None, stream: Any, folder: Any
+    ) -> int:
+        calls.append({"config": config, "model_draws": model_draws, "seed": seed, "folder": folder})
         stream.write("job done\n")
         return 7  # the exit status is 0 whatever the job returns
 
@@ -110,7 +110,10 @@ def test_run_calls_main_job(
 def test_python_dash_m() -> None:
     proc = subprocess.run(
         [sys.executable, "-m", "uavtrack", "info", "--preset", "paper-game"],
-        capture_output=True, text=True, check=False, timeout=60,
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=60,
     )
     assert proc.returncode == 0, proc.stderr
     assert "states: 9,032,640" in proc.stdout
@@ -122,7 +125,8 @@ def test_version(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_simulate_and_evaluate_help_name_the_new_options(
-        capsys: pytest.CaptureFixture[str]) -> None:
+    capsys: pytest.CaptureFixture[str],
+) -> None:
     """--replan, the .bin policy's --preset/--config and (evaluate) --spread are documented;
     --help imports no simulator."""
     before = set(sys.modules)

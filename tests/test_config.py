@@ -87,16 +87,20 @@ def test_presets_load_with_state_counts(name: str) -> None:
 
 
 @pytest.mark.parametrize("name", PRESETS)
-def test_preset_files_are_complete_and_commented(name: str,
-                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+def test_preset_files_are_complete_and_commented(
+    name: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
     path = Path(__file__).parents[1] / "python" / "uavtrack" / "presets" / f"{name}.toml"
     monkeypatch.chdir(path.parent)  # a preset's relative csv_path is beside it
     text = path.read_text(encoding="utf-8")
     assert text.startswith("#")
     if "road" in name:
         # The road presets say where their target came from: the drives' seeds and commands.
-        src = text if name == "road-stochastic" else (path.parent / "road-stochastic.toml"
-                                                      ).read_text(encoding="utf-8")
+        src = (
+            text
+            if name == "road-stochastic"
+            else (path.parent / "road-stochastic.toml").read_text(encoding="utf-8")
+        )
         assert "road-stochastic" in text.splitlines()[0] + text.splitlines()[1]
         assert "uavtrack target-track --target road --seed $s" in src
         assert "for s in 101 102 103 104 105 106" in src
@@ -105,10 +109,14 @@ def test_preset_files_are_complete_and_commented(name: str,
         assert "Table" in text.splitlines()[0]
     if name == "j3cub-stochastic":
         # The identified roll library says how it was made.
-        assert ("uavtrack identify-roll --preset j3cub-stochastic --aircraft J3Cub --trials 20 "
-                "--seed 1") in text
-        assert (path.parent / "j3cub-roll.csv").read_text().startswith(
-            "# roll responses of JSBSim J3Cub (uavtrack identify-roll)")
+        assert (
+            "uavtrack identify-roll --preset j3cub-stochastic --aircraft J3Cub --trials 20 --seed 1"
+        ) in text
+        assert (
+            (path.parent / "j3cub-roll.csv")
+            .read_text()
+            .startswith("# roll responses of JSBSim J3Cub (uavtrack identify-roll)")
+        )
     data = tomllib.loads(text)
     assert "preset" not in data
     assert Config.from_dict(data) == load_preset(name)
@@ -319,8 +327,12 @@ def test_csv_roll_response_relative_path(tmp_path: Path) -> None:
 _FITTED = "[target]\naccel_std = 0.7\nturn_rate_peak_std = 0.4\nmax_speed = 15.0\n"
 
 
-def _include(tmp_path: Path, included: str, head: str = 'preset = "quick-stochastic"\n',
-             name: str = "fit.toml") -> Path:
+def _include(
+    tmp_path: Path,
+    included: str,
+    head: str = 'preset = "quick-stochastic"\n',
+    name: str = "fit.toml",
+) -> Path:
     (tmp_path / "models").mkdir(exist_ok=True)
     (tmp_path / "models" / name).write_text(included, encoding="utf-8")
     path = tmp_path / "run.toml"
@@ -328,24 +340,29 @@ def _include(tmp_path: Path, included: str, head: str = 'preset = "quick-stochas
     return path
 
 
-def test_include_target_merges_over_the_preset(tmp_path: Path,
-                                               monkeypatch: pytest.MonkeyPatch) -> None:
-    path = _include(tmp_path, "# comments and other tables are ignored\n" + _FITTED
-                    + "[grid]\nspeed = [0.0, 1.0]\n")
+def test_include_target_merges_over_the_preset(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    path = _include(
+        tmp_path,
+        "# comments and other tables are ignored\n" + _FITTED + "[grid]\nspeed = [0.0, 1.0]\n",
+    )
     monkeypatch.chdir(Path(path.anchor))  # the path is relative to the config file's folder
     cfg = load_config(path)
     base = load_preset("quick-stochastic")
     t = cfg.target
     assert (t.accel_std, t.turn_rate_peak_std, t.max_speed) == (0.7, 0.4, 15.0)
     assert t.min_turn_radius == base.target.min_turn_radius and cfg.grid == base.grid
-    inline = base.with_overrides({"target": {"accel_std": 0.7, "turn_rate_peak_std": 0.4,
-                                             "max_speed": 15.0}})
+    inline = base.with_overrides(
+        {"target": {"accel_std": 0.7, "turn_rate_peak_std": 0.4, "max_speed": 15.0}}
+    )
     assert cfg == inline and cfg.digest() == inline.digest()
     assert cfg.to_dict() == inline.to_dict() and cfg.source == str(path)
 
 
-def test_include_target_in_a_complete_file_and_dicts(tmp_path: Path,
-                                                     monkeypatch: pytest.MonkeyPatch) -> None:
+def test_include_target_in_a_complete_file_and_dicts(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     full = load_preset("paper-stochastic")
     d = full.to_dict()
     table = toml_dumps({"target": d.pop("target")})
@@ -358,29 +375,46 @@ def test_include_target_in_a_complete_file_and_dicts(tmp_path: Path,
     over = load_preset("quick-stochastic").with_overrides({"target": "t.toml"})
     assert over.target == full.target
     (tmp_path / "part.toml").write_text("[target]\naccel_std = 1.0\n", encoding="utf-8")
-    with pytest.raises(ConfigError, match=r"missing key 'target.max_speed'.*"
-                                          r"in the \[target\] table of .*part.toml, included by "
-                                          r"target = 'part.toml'"):
+    with pytest.raises(
+        ConfigError,
+        match=r"missing key 'target.max_speed'.*"
+        r"in the \[target\] table of .*part.toml, included by "
+        r"target = 'part.toml'",
+    ):
         Config.from_dict({**d, "target": "part.toml"})
 
 
 def test_include_target_errors_name_both_files_and_the_key(tmp_path: Path) -> None:
     inc = str((tmp_path / "models" / "fit.toml").resolve())
     cases = [
-        ("[target]\naccel_std = -1.0\n",
-         r"run.toml: target.accel_std = -1.0: expected a finite number >= 0 \(m/s²\) "
-         r"\(in the \[target\] table of .*fit.toml, included by target = 'models/fit.toml'\)"),
-        ("[target]\nspeed_max = 3.0\n",
-         r"run.toml: unknown key 'target.speed_max'.*\(in the \[target\] table of .*fit.toml"),
-        ("[target]\nwindow_nu1 = 0.6\n",
-         r"run.toml: target.window_nu2 = 0.5: .*\(in the \[target\] table of .*fit.toml"),
-        ("[grid]\nspeed = [0.0]\n",
-         r"run.toml: target = 'models/fit.toml': included file .*fit.toml: no \[target\] "
-         r"table in it"),
-        ('target = "other.toml"\n', r"included file .*fit.toml: its target = 'other.toml' is "
-                                     r"not a table \(includes do not nest\)"),
-        ("[target\n", r"run.toml: target = 'models/fit.toml': included file .*fit.toml: TOML "
-                      r"syntax error"),
+        (
+            "[target]\naccel_std = -1.0\n",
+            r"run.toml: target.accel_std = -1.0: expected a finite number >= 0 \(m/s²\) "
+            r"\(in the \[target\] table of .*fit.toml, included by target = 'models/fit.toml'\)",
+        ),
+        (
+            "[target]\nspeed_max = 3.0\n",
+            r"run.toml: unknown key 'target.speed_max'.*\(in the \[target\] table of .*fit.toml",
+        ),
+        (
+            "[target]\nwindow_nu1 = 0.6\n",
+            r"run.toml: target.window_nu2 = 0.5: .*\(in the \[target\] table of .*fit.toml",
+        ),
+        (
+            "[grid]\nspeed = [0.0]\n",
+            r"run.toml: target = 'models/fit.toml': included file .*fit.toml: no \[target\] "
+            r"table in it",
+        ),
+        (
+            'target = "other.toml"\n',
+            r"included file .*fit.toml: its target = 'other.toml' is "
+            r"not a table \(includes do not nest\)",
+        ),
+        (
+            "[target\n",
+            r"run.toml: target = 'models/fit.toml': included file .*fit.toml: TOML "
+            r"syntax error",
+        ),
     ]
     for included, pattern in cases:
         path = _include(tmp_path, included)
@@ -390,15 +424,21 @@ def test_include_target_errors_name_both_files_and_the_key(tmp_path: Path) -> No
         assert inc in str(info.value)
     path = _include(tmp_path, _FITTED)
     path.write_text('preset = "quick-stochastic"\ntarget = "models/none.toml"\n')
-    with pytest.raises(ConfigError, match=r"run.toml: target = 'models/none.toml': included "
-                                          r"file .*none.toml: no such file; expected a table "
-                                          r"\[target\], or the path") as info:
+    with pytest.raises(
+        ConfigError,
+        match=r"run.toml: target = 'models/none.toml': included "
+        r"file .*none.toml: no such file; expected a table "
+        r"\[target\], or the path",
+    ) as info:
         load_config(path)
     assert info.value.key == "target"
     for value in ("3", '""', "[1, 2]"):
         path.write_text(f'preset = "quick-stochastic"\ntarget = {value}\n')
-        with pytest.raises(ConfigError, match=r"run.toml: target = .*: expected a table "
-                                              r"\[target\], or the path"):
+        with pytest.raises(
+            ConfigError,
+            match=r"run.toml: target = .*: expected a table "
+            r"\[target\], or the path",
+        ):
             load_config(path)
 
 
@@ -439,10 +479,16 @@ def test_unknown_key_in_section(tmp_path: Path) -> None:
 
 
 def test_unknown_key_in_subsection_and_axis() -> None:
-    rejected(with_key("uav.roll_response.size", 3), "unknown key 'uav.roll_response.size'",
-             "accepted keys in [uav.roll_response]: source, csv_path, library_size")
-    rejected(with_key("grid.position.num", 3), "unknown key 'grid.position.num'",
-             "accepted keys in [grid.position]: start, stop, step")
+    rejected(
+        with_key("uav.roll_response.size", 3),
+        "unknown key 'uav.roll_response.size'",
+        "accepted keys in [uav.roll_response]: source, csv_path, library_size",
+    )
+    rejected(
+        with_key("grid.position.num", 3),
+        "unknown key 'grid.position.num'",
+        "accepted keys in [grid.position]: start, stop, step",
+    )
 
 
 def test_wrong_type_string_for_int() -> None:
@@ -451,14 +497,16 @@ def test_wrong_type_string_for_int() -> None:
 
 
 def test_wrong_type_bool_for_number() -> None:
-    rejected(with_key("uav.airspeed", True), "uav.airspeed = True",
-             "expected a finite number > 0 (m/s)")
+    rejected(
+        with_key("uav.airspeed", True), "uav.airspeed = True", "expected a finite number > 0 (m/s)"
+    )
     rejected(with_key("seed", False), "seed = False", "0 <= seed < 2**64")
 
 
 def test_wrong_type_float_for_int() -> None:
-    rejected(with_key("solver.samples", 1000.0), "solver.samples = 1000.0",
-             "expected an integer >= 1")
+    rejected(
+        with_key("solver.samples", 1000.0), "solver.samples = 1000.0", "expected an integer >= 1"
+    )
 
 
 def test_int_accepted_for_float() -> None:
@@ -468,8 +516,7 @@ def test_int_accepted_for_float() -> None:
 
 def test_wrong_type_section_and_list() -> None:
     rejected(with_key("uav", 5), "uav = 5", "expected a table")
-    rejected(with_key("camera.pan_limits_deg", [1.0]), "camera.pan_limits_deg = [1.0]",
-             "[lo, hi]")
+    rejected(with_key("camera.pan_limits_deg", [1.0]), "camera.pan_limits_deg = [1.0]", "[lo, hi]")
     rejected(with_key("model", "markov"), "model = 'markov'", "'stochastic', 'game'")
 
 
@@ -485,8 +532,11 @@ def test_non_finite_rejected(tmp_path: Path, text: str, shown: str) -> None:
 
 
 def test_non_finite_in_list_rejected() -> None:
-    rejected(with_key("uav.roll_response.damping", [0.5, math.inf]),
-             "uav.roll_response.damping = [0.5, inf]", "0 < lo <= hi")
+    rejected(
+        with_key("uav.roll_response.damping", [0.5, math.inf]),
+        "uav.roll_response.damping = [0.5, inf]",
+        "0 < lo <= hi",
+    )
 
 
 # ------------------------------------------------------------------------------------------------
@@ -509,40 +559,64 @@ def test_samples_zero() -> None:
 def test_nu1_not_below_nu2() -> None:
     d = with_key("target.window_nu1", 0.5)
     rejected(d, "target.window_nu2 = 0.5", "0 < window_nu1 < window_nu2 < 1", "(0.5, 1)")
-    rejected(with_key("target.window_nu1", 0.0), "target.window_nu1 = 0.0",
-             "0 < window_nu1 < window_nu2 < 1")
+    rejected(
+        with_key("target.window_nu1", 0.0),
+        "target.window_nu1 = 0.0",
+        "0 < window_nu1 < window_nu2 < 1",
+    )
 
 
 def test_other_ranges() -> None:
     rejected(with_key("seed", -1), "seed = -1", "0 <= seed < 2**64")
-    rejected(with_key("target.turn_rate_final_std", 0.6), "target.turn_rate_final_std = 0.6",
-             "[0, 0.5]")
-    rejected(with_key("cost.azimuth_hi_deg", -100.0), "cost.azimuth_hi_deg = -100.0",
-             "[-90, 180]")
+    rejected(
+        with_key("target.turn_rate_final_std", 0.6), "target.turn_rate_final_std = 0.6", "[0, 0.5]"
+    )
+    rejected(with_key("cost.azimuth_hi_deg", -100.0), "cost.azimuth_hi_deg = -100.0", "[-90, 180]")
     rejected(with_key("cost.elevation_ref_deg", 91), "cost.elevation_ref_deg = 91", "[0, 90]")
     rejected(with_key("cost.lambda3", -0.1), "cost.lambda3 = -0.1", ">= 0")
-    rejected(with_key("camera.field_of_regard_deg", [-100.0, 32.0]),
-             "camera.field_of_regard_deg = [-100.0, 32.0]", "contains the pan limits [-135, 15]")
-    rejected(with_key("uav.roll_response.dead_time", [0.0, 2.0]),
-             "uav.roll_response.dead_time = [0.0, 2.0]", "hi < solver.period = 2")
-    rejected(with_key("uav.roll_response.dt", 0.03), "uav.roll_response.dt = 0.03",
-             "0 < dt <= 0.02")
-    rejected(with_key("uav.roll_response.dt", 0.015), "uav.roll_response.dt = 0.015",
-             "divides solver.period = 2")
-    rejected(with_key("uav.roll_response.library_size", 0),
-             "uav.roll_response.library_size = 0", "an integer >= 1")
+    rejected(
+        with_key("camera.field_of_regard_deg", [-100.0, 32.0]),
+        "camera.field_of_regard_deg = [-100.0, 32.0]",
+        "contains the pan limits [-135, 15]",
+    )
+    rejected(
+        with_key("uav.roll_response.dead_time", [0.0, 2.0]),
+        "uav.roll_response.dead_time = [0.0, 2.0]",
+        "hi < solver.period = 2",
+    )
+    rejected(
+        with_key("uav.roll_response.dt", 0.03), "uav.roll_response.dt = 0.03", "0 < dt <= 0.02"
+    )
+    rejected(
+        with_key("uav.roll_response.dt", 0.015),
+        "uav.roll_response.dt = 0.015",
+        "divides solver.period = 2",
+    )
+    rejected(
+        with_key("uav.roll_response.library_size", 0),
+        "uav.roll_response.library_size = 0",
+        "an integer >= 1",
+    )
 
 
 def test_game_target_max_speed_not_below_airspeed() -> None:
     d = with_key("target.max_speed", 18.0, "paper-game")
-    rejected(d, "target.max_speed = 18.0", "target max speed not below the airspeed",
-             "< uav.airspeed = 18")
+    rejected(
+        d,
+        "target.max_speed = 18.0",
+        "target max speed not below the airspeed",
+        "< uav.airspeed = 18",
+    )
 
 
 def test_stochastic_speed_grid_top_not_below_airspeed() -> None:
     d = with_key("grid.speed", {"start": 0.0, "stop": 18.0, "step": 1.0})
-    rejected(d, "grid.speed = {'start': 0.0, 'stop': 18.0, 'step': 1.0}",
-             "target max speed not below the airspeed", "< uav.airspeed = 18")
+    rejected(
+        d,
+        "grid.speed = {'start': 0.0, 'stop': 18.0, 'step': 1.0}",
+        "target max speed not below the airspeed",
+        "< uav.airspeed = 18",
+    )
 
 
 def test_stochastic_speed_grid_above_target_max_speed() -> None:
@@ -551,35 +625,60 @@ def test_stochastic_speed_grid_above_target_max_speed() -> None:
 
 
 def test_empty_axis_list() -> None:
-    rejected(with_key("grid.position", []), "grid.position = []", "empty axis",
-             "non-empty, strictly increasing, uniformly spaced list")
+    rejected(
+        with_key("grid.position", []),
+        "grid.position = []",
+        "empty axis",
+        "non-empty, strictly increasing, uniformly spaced list",
+    )
 
 
 def test_non_uniform_axis_list() -> None:
-    rejected(with_key("grid.position", [0.0, 1.0, 3.0]), "grid.position = [0.0, 1.0, 3.0]",
-             "not strictly increasing and uniformly spaced", "uniformly spaced list")
-    rejected(with_key("grid.position", [3.0, 2.0, 1.0]), "grid.position = [3.0, 2.0, 1.0]",
-             "strictly increasing")
+    rejected(
+        with_key("grid.position", [0.0, 1.0, 3.0]),
+        "grid.position = [0.0, 1.0, 3.0]",
+        "not strictly increasing and uniformly spaced",
+        "uniformly spaced list",
+    )
+    rejected(
+        with_key("grid.position", [3.0, 2.0, 1.0]),
+        "grid.position = [3.0, 2.0, 1.0]",
+        "strictly increasing",
+    )
 
 
 def test_axis_table_non_integer_count() -> None:
     d = with_key("grid.position", {"start": -252.0, "stop": 252.0, "step": 5.0})
-    rejected(d, "grid.position = {'start': -252.0, 'stop': 252.0, 'step': 5.0}",
-             "(stop - start)/step = 100.8 is not an integer", "divides stop - start")
+    rejected(
+        d,
+        "grid.position = {'start': -252.0, 'stop': 252.0, 'step': 5.0}",
+        "(stop - start)/step = 100.8 is not an integer",
+        "divides stop - start",
+    )
 
 
 def test_axis_table_bad_fields() -> None:
-    rejected(with_key("grid.position", {"start": 0.0, "stop": 4.0, "step": 0.0}),
-             "grid.position.step = 0.0", "> 0 (m)")
-    rejected(with_key("grid.position", {"start": 0.0, "stop": -4.0, "step": 1.0}),
-             "grid.position.stop = -4.0", ">= start = 0")
+    rejected(
+        with_key("grid.position", {"start": 0.0, "stop": 4.0, "step": 0.0}),
+        "grid.position.step = 0.0",
+        "> 0 (m)",
+    )
+    rejected(
+        with_key("grid.position", {"start": 0.0, "stop": -4.0, "step": 1.0}),
+        "grid.position.stop = -4.0",
+        ">= start = 0",
+    )
     rejected(with_key("grid.position", "wide"), "grid.position = 'wide'", "a table {start, ")
 
 
 def test_heading_axis_not_covering_circle() -> None:
     d = with_key("grid.heading", {"start": 0.0, "stop": 330.0, "step": 15.0})
-    rejected(d, "grid.heading = {'start': 0.0, 'stop': 330.0, 'step': 15.0}",
-             "count·step = 23 × 15 = 345 deg does not cover the circle", "count·step = 360")
+    rejected(
+        d,
+        "grid.heading = {'start': 0.0, 'stop': 330.0, 'step': 15.0}",
+        "count·step = 23 × 15 = 345 deg does not cover the circle",
+        "count·step = 360",
+    )
     d = with_key("grid.heading", [10.0 * k for k in range(37)])
     rejected(d, "grid.heading = [0.0, 10.0", "values in [0, 360)")
     rejected(with_key("grid.heading", [0.0]), "grid.heading = [0.0]", "at least 2 grid points")
@@ -592,8 +691,13 @@ def test_speed_axis_negative_start() -> None:
 
 def test_game_speed_axis_not_w() -> None:
     d = with_key("grid.speed", {"start": 0.0, "stop": 14.0, "step": 1.0}, "paper-game")
-    rejected(d, "grid.speed = {'start': 0.0, 'stop': 14.0, 'step': 1.0}",
-             "exactly W = {0, āT, 2āT, …, v̄}", "step = 2", "eq. 5")
+    rejected(
+        d,
+        "grid.speed = {'start': 0.0, 'stop': 14.0, 'step': 1.0}",
+        "exactly W = {0, āT, 2āT, …, v̄}",
+        "step = 2",
+        "eq. 5",
+    )
     d = with_key("grid.speed", {"start": 0.0, "stop": 12.0, "step": 2.0}, "paper-game")
     rejected(d, "grid.speed = ", "stop = 14")
 
@@ -605,14 +709,22 @@ def test_game_max_speed_not_multiple_of_at() -> None:
 
 def test_roll_step_does_not_fit_c() -> None:
     d = with_key("uav.roll_step_deg", 10.0)
-    rejected(d, "uav.roll_step_deg = 10.0", "the roll step Δ does not fit the roll set C",
-             "spacing of uav.roll_commands_deg, 15 deg")
+    rejected(
+        d,
+        "uav.roll_step_deg = 10.0",
+        "the roll step Δ does not fit the roll set C",
+        "spacing of uav.roll_commands_deg, 15 deg",
+    )
 
 
 def test_c_without_zero() -> None:
     d = with_key("uav.roll_commands_deg", [-22.5, -7.5, 7.5, 22.5])
-    rejected(d, "uav.roll_commands_deg = [-22.5, -7.5, 7.5, 22.5]", "does not contain 0",
-             "in (-90, 90) deg")
+    rejected(
+        d,
+        "uav.roll_commands_deg = [-22.5, -7.5, 7.5, 22.5]",
+        "does not contain 0",
+        "in (-90, 90) deg",
+    )
 
 
 def test_c_other_rejections() -> None:
@@ -673,8 +785,7 @@ def test_csv_source_without_csv_path() -> None:
 def test_csv_source_missing_file(tmp_path: Path) -> None:
     path = tmp_path / "my.toml"
     path.write_text(
-        'preset = "paper-stochastic"\n'
-        '[uav.roll_response]\nsource = "csv"\ncsv_path = "none.csv"\n',
+        'preset = "paper-stochastic"\n[uav.roll_response]\nsource = "csv"\ncsv_path = "none.csv"\n',
         encoding="utf-8",
     )
     with pytest.raises(ConfigError) as info:
@@ -730,8 +841,14 @@ def test_every_section_field_declares_a_spec() -> None:
         UavConfig,
     )
 
-    for cls in (UavConfig, RollResponseConfig, TargetConfig, CostConfig, CameraConfig,
-                SolverConfig):
+    for cls in (
+        UavConfig,
+        RollResponseConfig,
+        TargetConfig,
+        CostConfig,
+        CameraConfig,
+        SolverConfig,
+    ):
         declared = specs(cls)
         assert list(declared) == [f.name for f in dataclasses.fields(cls)], cls.__name__
         assert all(isinstance(s, Spec) for s in declared.values())
@@ -746,12 +863,16 @@ def test_every_section_field_declares_a_spec() -> None:
         (("number", {"ge": 0, "unit": "m/s²"}), "a finite number >= 0 (m/s²)"),
         (("number", {"lt": 1}), "a finite number < 1"),
         (("number", {"le": 2.5}), "a finite number <= 2.5"),
-        (("number", {"ge": -180, "le": 180, "unit": "deg"}),
-         "a finite number in [-180, 180] (deg)"),
+        (
+            ("number", {"ge": -180, "le": 180, "unit": "deg"}),
+            "a finite number in [-180, 180] (deg)",
+        ),
         (("number", {"gt": 0, "lt": 1}), "a finite number in (0, 1)"),
         (("number", {"gt": 0, "le": 0.02}), "a finite number in (0, 0.02]"),
-        (("number", {"gt": 0, "le": 0.02, "chain": True, "note": "and x", "unit": "s"}),
-         "a finite number with 0 < dt <= 0.02 and x (s)"),
+        (
+            ("number", {"gt": 0, "le": 0.02, "chain": True, "note": "and x", "unit": "s"}),
+            "a finite number with 0 < dt <= 0.02 and x (s)",
+        ),
         (("integer", {"ge": 1}), "an integer >= 1"),
         (("integer", {"ge": 0, "lt": 2**64}), "an integer in [0, 2**64)"),
         (("integer", {"ge": 0, "lt": 2**64, "chain": True}), "an integer with 0 <= dt < 2**64"),
@@ -760,19 +881,29 @@ def test_every_section_field_declares_a_spec() -> None:
         (("string", {"nonempty": True}), "a non-empty string"),
         (("choice", {"choices": ("stochastic", "game")}), "one of 'stochastic', 'game'"),
         (("numbers", {}), "a list of finite numbers"),
-        (("numbers", {"ge": 0, "min_length": 1, "unit": "m/s"}),
-         "a non-empty list of finite numbers >= 0 (m/s)"),
+        (
+            ("numbers", {"ge": 0, "min_length": 1, "unit": "m/s"}),
+            "a non-empty list of finite numbers >= 0 (m/s)",
+        ),
         (("numbers", {"length": 3}), "a list of 3 finite numbers"),
-        (("numbers", {"min_length": 2, "gt": -90, "lt": 90}),
-         "a list of at least 2 finite numbers in (-90, 90)"),
+        (
+            ("numbers", {"min_length": 2, "gt": -90, "lt": 90}),
+            "a list of at least 2 finite numbers in (-90, 90)",
+        ),
         (("interval", {}), "[lo, hi] with lo <= hi"),
         (("interval", {"gt": 0, "unit": "rad/s"}), "[lo, hi] with 0 < lo <= hi (rad/s)"),
-        (("interval", {"ge": -180, "le": 180, "strict": True, "unit": "deg"}),
-         "[lo, hi] with -180 <= lo < hi <= 180 (deg)"),
-        (("interval", {"ge": 0, "note": "< solver.period", "unit": "s"}),
-         "[lo, hi] with 0 <= lo <= hi < solver.period (s)"),
-        (("number", {"gt": 0, "optional": True, "unit": "deg/s"}),
-         "a finite number > 0 (deg/s) or None"),
+        (
+            ("interval", {"ge": -180, "le": 180, "strict": True, "unit": "deg"}),
+            "[lo, hi] with -180 <= lo < hi <= 180 (deg)",
+        ),
+        (
+            ("interval", {"ge": 0, "note": "< solver.period", "unit": "s"}),
+            "[lo, hi] with 0 <= lo <= hi < solver.period (s)",
+        ),
+        (
+            ("number", {"gt": 0, "optional": True, "unit": "deg/s"}),
+            "a finite number > 0 (deg/s) or None",
+        ),
         (("number", {"expected": "a custom text"}), "a custom text"),
     ],
 )
@@ -860,10 +991,20 @@ def test_spec_conversions_and_types() -> None:
     assert check_arg("m", "game", choice(("stochastic", "game"))) == "game"
     assert check_arg("r", None, number(gt=0, optional=True)) is None
     for spec, value in [
-        (number(), True), (number(), np.True_), (integer(), False), (integer(), 1.0),
-        (integer(), "1"), (number(), "1"), (number(), None), (string(), 1),
-        (string(nonempty=True), "  "), (choice(("a",)), "b"), (numbers(), "12"),
-        (numbers(), [True, 1.0]), (interval(), [0, False]), (numbers(), np.zeros((2, 2))),
+        (number(), True),
+        (number(), np.True_),
+        (integer(), False),
+        (integer(), 1.0),
+        (integer(), "1"),
+        (number(), "1"),
+        (number(), None),
+        (string(), 1),
+        (string(nonempty=True), "  "),
+        (choice(("a",)), "b"),
+        (numbers(), "12"),
+        (numbers(), [True, 1.0]),
+        (interval(), [0, False]),
+        (numbers(), np.zeros((2, 2))),
     ]:
         with pytest.raises(ValueError):
             check_arg("v", value, spec)

@@ -31,12 +31,18 @@ PRESET_DIGESTS = {
 }
 
 OVERRIDE_DIGESTS = [  # quick-stochastic with these overrides
-    ({"solver": {"sampling": "lhs"}},
-     "6515222642630b2db7a7413a8a97955e3c18dc7b0c900918440b9cbf7d1cee0d"),
-    ({"solver": {"sampling": "sobol", "samples": 64}},
-     "dfa0701cc2e73df40fc7c85527a583ef5a76a848ba54f488ea8846c2ca2c0a2c"),
-    ({"seed": 7, "target": {"accel_std": 0.25}},
-     "d5220e27237a7ceddabb032a9fbdc1e418b2bc0a4c3d1462120fc815417b20eb"),
+    (
+        {"solver": {"sampling": "lhs"}},
+        "6515222642630b2db7a7413a8a97955e3c18dc7b0c900918440b9cbf7d1cee0d",
+    ),
+    (
+        {"solver": {"sampling": "sobol", "samples": 64}},
+        "dfa0701cc2e73df40fc7c85527a583ef5a76a848ba54f488ea8846c2ca2c0a2c",
+    ),
+    (
+        {"seed": 7, "target": {"accel_std": 0.25}},
+        "d5220e27237a7ceddabb032a9fbdc1e418b2bc0a4c3d1462120fc815417b20eb",
+    ),
 ]
 
 

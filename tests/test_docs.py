@@ -69,7 +69,7 @@ def blocks(page: Path) -> list[Block]:
         prev = next((x.strip() for x in reversed(lines[:i]) if x.strip()), "")
         body, j = [], i + 1
         while j < len(lines) and not lines[j].strip().startswith(fence):
-            body.append(lines[j][len(indent):] if lines[j].startswith(indent) else lines[j])
+            body.append(lines[j][len(indent) :] if lines[j].startswith(indent) else lines[j])
             j += 1
         marker = prev if prev.startswith("<!--") else ""
         out.append(Block(page, i + 1, lang.lower(), "\n".join(body) + "\n", marker))
@@ -103,15 +103,17 @@ def test_the_pages_have_examples() -> None:
     assert any(RUN.fullmatch(b.marker) for b in SHELL)
     for b in PYTHON + SHELL:
         assert not b.marker or NOT_TESTED.fullmatch(b.marker) or RUN.fullmatch(b.marker), (
-            f"{b.where}: unknown marker {b.marker!r}")
+            f"{b.where}: unknown marker {b.marker!r}"
+        )
 
 
 # -- the Python blocks -----------------------------------------------------------------------
 
 
 @pytest.fixture(scope="module")
-def policies(tmp_path_factory: pytest.TempPathFactory, mu: uavtrack.Policy,
-             gamma: uavtrack.Policy) -> Path:
+def policies(
+    tmp_path_factory: pytest.TempPathFactory, mu: uavtrack.Policy, gamma: uavtrack.Policy
+) -> Path:
     """A folder with the session's quick policies under the names the pages load."""
     folder = tmp_path_factory.mktemp("docs-policies")
     mu.save(folder / "mu.npz")
@@ -127,8 +129,9 @@ def _fresh_folder(tmp_path: Path, policies: Path) -> Path:
 
 
 @pytest.mark.parametrize("block", PYTHON, ids=[b.where for b in PYTHON])
-def test_python_block_runs(block: Block, tmp_path: Path, policies: Path,
-                           monkeypatch: pytest.MonkeyPatch) -> None:
+def test_python_block_runs(
+    block: Block, tmp_path: Path, policies: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
     if NOT_TESTED.fullmatch(block.marker):
         pytest.skip(block.marker)
     monkeypatch.setenv("MPLBACKEND", "Agg")
@@ -159,10 +162,14 @@ def recorded_commands(block: Block, tmp_path: Path) -> list[list[str]]:
                 going = line.rstrip().endswith("\\")
         code = "\n".join(keep) + "\n"
     script = "command_not_found_handle() { return 0; }\n" + code
-    subprocess.run(["/bin/bash", "-c", script], cwd=tmp_path, timeout=30, check=False,
-                   capture_output=True,
-                   env={"PATH": str(stubs), "HOME": str(tmp_path),
-                        "UAVTRACK_ARGV_LOG": str(log)})
+    subprocess.run(
+        ["/bin/bash", "-c", script],
+        cwd=tmp_path,
+        timeout=30,
+        check=False,
+        capture_output=True,
+        env={"PATH": str(stubs), "HOME": str(tmp_path), "UAVTRACK_ARGV_LOG": str(log)},
+    )
     commands, current = [], []
     for arg in log.read_text(encoding="utf-8").split("\0")[:-1]:
         if arg == END:
@@ -192,7 +199,8 @@ def test_shell_block_commands_parse(block: Block, tmp_path: Path) -> None:
         assert commands, f"{block.where}: bash ran no uavtrack command of the block"
     for argv in commands:
         assert (error := parse_error(argv)) is None, (
-            f"{block.where}: uavtrack {' '.join(argv)}\n{error}")
+            f"{block.where}: uavtrack {' '.join(argv)}\n{error}"
+        )
 
 
 def _subparsers(parser: argparse.ArgumentParser) -> dict[str, argparse.ArgumentParser]:
@@ -259,12 +267,21 @@ def test_marked_shell_block_runs(block: Block, tmp_path: Path) -> None:
     work = tmp_path / "work"
     work.mkdir()
     package_root = str(Path(uavtrack.__file__).resolve().parents[1])
-    env = dict(os.environ, PATH=f"{shims}{os.pathsep}{os.environ.get('PATH', '')}",
-               MPLBACKEND="Agg",
-               PYTHONPATH=os.pathsep.join(
-                   [package_root, *filter(None, [os.environ.get("PYTHONPATH")])]))
-    done = subprocess.run(["/bin/bash", "-e", "-c", block.code], cwd=work, env=env,
-                          capture_output=True, text=True, timeout=120, check=False)
+    env = dict(
+        os.environ,
+        PATH=f"{shims}{os.pathsep}{os.environ.get('PATH', '')}",
+        MPLBACKEND="Agg",
+        PYTHONPATH=os.pathsep.join([package_root, *filter(None, [os.environ.get("PYTHONPATH")])]),
+    )
+    done = subprocess.run(
+        ["/bin/bash", "-e", "-c", block.code],
+        cwd=work,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=False,
+    )
     assert done.returncode == 0, f"{block.where}: exit {done.returncode}\n{done.stderr[-3000:]}"
 
 
@@ -279,11 +296,14 @@ def test_notation_hook_marks_up_symbols_not_identifiers() -> None:
     assert spec and spec.loader
     hooks = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(hooks)
-    html = ("V_{k+1}(q(ζ'_i)) over N_p, N_p^−0.5; G_ij, θ̇_d, σ_s², 2ζω_n; uav_step, n_states,"
-            " a_b_c, JOB_RUNS"
-            " <code>μ_0</code> <h2 class=\"doc doc-heading\">x_1</h2>")
+    html = (
+        "V_{k+1}(q(ζ'_i)) over N_p, N_p^−0.5; G_ij, θ̇_d, σ_s², 2ζω_n; uav_step, n_states,"
+        " a_b_c, JOB_RUNS"
+        ' <code>μ_0</code> <h2 class="doc doc-heading">x_1</h2>'
+    )
     assert hooks.math_html(html) == (
         "V<sub>k+1</sub>(q(ζ'<sub>i</sub>)) over N<sub>p</sub>, N<sub>p</sub><sup>−0.5</sup>; "
         "G<sub>ij</sub>, θ̇<sub>d</sub>, σ<sub>s</sub>², 2ζω<sub>n</sub>; uav_step, n_states,"
         " a_b_c, JOB_RUNS"
-        " <code>μ_0</code> <h2 class=\"doc doc-heading\">x_1</h2>")
+        ' <code>μ_0</code> <h2 class="doc doc-heading">x_1</h2>'
+    )

@@ -35,9 +35,15 @@ def test_continuous_states_agree_with_query(mu: uavtrack.Policy, tmp_path: Path)
     b = open_binary(tmp_path / "mu.bin")
     rng = np.random.default_rng(4)
     n = 5000
-    zeta = np.column_stack([rng.uniform(-300, 300, n), rng.uniform(-300, 300, n),
-                            rng.uniform(-7, 14, n), rng.uniform(-0.6, 0.6, n),
-                            rng.uniform(-1, 20, n)])
+    zeta = np.column_stack(
+        [
+            rng.uniform(-300, 300, n),
+            rng.uniform(-300, 300, n),
+            rng.uniform(-7, 14, n),
+            rng.uniform(-0.6, 0.6, n),
+            rng.uniform(-1, 20, n),
+        ]
+    )
     cmd, _ = b.lookup(zeta)
     got = np.asarray(b.commands, dtype=np.float64)[cmd]
     want = mu.query(zeta)
@@ -110,8 +116,9 @@ def test_damaged_binaries_are_refused_or_detected(mu: uavtrack.Policy, tmp_path:
     other = mu.mu.copy()
     i4 = 0
     other[0, 5] = 1 if other[0, 5] != 1 else i4
-    changed = uavtrack.Policy(config=mu.config, seed=mu.seed, mu=other, values=mu.values,
-                              stages=mu.stages)
+    changed = uavtrack.Policy(
+        config=mu.config, seed=mu.seed, mu=other, values=mu.values, stages=mu.stages
+    )
     export_policy(changed, tmp_path / "changed.bin")
     c = check_binary(mu, tmp_path / "changed.bin")
     assert not c.passed and c.figures["mismatches"] == 1
@@ -119,8 +126,9 @@ def test_damaged_binaries_are_refused_or_detected(mu: uavtrack.Policy, tmp_path:
     assert "binary" in r.failed
 
 
-def test_cli_export_and_bad_input(mu: uavtrack.Policy, tmp_path: Path,
-                                  capsys: pytest.CaptureFixture) -> None:
+def test_cli_export_and_bad_input(
+    mu: uavtrack.Policy, tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
     src = mu.save(tmp_path / "mu.npz")
     out = tmp_path / "mu.bin"
     assert main(["export", str(src), "--format", "bin", "-o", str(out)]) == 0
@@ -135,24 +143,43 @@ def test_cli_export_and_bad_input(mu: uavtrack.Policy, tmp_path: Path,
     assert main(["export", str(junk), "-o", str(tmp_path / "j.bin")]) == 2
     assert main(["export", str(src), "-o", str(tmp_path / "nodir" / "x.bin")]) == 2
     assert "does not exist" in capsys.readouterr().err
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["full.npz", "junk.npz", "mu.bin",
-                                                         "mu.npz"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "full.npz",
+        "junk.npz",
+        "mu.bin",
+        "mu.npz",
+    ]
     assert main(["verify", str(src), "--bin", str(out), "--states", "200"]) == 0
 
 
 def test_size_summary_says_larger_when_the_file_is_larger() -> None:
     from uavtrack.policy import ExportReport
 
-    rep = ExportReport(path=Path("g.bin"), format="bin", bytes=2000, n_states=1000, n_stages=1,
-                       bits_per_state=16.0, ratio=0.5)
+    rep = ExportReport(
+        path=Path("g.bin"),
+        format="bin",
+        bytes=2000,
+        n_states=1000,
+        n_stages=1,
+        bits_per_state=16.0,
+        ratio=0.5,
+    )
     assert "2.0× larger than one byte per state" in rep.summary()
-    small = ExportReport(path=Path("m.bin"), format="bin", bytes=10, n_states=1000, n_stages=1,
-                         bits_per_state=0.08, ratio=100.0)
+    small = ExportReport(
+        path=Path("m.bin"),
+        format="bin",
+        bytes=10,
+        n_states=1000,
+        n_stages=1,
+        bits_per_state=0.08,
+        ratio=100.0,
+    )
     assert "100.0× smaller than one byte per state" in small.summary()
 
 
 def test_verify_reports_a_binary_that_opens_but_fails_lookups(
-        mu: uavtrack.Policy, tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    mu: uavtrack.Policy, tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
     """The MIXED flag (byte 12, bit 0) set on a stochastic binary, CRC recomputed: the file
     opens, its lookups fail, and `verify --bin` reports a failed `binary` check (exit 1)."""
     import zlib
@@ -181,8 +208,9 @@ def _with_crc(data: bytes | bytearray) -> bytes:
     return body + (zlib.crc32(body) & 0xFFFFFFFF).to_bytes(4, "little")
 
 
-def test_binary_carries_the_config_digest(mu: uavtrack.Policy, tmp_path: Path,
-                                          capsys: pytest.CaptureFixture) -> None:
+def test_binary_carries_the_config_digest(
+    mu: uavtrack.Policy, tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
     """The binary's trailer holds the npz's config digest; `verify --bin` checks it (a named
     check, exit 1 when it differs or is missing)."""
     src = mu.save(tmp_path / "mu.npz")
@@ -202,8 +230,7 @@ def test_binary_carries_the_config_digest(mu: uavtrack.Policy, tmp_path: Path,
     (tmp_path / "other.bin").write_bytes(_with_crc(other))
     r = uavtrack.verify.verify(src, bin=tmp_path / "other.bin", states=50)
     assert r.failed == ["binary_digest"]
-    assert main(["verify", str(src), "--bin", str(tmp_path / "other.bin"), "--states",
-                 "50"]) == 1
+    assert main(["verify", str(src), "--bin", str(tmp_path / "other.bin"), "--states", "50"]) == 1
     assert "binary_digest" in capsys.readouterr().out
     # No digest recorded (all zeros).
     none = bytearray(data)
@@ -214,15 +241,19 @@ def test_binary_carries_the_config_digest(mu: uavtrack.Policy, tmp_path: Path,
     assert r.failed == ["binary_digest"]
     # The encoder refuses a digest that is not 64 hex digits.
     with pytest.raises(ValueError, match='config_digest = "abc": expected 64 hexadecimal'):
-        _core.encode_policy(mu.config.axes_si(), [float(c) for c in mu.commands], [],
-                            config_digest="abc")
+        _core.encode_policy(
+            mu.config.axes_si(), [float(c) for c in mu.commands], [], config_digest="abc"
+        )
 
 
 def test_version_1_binaries_are_refused_with_the_versions(tmp_path: Path) -> None:
     v1 = Path(__file__).resolve().parents[1] / "embedded_export/tests/fixtures/v1/tiny.bin"
     (tmp_path / "old.bin").write_bytes(v1.read_bytes())
-    with pytest.raises(PolicyFormatError, match=r"old\.bin: .*reads version 2.*says version 1"
-                       r".*export the policy again") as e:
+    with pytest.raises(
+        PolicyFormatError,
+        match=r"old\.bin: .*reads version 2.*says version 1"
+        r".*export the policy again",
+    ) as e:
         open_binary(tmp_path / "old.bin")
     assert e.value.kind == "UnsupportedVersion"
 

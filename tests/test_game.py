@@ -11,19 +11,29 @@ import uavtrack
 from uavtrack import _core, model
 from uavtrack.policy import MIXED
 
-TINY = uavtrack.load_preset("quick-game").with_overrides({
-    "grid": {"position": {"start": -96.0, "stop": 96.0, "step": 48.0},
-             "heading": {"start": 0.0, "stop": 300.0, "step": 60.0}},
-    "solver": {"horizon": 2},
-})
+TINY = uavtrack.load_preset("quick-game").with_overrides(
+    {
+        "grid": {
+            "position": {"start": -96.0, "stop": 96.0, "step": 48.0},
+            "heading": {"start": 0.0, "stop": 300.0, "step": 60.0},
+        },
+        "solver": {"horizon": 2},
+    }
+)
 
 
 def lp_value(g: np.ndarray) -> float:
     """Value of min_α max_β αᵀGβ by one HiGHS linear program."""
     m, n = g.shape
-    r = linprog(np.r_[np.zeros(m), 1.0], A_ub=np.c_[g.T, -np.ones(n)], b_ub=np.zeros(n),
-                A_eq=np.r_[np.ones(m), 0.0][None], b_eq=[1.0],
-                bounds=[(0, None)] * m + [(None, None)], method="highs")
+    r = linprog(
+        np.r_[np.zeros(m), 1.0],
+        A_ub=np.c_[g.T, -np.ones(n)],
+        b_ub=np.zeros(n),
+        A_eq=np.r_[np.ones(m), 0.0][None],
+        b_eq=[1.0],
+        bounds=[(0, None)] * m + [(None, None)],
+        method="highs",
+    )
     assert r.status == 0
     return float(r.x[-1])
 
@@ -32,13 +42,25 @@ def lp_game(g: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
     """Value and optimal strategies of min_α max_β αᵀGβ by two HiGHS linear programs."""
     m, n = g.shape
     # Row player: min v  s.t.  Gᵀα − v ≤ 0, Σα = 1, α ≥ 0.
-    r = linprog(np.r_[np.zeros(m), 1.0], A_ub=np.c_[g.T, -np.ones(n)], b_ub=np.zeros(n),
-                A_eq=np.r_[np.ones(m), 0.0][None], b_eq=[1.0],
-                bounds=[(0, None)] * m + [(None, None)], method="highs")
+    r = linprog(
+        np.r_[np.zeros(m), 1.0],
+        A_ub=np.c_[g.T, -np.ones(n)],
+        b_ub=np.zeros(n),
+        A_eq=np.r_[np.ones(m), 0.0][None],
+        b_eq=[1.0],
+        bounds=[(0, None)] * m + [(None, None)],
+        method="highs",
+    )
     # Column player: max w  s.t.  Gβ − w ≥ 0, Σβ = 1, β ≥ 0.
-    c = linprog(np.r_[np.zeros(n), -1.0], A_ub=np.c_[-g, np.ones(m)], b_ub=np.zeros(m),
-                A_eq=np.r_[np.ones(n), 0.0][None], b_eq=[1.0],
-                bounds=[(0, None)] * n + [(None, None)], method="highs")
+    c = linprog(
+        np.r_[np.zeros(n), -1.0],
+        A_ub=np.c_[-g, np.ones(m)],
+        b_ub=np.zeros(m),
+        A_eq=np.r_[np.ones(n), 0.0][None],
+        b_eq=[1.0],
+        bounds=[(0, None)] * n + [(None, None)],
+        method="highs",
+    )
     assert r.status == 0 and c.status == 0
     return float(r.x[-1]), r.x[:m], c.x[:n]
 
@@ -55,8 +77,7 @@ def random_games(rng: np.random.Generator, b: int, m: int, n: int, kind: str) ->
     return np.full((b, m, n), 7.5)  # all equal
 
 
-@pytest.mark.parametrize("shape", [(2, 2), (2, 9), (3, 3), (3, 9), (3, 6), (2, 4), (1, 9),
-                                   (3, 1)])
+@pytest.mark.parametrize("shape", [(2, 2), (2, 9), (3, 3), (3, 9), (3, 6), (2, 4), (1, 9), (3, 1)])
 @pytest.mark.parametrize("kind", ["continuous", "ties", "dominated", "equal"])
 def test_matrix_games_match_highs(shape: tuple[int, int], kind: str) -> None:
     m, n = shape
@@ -99,7 +120,7 @@ def successors(cfg: uavtrack.Config) -> dict[tuple[int, int, int], tuple]:
     """For every slice: (UAV commands, target actions, next slices, fixed-point warps) per pair,
     from the model's zero-order-hold steps (Section 2.1) and the documented fixed-point map."""
     (x0, h, _, _), _, (_, dpsi, n3, _), (c0, dc, n4, _), (_, dv, n5, _) = cfg.axes_si()
-    one = 2.0 ** _core.WARP_FRAC_BITS
+    one = 2.0**_core.WARP_FRAC_BITS
     out = {}
     c = cfg.uav.roll_commands
     for i3 in range(n3):
@@ -119,9 +140,16 @@ def successors(cfg: uavtrack.Config) -> dict[tuple[int, int, int], tuple]:
                         st, ct = np.sin(t[2]), np.cos(t[2])
                         b1 = (ct * (x0 + c1) + st * (x0 + c2) - x0) / h
                         b2 = (-st * (x0 + c1) + ct * (x0 + c2) - x0) / h
-                        warps.append([_round(ct * one), _round(st * one),
-                                      _round((b1 + 0.5) * one), _round(-st * one),
-                                      _round(ct * one), _round((b2 + 0.5) * one)])
+                        warps.append(
+                            [
+                                _round(ct * one),
+                                _round(st * one),
+                                _round((b1 + 0.5) * one),
+                                _round(-st * one),
+                                _round(ct * one),
+                                _round((b2 + 0.5) * one),
+                            ]
+                        )
                         k3 = int(np.floor((z3 + u[2] - t[2]) / dpsi + 0.5)) % n3
                         k4 = int(np.clip(np.floor((u[3] - c0) / dc + 0.5), 0, n4 - 1))
                         k5 = int(np.clip(np.floor(t[3] / dv + 0.5), 0, n5 - 1))
@@ -142,7 +170,7 @@ def matrices(cfg, succ, v_next: np.ndarray, g: np.ndarray, s: int) -> np.ndarray
         t1 = np.clip((w[k, 0] * j1 + w[k, 1] * j2 + w[k, 2]) >> frac, 0, n1 - 1)
         t2 = np.clip((w[k, 3] * j1 + w[k, 4] * j2 + w[k, 5]) >> frac, 0, n2 - 1)
         vals.append(v_next.reshape(-1, p)[nxt[k]][(t2 * n1 + t1).ravel()])
-    gg = g[s * p:(s + 1) * p].astype(np.float64)[:, None] + np.array(vals, dtype=np.float64).T
+    gg = g[s * p : (s + 1) * p].astype(np.float64)[:, None] + np.array(vals, dtype=np.float64).T
     return gg.reshape(p, len(ua), len(ta))
 
 
@@ -169,10 +197,12 @@ def test_matches_numpy_linprog_reference(tiny_game: uavtrack.Policy) -> None:
             pure = upper == lower  # eq. (21): pure saddle, strategies of eqs (22)–(23)
             f0 = s * p
             sl = slice(f0, f0 + p)
-            assert np.array_equal(tiny_game.mu[k, sl][pure],
-                                  np.asarray(ua)[np.argmin(gm.max(axis=2), axis=1)][pure])
-            assert np.array_equal(stored.target_pure[sl][pure],
-                                  np.argmax(gm.min(axis=1), axis=1)[pure])
+            assert np.array_equal(
+                tiny_game.mu[k, sl][pure], np.asarray(ua)[np.argmin(gm.max(axis=2), axis=1)][pure]
+            )
+            assert np.array_equal(
+                stored.target_pure[sl][pure], np.argmax(gm.min(axis=1), axis=1)[pure]
+            )
             out[sl][pure] = upper[pure].astype(np.float32)
             for q in np.flatnonzero(~pure):  # mixed: HiGHS gives the value
                 f = f0 + q
@@ -201,8 +231,15 @@ def test_no_pure_deviation_improves(tiny_game: uavtrack.Policy) -> None:
     for s in rng.choice(len(g) // p, 25, replace=False):
         gm = matrices(cfg, succ, tiny_game.values[1], g, s)
         ua = succ[(s % 6, (s // 6) % nc, s // (6 * nc))][0]
-        zeta = np.array([[cfg.axes_si()[d][0] + cfg.axes_si()[d][1] * idx for d, idx in
-                          enumerate(_unflat(cfg, s * p + q))] for q in range(p)])
+        zeta = np.array(
+            [
+                [
+                    cfg.axes_si()[d][0] + cfg.axes_si()[d][1] * idx
+                    for d, idx in enumerate(_unflat(cfg, s * p + q))
+                ]
+                for q in range(p)
+            ]
+        )
         alpha = tiny_game.query(zeta)[:, ua]
         _, beta = tiny_game.target_strategy(zeta)
         for q in range(p):

@@ -20,9 +20,15 @@ from uavtrack.exceptions import TrackFileError
 from uavtrack.sim import targets
 
 # Known parameters, away from the presets' (Table 4) so that nothing is recovered by default.
-TRUE = {"max_speed": 15.0, "accel_std": 0.7, "turn_rate_peak_std": 0.4,
-        "turn_rate_final_std": 0.08, "window_nu1": 0.2, "window_nu2": 0.6,
-        "min_turn_radius": 5.0}
+TRUE = {
+    "max_speed": 15.0,
+    "accel_std": 0.7,
+    "turn_rate_peak_std": 0.4,
+    "turn_rate_final_std": 0.08,
+    "window_nu1": 0.2,
+    "window_nu2": 0.6,
+    "min_turn_radius": 5.0,
+}
 CONFIG = uavtrack.load_preset("quick-stochastic").with_overrides({"target": TRUE})
 # Relative tolerances at 8 tracks of 20 minutes (3600 fitted holds of 2 s): about four standard
 # deviations of each estimate, measured over 8 seeds of such data sets (sd: v̄ 0.03 %, σ_a
@@ -30,22 +36,31 @@ CONFIG = uavtrack.load_preset("quick-stochastic").with_overrides({"target": TRUE
 # v̄ and ϱ are quantiles that sit on the model's atoms at the bounds, so they come out almost
 # exact; the hold extraction adds at most 0.05 m/s to a boundary speed where the speed
 # saturates inside a hold's last chords, hence 0.5 % rather than less.
-TOLERANCE = {"max_speed": 0.005, "accel_std": 0.06, "turn_rate_peak_std": 0.08,
-             "turn_rate_final_std": 0.08, "window_nu1": 0.09, "window_nu2": 0.12,
-             "min_turn_radius": 0.005}
+TOLERANCE = {
+    "max_speed": 0.005,
+    "accel_std": 0.06,
+    "turn_rate_peak_std": 0.08,
+    "turn_rate_final_std": 0.08,
+    "window_nu1": 0.09,
+    "window_nu2": 0.12,
+    "min_turn_radius": 0.005,
+}
 LOG_DT = 0.1
 
 
-def model_tracks(n_tracks: int, minutes: float,
-                 seed: int = 7) -> tuple[list[sim.Track], np.ndarray]:
+def model_tracks(
+    n_tracks: int, minutes: float, seed: int = 7
+) -> tuple[list[sim.Track], np.ndarray]:
     """Tracks of the stochastic target with CONFIG (2-s holds, sampled every 0.1 s), and the
     true states (N, n, 4)."""
     n = round(60 * minutes / LOG_DT) + 1
     rngs = [sim.run_streams(seed, r)["target"] for r in range(n_tracks)]
     states = targets.StochasticTarget(CONFIG).prepare(rngs, n, LOG_DT).track
     t = np.arange(n) * LOG_DT
-    return [sim.Track.from_positions(t, s[:, 0], s[:, 1], source=f"<model track {k}>")
-            for k, s in enumerate(states)], states
+    return [
+        sim.Track.from_positions(t, s[:, 0], s[:, 1], source=f"<model track {k}>")
+        for k, s in enumerate(states)
+    ], states
 
 
 @pytest.fixture(scope="module")
@@ -61,8 +76,22 @@ def drives(tmp_path_factory: pytest.TempPathFactory) -> list[Path]:
     out = []
     for seed in (101, 102):
         path = d / f"drive{seed}.csv"
-        assert main(["target-track", "--target", "road", "--seed", str(seed), "--minutes", "4",
-                     "-o", str(path)]) == 0
+        assert (
+            main(
+                [
+                    "target-track",
+                    "--target",
+                    "road",
+                    "--seed",
+                    str(seed),
+                    "--minutes",
+                    "4",
+                    "-o",
+                    str(path),
+                ]
+            )
+            == 0
+        )
         out.append(path)
     return out
 
@@ -77,7 +106,8 @@ def road_fit(drives: list[Path]) -> identify.TargetFit:
 
 
 def test_parameters_are_recovered_from_model_tracks(
-        recovery: tuple[identify.TargetFit, list[sim.Track]]) -> None:
+    recovery: tuple[identify.TargetFit, list[sim.Track]],
+) -> None:
     fit, _ = recovery
     assert fit.n_fit == 8 * 450 and fit.n_heldout == 8 * 150
     for key, want in TRUE.items():
@@ -111,8 +141,9 @@ def test_holds_are_extracted_exactly_from_model_tracks() -> None:
 def test_window_is_the_models_turn_rate_std() -> None:
     nu = np.linspace(-0.1, 1.3, 301)
     t = CONFIG.target
-    got = identify.window(nu, t.turn_rate_peak_std, t.turn_rate_final_std, t.window_nu1,
-                          t.window_nu2)
+    got = identify.window(
+        nu, t.turn_rate_peak_std, t.turn_rate_final_std, t.window_nu1, t.window_nu2
+    )
     assert np.allclose(got, model.turn_rate_std(nu, CONFIG), rtol=0, atol=1e-12)
 
 
@@ -142,8 +173,9 @@ def test_identification_is_deterministic() -> None:
     assert c.values == a.values and c.estimates["accel_std"].low != a.estimates["accel_std"].low
 
 
-def test_every_fourth_hold_is_held_out(recovery: tuple[identify.TargetFit, list[sim.Track]]
-                                       ) -> None:
+def test_every_fourth_hold_is_held_out(
+    recovery: tuple[identify.TargetFit, list[sim.Track]],
+) -> None:
     fit, _ = recovery
     h = fit.holds
     assert np.array_equal(h.heldout, h.index % 4 == 3)
@@ -176,8 +208,14 @@ def test_fit_of_road_drives(road_fit: identify.TargetFit) -> None:
 
 
 def _csv(path: Path, t: np.ndarray, x: np.ndarray, y: np.ndarray) -> Path:
-    path.write_text("t,x,y\n" + "".join(f"{a!r},{b!r},{c!r}\n" for a, b, c in zip(
-        t.tolist(), x.tolist(), y.tolist(), strict=True)), encoding="utf-8")
+    path.write_text(
+        "t,x,y\n"
+        + "".join(
+            f"{a!r},{b!r},{c!r}\n"
+            for a, b, c in zip(t.tolist(), x.tolist(), y.tolist(), strict=True)
+        ),
+        encoding="utf-8",
+    )
     return path
 
 
@@ -185,29 +223,44 @@ def test_bad_tracks_are_refused_with_file_line_and_reason(tmp_path: Path) -> Non
     t = np.arange(101) * 0.1
     x, y = 5.0 * t, 0.1 * t * t
     short = _csv(tmp_path / "short.csv", t[:31], x[:31], y[:31])  # 3 s: one hold of 2 s
-    with pytest.raises(TrackFileError, match=r"short.csv: line 32: the track ends at t = 3 s "
-                                             r"after 3 s: 1 hold\(s\) of T = 2 s; at least two "
-                                             r"holds \(4 s\) are needed"):
+    with pytest.raises(
+        TrackFileError,
+        match=r"short.csv: line 32: the track ends at t = 3 s "
+        r"after 3 s: 1 hold\(s\) of T = 2 s; at least two "
+        r"holds \(4 s\) are needed",
+    ):
         identify.fit_target([short])
     keep = np.r_[0:40, 45:101]
     gap = _csv(tmp_path / "gap.csv", t[keep], x[keep], y[keep])
-    with pytest.raises(TrackFileError, match=r"gap.csv: line 42: a gap: t = 4.5 s comes 0.6 s "
-                                             r"after the previous sample, 6× the median "
-                                             r"interval 0.1 s \(at most 2.5× is accepted\)"):
+    with pytest.raises(
+        TrackFileError,
+        match=r"gap.csv: line 42: a gap: t = 4.5 s comes 0.6 s "
+        r"after the previous sample, 6× the median "
+        r"interval 0.1 s \(at most 2.5× is accepted\)",
+    ):
         identify.fit_target([gap])
     still = _csv(tmp_path / "still.csv", t, np.full(t.size, 3.0), np.full(t.size, -2.0))
-    with pytest.raises(TrackFileError, match=r"still.csv: lines 2-102: the target never moves "
-                                             r"\(every speed below 0.1 m/s\)"):
+    with pytest.raises(
+        TrackFileError,
+        match=r"still.csv: lines 2-102: the target never moves "
+        r"\(every speed below 0.1 m/s\)",
+    ):
         identify.fit_target([still])
     bad = tmp_path / "nan.csv"
     bad.write_text("t,x,y\n0,0,0\n0.1,nan,0\n", encoding="utf-8")
-    with pytest.raises(TrackFileError, match=r"nan.csv: line 3, column 'x': 'nan'; expected a "
-                                             r"finite value"):
+    with pytest.raises(
+        TrackFileError,
+        match=r"nan.csv: line 3, column 'x': 'nan'; expected a "
+        r"finite value",
+    ):
         identify.fit_target([bad])
     good = _csv(tmp_path / "good.csv", t, x, y)
-    with pytest.raises(TrackFileError, match=r"good.csv: the period T = 0.25 s is not a whole "
-                                             r"multiple, at least 2, of the track's sample "
-                                             r"interval dt = 0.1 s"):
+    with pytest.raises(
+        TrackFileError,
+        match=r"good.csv: the period T = 0.25 s is not a whole "
+        r"multiple, at least 2, of the track's sample "
+        r"interval dt = 0.1 s",
+    ):
         identify.fit_target([good], period=0.25)
     # The first bad file stops the fit, whichever its position.
     with pytest.raises(TrackFileError, match=r"still\.csv"):
@@ -219,8 +272,11 @@ def test_bad_track_objects_name_the_sample(tmp_path: Path) -> None:
     x = 5.0 * t
     x[17] = np.nan
     track = sim.Track(t, x, 0 * t, 0 * t, 0 * t, source="<mine>")
-    with pytest.raises(TrackFileError, match=r"<mine>: sample 17 \(t = 1.7 s\): x = nan; "
-                                             r"expected finite values"):
+    with pytest.raises(
+        TrackFileError,
+        match=r"<mine>: sample 17 \(t = 1.7 s\): x = nan; "
+        r"expected finite values",
+    ):
         identify.fit_target([track])
     with pytest.raises(ValueError, match="tracks: int"):
         identify.fit_target([3])  # type: ignore[list-item]
@@ -245,8 +301,7 @@ def test_irregular_times_are_resampled(tmp_path: Path) -> None:
 # The TOML section, configs, apply
 
 
-def test_written_toml_is_included_by_a_config(road_fit: identify.TargetFit,
-                                              tmp_path: Path) -> None:
+def test_written_toml_is_included_by_a_config(road_fit: identify.TargetFit, tmp_path: Path) -> None:
     fit = road_fit
     path = fit.write(tmp_path / "fit.toml")
     text = path.read_text(encoding="utf-8")
@@ -260,9 +315,11 @@ def test_written_toml_is_included_by_a_config(road_fit: identify.TargetFit,
     axis = fit.speed_axis(3.0, below=18.0)
     assert f"speed = {{ start = 0.0, stop = {axis['stop']!r}, step = 3.0 }}" in text
     cfg_file = tmp_path / "road.toml"
-    cfg_file.write_text('preset = "quick-stochastic"\ntarget = "fit.toml"\n[grid]\n'
-                        f"speed = {{ start = 0.0, stop = {axis['stop']!r}, step = 3.0 }}\n",
-                        encoding="utf-8")
+    cfg_file.write_text(
+        'preset = "quick-stochastic"\ntarget = "fit.toml"\n[grid]\n'
+        f"speed = {{ start = 0.0, stop = {axis['stop']!r}, step = 3.0 }}\n",
+        encoding="utf-8",
+    )
     cfg = load_config(cfg_file)
     assert cfg == fit.apply(uavtrack.load_preset("quick-stochastic"))
     assert cfg.target.max_speed == fit.config_overrides()["target"]["max_speed"]
@@ -274,7 +331,8 @@ def test_written_toml_is_included_by_a_config(road_fit: identify.TargetFit,
 
 
 def test_speed_part_keeps_the_including_configs_turn_rate_window(
-        road_fit: identify.TargetFit, tmp_path: Path) -> None:
+    road_fit: identify.TargetFit, tmp_path: Path
+) -> None:
     fit = road_fit
     path = fit.write(tmp_path / "speed.toml", parts="speed")
     table = tomllib.loads(path.read_text(encoding="utf-8"))["target"]
@@ -286,16 +344,21 @@ def test_speed_part_keeps_the_including_configs_turn_rate_window(
     cfg = fit.apply(base, parts="speed")
     assert cfg.target.accel_std == table["accel_std"]
     assert cfg.target.turn_rate_peak_std == base.target.turn_rate_peak_std
-    assert (cfg.target.window_nu1, cfg.target.window_nu2) == (base.target.window_nu1,
-                                                              base.target.window_nu2)
+    assert (cfg.target.window_nu1, cfg.target.window_nu2) == (
+        base.target.window_nu1,
+        base.target.window_nu2,
+    )
     with pytest.raises(ValueError, match="parts = 'turn': expected one of 'all', 'speed'"):
         fit.to_toml("turn")
 
 
 def test_apply_checks_the_period(road_fit: identify.TargetFit) -> None:
     game = uavtrack.load_preset("quick-stochastic").with_overrides({"solver": {"period": 1.0}})
-    with pytest.raises(ValueError, match=r"solver.period = 1 s, but the target model was "
-                                         r"fitted with holds of T = 2 s"):
+    with pytest.raises(
+        ValueError,
+        match=r"solver.period = 1 s, but the target model was "
+        r"fitted with holds of T = 2 s",
+    ):
         road_fit.apply(game)
     cfg = road_fit.model_config()
     assert cfg.solver.period == 2.0 and cfg.grid.speed.stop <= cfg.target.max_speed
@@ -316,34 +379,76 @@ def test_table_lists_estimates_intervals_and_holds(road_fit: identify.TargetFit)
 # The commands and the figure
 
 
-def test_target_track_is_what_a_run_with_that_seed_meets(tmp_path: Path,
-                                                         capsys: pytest.CaptureFixture[str]
-                                                         ) -> None:
-    for target, model_ in (("road", targets.RoadTarget()),
-                           ("stochastic", targets.StochasticTarget())):
+def test_target_track_is_what_a_run_with_that_seed_meets(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    for target, model_ in (
+        ("road", targets.RoadTarget()),
+        ("stochastic", targets.StochasticTarget()),
+    ):
         out = tmp_path / f"{target}.csv"
-        assert main(["target-track", "--target", target, "--seed", "5", "--run", "2",
-                     "--minutes", "0.5", "--warmup", "10", "-o", str(out)]) == 0
+        assert (
+            main(
+                [
+                    "target-track",
+                    "--target",
+                    target,
+                    "--seed",
+                    "5",
+                    "--run",
+                    "2",
+                    "--minutes",
+                    "0.5",
+                    "--warmup",
+                    "10",
+                    "-o",
+                    str(out),
+                ]
+            )
+            == 0
+        )
         assert f"wrote {out} (401 rows, every 0.1 s, 40 s)" in capsys.readouterr().out
         tr = targets.read_track_csv(out)
-        run = sim.simulate(sim.ConstantBank(-15.0), model_,
-                           scenario=sim.Scenario(duration=40.0, warmup=10.0), seed=5, run=2)
+        run = sim.simulate(
+            sim.ConstantBank(-15.0),
+            model_,
+            scenario=sim.Scenario(duration=40.0, warmup=10.0),
+            seed=5,
+            run=2,
+        )
         assert np.array_equal(tr.t, run.t)
         assert np.array_equal(tr.x, run.target[:, 0]) and np.array_equal(tr.y, run.target[:, 1])
 
 
 def test_target_track_option_errors(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(["target-track", "--target", "road", "--preset", "paper-game", "-o",
-                 str(tmp_path / "x.csv")]) == 2
+    assert (
+        main(
+            [
+                "target-track",
+                "--target",
+                "road",
+                "--preset",
+                "paper-game",
+                "-o",
+                str(tmp_path / "x.csv"),
+            ]
+        )
+        == 2
+    )
     assert "only used with --target stochastic" in capsys.readouterr().err
     assert main(["target-track", "--target", "evasive", "-o", str(tmp_path / "x.csv")]) == 2
 
 
-def test_fit_target_command(drives: list[Path], tmp_path: Path,
-                            capsys: pytest.CaptureFixture[str]) -> None:
+def test_fit_target_command(
+    drives: list[Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "fit.toml"
-    assert main(["fit-target", *map(str, drives), "--period", "2", "--bootstrap", "10", "-o",
-                 str(out)]) == 0
+    assert (
+        main(
+            ["fit-target", *map(str, drives), "--period", "2", "--bootstrap", "10", "-o", str(out)]
+        )
+        == 0
+    )
     text = capsys.readouterr().out
     assert "95 % interval" in text and "holds" in text and f"wrote {out}" in text
     for key in TRUE:
@@ -355,8 +460,9 @@ def test_fit_target_command(drives: list[Path], tmp_path: Path,
     assert "bad.csv: line 4: the track ends" in capsys.readouterr().err
 
 
-def test_plot_target_fit_command(drives: list[Path], tmp_path: Path,
-                                 capsys: pytest.CaptureFixture[str]) -> None:
+def test_plot_target_fit_command(
+    drives: list[Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     out = tmp_path / "fit.png"
     assert main(["plot", "target-fit", *map(str, drives), "--period", "2", "-o", str(out)]) == 0
     assert f"wrote {out}" in capsys.readouterr().out
@@ -383,9 +489,10 @@ def test_package_exports_fit_target_lazily() -> None:
     import sys
 
     assert uavtrack.fit_target is identify.fit_target and uavtrack.TargetFit is identify.TargetFit
-    code = ("import sys, uavtrack; assert not [m for m in sys.modules if m.startswith("
-            "'uavtrack.sim') or m == 'uavtrack.identify']; uavtrack.fit_target; "
-            "assert 'uavtrack.identify' in sys.modules")
-    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
-                          check=False)
+    code = (
+        "import sys, uavtrack; assert not [m for m in sys.modules if m.startswith("
+        "'uavtrack.sim') or m == 'uavtrack.identify']; uavtrack.fit_target; "
+        "assert 'uavtrack.identify' in sys.modules"
+    )
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=False)
     assert proc.returncode == 0, proc.stderr

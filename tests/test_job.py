@@ -15,21 +15,38 @@ from uavtrack import cli, job
 
 def test_main_job_solves_exports_verifies_flies_and_plots(tmp_path: Path) -> None:
     out = io.StringIO()
-    res = job.run_job(QUICK, model_draws=200, stream=out, folder=tmp_path / "out", runs=4,
-                      minutes=1.0)
+    res = job.run_job(
+        QUICK, model_draws=200, stream=out, folder=tmp_path / "out", runs=4, minutes=1.0
+    )
     text = out.getvalue()
-    for phrase in ("Viewing-geometry cost", "Stochastic target", "Stochastic UAV",
-                   "200 samples each", "Solved the stochastic policy", "all checks passed",
-                   "Table 7-style", "4 runs × 1 min", "Paired differences (common random "
-                   "numbers)", "μ* − LGVF 100 m", "95 % interval",
-                   "Flown from policy.bin through the no_std reader: the same trajectory as "
-                   "from policy.npz (3 min, seed 1)"):
+    for phrase in (
+        "Viewing-geometry cost",
+        "Stochastic target",
+        "Stochastic UAV",
+        "200 samples each",
+        "Solved the stochastic policy",
+        "all checks passed",
+        "Table 7-style",
+        "4 runs × 1 min",
+        "Paired differences (common random numbers)",
+        "μ* − LGVF 100 m",
+        "95 % interval",
+        "Flown from policy.bin through the no_std reader: the same trajectory as "
+        "from policy.npz (3 min, seed 1)",
+    ):
         assert phrase in text, phrase
-    assert ("excludes 0 (4 paired runs × 1 min)" in text or
-            "includes 0 (4 paired runs × 1 min)" in text)
+    assert (
+        "excludes 0 (4 paired runs × 1 min)" in text or "includes 0 (4 paired runs × 1 min)" in text
+    )
     names = sorted(p.name for p in (tmp_path / "out").iterdir())
-    assert names == ["geometry.png", "policy.bin", "policy.npz", "run.csv", "surface.png",
-                     "trajectory.png"]
+    assert names == [
+        "geometry.png",
+        "policy.bin",
+        "policy.npz",
+        "run.csv",
+        "surface.png",
+        "trajectory.png",
+    ]
     assert uavtrack.load_policy(tmp_path / "out" / "policy.npz").config == QUICK
     # The result carries what the text reports.
     assert res.config == QUICK and res.seed == QUICK.seed and not res.policy.is_game
@@ -81,8 +98,9 @@ def test_main_job_resolves_the_comparison_by_default() -> None:
     assert job.run_job.__kwdefaults__["model_draws"] == job.DEFAULT_MODEL_DRAWS == 2000
 
 
-def test_cli_run_prints_the_config_then_the_job(tmp_path: Path,
-                                                capsys: pytest.CaptureFixture[str]) -> None:
+def test_cli_run_prints_the_config_then_the_job(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     cfg = tmp_path / "tiny.toml"
     cfg.write_text('preset = "quick-game"\n[solver]\nhorizon = 2\n', encoding="utf-8")
     assert cli.main(["run", "--config", str(cfg), "--no-files", "--model-draws", "20"]) == 0

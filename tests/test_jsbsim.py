@@ -41,7 +41,7 @@ def test_autopilot_holds_a_sustained_bank_in_turbulence() -> None:
     stays near the command and the height and airspeed near the trim."""
     for c in (-30.0, 30.0):
         r = sim.fly_commands([c], 120.0, config=CFG, seed=4)
-        phi = np.degrees(r["phi"][10 * FDM_RATE_HZ:])
+        phi = np.degrees(r["phi"][10 * FDM_RATE_HZ :])
         assert abs(phi.mean() - c) < 1.0 and np.percentile(np.abs(phi - c), 95) < 3.0
         assert np.abs(r["height"] - CFG.uav.altitude).max() < 10.0
         assert abs(r["airspeed"].mean() - CFG.uav.airspeed) < 1.0
@@ -65,9 +65,12 @@ def test_a_left_bank_turns_left_as_in_the_kinematic_model() -> None:
     eq. (1); the aircraft moves along its heading (east at ψ = 0, north at ψ = π/2)."""
     for psi0 in (0.0, math.pi / 2):
         j = sim.fly_commands([-15.0, 15.0], 10.0, config=CFG, truth=CALM, psi=psi0)
-        k = sim.fly([[0.0, 0.0, psi0, 0.0]], [[math.radians(-15.0)] * 5 +
-                                                [math.radians(15.0)] * 5],
-                    period=2.0, config=CFG)
+        k = sim.fly(
+            [[0.0, 0.0, psi0, 0.0]],
+            [[math.radians(-15.0)] * 5 + [math.radians(15.0)] * 5],
+            period=2.0,
+            config=CFG,
+        )
         half = 10 * FDM_RATE_HZ
         dj = j["psi"][half] - j["psi"][0]
         dk = k[0, 5, 2] - k[0, 0, 2]
@@ -83,19 +86,23 @@ def test_a_left_bank_turns_left_as_in_the_kinematic_model() -> None:
 def test_attitude_line_of_sight_is_the_flat_model_at_zero_pitch() -> None:
     rng = np.random.default_rng(3)
     n = 200
-    uav = np.column_stack([rng.uniform(-200, 200, (n, 2)), rng.uniform(-4, 4, n),
-                           rng.uniform(-0.6, 0.6, n)])
-    tgt = np.column_stack([rng.uniform(-200, 200, (n, 2)), rng.uniform(-4, 4, n),
-                           rng.uniform(0, 15, n)])
+    uav = np.column_stack(
+        [rng.uniform(-200, 200, (n, 2)), rng.uniform(-4, 4, n), rng.uniform(-0.6, 0.6, n)]
+    )
+    tgt = np.column_stack(
+        [rng.uniform(-200, 200, (n, 2)), rng.uniform(-4, 4, n), rng.uniform(0, 15, n)]
+    )
     zeta = model.relative_state(uav, tgt)
     az0, el0, rho0 = model.line_of_sight(zeta, CFG.uav.altitude)
-    az, el, rho = sim.attitude_line_of_sight(uav[:, :2], tgt[:, :2], uav[:, 2], np.zeros(n),
-                                             uav[:, 3], np.full(n, CFG.uav.altitude))
+    az, el, rho = sim.attitude_line_of_sight(
+        uav[:, :2], tgt[:, :2], uav[:, 2], np.zeros(n), uav[:, 3], np.full(n, CFG.uav.altitude)
+    )
     np.testing.assert_allclose(az, az0, atol=1e-9)
     np.testing.assert_allclose(el, el0, atol=1e-9)
     np.testing.assert_allclose(rho, rho0, atol=1e-9)
-    np.testing.assert_allclose(sim.attitude_cost(az, el, rho, CFG), model.cost(zeta, CFG),
-                               rtol=1e-9)
+    np.testing.assert_allclose(
+        sim.attitude_cost(az, el, rho, CFG), model.cost(zeta, CFG), rtol=1e-9
+    )
     # Pitching the nose up moves a target ahead-and-below further down in the camera.
     _, up, _ = sim.attitude_line_of_sight([[0, 0]], [[100, 0]], [0.0], [0.2], [0.0], [170.0])
     _, lv, _ = sim.attitude_line_of_sight([[0, 0]], [[100, 0]], [0.0], [0.0], [0.0], [170.0])
@@ -139,8 +146,9 @@ def mu() -> sim.PolicyController:
 
 
 def _scenario(minutes: float = 2.0, **kw: object) -> sim.Scenario:
-    return sim.Scenario(duration=30.0 + 60.0 * minutes, warmup=30.0,
-                        truth=sim.JSBSimTruth(**kw), config=CFG)  # type: ignore[arg-type]
+    return sim.Scenario(
+        duration=30.0 + 60.0 * minutes, warmup=30.0, truth=sim.JSBSimTruth(**kw), config=CFG
+    )  # type: ignore[arg-type]
 
 
 def test_closed_loop_keeps_the_target_in_the_field_of_regard(mu: sim.PolicyController) -> None:
@@ -160,8 +168,9 @@ def test_closed_loop_keeps_the_target_in_the_field_of_regard(mu: sim.PolicyContr
 def test_runs_are_deterministic_given_the_seed(mu: sim.PolicyController) -> None:
     sc = _scenario(0.5)
     a = sim.simulate_batch(mu, sim.StochasticTarget(), scenario=sc, seed=3, runs=2)
-    b = sim.simulate_batch(mu, sim.StochasticTarget(), scenario=sc, seed=3, runs=[1, 0],
-                           parallel=False)
+    b = sim.simulate_batch(
+        mu, sim.StochasticTarget(), scenario=sc, seed=3, runs=[1, 0], parallel=False
+    )
     for x, y in ((a[0], b[1]), (a[1], b[0])):
         for k, v in x.columns().items():
             assert np.array_equal(v, y.columns()[k]), k
@@ -176,17 +185,20 @@ def test_runs_are_deterministic_given_the_seed(mu: sim.PolicyController) -> None
 def test_wind_drifts_the_aircraft_downwind() -> None:
     """The wind (w1, w2) blows towards +x, +y (east, north) as in the kinematic model."""
     for wind in ((6.0, 0.0), (0.0, -6.0)):
-        r = sim.fly_commands([0.0], 20.0, config=CFG, truth=CALM, wind=wind, psi=math.pi / 2
-                             if wind[0] else 0.0)
+        r = sim.fly_commands(
+            [0.0], 20.0, config=CFG, truth=CALM, wind=wind, psi=math.pi / 2 if wind[0] else 0.0
+        )
         air = CFG.uav.airspeed * 20.0
-        drift = np.array([r["x"][-1], r["y"][-1]]) - (
-            [0.0, air] if wind[0] else [air, 0.0])
+        drift = np.array([r["x"][-1], r["y"][-1]]) - ([0.0, air] if wind[0] else [air, 0.0])
         assert drift == pytest.approx(np.array(wind) * 20.0, abs=3.0)
 
 
 def test_unknown_aircraft_is_refused(tmp_path: Path) -> None:
-    with pytest.raises(ValueError, match=r"aircraft = 'Cessna': unknown aircraft; expected "
-                                         r"one shipped with jsbsim \(.*J3Cub.*\)"):
+    with pytest.raises(
+        ValueError,
+        match=r"aircraft = 'Cessna': unknown aircraft; expected "
+        r"one shipped with jsbsim \(.*J3Cub.*\)",
+    ):
         sim.JSBSimTruth(aircraft="Cessna")
     (tmp_path / "plane").mkdir()
     with pytest.raises(ValueError, match=r"the folder has no plane\.xml"):
@@ -195,30 +207,103 @@ def test_unknown_aircraft_is_refused(tmp_path: Path) -> None:
 
 def test_an_airspeed_the_aircraft_cannot_fly_is_refused() -> None:
     slow = CFG.with_overrides({"uav": {"airspeed": 16.0}})
-    with pytest.raises(ValueError, match=r"uav.airspeed = 16 m/s \(config j3cub-stochastic\): "
-                                         r"aircraft 'J3Cub' cannot fly it .* expected an "
-                                         r"airspeed the aircraft can fly: it trims from 18 to"):
+    with pytest.raises(
+        ValueError,
+        match=r"uav.airspeed = 16 m/s \(config j3cub-stochastic\): "
+        r"aircraft 'J3Cub' cannot fly it .* expected an "
+        r"airspeed the aircraft can fly: it trims from 18 to",
+    ):
         sim.fly_commands([0.0], 1.0, config=slow)
 
 
-def test_cli_truth_model_jsbsim(tmp_path: Path, mu: sim.PolicyController,
-                                capsys: pytest.CaptureFixture[str]) -> None:
+def test_cli_truth_model_jsbsim(
+    tmp_path: Path, mu: sim.PolicyController, capsys: pytest.CaptureFixture[str]
+) -> None:
     pol = tmp_path / "mu.npz"
     mu.policy.save(pol)
     out = tmp_path / "run.csv"
-    assert main(["simulate", "--policy", str(pol), "--truth-model", "jsbsim", "--minutes",
-                 "0.5", "--warmup", "10", "--no-progress", "-o", str(out)]) == 0
+    assert (
+        main(
+            [
+                "simulate",
+                "--policy",
+                str(pol),
+                "--truth-model",
+                "jsbsim",
+                "--minutes",
+                "0.5",
+                "--warmup",
+                "10",
+                "--no-progress",
+                "-o",
+                str(out),
+            ]
+        )
+        == 0
+    )
     assert out.read_text().splitlines()[0].endswith("pitch_deg,sideslip_deg,altitude")
-    assert main(["simulate", "--policy", str(pol), "--aircraft", "c172p", "--minutes", "0.5",
-                 "-o", str(out)]) == 2
+    assert (
+        main(
+            [
+                "simulate",
+                "--policy",
+                str(pol),
+                "--aircraft",
+                "c172p",
+                "--minutes",
+                "0.5",
+                "-o",
+                str(out),
+            ]
+        )
+        == 2
+    )
     assert "--aircraft c172p: only used with --truth-model jsbsim" in capsys.readouterr().err
-    assert main(["simulate", "--policy", str(pol), "--truth-model", "jsbsim", "--aircraft",
-                 "c172p", "--minutes", "0.5", "-o", str(out)]) == 2
+    assert (
+        main(
+            [
+                "simulate",
+                "--policy",
+                str(pol),
+                "--truth-model",
+                "jsbsim",
+                "--aircraft",
+                "c172p",
+                "--minutes",
+                "0.5",
+                "-o",
+                str(out),
+            ]
+        )
+        == 2
+    )
     err = capsys.readouterr().err
     assert "uav.airspeed = 22 m/s" in err and "'c172p' cannot fly it" in err
-    assert main(["evaluate", "--policy", str(pol), "--baseline", "lgvf", "--truth-model",
-                 "jsbsim", "--runs", "2", "--minutes", "0.5", "--warmup", "10", "--wind", "0,6",
-                 "--no-progress", "-o", str(tmp_path / "ev")]) == 0
+    assert (
+        main(
+            [
+                "evaluate",
+                "--policy",
+                str(pol),
+                "--baseline",
+                "lgvf",
+                "--truth-model",
+                "jsbsim",
+                "--runs",
+                "2",
+                "--minutes",
+                "0.5",
+                "--warmup",
+                "10",
+                "--wind",
+                "0,6",
+                "--no-progress",
+                "-o",
+                str(tmp_path / "ev"),
+            ]
+        )
+        == 0
+    )
     assert (tmp_path / "ev-paired.csv").is_file()
 
 
@@ -226,6 +311,9 @@ def test_an_airspeed_too_slow_for_a_sustained_bank_is_refused() -> None:
     """At 20 m/s the J3Cub trims but cannot hold its height in a sustained 30° bank: the run
     stops with an error naming the airspeed rather than flying on into the ground."""
     slow = CFG.with_overrides({"uav": {"airspeed": 20.0}})
-    with pytest.raises(ValueError, match=r"uav.airspeed = 20 m/s: the aircraft fell to .* "
-                                         r"could not hold uav.altitude = 170 m"):
+    with pytest.raises(
+        ValueError,
+        match=r"uav.airspeed = 20 m/s: the aircraft fell to .* "
+        r"could not hold uav.altitude = 170 m",
+    ):
         sim.fly_commands([30.0], 180.0, config=slow, truth=CALM)

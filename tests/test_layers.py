@@ -102,15 +102,25 @@ LAYERS: Layers = {
     "uavtrack.cli": (
         ("_args",),
         ("_sim",),
-        ("evaluate", "export", "fit_target", "identify_roll", "info", "plot", "run", "simulate",
-         "solve", "target_track", "verify"),
+        (
+            "evaluate",
+            "export",
+            "fit_target",
+            "identify_roll",
+            "info",
+            "plot",
+            "run",
+            "simulate",
+            "solve",
+            "target_track",
+            "verify",
+        ),
     ),
 }
 """Bottom up, per package: the layers of its modules and subpackages (names relative to the
 package). A package's ``__init__`` is above them all."""
 
-ALLOWED: Mapping[tuple[str, str], str] = {
-}
+ALLOWED: Mapping[tuple[str, str], str] = {}
 """Known violations, (importing module, imported module) → why it is allowed for now. Each
 must still occur: a fixed one is a stale entry, and
 :func:`test_allowed_exceptions_still_occur` fails."""
@@ -157,7 +167,8 @@ def discover(root: Path) -> dict[str, Path]:
 
 def _is_type_checking(test: ast.expr) -> bool:
     return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
-        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING")
+        isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING"
+    )
 
 
 class Package:
@@ -216,8 +227,7 @@ class Package:
             self._bindings[facade] = out
         return self._bindings[facade]
 
-    def origin(self, module: str, name: str, seen: frozenset[tuple[str, str]] = frozenset()
-               ) -> str:
+    def origin(self, module: str, name: str, seen: frozenset[tuple[str, str]] = frozenset()) -> str:
         """The module that ``from module import name`` really imports: the submodule
         ``module.name`` if there is one; for a package, the module its ``__init__`` takes
         ``name`` from (recursively); else ``module`` itself."""
@@ -254,13 +264,25 @@ class Package:
 
         def add(target: str, node: ast.AST, lazy: bool) -> None:
             if self.ours(target):
-                edges.append(Edge(module, target, node.lineno, lazy,  # type: ignore[attr-defined]
-                                  ast.unparse(node)))
+                edges.append(
+                    Edge(
+                        module,
+                        target,
+                        node.lineno,
+                        lazy,  # type: ignore[attr-defined]
+                        ast.unparse(node),
+                    )
+                )
 
         def dynamic(call: ast.Call, lazy: bool) -> None:
             func = call.func
-            fname = func.attr if isinstance(func, ast.Attribute) else \
-                func.id if isinstance(func, ast.Name) else None
+            fname = (
+                func.attr
+                if isinstance(func, ast.Attribute)
+                else func.id
+                if isinstance(func, ast.Name)
+                else None
+            )
             args = {i: a for i, a in enumerate(call.args)}
             kw = {k.arg: k.value for k in call.keywords}
             name = args.get(0, kw.get("name"))
@@ -276,13 +298,18 @@ class Package:
                     level = lvl.value
                 fl = args.get(3, kw.get("fromlist"))
                 if isinstance(fl, ast.List | ast.Tuple):
-                    fromlist = [e.value for e in fl.elts
-                                if isinstance(e, ast.Constant) and isinstance(e.value, str)]
+                    fromlist = [
+                        e.value
+                        for e in fl.elts
+                        if isinstance(e, ast.Constant) and isinstance(e.value, str)
+                    ]
             names = _literal_names(name, tables)
             if names is None:
-                problems.append(f"{module} line {call.lineno}: {ast.unparse(call)}: a dynamic "
-                                "import whose module name the checker cannot read (use a "
-                                "literal name)")
+                problems.append(
+                    f"{module} line {call.lineno}: {ast.unparse(call)}: a dynamic "
+                    "import whose module name the checker cannot read (use a "
+                    "literal name)"
+                )
                 return
             for n in names:
                 if n.endswith("."):  # an f-string's literal prefix: any module under it
@@ -293,8 +320,10 @@ class Package:
                 if fname == "import_module" and n.startswith("."):
                     dots = len(n) - len(n.lstrip("."))
                     if not isinstance(pkg, str):
-                        problems.append(f"{module} line {call.lineno}: {ast.unparse(call)}: a "
-                                        "relative import_module without a literal package")
+                        problems.append(
+                            f"{module} line {call.lineno}: {ast.unparse(call)}: a "
+                            "relative import_module without a literal package"
+                        )
                         continue
                     anchor = pkg
                     for _ in range(dots - 1):
@@ -345,12 +374,16 @@ def _walk(text: str) -> _Walk:
                 found.append((child, lazy))
             elif isinstance(child, ast.Call):
                 func = child.func
-                name = func.attr if isinstance(func, ast.Attribute) else \
-                    func.id if isinstance(func, ast.Name) else None
+                name = (
+                    func.attr
+                    if isinstance(func, ast.Attribute)
+                    else func.id
+                    if isinstance(func, ast.Name)
+                    else None
+                )
                 if name in ("import_module", "__import__"):
                     found.append((child, lazy))
-            inner = lazy or isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef |
-                                       ast.Lambda)
+            inner = lazy or isinstance(child, ast.FunctionDef | ast.AsyncFunctionDef | ast.Lambda)
             visit(child, inner)
 
     visit(tree, False)
@@ -367,8 +400,11 @@ def _literal_tables(tree: ast.Module) -> dict[str, list[str]]:
         elif isinstance(node, ast.AnnAssign):
             target, value = node.target, node.value
         if isinstance(target, ast.Name) and isinstance(value, ast.Dict):
-            vals = [v.value for v in value.values
-                    if isinstance(v, ast.Constant) and isinstance(v.value, str)]
+            vals = [
+                v.value
+                for v in value.values
+                if isinstance(v, ast.Constant) and isinstance(v.value, str)
+            ]
             if len(vals) == len(value.values):
                 out[target.id] = vals
     return out
@@ -381,12 +417,18 @@ def _literal_names(node: ast.expr | None, tables: Mapping[str, list[str]]) -> li
         return [node.value]
     if isinstance(node, ast.JoinedStr) and node.values:
         head = node.values[0]
-        if isinstance(head, ast.Constant) and isinstance(head.value, str) and \
-                head.value.endswith("."):
+        if (
+            isinstance(head, ast.Constant)
+            and isinstance(head.value, str)
+            and head.value.endswith(".")
+        ):
             return [head.value]
         return None
-    if isinstance(node, ast.Subscript) and isinstance(node.value, ast.Name) and \
-            node.value.id in tables:
+    if (
+        isinstance(node, ast.Subscript)
+        and isinstance(node.value, ast.Name)
+        and node.value.id in tables
+    ):
         return list(tables[node.value.id])
     return None
 
@@ -428,13 +470,13 @@ def judge(edge: Edge, pkg: Package, layers: Layers) -> str | None:
             if rb < ra:
                 return None
             what = f"{pa}'s __init__" if ub == "__init__" else f"{ub} (layer {rb} of {pa})"
-            return (f"{edge.where()}: imports {edge.target}: {what} is not below {ua} "
-                    f"(layer {ra})")
+            return f"{edge.where()}: imports {edge.target}: {what} is not below {ua} (layer {ra})"
     return None
 
 
-def check_layers(root: Path, layers: Layers = LAYERS,
-                 allowed: Iterable[tuple[str, str]] = ()) -> list[str]:
+def check_layers(
+    root: Path, layers: Layers = LAYERS, allowed: Iterable[tuple[str, str]] = ()
+) -> list[str]:
     """Every import of the package in ``root`` that runs against ``layers`` (except the
     ``allowed`` (source, target) pairs), every module not placed, every unreadable dynamic
     import; one message each."""
@@ -471,8 +513,7 @@ def import_graph(root: Path, allowed: Iterable[tuple[str, str]] = ()) -> dict[st
     for module in pkg.files:
         first: dict[str, Edge] = {}
         for e in pkg.edges(module):
-            if e.target != module and e.target in pkg.files and \
-                    (e.source, e.target) not in allowed:
+            if e.target != module and e.target in pkg.files and (e.source, e.target) not in allowed:
                 first.setdefault(e.target, e)
         graph[module] = list(first.values())
     return graph
@@ -595,8 +636,10 @@ def test_the_layers_name_every_module_and_only_those() -> None:
     for package, names in layer_names(LAYERS).items():
         assert package in pkg.packages, f"LAYERS names {package}, which is not a package"
         units = {m.rpartition(".")[2] for m in pkg.files if m.rpartition(".")[0] == package}
-        assert names == units, (f"{package}: LAYERS places {sorted(names - units)} (no such "
-                                f"module) and misses {sorted(units - names)}")
+        assert names == units, (
+            f"{package}: LAYERS places {sorted(names - units)} (no such "
+            f"module) and misses {sorted(units - names)}"
+        )
     assert set(LAYERS) == pkg.packages
 
 
@@ -661,19 +704,24 @@ def one(problems: list[str], *fragments: str) -> str:
 def test_planted_upward_import_at_module_level(copy: Path) -> None:
     line = plant(copy, "model.py", "from uavtrack.sim.run import simulate\n")
     got = one(check_layers(copy, LAYERS, ALLOWED), f"uavtrack.model line {line}:")
-    assert got == (f"uavtrack.model line {line}: from uavtrack.sim.run import simulate: imports "
-                   "uavtrack.sim.run: sim (layer 7 of uavtrack) is not below model (layer 3)")
+    assert got == (
+        f"uavtrack.model line {line}: from uavtrack.sim.run import simulate: imports "
+        "uavtrack.sim.run: sim (layer 7 of uavtrack) is not below model (layer 3)"
+    )
 
 
-@pytest.mark.parametrize(("statement", "origin"), [
-    ("from uavtrack import solve", "uavtrack.solver"),
-    ("from uavtrack import load_policy", "uavtrack.policy.file"),
-    ("from uavtrack.sim import simulate", "uavtrack.sim.run"),
-    ("from uavtrack.sim import EvasiveTarget", "uavtrack.sim.targets.evasive"),
-    ("from uavtrack.policy import Policy as P", "uavtrack.policy.tables"),
-    ("from .policy import load_policy", "uavtrack.policy.file"),
-    ("from . import solver", "uavtrack.solver"),
-])
+@pytest.mark.parametrize(
+    ("statement", "origin"),
+    [
+        ("from uavtrack import solve", "uavtrack.solver"),
+        ("from uavtrack import load_policy", "uavtrack.policy.file"),
+        ("from uavtrack.sim import simulate", "uavtrack.sim.run"),
+        ("from uavtrack.sim import EvasiveTarget", "uavtrack.sim.targets.evasive"),
+        ("from uavtrack.policy import Policy as P", "uavtrack.policy.tables"),
+        ("from .policy import load_policy", "uavtrack.policy.file"),
+        ("from . import solver", "uavtrack.solver"),
+    ],
+)
 def test_planted_upward_import_through_a_facade(copy: Path, statement: str, origin: str) -> None:
     """Names imported from a package are followed to the module its ``__init__`` (or the
     ``__init__`` it takes them from) imports them from; lazily too."""
@@ -682,66 +730,93 @@ def test_planted_upward_import_through_a_facade(copy: Path, statement: str, orig
     assert f"(in a function): {statement}: imports {origin}: " in got
 
 
-@pytest.mark.parametrize(("call", "target"), [
-    ("importlib.import_module('uavtrack.cli')", "uavtrack.cli"),
-    ("import_module('.run', package='uavtrack.sim')", "uavtrack.sim.run"),
-    ("importlib.import_module('uavtrack.sim.run')", "uavtrack.sim.run"),
-    ("__import__('uavtrack.report')", "uavtrack.report"),
-    ("__import__('uavtrack', fromlist=['solve'])", "uavtrack.solver"),
-    ("importlib.import_module(f'uavtrack.verify.{name}')", "uavtrack.verify.game"),
-    ("importlib.import_module(_PLANTED[name])", "uavtrack.evaluate"),
-])
+@pytest.mark.parametrize(
+    ("call", "target"),
+    [
+        ("importlib.import_module('uavtrack.cli')", "uavtrack.cli"),
+        ("import_module('.run', package='uavtrack.sim')", "uavtrack.sim.run"),
+        ("importlib.import_module('uavtrack.sim.run')", "uavtrack.sim.run"),
+        ("__import__('uavtrack.report')", "uavtrack.report"),
+        ("__import__('uavtrack', fromlist=['solve'])", "uavtrack.solver"),
+        ("importlib.import_module(f'uavtrack.verify.{name}')", "uavtrack.verify.game"),
+        ("importlib.import_module(_PLANTED[name])", "uavtrack.evaluate"),
+    ],
+)
 def test_planted_dynamic_upward_import(copy: Path, call: str, target: str) -> None:
-    code = ('_PLANTED = {"e": "uavtrack.evaluate"}\n\n\ndef _planted(name):\n'
-            f"    import importlib\n    from importlib import import_module\n    return {call}\n")
+    code = (
+        '_PLANTED = {"e": "uavtrack.evaluate"}\n\n\ndef _planted(name):\n'
+        f"    import importlib\n    from importlib import import_module\n    return {call}\n"
+    )
     line = plant(copy, "exceptions.py", code) + 6
-    got = one(check_layers(copy, LAYERS, ALLOWED), f"uavtrack.exceptions line {line} ",
-              f"imports {target}:")
+    got = one(
+        check_layers(copy, LAYERS, ALLOWED),
+        f"uavtrack.exceptions line {line} ",
+        f"imports {target}:",
+    )
     assert f": {call}: imports {target}: " in got
 
 
 def test_planted_unreadable_dynamic_import(copy: Path) -> None:
-    line = plant(copy, "model.py", "def _planted(name):\n"
-                                   "    import importlib\n    importlib.import_module(name)\n") + 2
-    one(check_layers(copy, LAYERS, ALLOWED), f"uavtrack.model line {line}:",
-        "importlib.import_module(name): a dynamic import whose module name the checker cannot "
-        "read")
+    line = (
+        plant(
+            copy,
+            "model.py",
+            "def _planted(name):\n    import importlib\n    importlib.import_module(name)\n",
+        )
+        + 2
+    )
+    one(
+        check_layers(copy, LAYERS, ALLOWED),
+        f"uavtrack.model line {line}:",
+        "importlib.import_module(name): a dynamic import whose module name the checker cannot read",
+    )
 
 
 def test_planted_sub_layer_violation_inside_sim(copy: Path) -> None:
     line = plant(copy, "sim/streams.py", "from uavtrack.sim.controllers import LGVF\n")
     got = one(check_layers(copy, LAYERS, ALLOWED), f"uavtrack.sim.streams line {line}:")
-    assert got.endswith("imports uavtrack.sim.controllers: controllers (layer 1 of uavtrack.sim) "
-                        "is not below streams (layer 0)")
+    assert got.endswith(
+        "imports uavtrack.sim.controllers: controllers (layer 1 of uavtrack.sim) "
+        "is not below streams (layer 0)"
+    )
 
 
 def test_planted_import_between_peers(copy: Path) -> None:
     """Modules of one layer do not import each other (here two sim targets)."""
     plant(copy, "sim/targets/road.py", "from uavtrack.sim.targets.replay import ReplayTarget\n")
-    one(check_layers(copy, LAYERS, ALLOWED), "uavtrack.sim.targets.road line",
-        "replay (layer 1 of uavtrack.sim.targets) is not below road (layer 1)")
+    one(
+        check_layers(copy, LAYERS, ALLOWED),
+        "uavtrack.sim.targets.road line",
+        "replay (layer 1 of uavtrack.sim.targets) is not below road (layer 1)",
+    )
 
 
 def test_planted_import_of_the_own_facade(copy: Path) -> None:
     plant(copy, "sim/metrics.py", "import uavtrack.sim\n")
-    one(check_layers(copy, LAYERS, ALLOWED), "uavtrack.sim.metrics line",
-        "imports uavtrack.sim: uavtrack.sim's __init__ is not below metrics")
+    one(
+        check_layers(copy, LAYERS, ALLOWED),
+        "uavtrack.sim.metrics line",
+        "imports uavtrack.sim: uavtrack.sim's __init__ is not below metrics",
+    )
 
 
 def test_planted_lazy_cycle(copy: Path) -> None:
     """A lazy import back (truth imports streams at load; streams imports truth in a
     function): a cycle, with its path, and an upward import."""
-    line = plant(copy, "sim/streams.py",
-                 "def _planted():\n    from uavtrack.sim.truth import fly\n")
+    line = plant(
+        copy, "sim/streams.py", "def _planted():\n    from uavtrack.sim.truth import fly\n"
+    )
     cycles = [describe_cycle(c) for c in find_cycles(copy, ALLOWED)]
     assert len(cycles) == 1, cycles
     assert cycles[0].startswith("uavtrack.sim.streams → uavtrack.sim.truth → uavtrack.sim.streams")
-    assert (f"uavtrack.sim.streams line {line + 1} (in a function): from uavtrack.sim.truth "
-            "import fly") in cycles[0]
+    assert (
+        f"uavtrack.sim.streams line {line + 1} (in a function): from uavtrack.sim.truth import fly"
+    ) in cycles[0]
     truth = (copy / "sim" / "truth.py").read_text().splitlines()
     at = truth.index("from uavtrack.sim.streams import run_streams") + 1
-    assert f"uavtrack.sim.truth line {at}: from uavtrack.sim.streams import run_streams" in \
-        cycles[0]
+    assert (
+        f"uavtrack.sim.truth line {at}: from uavtrack.sim.streams import run_streams" in cycles[0]
+    )
     one(check_layers(copy, LAYERS, ALLOWED), f"uavtrack.sim.streams line {line + 1}")
 
 
@@ -750,15 +825,21 @@ def test_planted_cycle_is_reported_without_layers(copy: Path) -> None:
     order given."""
     plant(copy, "verify/grid.py", "def _planted():\n    from uavtrack.verify import verify\n")
     cycles = [describe_cycle(c) for c in find_cycles(copy)]
-    assert any(c.startswith("uavtrack.verify → uavtrack.verify.game → uavtrack.verify.grid → "
-                            "uavtrack.verify") for c in cycles), cycles
+    assert any(
+        c.startswith(
+            "uavtrack.verify → uavtrack.verify.game → uavtrack.verify.grid → uavtrack.verify"
+        )
+        for c in cycles
+    ), cycles
 
 
 def test_type_checking_imports_are_ignored(copy: Path) -> None:
-    plant(copy, "model.py", "if TYPE_CHECKING:\n    from uavtrack.cli import main\n"
-                            "else:\n    pass\n")
-    plant(copy, "exceptions.py", "import typing\nif typing.TYPE_CHECKING:\n"
-                                 "    import uavtrack.sim\n")
+    plant(
+        copy, "model.py", "if TYPE_CHECKING:\n    from uavtrack.cli import main\nelse:\n    pass\n"
+    )
+    plant(
+        copy, "exceptions.py", "import typing\nif typing.TYPE_CHECKING:\n    import uavtrack.sim\n"
+    )
     assert check_layers(copy, LAYERS, ALLOWED) == []
     assert find_cycles(copy, ALLOWED) == []
 

@@ -29,8 +29,9 @@ ROLL_DEG = np.array([0.0, -15.0, -15.0, -30.0, -30.0, -30.0, 15.0, 0.0, -14.0, 2
 
 
 def metrics(**kw):
-    return compute_metrics(T, np.radians(AZ_DEG), RHO, G, IN_FOR, IN_FOV, np.radians(ROLL_DEG),
-                           **kw)
+    return compute_metrics(
+        T, np.radians(AZ_DEG), RHO, G, IN_FOR, IN_FOV, np.radians(ROLL_DEG), **kw
+    )
 
 
 def test_whole_trajectory_known_answers() -> None:
@@ -48,8 +49,9 @@ def test_whole_trajectory_known_answers() -> None:
     assert m.for_share == pytest.approx(0.7)
     assert m.fov_share == pytest.approx(0.8)
     # Commands binned to the nearest of C: −14° counts as −15°, 2° as 0°.
-    assert m.roll_shares == pytest.approx({"-30": 0.3, "-15": 0.3, "0": 0.3, "+15": 0.1,
-                                           "+30": 0.0})
+    assert m.roll_shares == pytest.approx(
+        {"-30": 0.3, "-15": 0.3, "0": 0.3, "+15": 0.1, "+30": 0.0}
+    )
 
 
 def test_window_and_a_window_that_starts_out_of_sight() -> None:
@@ -87,8 +89,15 @@ def test_aggregate_over_runs() -> None:
     ],
 )
 def test_bad_input(change: dict, message: str) -> None:
-    args = {"t": T, "azimuth": np.radians(AZ_DEG), "rho": RHO, "g": G, "in_for": IN_FOR,
-            "in_fov": IN_FOV, "roll_command": np.radians(ROLL_DEG)}
+    args = {
+        "t": T,
+        "azimuth": np.radians(AZ_DEG),
+        "rho": RHO,
+        "g": G,
+        "in_for": IN_FOR,
+        "in_fov": IN_FOV,
+        "roll_command": np.radians(ROLL_DEG),
+    }
     window = change.pop("window", None)
     args.update(change)
     with pytest.raises(ValueError, match=message):
@@ -96,8 +105,15 @@ def test_bad_input(change: dict, message: str) -> None:
 
 
 def test_argument_specs() -> None:
-    args = {"t": T, "azimuth": np.radians(AZ_DEG), "rho": RHO, "g": G, "in_for": IN_FOR,
-            "in_fov": IN_FOV, "roll_command": np.radians(ROLL_DEG)}
+    args = {
+        "t": T,
+        "azimuth": np.radians(AZ_DEG),
+        "rho": RHO,
+        "g": G,
+        "in_for": IN_FOR,
+        "in_fov": IN_FOV,
+        "roll_command": np.radians(ROLL_DEG),
+    }
     with pytest.raises(ValueError) as err:
         compute_metrics(**args, window=(0.0, float("nan")))
     assert str(err.value) == "window = (0.0, nan): expected (t0, t1), finite times with t0 < t1 (s)"
@@ -106,8 +122,11 @@ def test_argument_specs() -> None:
     assert str(err.value) == "commands_deg = []: expected a non-empty list of finite numbers (deg)"
     gim = Gimbal.from_config(load_preset("paper-stochastic"))
     assert all(type(v) is float for v in (*gim.pan_limits, *gim.half_fov))
-    with pytest.raises(ValueError, match=r"^pan_limits = \(0\.5, -0\.5\): expected \[lo, hi\] "
-                                         r"with lo <= hi \(rad\)$"):
+    with pytest.raises(
+        ValueError,
+        match=r"^pan_limits = \(0\.5, -0\.5\): expected \[lo, hi\] "
+        r"with lo <= hi \(rad\)$",
+    ):
         Gimbal((0.5, -0.5), gim.field_of_regard)
     with pytest.raises(ValueError, match=r"^half_fov = \(0\.3, 2\.0\): expected two half-angles"):
         Gimbal(gim.pan_limits, gim.field_of_regard, half_fov=(0.3, 2.0))
@@ -118,8 +137,13 @@ def test_gimbal_pan_saturates_at_the_nearer_limit() -> None:
     az = np.radians([-90.0, -135.0, 15.0, 20.0, -140.0, 100.0, 170.0, -179.0])
     want = np.radians([-90.0, -135.0, 15.0, 15.0, -135.0, 15.0, -135.0, -135.0])
     assert np.allclose(gim.pan(az), want)
-    assert list(gim.in_field_of_regard(np.radians([-152.0, -153.0, 32.0, 33.0, 0.0]))) == \
-        [True, False, True, False, True]
+    assert list(gim.in_field_of_regard(np.radians([-152.0, -153.0, 32.0, 33.0, 0.0]))) == [
+        True,
+        False,
+        True,
+        False,
+        True,
+    ]
     assert np.allclose(gim.tilt(np.radians([-10.0, 45.0, 95.0])), np.radians([0.0, 45.0, 90.0]))
 
 

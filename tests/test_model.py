@@ -67,10 +67,15 @@ def test_azimuth_wraps_to_minus_pi_pi() -> None:
     az, _, _ = model.line_of_sight([[50.0, 0.0, 0.0, 0.0, 0.0]], 170.0)
     assert az[0] == -np.pi
     rng = np.random.default_rng(0)
-    z = np.column_stack([
-        rng.uniform(-300, 300, 5000), rng.uniform(-300, 300, 5000),
-        rng.uniform(-20, 20, 5000), rng.uniform(-0.6, 0.6, 5000), rng.uniform(0, 18, 5000),
-    ])
+    z = np.column_stack(
+        [
+            rng.uniform(-300, 300, 5000),
+            rng.uniform(-300, 300, 5000),
+            rng.uniform(-20, 20, 5000),
+            rng.uniform(-0.6, 0.6, 5000),
+            rng.uniform(0, 18, 5000),
+        ]
+    )
     az, _, _ = model.line_of_sight(z, 170.0)
     assert np.all((az >= -np.pi) & (az < np.pi))
     # A heading off by whole turns gives the same line of sight.
@@ -81,8 +86,9 @@ def test_azimuth_wraps_to_minus_pi_pi() -> None:
 
 def test_target_straight_below_has_azimuth_left() -> None:
     # At the nadir the azimuth is undefined; the convention is −90° (no azimuth penalty).
-    az, el, rho = model.line_of_sight([[0.0, 0.0, 1.0, 0.0, 5.0], [-0.0, 0.0, 0.0, 0.0, 5.0]],
-                                      170.0)
+    az, el, rho = model.line_of_sight(
+        [[0.0, 0.0, 1.0, 0.0, 5.0], [-0.0, 0.0, 0.0, 0.0, 5.0]], 170.0
+    )
     assert np.all(az == -np.pi / 2) and np.allclose(el, np.pi / 2) and np.all(rho == 0)
     assert np.all(model.cost_terms([[0.0, 0.0, 2.0, 0.0, 0.0]], GAME)["g1"] == 0.0)
 
@@ -119,13 +125,21 @@ def test_uav_step_matches_adaptive_integration() -> None:
     u = GAME.uav
     rng = np.random.default_rng(3)
     for _ in range(6):
-        x0 = [rng.uniform(-50, 50), rng.uniform(-50, 50), rng.uniform(0, 6.28),
-              rng.choice(u.roll_commands)]
+        x0 = [
+            rng.uniform(-50, 50),
+            rng.uniform(-50, 50),
+            rng.uniform(0, 6.28),
+            rng.choice(u.roll_commands),
+        ]
         r = float(rng.choice(model.uav_actions(x0[3], GAME)))
 
         def rhs(_t: float, x: np.ndarray, r: float = r) -> list[float]:
-            return [u.airspeed * np.cos(x[2]), u.airspeed * np.sin(x[2]),
-                    -(u.gravity / u.airspeed) * np.tan(x[3]), -u.roll_rate * (x[3] - r)]
+            return [
+                u.airspeed * np.cos(x[2]),
+                u.airspeed * np.sin(x[2]),
+                -(u.gravity / u.airspeed) * np.tan(x[3]),
+                -u.roll_rate * (x[3] - r),
+            ]
 
         ref = solve_ivp(rhs, (0.0, 2.0), x0, method="DOP853", rtol=1e-12, atol=1e-12).y[:, -1]
         got = model.uav_step(x0, [r], GAME)[0]
@@ -142,8 +156,15 @@ def test_target_step_matches_adaptive_integration() -> None:
             sat = (x[3] <= 0 and a < 0) or (x[3] >= vmax and a > 0)
             return [x[3] * np.cos(x[2]), x[3] * np.sin(x[2]), w, 0.0 if sat else a]
 
-        ref = solve_ivp(rhs, (0.0, 2.0), [1.0, 2.0, 0.3, v0], method="DOP853", rtol=1e-12,
-                        atol=1e-12, max_step=1e-3).y[:, -1]
+        ref = solve_ivp(
+            rhs,
+            (0.0, 2.0),
+            [1.0, 2.0, 0.3, v0],
+            method="DOP853",
+            rtol=1e-12,
+            atol=1e-12,
+            max_step=1e-3,
+        ).y[:, -1]
         got = model.target_step([1.0, 2.0, 0.3, v0], [w], [a], GAME)[0]
         assert np.allclose(got, ref, atol=1e-6), (w, a, v0, got, ref)
 
@@ -279,13 +300,18 @@ def test_uav_sample_integration_matches_adaptive_solver() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "roll.csv"
         rows = ["trial,phi0_deg,r_deg,t_s,roll_deg"]
-        for (p0, r) in [(a, b) for a in (-30, -15, 0, 15, 30) for b in (-30, -15, 0, 15, 30)
-                        if abs(a - b) <= 15]:
+        for p0, r in [
+            (a, b) for a in (-30, -15, 0, 15, 30) for b in (-30, -15, 0, 15, 30) if abs(a - b) <= 15
+        ]:
             for k in range(t.size):
                 rows.append(f"{p0}_{r},{p0},{r},{float(t[k])!r},{float(np.degrees(traj[k]))!r}")
         path.write_text("\n".join(rows) + "\n")
-        cfg = STOCH.with_overrides({"uav": {"airspeed_std": 0.0, "airspeed": s},
-                                    "roll_response": {"source": "csv", "csv_path": str(path)}})
+        cfg = STOCH.with_overrides(
+            {
+                "uav": {"airspeed_std": 0.0, "airspeed": s},
+                "roll_response": {"source": "csv", "csv_path": str(path)},
+            }
+        )
         d = model.sample_uav(0.0, -15.0, cfg, n=3, seed=1)
     assert np.allclose(d["dx"], ref[0], atol=2e-3) and np.allclose(d["dy"], ref[1], atol=2e-3)
     assert np.allclose(d["dpsi"], ref[2], atol=1e-5)
@@ -325,7 +351,14 @@ angle = st.floats(-20.0, 20.0, allow_nan=False)
 @settings(max_examples=200, deadline=None)
 @given(finite, finite, angle, finite, finite, angle, angle, finite, finite)
 def test_relative_state_is_invariant_under_rigid_motions(
-    xa: float, ya: float, pa: float, xg: float, yg: float, pg: float, rot: float, tx: float,
+    xa: float,
+    ya: float,
+    pa: float,
+    xg: float,
+    yg: float,
+    pg: float,
+    rot: float,
+    tx: float,
     ty: float,
 ) -> None:
     """Eqs (9)–(10) describe the UAV in the target's frame: moving and turning the whole scene

@@ -17,6 +17,7 @@ import uavtrack
 ROOT = Path(uavtrack.__file__).parent
 REPO = Path(__file__).resolve().parent.parent
 
+
 def _declared() -> set[str]:
     """Import names of the declared runtime dependencies (each is imported by its
     distribution name)."""
@@ -41,14 +42,18 @@ def test_modules_import_only_declared_dependencies() -> None:
                 names = [node.module]
             else:
                 continue
-            bad += [f"{path.relative_to(ROOT)}:{node.lineno}: {n}" for n in names
-                    if n.split(".")[0] not in allowed]
+            bad += [
+                f"{path.relative_to(ROOT)}:{node.lineno}: {n}"
+                for n in names
+                if n.split(".")[0] not in allowed
+            ]
     assert not bad, "undeclared runtime dependencies: " + "; ".join(bad)
     assert {"numpy", "matplotlib", "scipy", "jsbsim"} <= _declared()
 
 
-@pytest.mark.skipif(os.environ.get("UAVTRACK_SKIP_INSTALL_TEST") == "1",
-                    reason="UAVTRACK_SKIP_INSTALL_TEST=1")
+@pytest.mark.skipif(
+    os.environ.get("UAVTRACK_SKIP_INSTALL_TEST") == "1", reason="UAVTRACK_SKIP_INSTALL_TEST=1"
+)
 def test_plain_install_runs_the_cli(tmp_path: Path) -> None:
     """``pip install .`` without extras, then the main job on both quick presets and verify,
     export, evaluate and plot, and identify-roll → solve → evaluate in JSBSim, in a virtualenv
@@ -57,16 +62,26 @@ def test_plain_install_runs_the_cli(tmp_path: Path) -> None:
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     py, exe = venv / "bin" / "python", venv / "bin" / "uavtrack"
     env = {k: v for k, v in os.environ.items() if k not in ("VIRTUAL_ENV", "PYTHONPATH")}
-    subprocess.run([str(py), "-m", "pip", "install", "-q", "--disable-pip-version-check",
-                    str(REPO)], check=True, env=env, timeout=1800)
-    listed = subprocess.run([str(py), "-m", "pip", "list", "--format=freeze"], check=True,
-                            capture_output=True, text=True, env=env).stdout.lower()
+    subprocess.run(
+        [str(py), "-m", "pip", "install", "-q", "--disable-pip-version-check", str(REPO)],
+        check=True,
+        env=env,
+        timeout=1800,
+    )
+    listed = subprocess.run(
+        [str(py), "-m", "pip", "list", "--format=freeze"],
+        check=True,
+        capture_output=True,
+        text=True,
+        env=env,
+    ).stdout.lower()
     for extra in ("pytest", "hypothesis"):
         assert f"\n{extra}==" not in "\n" + listed, f"{extra} installed by a plain install"
 
     def cli(*args: str) -> str:
-        r = subprocess.run([str(exe), *args], cwd=tmp_path, capture_output=True, text=True,
-                           env=env, timeout=900)
+        r = subprocess.run(
+            [str(exe), *args], cwd=tmp_path, capture_output=True, text=True, env=env, timeout=900
+        )
         assert r.returncode == 0, f"uavtrack {' '.join(args)}: {r.returncode}\n{r.stderr}"
         return r.stdout
 
@@ -75,18 +90,45 @@ def test_plain_install_runs_the_cli(tmp_path: Path) -> None:
         assert "all checks passed" in out, out
     cli("verify", "quick-game/policy.npz", "--states", "20")
     cli("export", "quick-stochastic/policy.npz", "--format", "bin", "-o", "mu.bin")
-    cli("evaluate", "--policy", "quick-stochastic/policy.npz", "--baseline", "lgvf",
-        "--runs", "2", "--minutes", "1", "-o", "ev", "--no-progress")
+    cli(
+        "evaluate",
+        "--policy",
+        "quick-stochastic/policy.npz",
+        "--baseline",
+        "lgvf",
+        "--runs",
+        "2",
+        "--minutes",
+        "1",
+        "-o",
+        "ev",
+        "--no-progress",
+    )
     cli("plot", "surface", "quick-game/policy.npz", "-o", "surface.png")
     assert (tmp_path / "mu.bin").stat().st_size > 0
     # JSBSim in the loop (issue 13): identify the roll response, solve with it, evaluate in
     # JSBSim; the J3Cub preset and its committed library come with the package.
     cli("identify-roll", "--trials", "2", "-o", "roll.csv")
-    (tmp_path / "j3.toml").write_text('preset = "j3cub-stochastic"\n'
-                                      '[uav.roll_response]\ncsv_path = "roll.csv"\n')
+    (tmp_path / "j3.toml").write_text(
+        'preset = "j3cub-stochastic"\n[uav.roll_response]\ncsv_path = "roll.csv"\n'
+    )
     cli("solve", "--config", "j3.toml", "-o", "j3.npz", "--no-progress")
-    out = cli("evaluate", "--policy", "j3.npz", "--baseline", "lgvf", "--truth-model", "jsbsim",
-              "--runs", "2", "--minutes", "1", "-o", "evj", "--no-progress")
+    out = cli(
+        "evaluate",
+        "--policy",
+        "j3.npz",
+        "--baseline",
+        "lgvf",
+        "--truth-model",
+        "jsbsim",
+        "--runs",
+        "2",
+        "--minutes",
+        "1",
+        "-o",
+        "evj",
+        "--no-progress",
+    )
     assert (tmp_path / "evj-paired.csv").is_file(), out
     cli("solve", "--preset", "j3cub-stochastic", "-o", "j3p.npz", "--no-progress")
     assert (tmp_path / "surface.png").stat().st_size > 0

@@ -26,13 +26,22 @@ SC = sim.Scenario(duration=60.0, warmup=10.0)
 @pytest.fixture(scope="module")
 def ev(mu: uavtrack.Policy) -> Evaluation:
     """μ*, LGVF, the orbit and a second LGVF identical to the first, 5 runs at two winds."""
-    return evaluate([mu, LGVF(), ConstantBank(-15.0), LGVF()], targets.StochasticTarget(),
-                    minutes=50 / 60, runs=RUNS, winds=(0.0, 4.5), seed=2, scenario=SC)
+    return evaluate(
+        [mu, LGVF(), ConstantBank(-15.0), LGVF()],
+        targets.StochasticTarget(),
+        minutes=50 / 60,
+        runs=RUNS,
+        winds=(0.0, 4.5),
+        seed=2,
+        scenario=SC,
+    )
 
 
 def by_hand(ev: Evaluation, controller: str, wind: float, key: str) -> np.ndarray:
-    recs = sorted((r for r in ev.records if r.controller == controller and r.wind == wind),
-                  key=lambda r: r.run)
+    recs = sorted(
+        (r for r in ev.records if r.controller == controller and r.wind == wind),
+        key=lambda r: r.run,
+    )
     assert [r.run for r in recs] == list(range(RUNS))
     return np.array([r.metrics.value(key) for r in recs])
 
@@ -53,8 +62,9 @@ def test_differences_are_the_per_run_differences(ev: Evaluation, wind: float) ->
     assert pd.lost_per_run_b == pytest.approx(lb.mean())
     # Another statistic, in displayed units (the FOV share in %).
     fov = ev.paired("μ*", "orbit -15°", wind=wind, statistic="fov_share")
-    want = 100 * (by_hand(ev, "μ*", wind, "fov_share") - by_hand(ev, "orbit -15°", wind,
-                                                                  "fov_share"))
+    want = 100 * (
+        by_hand(ev, "μ*", wind, "fov_share") - by_hand(ev, "orbit -15°", wind, "fov_share")
+    )
     assert np.allclose(fov.differences, want, rtol=0, atol=1e-12) and fov.unit == "%"
 
 
@@ -75,9 +85,12 @@ def test_interval_against_a_hand_computation(ev: Evaluation) -> None:
 
 
 def test_a_controller_against_itself_is_exactly_zero(ev: Evaluation) -> None:
-    for a, b in (("μ*", "μ*"), ("LGVF 100 m", "LGVF 100 m"),
-                 # Two identical controllers on common random numbers fly the same runs.
-                 ("LGVF 100 m", "LGVF 100 m #2")):
+    for a, b in (
+        ("μ*", "μ*"),
+        ("LGVF 100 m", "LGVF 100 m"),
+        # Two identical controllers on common random numbers fly the same runs.
+        ("LGVF 100 m", "LGVF 100 m #2"),
+    ):
         for w in ev.winds:
             pd = ev.paired(a, b, wind=w)
             assert pd.differences == (0.0,) * RUNS
@@ -87,8 +100,9 @@ def test_a_controller_against_itself_is_exactly_zero(ev: Evaluation) -> None:
 
 
 def test_one_run_and_bad_arguments(mu: uavtrack.Policy, ev: Evaluation) -> None:
-    one = evaluate([mu, LGVF()], targets.StochasticTarget(), minutes=0.5, runs=1, seed=2,
-                   scenario=SC)
+    one = evaluate(
+        [mu, LGVF()], targets.StochasticTarget(), minutes=0.5, runs=1, seed=2, scenario=SC
+    )
     pd = one.paired("μ*", "LGVF 100 m")
     assert pd.n == 1 and math.isnan(pd.se) and all(math.isnan(x) for x in pd.ci)
     assert pd.mean == pd.differences[0] and not pd.resolved
@@ -104,19 +118,26 @@ def test_one_run_and_bad_arguments(mu: uavtrack.Policy, ev: Evaluation) -> None:
 
 def test_paired_table_json_and_csv(tmp_path: Path, ev: Evaluation) -> None:
     assert ev.roles == ["policy", "baseline", "baseline", "baseline"]
-    assert ev.default_pairs() == [("μ*", "LGVF 100 m"), ("μ*", "orbit -15°"),
-                                  ("μ*", "LGVF 100 m #2")]
+    assert ev.default_pairs() == [
+        ("μ*", "LGVF 100 m"),
+        ("μ*", "orbit -15°"),
+        ("μ*", "LGVF 100 m #2"),
+    ]
     table = ev.paired_table()
     assert table.title.startswith("Paired differences (common random numbers): avg g(ζ)")
     assert len(table.rows) == 3 * 2  # pairs × winds
     pd = ev.paired("μ*", "orbit -15°", wind=4.5)
     row = table.rows[3]
     assert row[:4] == ["μ* − orbit -15°", "4.5", fmt_stat(pd.mean_a), fmt_stat(pd.mean_b)]
-    assert row[4:6] == [f"{fmt_stat(pd.mean)} ± {fmt_stat(pd.se)}",
-                        f"[{fmt_stat(pd.ci[0])}, {fmt_stat(pd.ci[1])}]"]
+    assert row[4:6] == [
+        f"{fmt_stat(pd.mean)} ± {fmt_stat(pd.se)}",
+        f"[{fmt_stat(pd.ci[0])}, {fmt_stat(pd.ci[1])}]",
+    ]
     assert row[6] == f"{pd.relative:+.1f} %"
-    assert row[7:] == [f"{pd.lost_a} ({fmt_stat(pd.lost_per_run_a)})",
-                       f"{pd.lost_b} ({fmt_stat(pd.lost_per_run_b)})"]
+    assert row[7:] == [
+        f"{pd.lost_a} ({fmt_stat(pd.lost_per_run_a)})",
+        f"{pd.lost_b} ({fmt_stat(pd.lost_per_run_b)})",
+    ]
     data = json.loads(ev.to_json(tmp_path / "ev.json").read_text())
     assert len(data["paired"]) == 6
     first = data["paired"][0]
@@ -147,12 +168,30 @@ def test_spread_se_divides_the_sd_by_root_n(ev: Evaluation) -> None:
 
 
 def test_cli_evaluate_prints_and_writes_the_paired_differences(
-        tmp_path: Path, mu: uavtrack.Policy, capsys: pytest.CaptureFixture[str]) -> None:
+    tmp_path: Path, mu: uavtrack.Policy, capsys: pytest.CaptureFixture[str]
+) -> None:
     pol = mu.save(tmp_path / "mu.npz")
     prefix = tmp_path / "res"
-    argv = ["evaluate", "--policy", str(pol), "--baseline", "lgvf", "--baseline", "orbit",
-            "--minutes", "0.5", "--warmup", "10", "--runs", "3", "--wind", "0,3", "-o",
-            str(prefix), "--no-progress"]
+    argv = [
+        "evaluate",
+        "--policy",
+        str(pol),
+        "--baseline",
+        "lgvf",
+        "--baseline",
+        "orbit",
+        "--minutes",
+        "0.5",
+        "--warmup",
+        "10",
+        "--runs",
+        "3",
+        "--wind",
+        "0,3",
+        "-o",
+        str(prefix),
+        "--no-progress",
+    ]
     assert cli.main(argv) == 0
     out = capsys.readouterr().out
     assert "Paired differences (common random numbers)" in out
@@ -161,17 +200,36 @@ def test_cli_evaluate_prints_and_writes_the_paired_differences(
     assert (tmp_path / "res-paired.csv").is_file()
     data = json.loads((tmp_path / "res.json").read_text())
     assert len(data["paired"]) == 4
-    assert data["settings"]["decision_period_s"] == {"μ*": 2.0, "LGVF 100 m": 0.2,
-                                                     "orbit -15°": 2.0}
+    assert data["settings"]["decision_period_s"] == {
+        "μ*": 2.0,
+        "LGVF 100 m": 0.2,
+        "orbit -15°": 2.0,
+    }
     assert cli.main([*argv, "--spread", "se"]) == 0
     assert "(mean ± standard error over runs)" in capsys.readouterr().out
     # No baseline: no paired table, no paired file.
-    assert cli.main(["evaluate", "--policy", str(pol), "--minutes", "0.5", "--warmup", "10",
-                     "--runs", "2", "-o", str(tmp_path / "solo"), "--no-progress"]) == 0
+    assert (
+        cli.main(
+            [
+                "evaluate",
+                "--policy",
+                str(pol),
+                "--minutes",
+                "0.5",
+                "--warmup",
+                "10",
+                "--runs",
+                "2",
+                "-o",
+                str(tmp_path / "solo"),
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     assert "Paired" not in capsys.readouterr().out
     assert not (tmp_path / "solo-paired.csv").exists()
     assert cli.main([*argv, "--spread", "var"]) == 2
-
 
 
 def test_policies_of_different_configs_are_labelled_by_config(mu: uavtrack.Policy) -> None:

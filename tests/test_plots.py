@@ -24,8 +24,9 @@ def quick(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     gamma = uavtrack.solve(uavtrack.load_preset("quick-game"), progress=False)
     mu.save(d / "mu.npz")
     gamma.save(d / "gamma.npz")
-    tr = sim.simulate(mu, targets.StochasticTarget(),
-                      scenario=sim.Scenario(duration=60.0, warmup=0.0), seed=1)
+    tr = sim.simulate(
+        mu, targets.StochasticTarget(), scenario=sim.Scenario(duration=60.0, warmup=0.0), seed=1
+    )
     tr.to_csv(d / "run.csv")
     return {"dir": d, "mu": d / "mu.npz", "gamma": d / "gamma.npz", "run": d / "run.csv"}
 
@@ -36,18 +37,22 @@ def _check_png(path: Path) -> None:
     assert float(img[..., :3].std()) > 0.05  # not blank
 
 
-@pytest.mark.parametrize("argv", [
-    ["surface", "{mu}", "--slice", "0,0,8"],
-    ["surface", "{gamma}", "--slice", "390,-15,8.9"],
-    ["trajectory", "{run}"],
-    ["geometry", "{run}", "--preset", "paper-game"],
-    ["roll", "{run}"],
-    ["target-samples", "--samples", "200"],
-    ["turn-rate-window"],
-    ["cost", "--preset", "paper-game"],
-])
-def test_cli_figures(quick: dict[str, Path], argv: list[str],
-                     capsys: pytest.CaptureFixture[str]) -> None:
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["surface", "{mu}", "--slice", "0,0,8"],
+        ["surface", "{gamma}", "--slice", "390,-15,8.9"],
+        ["trajectory", "{run}"],
+        ["geometry", "{run}", "--preset", "paper-game"],
+        ["roll", "{run}"],
+        ["target-samples", "--samples", "200"],
+        ["turn-rate-window"],
+        ["cost", "--preset", "paper-game"],
+    ],
+)
+def test_cli_figures(
+    quick: dict[str, Path], argv: list[str], capsys: pytest.CaptureFixture[str]
+) -> None:
     out = quick["dir"] / f"{argv[0]}-{len(argv)}.png"
     args = [a.format(**quick) for a in argv]
     assert main(["plot", *args, "-o", str(out)]) == 0
@@ -68,8 +73,12 @@ def test_python_api_and_formats(quick: dict[str, Path], tmp_path: Path) -> None:
     assert labels == ["-30°", "-15°", "0°", "+15°", "+30°", "mixed"]
     assert "quick-game" in fig.axes[0].get_title() and "ζ5 = 8 m/s" in fig.axes[0].get_title()
     cfg = uavtrack.load_preset("quick-stochastic")
-    tr = sim.simulate(uavtrack.load_policy(quick["mu"]), targets.StochasticTarget(),
-                      scenario=sim.Scenario(duration=10.0, warmup=0.0), seed=2)
+    tr = sim.simulate(
+        uavtrack.load_policy(quick["mu"]),
+        targets.StochasticTarget(),
+        scenario=sim.Scenario(duration=10.0, warmup=0.0),
+        seed=2,
+    )
     for fig in (plots.trajectory(tr), plots.geometry(tr, cfg), plots.roll(tr)):
         assert fig.get_size_inches().tolist() == list(plots.DEFAULT_SIZE)
     for suffix, magic in ((".svg", b"<?xml"), (".pdf", b"%PDF")):
@@ -97,12 +106,15 @@ def test_cost_matches_reference(tmp_path: Path) -> None:
     assert float(np.abs(got - ref).mean()) < 0.01
 
 
-def test_bad_input(quick: dict[str, Path], tmp_path: Path,
-                   capsys: pytest.CaptureFixture[str]) -> None:
+def test_bad_input(
+    quick: dict[str, Path], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     cases = [
         (["surface", str(tmp_path / "none.npz")], "none.npz: no such policy file"),
-        (["surface", str(quick["mu"]), "--slice", "0,0,40"],
-         "ζ5 (target speed) = 40 m/s: outside the grid's range [0, 15] m/s"),
+        (
+            ["surface", str(quick["mu"]), "--slice", "0,0,40"],
+            "ζ5 (target speed) = 40 m/s: outside the grid's range [0, 15] m/s",
+        ),
         (["surface", str(quick["mu"]), "--slice", "0,0"], "expected three numbers"),
         (["trajectory", str(tmp_path / "none.csv")], "none.csv: no such run file"),
         (["roll", str(quick["run"]), "-o", str(tmp_path / "r.gif")], "unknown image suffix"),

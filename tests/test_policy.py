@@ -67,17 +67,30 @@ def test_query_quantizes_like_eq_19(policy: uavtrack.Policy) -> None:
 def test_command_from_world_states_applies_eqs_9_10_28_29(policy: uavtrack.Policy) -> None:
     rng = np.random.default_rng(3)
     n = 200
-    uav = np.column_stack([rng.uniform(-150, 150, n), rng.uniform(-150, 150, n),
-                           rng.uniform(0, 6.3, n), rng.choice(CFG.uav.roll_commands, n)])
-    tgt = np.column_stack([rng.uniform(-20, 20, n), rng.uniform(-20, 20, n),
-                           rng.uniform(0, 6.3, n), rng.uniform(0, 10, n)])
+    uav = np.column_stack(
+        [
+            rng.uniform(-150, 150, n),
+            rng.uniform(-150, 150, n),
+            rng.uniform(0, 6.3, n),
+            rng.choice(CFG.uav.roll_commands, n),
+        ]
+    )
+    tgt = np.column_stack(
+        [
+            rng.uniform(-20, 20, n),
+            rng.uniform(-20, 20, n),
+            rng.uniform(0, 6.3, n),
+            rng.uniform(0, 10, n),
+        ]
+    )
     assert np.array_equal(policy.command(uav, tgt), policy.query(model.relative_state(uav, tgt)))
     wind = (2.0, -1.5)
     psi, v = model.apparent_target(tgt[:, 2], tgt[:, 3], wind)
     apparent = tgt.copy()
     apparent[:, 2], apparent[:, 3] = psi, v
-    assert np.array_equal(policy.command(uav, tgt, wind=wind),
-                          policy.query(model.relative_state(uav, apparent)))
+    assert np.array_equal(
+        policy.command(uav, tgt, wind=wind), policy.query(model.relative_state(uav, apparent))
+    )
     one = policy.command(uav[0], tgt[0])
     assert one.shape == (1,)
 
@@ -138,32 +151,34 @@ def _rewrite(src: Path, dst: Path, edit) -> None:
     np.savez(dst, **arrays)
 
 
-def test_incompatible_or_edited_files_are_refused(
-    policy: uavtrack.Policy, tmp_path: Path
-) -> None:
+def test_incompatible_or_edited_files_are_refused(policy: uavtrack.Policy, tmp_path: Path) -> None:
     src = policy.save(tmp_path / "mu.npz")
     bad = tmp_path / "bad.npz"
 
     def version(meta, _a):
         meta["format_version"] = 99
+
     _rewrite(src, bad, version)
     with pytest.raises(uavtrack.PolicyFileError, match="format version 99"):
         uavtrack.load_policy(bad)
 
     def edited(meta, _a):
         meta["config"]["solver"]["samples"] = 41
+
     _rewrite(src, bad, edited)
     with pytest.raises(uavtrack.PolicyFileError, match="digest"):
         uavtrack.load_policy(bad)
 
     def invalid(meta, _a):
         meta["config"]["uav"]["airspeed"] = -1.0
+
     _rewrite(src, bad, invalid)
     with pytest.raises(uavtrack.PolicyFileError, match=r"uav\.airspeed"):
         uavtrack.load_policy(bad)
 
     def shape(_m, arrays):
         arrays["mu"] = arrays["mu"][:, :-1]
+
     _rewrite(src, bad, shape)
     with pytest.raises(uavtrack.PolicyFileError, match="shape"):
         uavtrack.load_policy(bad)
@@ -171,6 +186,7 @@ def test_incompatible_or_edited_files_are_refused(
     def command(_m, arrays):
         arrays["mu"] = arrays["mu"].copy()
         arrays["mu"][0, 5] = 9
+
     _rewrite(src, bad, command)
     with pytest.raises(uavtrack.PolicyFileError, match="command index 9"):
         uavtrack.load_policy(bad)
@@ -182,18 +198,49 @@ def test_cli_solve_writes_a_loadable_policy(tmp_path: Path, capsys: pytest.Captu
     cfg = tmp_path / "c.toml"
     cfg.write_text('preset = "quick-stochastic"\n[solver]\nhorizon = 3\n')
     out = tmp_path / "mu.npz"
-    assert main(["solve", "--config", str(cfg), "--seed", "3", "-o", str(out), "--threads", "1",
-                 "--no-progress"]) == 0
+    assert (
+        main(
+            [
+                "solve",
+                "--config",
+                str(cfg),
+                "--seed",
+                "3",
+                "-o",
+                str(out),
+                "--threads",
+                "1",
+                "--no-progress",
+            ]
+        )
+        == 0
+    )
     text = capsys.readouterr().out
     for word in ("wall time", "state-samples/s", "peak RSS", "SIMD path", "command shares"):
         assert word in text
     p = uavtrack.load_policy(out)
     assert p.seed == 3 and p.config.solver.horizon == 3
-    assert main(["solve", "--preset", "quick-stochastic", "-o",
-                 str(tmp_path / "no" / "dir" / "x.npz")]) == 2
+    assert (
+        main(
+            ["solve", "--preset", "quick-stochastic", "-o", str(tmp_path / "no" / "dir" / "x.npz")]
+        )
+        == 2
+    )
     assert "does not exist" in capsys.readouterr().err
-    assert main(["solve", "--preset", "quick-stochastic", "--config", str(cfg), "-o",
-                 str(tmp_path / "g.npz")]) == 2
+    assert (
+        main(
+            [
+                "solve",
+                "--preset",
+                "quick-stochastic",
+                "--config",
+                str(cfg),
+                "-o",
+                str(tmp_path / "g.npz"),
+            ]
+        )
+        == 2
+    )
     assert not (tmp_path / "g.npz").exists()
 
 
@@ -206,4 +253,3 @@ def test_short_repr_and_game_meta_survive_a_file(gamma: uavtrack.Policy, tmp_pat
     back = uavtrack.load_policy(gamma.save(tmp_path / "g.npz"))
     assert back.meta["max_value_gap"] == gap
     assert (tmp_path / "g.npz").stat().st_mode & 0o777 == FILE_MODE & ~_umask()
-

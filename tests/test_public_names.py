@@ -15,120 +15,206 @@ import inspect
 import pytest
 
 NAMES: dict[str, tuple[str, ...]] = {
-    "uavtrack": ("PRESETS", "Config", "ConfigError", "Policy", "PolicyFileError",
-                 "PolicyFormatError", "TargetFit", "__version__", "fit_target", "load_config",
-                 "load_policy", "load_preset", "solve"),
-    "uavtrack.config": ("Axis", "CameraConfig", "Config", "ConfigError", "CostConfig",
-                        "DEFAULT_PRESET", "GridConfig", "MODELS", "PRESETS", "ROLL_SOURCES",
-                        "RollResponseConfig", "SAMPLINGS", "SolverConfig", "TargetConfig",
-                        "UavConfig", "load_config", "load_preset", "resolve", "toml_dumps"),
-    "uavtrack.identify": ("Array", "Estimate", "GAP_FACTOR", "Holds", "PARAMETERS", "PARTS",
-                          "TargetFit", "fit_target", "track_holds", "window"),
-    "uavtrack.identify_roll": ("Array", "RollTrial", "identify_roll", "roll_pairs",
-                               "write_roll_csv"),
-    "uavtrack.policy.file": ("FORMAT_NAME", "FORMAT_VERSION", "load_policy", "read_policy",
-                             "write_policy"),
-    "uavtrack.policy.tables": ("GameTables", "MAX_TARGET_ACTIONS", "MIXED", "Policy",
-                               "SolveReport"),
-    "uavtrack.policy.binary": ("ExportReport", "FORMATS", "PROB_UNIT", "encode",
-                               "export_policy", "open_binary"),
+    "uavtrack": (
+        "PRESETS",
+        "Config",
+        "ConfigError",
+        "Policy",
+        "PolicyFileError",
+        "PolicyFormatError",
+        "TargetFit",
+        "__version__",
+        "fit_target",
+        "load_config",
+        "load_policy",
+        "load_preset",
+        "solve",
+    ),
+    "uavtrack.config": (
+        "Axis",
+        "CameraConfig",
+        "Config",
+        "ConfigError",
+        "CostConfig",
+        "DEFAULT_PRESET",
+        "GridConfig",
+        "MODELS",
+        "PRESETS",
+        "ROLL_SOURCES",
+        "RollResponseConfig",
+        "SAMPLINGS",
+        "SolverConfig",
+        "TargetConfig",
+        "UavConfig",
+        "load_config",
+        "load_preset",
+        "resolve",
+        "toml_dumps",
+    ),
+    "uavtrack.identify": (
+        "Array",
+        "Estimate",
+        "GAP_FACTOR",
+        "Holds",
+        "PARAMETERS",
+        "PARTS",
+        "TargetFit",
+        "fit_target",
+        "track_holds",
+        "window",
+    ),
+    "uavtrack.identify_roll": (
+        "Array",
+        "RollTrial",
+        "identify_roll",
+        "roll_pairs",
+        "write_roll_csv",
+    ),
+    "uavtrack.policy.file": (
+        "FORMAT_NAME",
+        "FORMAT_VERSION",
+        "load_policy",
+        "read_policy",
+        "write_policy",
+    ),
+    "uavtrack.policy.tables": (
+        "GameTables",
+        "MAX_TARGET_ACTIONS",
+        "MIXED",
+        "Policy",
+        "SolveReport",
+    ),
+    "uavtrack.policy.binary": (
+        "ExportReport",
+        "FORMATS",
+        "PROB_UNIT",
+        "encode",
+        "export_policy",
+        "open_binary",
+    ),
 }
 
 ALL: dict[str, tuple[str, ...]] = {
-    "uavtrack.config": ("DEFAULT_PRESET", "PRESETS", "SAMPLINGS", "Axis", "CameraConfig",
-                        "Config", "ConfigError", "CostConfig", "GridConfig",
-                        "RollResponseConfig", "SolverConfig", "TargetConfig", "UavConfig",
-                        "load_config", "load_preset", "resolve", "toml_dumps"),
-    "uavtrack.identify": ("GAP_FACTOR", "PARAMETERS", "PARTS", "Estimate", "Holds", "TargetFit",
-                          "fit_target", "track_holds", "window"),
+    "uavtrack.config": (
+        "DEFAULT_PRESET",
+        "PRESETS",
+        "SAMPLINGS",
+        "Axis",
+        "CameraConfig",
+        "Config",
+        "ConfigError",
+        "CostConfig",
+        "GridConfig",
+        "RollResponseConfig",
+        "SolverConfig",
+        "TargetConfig",
+        "UavConfig",
+        "load_config",
+        "load_preset",
+        "resolve",
+        "toml_dumps",
+    ),
+    "uavtrack.identify": (
+        "GAP_FACTOR",
+        "PARAMETERS",
+        "PARTS",
+        "Estimate",
+        "Holds",
+        "TargetFit",
+        "fit_target",
+        "track_holds",
+        "window",
+    ),
     "uavtrack.identify_roll": ("RollTrial", "identify_roll", "roll_pairs", "write_roll_csv"),
 }
 
-MEMBERS: dict[str, dict[str, str]] = \
-{'uavtrack.config.Config': {'__init__': "(self, name: 'str', description: 'str', model: 'str', "
-                                        "seed: 'int', uav: 'UavConfig', roll_response: "
-                                        "'RollResponseConfig', target: 'TargetConfig', cost: "
-                                        "'CostConfig', camera: 'CameraConfig', grid: "
-                                        "'GridConfig', solver: 'SolverConfig', source: 'str' = "
-                                        "'<dict>') -> None",
-                            'axes': "(self) -> 'list[Axis]'",
-                            'axes_si': "(self) -> 'list[tuple[float, float, int, bool]]'",
-                            'digest': "(self) -> 'str'",
-                            'from_dict': "(cls, data: 'Mapping[str, Any]', source: 'str' = "
-                                         "'<dict>') -> 'Config'",
-                            'n_states': 'property',
-                            'to_dict': "(self) -> 'dict[str, Any]'",
-                            'to_toml': "(self) -> 'str'",
-                            'with_overrides': "(self, overrides: 'Mapping[str, Any]') -> "
-                                              "'Config'"},
- 'uavtrack.identify.Estimate': {'__init__': "(self, key: 'str', symbol: 'str', unit: 'str', "
-                                            "value: 'float', low: 'float', high: 'float', "
-                                            "holds: 'int', how: 'str') -> None",
-                                'interval': 'property'},
- 'uavtrack.identify.Holds': {'__init__': "(self, period: 'float', track: 'NDArray[np.int64]', "
-                                         "index: 'NDArray[np.int64]', t0: 'Array', v0: "
-                                         "'Array', v1: 'Array', dpsi: 'Array', dx: 'Array', "
-                                         "dy: 'Array', heldout: 'NDArray[np.bool_]') -> None",
-                             'accel': 'property',
-                             'n': 'property',
-                             'select': "(self, mask: 'NDArray[np.bool_]') -> 'Holds'",
-                             'turn_rate': 'property'},
- 'uavtrack.identify.TargetFit': {'__getitem__': "(self, key: 'str') -> 'float'",
-                                 '__init__': "(self, period: 'float', estimates: 'dict[str, "
-                                             "Estimate]', holds: 'Holds', n_fit: 'int', "
-                                             "n_heldout: 'int', sources: 'tuple[str, ...]', "
-                                             "bootstrap: 'int', seed: 'int', block: 'int', "
-                                             "failed: 'int', gof: 'dict[str, float]', "
-                                             "settings: 'dict[str, float]') -> None",
-                                 'apply': "(self, config: 'Config', parts: 'str' = 'all') -> "
-                                          "'Config'",
-                                 'config_overrides': "(self, parts: 'str' = 'all') -> "
-                                                     "'dict[str, Any]'",
-                                 'model_config': "(self, base: 'Config | None' = None) -> "
-                                                 "'Config'",
-                                 'observed': "(self) -> 'dict[str, Array]'",
-                                 'predicted': "(self, per_hold: 'int | None' = None, *, seed: "
-                                              "'int | None' = None) -> 'dict[str, Array]'",
-                                 'speed_axis': "(self, step: 'float' = 1.0, *, start: 'float' "
-                                               "= 0.0, below: 'float | None' = None) -> "
-                                               "'dict[str, float]'",
-                                 'table': "(self) -> 'str'",
-                                 'to_toml': "(self, parts: 'str' = 'all') -> 'str'",
-                                 'values': 'property',
-                                 'write': "(self, path: 'str | os.PathLike[str]', parts: 'str' "
-                                          "= 'all') -> 'Path'"},
- 'uavtrack.policy.Policy': {'__init__': "(self, config: 'Config', seed: 'int', mu: "
-                                        "'NDArray[np.uint8]', values: 'NDArray[np.float32]', "
-                                        "stages: 'tuple[int, ...]' = (0,), meta: 'dict[str, "
-                                        "Any]' = <factory>, report: 'SolveReport | None' = "
-                                        "None, game: 'tuple[GameTables, ...] | None' = None) "
-                                        '-> None',
-                            'command': "(self, uav_state: 'ArrayLike', target_state: "
-                                       "'ArrayLike', *, wind: 'tuple[float, float]' = (0.0, "
-                                       "0.0), rng: 'np.random.Generator | None' = None) -> "
-                                       "'NDArray[np.float64]'",
-                            'command_shares': "(self, stage: 'int' = 0) -> 'dict[str, float]'",
-                            'commands': 'property',
-                            'export': "(self, path: 'str | os.PathLike[str]', *, format: 'str' "
-                                      "= 'bin', all_stages: 'bool' = False, values: 'bool' = "
-                                      "False) -> 'ExportReport'",
-                            'flat_index': "(self, zeta: 'ArrayLike') -> "
-                                          "'tuple[NDArray[np.int64], NDArray[np.bool_]]'",
-                            'is_game': 'property',
-                            'pure_share': "(self, stage: 'int' = 0) -> 'float'",
-                            'query': "(self, zeta: 'ArrayLike', *, stage: 'int' = 0, "
-                                     "return_outside: 'bool' = False) -> 'NDArray[np.float64] "
-                                     "| tuple[NDArray[np.float64], NDArray[np.bool_]]'",
-                            'query_deg': "(self, zeta: 'ArrayLike', *, stage: 'int' = 0) -> "
-                                         "'NDArray[np.float64]'",
-                            'sample': "(self, zeta: 'ArrayLike', rng: 'np.random.Generator', "
-                                      "*, stage: 'int' = 0) -> 'NDArray[np.float64]'",
-                            'save': "(self, path: 'str | os.PathLike[str]') -> 'Path'",
-                            'target_strategy': "(self, zeta: 'ArrayLike', *, stage: 'int' = 0) "
-                                               "-> 'tuple[NDArray[np.float64], "
-                                               "NDArray[np.float64]]'",
-                            'value': "(self, zeta: 'ArrayLike', *, stage: 'int' = 0) -> "
-                                     "'NDArray[np.float64]'"}}
+MEMBERS: dict[str, dict[str, str]] = {
+    "uavtrack.config.Config": {
+        "__init__": "(self, name: 'str', description: 'str', model: 'str', "
+        "seed: 'int', uav: 'UavConfig', roll_response: "
+        "'RollResponseConfig', target: 'TargetConfig', cost: "
+        "'CostConfig', camera: 'CameraConfig', grid: "
+        "'GridConfig', solver: 'SolverConfig', source: 'str' = "
+        "'<dict>') -> None",
+        "axes": "(self) -> 'list[Axis]'",
+        "axes_si": "(self) -> 'list[tuple[float, float, int, bool]]'",
+        "digest": "(self) -> 'str'",
+        "from_dict": "(cls, data: 'Mapping[str, Any]', source: 'str' = '<dict>') -> 'Config'",
+        "n_states": "property",
+        "to_dict": "(self) -> 'dict[str, Any]'",
+        "to_toml": "(self) -> 'str'",
+        "with_overrides": "(self, overrides: 'Mapping[str, Any]') -> 'Config'",
+    },
+    "uavtrack.identify.Estimate": {
+        "__init__": "(self, key: 'str', symbol: 'str', unit: 'str', "
+        "value: 'float', low: 'float', high: 'float', "
+        "holds: 'int', how: 'str') -> None",
+        "interval": "property",
+    },
+    "uavtrack.identify.Holds": {
+        "__init__": "(self, period: 'float', track: 'NDArray[np.int64]', "
+        "index: 'NDArray[np.int64]', t0: 'Array', v0: "
+        "'Array', v1: 'Array', dpsi: 'Array', dx: 'Array', "
+        "dy: 'Array', heldout: 'NDArray[np.bool_]') -> None",
+        "accel": "property",
+        "n": "property",
+        "select": "(self, mask: 'NDArray[np.bool_]') -> 'Holds'",
+        "turn_rate": "property",
+    },
+    "uavtrack.identify.TargetFit": {
+        "__getitem__": "(self, key: 'str') -> 'float'",
+        "__init__": "(self, period: 'float', estimates: 'dict[str, "
+        "Estimate]', holds: 'Holds', n_fit: 'int', "
+        "n_heldout: 'int', sources: 'tuple[str, ...]', "
+        "bootstrap: 'int', seed: 'int', block: 'int', "
+        "failed: 'int', gof: 'dict[str, float]', "
+        "settings: 'dict[str, float]') -> None",
+        "apply": "(self, config: 'Config', parts: 'str' = 'all') -> 'Config'",
+        "config_overrides": "(self, parts: 'str' = 'all') -> 'dict[str, Any]'",
+        "model_config": "(self, base: 'Config | None' = None) -> 'Config'",
+        "observed": "(self) -> 'dict[str, Array]'",
+        "predicted": "(self, per_hold: 'int | None' = None, *, seed: "
+        "'int | None' = None) -> 'dict[str, Array]'",
+        "speed_axis": "(self, step: 'float' = 1.0, *, start: 'float' "
+        "= 0.0, below: 'float | None' = None) -> "
+        "'dict[str, float]'",
+        "table": "(self) -> 'str'",
+        "to_toml": "(self, parts: 'str' = 'all') -> 'str'",
+        "values": "property",
+        "write": "(self, path: 'str | os.PathLike[str]', parts: 'str' = 'all') -> 'Path'",
+    },
+    "uavtrack.policy.Policy": {
+        "__init__": "(self, config: 'Config', seed: 'int', mu: "
+        "'NDArray[np.uint8]', values: 'NDArray[np.float32]', "
+        "stages: 'tuple[int, ...]' = (0,), meta: 'dict[str, "
+        "Any]' = <factory>, report: 'SolveReport | None' = "
+        "None, game: 'tuple[GameTables, ...] | None' = None) "
+        "-> None",
+        "command": "(self, uav_state: 'ArrayLike', target_state: "
+        "'ArrayLike', *, wind: 'tuple[float, float]' = (0.0, "
+        "0.0), rng: 'np.random.Generator | None' = None) -> "
+        "'NDArray[np.float64]'",
+        "command_shares": "(self, stage: 'int' = 0) -> 'dict[str, float]'",
+        "commands": "property",
+        "export": "(self, path: 'str | os.PathLike[str]', *, format: 'str' "
+        "= 'bin', all_stages: 'bool' = False, values: 'bool' = "
+        "False) -> 'ExportReport'",
+        "flat_index": "(self, zeta: 'ArrayLike') -> 'tuple[NDArray[np.int64], NDArray[np.bool_]]'",
+        "is_game": "property",
+        "pure_share": "(self, stage: 'int' = 0) -> 'float'",
+        "query": "(self, zeta: 'ArrayLike', *, stage: 'int' = 0, "
+        "return_outside: 'bool' = False) -> 'NDArray[np.float64] "
+        "| tuple[NDArray[np.float64], NDArray[np.bool_]]'",
+        "query_deg": "(self, zeta: 'ArrayLike', *, stage: 'int' = 0) -> 'NDArray[np.float64]'",
+        "sample": "(self, zeta: 'ArrayLike', rng: 'np.random.Generator', "
+        "*, stage: 'int' = 0) -> 'NDArray[np.float64]'",
+        "save": "(self, path: 'str | os.PathLike[str]') -> 'Path'",
+        "target_strategy": "(self, zeta: 'ArrayLike', *, stage: 'int' = 0) "
+        "-> 'tuple[NDArray[np.float64], "
+        "NDArray[np.float64]]'",
+        "value": "(self, zeta: 'ArrayLike', *, stage: 'int' = 0) -> 'NDArray[np.float64]'",
+    },
+}
 
 
 @pytest.mark.parametrize("module", sorted(NAMES))

@@ -12,14 +12,34 @@ import uavtrack
 from uavtrack.cli import main
 
 
-def test_evaluate_writes_a_self_contained_report(tmp_path: Path,
-                                                 capsys: pytest.CaptureFixture) -> None:
+def test_evaluate_writes_a_self_contained_report(
+    tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
     cfg = uavtrack.load_preset("quick-stochastic").with_overrides({"solver": {"horizon": 3}})
     pol = uavtrack.solve(cfg, progress=False).save(tmp_path / "q.npz")
     rep = tmp_path / "rep"
-    argv = ["evaluate", "--policy", str(pol), "--baseline", "lgvf", "--standoff", "100",
-            "--target", "stochastic", "--minutes", "0.5", "--runs", "1", "--wind", "0,3",
-            "-o", str(tmp_path / "res"), "--report", str(rep), "--no-progress"]
+    argv = [
+        "evaluate",
+        "--policy",
+        str(pol),
+        "--baseline",
+        "lgvf",
+        "--standoff",
+        "100",
+        "--target",
+        "stochastic",
+        "--minutes",
+        "0.5",
+        "--runs",
+        "1",
+        "--wind",
+        "0,3",
+        "-o",
+        str(tmp_path / "res"),
+        "--report",
+        str(rep),
+        "--no-progress",
+    ]
     assert main(argv) == 0
     html = (rep / "report.html").read_text()
     assert "Table 7-style" in html and "Tables 8/9-style" in html
@@ -48,19 +68,44 @@ def test_evaluate_writes_a_self_contained_report(tmp_path: Path,
 def test_report_of_rich_and_binary_policies(tmp_path: Path) -> None:
     """T = 1 s, |C| = 7: a policy flown from its npz and from its binary, with a replan
     period and ± standard errors; figures for every controller, a surface for the npz."""
-    cfg = uavtrack.load_preset("quick-stochastic").with_overrides({
-        "uav": {"roll_commands_deg": [-30, -20, -10, 0, 10, 20, 30], "roll_step_deg": 10},
-        "solver": {"period": 1.0, "horizon": 6}})
+    cfg = uavtrack.load_preset("quick-stochastic").with_overrides(
+        {
+            "uav": {"roll_commands_deg": [-30, -20, -10, 0, 10, 20, 30], "roll_step_deg": 10},
+            "solver": {"period": 1.0, "horizon": 6},
+        }
+    )
     pol = uavtrack.solve(cfg, progress=False)
     npz = pol.save(tmp_path / "rich.npz")
     pol.export(tmp_path / "rich.bin", format="bin")
     toml = tmp_path / "rich.toml"
     toml.write_text(cfg.to_toml())
     rep = tmp_path / "rep"
-    argv = ["evaluate", "--policy", str(npz), "--policy", str(tmp_path / "rich.bin"),
-            "--config", str(toml), "--replan", "0.5", "--baseline", "lgvf", "--minutes",
-            "0.5", "--warmup", "10", "--runs", "2", "--spread", "se", "-o",
-            str(tmp_path / "res"), "--report", str(rep), "--no-progress"]
+    argv = [
+        "evaluate",
+        "--policy",
+        str(npz),
+        "--policy",
+        str(tmp_path / "rich.bin"),
+        "--config",
+        str(toml),
+        "--replan",
+        "0.5",
+        "--baseline",
+        "lgvf",
+        "--minutes",
+        "0.5",
+        "--warmup",
+        "10",
+        "--runs",
+        "2",
+        "--spread",
+        "se",
+        "-o",
+        str(tmp_path / "res"),
+        "--report",
+        str(rep),
+        "--no-progress",
+    ]
     assert main(argv) == 0
     html = (rep / "report.html").read_text()
     tables = re.findall(r"<table>.*?</table>", html, flags=re.S)

@@ -32,9 +32,12 @@ def _speed_slice_mean(cfg: uavtrack.Config, seed: int, i5: int) -> float:
     v_next = np.broadcast_to(speeds[:, None, None, None, None], counts[::-1]).ravel().copy()
     g = solver.costs(None)
     out = solver.stage(0, g, v_next)
-    flat = np.flatnonzero(np.broadcast_to(
-        (np.arange(counts[4]) == i5)[:, None, None, None, None], counts[::-1]).ravel())
-    est = (out.values[flat].astype(np.float64) - g[flat])
+    flat = np.flatnonzero(
+        np.broadcast_to(
+            (np.arange(counts[4]) == i5)[:, None, None, None, None], counts[::-1]
+        ).ravel()
+    )
+    est = out.values[flat].astype(np.float64) - g[flat]
     # Every state of the slice sees the same samples of v' (the UAV does not change v').
     assert np.ptp(est) < 1e-4
     return float(est.mean())
@@ -83,24 +86,32 @@ def test_unknown_sampling_is_refused_with_the_accepted_values() -> None:
     game = uavtrack.load_preset("quick-game")
     with pytest.raises(ConfigError, match=r"solver.sampling = 'lhs'.*game"):
         game.with_overrides({"solver": {"sampling": "lhs"}})
-    args = dict(cost=model.cost_params(QUICK), library=model.roll_library(QUICK),
-                uav={"airspeed_mean": 18.0, "airspeed_std": 0.8, "gravity": 9.81},
-                target=model.target_params(QUICK), roll_step=QUICK.uav.roll_step,
-                period=QUICK.solver.period, samples=10, seed=1)
+    args = dict(
+        cost=model.cost_params(QUICK),
+        library=model.roll_library(QUICK),
+        uav={"airspeed_mean": 18.0, "airspeed_std": 0.8, "gravity": 9.81},
+        target=model.target_params(QUICK),
+        roll_step=QUICK.uav.roll_step,
+        period=QUICK.solver.period,
+        samples=10,
+        seed=1,
+    )
     with pytest.raises(ValueError, match=r'sampling = "qmc".*mc, lhs, sobol, lattice'):
         _core.StochasticSolver(QUICK.axes_si(), sampling="qmc", **args)
 
 
 def test_files_without_sampling_keep_loading_and_keep_their_digest() -> None:
     # The digest of a config at the default sampling is the one it had before the field existed.
-    assert (uavtrack.load_preset("quick-stochastic").digest()
-            == "e034d9050ba82be8ebf3b25eb3a5128c04c8003c057f2a4af4fe81fd0960300b")
+    assert (
+        uavtrack.load_preset("quick-stochastic").digest()
+        == "e034d9050ba82be8ebf3b25eb3a5128c04c8003c057f2a4af4fe81fd0960300b"
+    )
     d = QUICK.to_dict()
     del d["solver"]["sampling"]
     assert uavtrack.Config.from_dict(d) == QUICK
     lhs = QUICK.with_overrides({"solver": {"sampling": "lhs"}})
     assert lhs.digest() != QUICK.digest()
-    assert "sampling = \"lhs\"" in lhs.to_toml()
+    assert 'sampling = "lhs"' in lhs.to_toml()
 
 
 @pytest.mark.parametrize("sampling", VARIANCE_REDUCED)

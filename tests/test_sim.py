@@ -32,8 +32,14 @@ class Still(targets.TargetModel):
 def random_uav(n: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
     rng = np.random.default_rng(seed)
     c = np.radians(QUICK.uav.roll_commands_deg)
-    u0 = np.column_stack([rng.uniform(-100, 100, n), rng.uniform(-100, 100, n),
-                          rng.uniform(-3, 3, n), rng.choice(c, n)])
+    u0 = np.column_stack(
+        [
+            rng.uniform(-100, 100, n),
+            rng.uniform(-100, 100, n),
+            rng.uniform(-3, 3, n),
+            rng.choice(c, n),
+        ]
+    )
     return u0, rng.choice(c, (n, 6))
 
 
@@ -43,8 +49,7 @@ def test_truth_model_reduces_to_the_planning_model(dt: float) -> None:
     turbulence or wind) the truth model is eq. (1): over six 2-s holds it agrees with
     model.uav_step within 1 cm (dt = 0.01 s: 2 mm), 1e-4 rad of heading and exactly in roll."""
     u0, cmds = random_uav(40, 1)
-    out = sim.fly(u0, cmds, period=2.0, config=QUICK_GAME, truth=sim.TruthModel.planning(),
-                  dt=dt)
+    out = sim.fly(u0, cmds, period=2.0, config=QUICK_GAME, truth=sim.TruthModel.planning(), dt=dt)
     ref = [u0]
     for k in range(cmds.shape[1]):
         ref.append(model.uav_step(ref[-1], cmds[:, k], QUICK_GAME))
@@ -57,8 +62,9 @@ def test_truth_model_reduces_to_the_planning_model(dt: float) -> None:
 def test_second_order_roll_against_an_independent_integrator() -> None:
     """Second-order autopilot with dead time, in wind, no rate limit or noise, against
     scipy's solve_ivp of the same ODEs (within 1 cm and 1e-5 rad after 4 s)."""
-    truth = sim.TruthModel(dead_time=0.1, roll_rate_limit_deg=None, roll_noise_deg=0.0,
-                           airspeed_std=0.0)
+    truth = sim.TruthModel(
+        dead_time=0.1, roll_rate_limit_deg=None, roll_noise_deg=0.0, airspeed_std=0.0
+    )
     u0 = np.array([[10.0, -20.0, 0.4, math.radians(-15.0)]])
     cmds = np.radians([[0.0, 15.0]])
     wind = (3.0, -1.5)
@@ -69,8 +75,14 @@ def test_second_order_roll_against_an_independent_integrator() -> None:
     def rhs(r):
         def f(_t, y):
             _x, _yy, psi, phi, p = y
-            return [s * math.cos(psi) + wind[0], s * math.sin(psi) + wind[1],
-                    -g * math.tan(phi) / s, p, w * w * (r - phi) - 2 * z * w * p]
+            return [
+                s * math.cos(psi) + wind[0],
+                s * math.sin(psi) + wind[1],
+                -g * math.tan(phi) / s,
+                p,
+                w * w * (r - phi) - 2 * z * w * p,
+            ]
+
         return f
 
     y = [*u0[0], 0.0]
@@ -119,8 +131,12 @@ def test_policy_loop_applies_mu_with_the_wind_estimate(mu: uavtrack.Policy) -> N
 
 def test_roll_state_command_and_bad_controllers(mu: uavtrack.Policy) -> None:
     sc = sim.Scenario(duration=10.0, warmup=0.0)
-    tr = sim.simulate(sim.PolicyController(mu, roll_state="command"), targets.StochasticTarget(),
-                      scenario=sc, seed=1)
+    tr = sim.simulate(
+        sim.PolicyController(mu, roll_state="command"),
+        targets.StochasticTarget(),
+        scenario=sc,
+        seed=1,
+    )
     assert np.isfinite(tr.g).all()
     with pytest.raises(ValueError, match="roll_state = 'x'"):
         sim.PolicyController(mu, roll_state="x")
@@ -133,9 +149,13 @@ def test_roll_state_command_and_bad_controllers(mu: uavtrack.Policy) -> None:
 
 
 def test_determinism_by_seed(mu: uavtrack.Policy, gamma: uavtrack.Policy) -> None:
-    sc = sim.Scenario(duration=60.0, warmup=10.0, wind_error_std=0.5,
-                      observation=targets.Observation(noise_std=3.0, velocity="track"),
-                      truth=sim.TruthModel(gust_std=1.0))
+    sc = sim.Scenario(
+        duration=60.0,
+        warmup=10.0,
+        wind_error_std=0.5,
+        observation=targets.Observation(noise_std=3.0, velocity="track"),
+        truth=sim.TruthModel(gust_std=1.0),
+    )
     for pol, tgt in ((mu, targets.StochasticTarget()), (gamma, targets.EvasiveTarget(gamma))):
         a = sim.simulate_batch(pol, tgt, scenario=sc, seed=11, runs=[0, 1, 2])
         b = sim.simulate_batch(pol, tgt, scenario=sc, seed=11, runs=[0, 1, 2])
@@ -184,42 +204,92 @@ def test_argument_specs_name_the_argument_value_and_unit() -> None:
     from uavtrack._utils.fields import specs
 
     assert list(specs(sim.TruthModel)) == list(sim.TruthModel.__dataclass_fields__)
-    assert set(specs(sim.Scenario)) == {"duration", "warmup", "wind", "wind_error",
-                                        "wind_error_std", "dt", "log_dt", "initial_range"}
+    assert set(specs(sim.Scenario)) == {
+        "duration",
+        "warmup",
+        "wind",
+        "wind_error",
+        "wind_error_std",
+        "dt",
+        "log_dt",
+        "initial_range",
+    }
     cases = [
-        (lambda: sim.TruthModel(gust_std=-1.5),
-         "gust_std = -1.5: expected a finite number >= 0 (m/s)"),
-        (lambda: sim.TruthModel(dead_time=float("nan")),
-         "dead_time = nan: expected a finite number >= 0 (s)"),
-        (lambda: sim.TruthModel(roll_rate_limit_deg=0),
-         "roll_rate_limit_deg = 0: expected a finite number > 0 (deg/s) or None"),
-        (lambda: sim.TruthModel(natural_frequency=True),
-         "natural_frequency = True: expected a finite number > 0 (rad/s)"),
-        (lambda: sim.TruthModel(roll_model="third"),
-         "roll_model = 'third': expected one of 'second-order', 'first-order'"),
-        (lambda: sim.Scenario(duration=-10.0),
-         "duration = -10.0: expected a finite number > 0 (s)"),
-        (lambda: sim.Scenario(duration=100.0, wind=[1.0, 2.0, 3.0]),
-         "wind = [1.0, 2.0, 3.0]: expected a list of 2 finite numbers (m/s)"),
-        (lambda: sim.Scenario(duration=100.0, wind_error=(0.0, float("inf"))),
-         "wind_error = (0.0, inf): expected a list of 2 finite numbers (m/s)"),
-        (lambda: sim.Scenario(duration=100.0, wind_error_std=-0.1),
-         "wind_error_std = -0.1: expected a finite number >= 0 (m/s)"),
-        (lambda: sim.Scenario(duration=100.0, initial_range=(200.0, 80.0)),
-         "initial_range = (200.0, 80.0): expected [lo, hi] with 0 <= lo <= hi (m)"),
-        (lambda: sim.Scenario(duration=100.0, dt=0.0),
-         "dt = 0.0: expected a finite number > 0 (s)"),
-        (lambda: targets.Observation(velocity="radar"),
-         "velocity = 'radar': expected one of 'truth', 'track'"),
+        (
+            lambda: sim.TruthModel(gust_std=-1.5),
+            "gust_std = -1.5: expected a finite number >= 0 (m/s)",
+        ),
+        (
+            lambda: sim.TruthModel(dead_time=float("nan")),
+            "dead_time = nan: expected a finite number >= 0 (s)",
+        ),
+        (
+            lambda: sim.TruthModel(roll_rate_limit_deg=0),
+            "roll_rate_limit_deg = 0: expected a finite number > 0 (deg/s) or None",
+        ),
+        (
+            lambda: sim.TruthModel(natural_frequency=True),
+            "natural_frequency = True: expected a finite number > 0 (rad/s)",
+        ),
+        (
+            lambda: sim.TruthModel(roll_model="third"),
+            "roll_model = 'third': expected one of 'second-order', 'first-order'",
+        ),
+        (
+            lambda: sim.Scenario(duration=-10.0),
+            "duration = -10.0: expected a finite number > 0 (s)",
+        ),
+        (
+            lambda: sim.Scenario(duration=100.0, wind=[1.0, 2.0, 3.0]),
+            "wind = [1.0, 2.0, 3.0]: expected a list of 2 finite numbers (m/s)",
+        ),
+        (
+            lambda: sim.Scenario(duration=100.0, wind_error=(0.0, float("inf"))),
+            "wind_error = (0.0, inf): expected a list of 2 finite numbers (m/s)",
+        ),
+        (
+            lambda: sim.Scenario(duration=100.0, wind_error_std=-0.1),
+            "wind_error_std = -0.1: expected a finite number >= 0 (m/s)",
+        ),
+        (
+            lambda: sim.Scenario(duration=100.0, initial_range=(200.0, 80.0)),
+            "initial_range = (200.0, 80.0): expected [lo, hi] with 0 <= lo <= hi (m)",
+        ),
+        (
+            lambda: sim.Scenario(duration=100.0, dt=0.0),
+            "dt = 0.0: expected a finite number > 0 (s)",
+        ),
+        (
+            lambda: targets.Observation(velocity="radar"),
+            "velocity = 'radar': expected one of 'truth', 'track'",
+        ),
         (lambda: targets.Observation(window=0), "window = 0: expected a finite number > 0 (s)"),
-        (lambda: targets.Observation(noise_std=-2),
-         "noise_std = -2: expected a finite number >= 0 (m)"),
-        (lambda: sim.simulate(ConstantBank(-15.0), Still(), minutes=0),
-         "minutes = 0: expected a finite number > 0 (min)"),
-        (lambda: sim.simulate_batch(ConstantBank(-15.0), Still(), scenario=sim.Scenario(
-            duration=10.0, warmup=0.0), runs=0), "runs = 0: expected an integer >= 1"),
-        (lambda: sim.simulate_batch(ConstantBank(-15.0), Still(), scenario=sim.Scenario(
-            duration=10.0, warmup=0.0), runs=[]), "runs = []: expected at least one run"),
+        (
+            lambda: targets.Observation(noise_std=-2),
+            "noise_std = -2: expected a finite number >= 0 (m)",
+        ),
+        (
+            lambda: sim.simulate(ConstantBank(-15.0), Still(), minutes=0),
+            "minutes = 0: expected a finite number > 0 (min)",
+        ),
+        (
+            lambda: sim.simulate_batch(
+                ConstantBank(-15.0),
+                Still(),
+                scenario=sim.Scenario(duration=10.0, warmup=0.0),
+                runs=0,
+            ),
+            "runs = 0: expected an integer >= 1",
+        ),
+        (
+            lambda: sim.simulate_batch(
+                ConstantBank(-15.0),
+                Still(),
+                scenario=sim.Scenario(duration=10.0, warmup=0.0),
+                runs=[],
+            ),
+            "runs = []: expected at least one run",
+        ),
     ]
     for make, message in cases:
         with pytest.raises(ValueError) as err:
@@ -259,8 +329,9 @@ def test_observed_track_velocity() -> None:
 
 
 def test_run_csv(tmp_path: Path, mu: uavtrack.Policy) -> None:
-    tr = sim.simulate(mu, targets.RoadTarget(), scenario=sim.Scenario(duration=30.0, warmup=5.0),
-                      seed=1)
+    tr = sim.simulate(
+        mu, targets.RoadTarget(), scenario=sim.Scenario(duration=30.0, warmup=5.0), seed=1
+    )
     path = tr.to_csv(tmp_path / "run.csv")
     header = path.read_text().splitlines()[0].split(",")
     assert header == [c for c, _ in sim.RUN_CSV_COLUMNS]
@@ -274,13 +345,31 @@ def test_run_csv(tmp_path: Path, mu: uavtrack.Policy) -> None:
     assert m.t0 == pytest.approx(5.0) and m.samples == 250
 
 
-def test_cli_simulate(tmp_path: Path, mu: uavtrack.Policy,
-                      capsys: pytest.CaptureFixture[str]) -> None:
+def test_cli_simulate(
+    tmp_path: Path, mu: uavtrack.Policy, capsys: pytest.CaptureFixture[str]
+) -> None:
     pol = mu.save(tmp_path / "mu.npz")
     out = tmp_path / "run.csv"
-    argv = ["simulate", "--policy", str(pol), "--minutes", "0.5", "--warmup", "10", "--seed",
-            "3", "--wind", "3", "--obs-noise", "2", "--velocity", "track", "-o", str(out),
-            "--no-progress"]
+    argv = [
+        "simulate",
+        "--policy",
+        str(pol),
+        "--minutes",
+        "0.5",
+        "--warmup",
+        "10",
+        "--seed",
+        "3",
+        "--wind",
+        "3",
+        "--obs-noise",
+        "2",
+        "--velocity",
+        "track",
+        "-o",
+        str(out),
+        "--no-progress",
+    ]
     assert cli.main(argv) == 0
     text = capsys.readouterr().out
     assert "avg g" in text and "lost sight" in text and "wrote" in text
@@ -290,33 +379,72 @@ def test_cli_simulate(tmp_path: Path, mu: uavtrack.Policy,
     assert cli.main(argv) == 0
     assert out.read_text() == first  # same seed, same run
     capsys.readouterr()
-    assert cli.main(["simulate", "--baseline", "orbit", "--target", "evasive", "-o",
-                     str(out)]) == 2
+    assert cli.main(["simulate", "--baseline", "orbit", "--target", "evasive", "-o", str(out)]) == 2
     assert "needs a game policy" in capsys.readouterr().err
-    assert cli.main(["simulate", "--baseline", "lgvf", "--target", "replay", "-o",
-                     str(out)]) == 2
+    assert cli.main(["simulate", "--baseline", "lgvf", "--target", "replay", "-o", str(out)]) == 2
     assert "needs --track" in capsys.readouterr().err
     assert cli.main(["simulate", "--policy", str(tmp_path / "nope.npz"), "-o", str(out)]) == 2
     assert "no such policy file" in capsys.readouterr().err
-    assert cli.main(["simulate", "--baseline", "lgvf", "--standoff", "-5", "-o",
-                     str(out)]) == 2
+    assert cli.main(["simulate", "--baseline", "lgvf", "--standoff", "-5", "-o", str(out)]) == 2
     assert "--standoff '-5'" in capsys.readouterr().err
 
 
 # The names of the four modules the package replaced (uavtrack.sim, .targets, .baselines and
 # .metrics): every one must resolve in uavtrack.sim, and the target models' in uavtrack.sim.targets.
-OLD_SIM = ["CAMERA_HALF_FOV_DEG", "DEFAULT_DT", "DEFAULT_LOG_DT", "RUN_CSV_COLUMNS", "STREAMS",
-           "TILT_LIMITS_DEG", "Controller", "ControllerInput", "Gimbal", "PolicyController",
-           "Scenario", "Trajectory", "TruthModel", "as_controller", "fly", "run_streams",
-           "simulate", "simulate_batch"]
-OLD_TARGETS = ["EvasiveTarget", "Observation", "ReplayTarget", "RoadNetwork", "RoadTarget",
-               "StochasticTarget", "TargetBatch", "TargetModel", "Track", "TrackFileError",
-               "drive_route", "generate_road_network", "read_track_csv", "write_track_csv",
-               "zoh_states"]
-OLD_BASELINES = ["DEFAULT_RADII", "DEFAULT_STANDOFF", "LGVF", "SWEEP_SEED", "ConstantBank",
-                 "SweepResult", "standoff_sweep"]
-OLD_METRICS = ["STATISTICS", "Metrics", "Statistic", "aggregate", "compute_metrics",
-               "roll_share_key"]
+OLD_SIM = [
+    "CAMERA_HALF_FOV_DEG",
+    "DEFAULT_DT",
+    "DEFAULT_LOG_DT",
+    "RUN_CSV_COLUMNS",
+    "STREAMS",
+    "TILT_LIMITS_DEG",
+    "Controller",
+    "ControllerInput",
+    "Gimbal",
+    "PolicyController",
+    "Scenario",
+    "Trajectory",
+    "TruthModel",
+    "as_controller",
+    "fly",
+    "run_streams",
+    "simulate",
+    "simulate_batch",
+]
+OLD_TARGETS = [
+    "EvasiveTarget",
+    "Observation",
+    "ReplayTarget",
+    "RoadNetwork",
+    "RoadTarget",
+    "StochasticTarget",
+    "TargetBatch",
+    "TargetModel",
+    "Track",
+    "TrackFileError",
+    "drive_route",
+    "generate_road_network",
+    "read_track_csv",
+    "write_track_csv",
+    "zoh_states",
+]
+OLD_BASELINES = [
+    "DEFAULT_RADII",
+    "DEFAULT_STANDOFF",
+    "LGVF",
+    "SWEEP_SEED",
+    "ConstantBank",
+    "SweepResult",
+    "standoff_sweep",
+]
+OLD_METRICS = [
+    "STATISTICS",
+    "Metrics",
+    "Statistic",
+    "aggregate",
+    "compute_metrics",
+    "roll_share_key",
+]
 
 
 def test_every_old_public_name_resolves_in_the_package() -> None:
@@ -374,13 +502,38 @@ def test_world_config_and_the_default_roll_set(mu: uavtrack.Policy) -> None:
     seven = QUICK.with_overrides({"uav": {"roll_commands_deg": [-45, -30, -15, 0, 15, 30, 45]}})
     tr = sim.simulate(ConstantBank(-15.0), Still(), scenario=sc.with_(config=seven), seed=1)
     assert tr.commands_deg == (-45.0, -30.0, -15.0, 0.0, 15.0, 30.0, 45.0)
-    assert tr.metrics().roll_shares == {"-45": 0.0, "-30": 0.0, "-15": 1.0, "0": 0.0,
-                                        "+15": 0.0, "+30": 0.0, "+45": 0.0}
-    bare = sim.Trajectory(**{k: getattr(tr, k) for k in (
-        "t", "uav", "roll_rate", "target", "roll_command", "airspeed", "wind", "azimuth",
-        "elevation", "rho", "g", "pan", "tilt", "in_for", "in_fov")})
-    assert bare.commands_deg == sim.default_commands_deg() == \
-        tuple(default.uav.roll_commands_deg)
+    assert tr.metrics().roll_shares == {
+        "-45": 0.0,
+        "-30": 0.0,
+        "-15": 1.0,
+        "0": 0.0,
+        "+15": 0.0,
+        "+30": 0.0,
+        "+45": 0.0,
+    }
+    bare = sim.Trajectory(
+        **{
+            k: getattr(tr, k)
+            for k in (
+                "t",
+                "uav",
+                "roll_rate",
+                "target",
+                "roll_command",
+                "airspeed",
+                "wind",
+                "azimuth",
+                "elevation",
+                "rho",
+                "g",
+                "pan",
+                "tilt",
+                "in_for",
+                "in_fov",
+            )
+        }
+    )
+    assert bare.commands_deg == sim.default_commands_deg() == tuple(default.uav.roll_commands_deg)
     assert list(bare.metrics().roll_shares) == ["-30", "-15", "0", "+15", "+30"]
 
 
@@ -397,16 +550,24 @@ def test_gamma_draws_are_the_inverse_cdf_of_the_policy(gamma: uavtrack.Policy) -
     run's controller stream: bit for bit the draws of the controller's original per-run loop."""
     rng = np.random.default_rng(3)
     n = 40
-    uav = np.column_stack([rng.uniform(-150, 150, n), rng.uniform(-150, 150, n),
-                           rng.uniform(-3, 3, n), np.radians(rng.choice([-15.0, 0.0, 15.0], n))])
-    tgt = np.column_stack([rng.uniform(-50, 50, (n, 2)), rng.uniform(-3, 3, n),
-                           rng.uniform(0, 14, n)])
+    uav = np.column_stack(
+        [
+            rng.uniform(-150, 150, n),
+            rng.uniform(-150, 150, n),
+            rng.uniform(-3, 3, n),
+            np.radians(rng.choice([-15.0, 0.0, 15.0], n)),
+        ]
+    )
+    tgt = np.column_stack(
+        [rng.uniform(-50, 50, (n, 2)), rng.uniform(-3, 3, n), rng.uniform(0, 14, n)]
+    )
     wind = np.tile([2.0, -1.0], (n, 1))
     ctrl = sim.PolicyController(gamma)
     ctrl.reset([np.random.default_rng([5, k]) for k in range(n)])
     mirror = [np.random.default_rng([5, k]) for k in range(n)]
-    inp = sim.ControllerInput(0.0, uav, np.zeros(n), tgt, wind, QUICK_GAME.uav.airspeed,
-                              QUICK_GAME.uav.gravity)
+    inp = sim.ControllerInput(
+        0.0, uav, np.zeros(n), tgt, wind, QUICK_GAME.uav.airspeed, QUICK_GAME.uav.gravity
+    )
     for _ in range(3):
         got = ctrl(inp)
         dist = gamma.query(model.relative_state(uav, sim.apparent_rows(tgt, wind)))
@@ -423,13 +584,19 @@ def test_gamma_draws_are_the_inverse_cdf_of_the_policy(gamma: uavtrack.Policy) -
 # Re-planning every S seconds, and policies flown from their compact binaries
 
 # A richer policy than the quick presets': T = 1 s, |C| = 7 (-30…30 every 10°), K = 30.
-RICH = QUICK.with_overrides({"uav": {"roll_commands_deg": [-30, -20, -10, 0, 10, 20, 30],
-                                     "roll_step_deg": 10},
-                             "solver": {"period": 1.0, "horizon": 30}})
-RICH_GAME = QUICK_GAME.with_overrides({
-    "uav": {"roll_commands_deg": [-30, -20, -10, 0, 10, 20, 30], "roll_step_deg": 10},
-    "grid": {"speed": {"start": 0.0, "stop": 14.0, "step": 1.0}},  # W = {0, āT, …, v̄}
-    "solver": {"period": 1.0, "horizon": 3}})
+RICH = QUICK.with_overrides(
+    {
+        "uav": {"roll_commands_deg": [-30, -20, -10, 0, 10, 20, 30], "roll_step_deg": 10},
+        "solver": {"period": 1.0, "horizon": 30},
+    }
+)
+RICH_GAME = QUICK_GAME.with_overrides(
+    {
+        "uav": {"roll_commands_deg": [-30, -20, -10, 0, 10, 20, 30], "roll_step_deg": 10},
+        "grid": {"speed": {"start": 0.0, "stop": 14.0, "step": 1.0}},  # W = {0, āT, …, v̄}
+        "solver": {"period": 1.0, "horizon": 3},
+    }
+)
 
 
 @pytest.fixture(scope="module")
@@ -477,13 +644,13 @@ def test_replan_decides_every_s_seconds(mu: uavtrack.Policy, replan: float) -> N
     assert tr.controller == name and ctrl.describe().endswith(f"replan every {replan:g} s)")
 
 
-def test_replan_t_is_the_default_bit_for_bit(mu: uavtrack.Policy, gamma: uavtrack.Policy
-                                             ) -> None:
+def test_replan_t_is_the_default_bit_for_bit(mu: uavtrack.Policy, gamma: uavtrack.Policy) -> None:
     sc = sim.Scenario(duration=40.0, warmup=0.0, wind_error_std=0.5)
     for pol, tgt in ((mu, targets.StochasticTarget()), (gamma, targets.EvasiveTarget(gamma))):
         a = sim.simulate_batch(pol, tgt, scenario=sc, seed=3, runs=2)
-        b = sim.simulate_batch(sim.PolicyController(pol, replan=2.0), tgt, scenario=sc, seed=3,
-                               runs=2)
+        b = sim.simulate_batch(
+            sim.PolicyController(pol, replan=2.0), tgt, scenario=sc, seed=3, runs=2
+        )
         for x, y in zip(a, b, strict=True):
             assert all(np.array_equal(v, y.columns()[k]) for k, v in x.columns().items())
             assert x.controller == y.controller and x.decision_period == y.decision_period == 2
@@ -499,15 +666,23 @@ def test_replan_errors_name_the_period(mu: uavtrack.Policy) -> None:
     assert str(err.value) == "replan = 0: expected a finite number > 0 (s) or None"
     with pytest.raises(ValueError) as err:
         sim.simulate(sim.PolicyController(mu, replan=0.25), Still(), scenario=sc)
-    assert str(err.value) == ("replan period of μ* = 0.25 s: expected a whole multiple of the "
-                              "sampling interval log_dt = 0.1 s")
+    assert str(err.value) == (
+        "replan period of μ* = 0.25 s: expected a whole multiple of the "
+        "sampling interval log_dt = 0.1 s"
+    )
     slow = sc.with_(truth=sim.TruthModel(dead_time=0.3))
     with pytest.raises(ValueError) as err:
         sim.simulate(sim.PolicyController(mu, replan=0.2), Still(), scenario=slow)
-    assert str(err.value) == ("replan period of μ* = 0.2 s: expected at least the truth "
-                              "model's dead_time = 0.3 s (a command takes effect only after it)")
-    assert sim.simulate(sim.PolicyController(mu, replan=0.3), Still(), scenario=slow,
-                        seed=1).decision_period == 0.3
+    assert str(err.value) == (
+        "replan period of μ* = 0.2 s: expected at least the truth "
+        "model's dead_time = 0.3 s (a command takes effect only after it)"
+    )
+    assert (
+        sim.simulate(
+            sim.PolicyController(mu, replan=0.3), Still(), scenario=slow, seed=1
+        ).decision_period
+        == 0.3
+    )
     with pytest.raises(ValueError, match="replan period of μ"):
         sim.check_decision_period(sim.PolicyController(mu, replan=0.05), sc)
     assert sim.check_decision_period(mu, sc) == 20
@@ -518,14 +693,29 @@ def test_binary_mu_flies_the_same_trajectory(tmp_path: Path, mu: uavtrack.Policy
     (same seeds; wind, gusts, noise, several runs and a replan period)."""
     path = tmp_path / "mu.bin"
     path.write_bytes(binary_of(mu))
-    sc = sim.Scenario(duration=120.0, warmup=10.0, wind=(4.0, -1.0), wind_error_std=0.3,
-                      observation=targets.Observation(noise_std=2.0),
-                      truth=sim.TruthModel(gust_std=0.8))
+    sc = sim.Scenario(
+        duration=120.0,
+        warmup=10.0,
+        wind=(4.0, -1.0),
+        wind_error_std=0.3,
+        observation=targets.Observation(noise_std=2.0),
+        truth=sim.TruthModel(gust_std=0.8),
+    )
     for replan in (None, 0.5):
-        a = sim.simulate_batch(sim.PolicyController(mu, replan=replan),
-                               targets.StochasticTarget(), scenario=sc, seed=4, runs=3)
-        b = sim.simulate_batch(sim.BinaryPolicyController(path, QUICK, replan=replan),
-                               targets.StochasticTarget(), scenario=sc, seed=4, runs=3)
+        a = sim.simulate_batch(
+            sim.PolicyController(mu, replan=replan),
+            targets.StochasticTarget(),
+            scenario=sc,
+            seed=4,
+            runs=3,
+        )
+        b = sim.simulate_batch(
+            sim.BinaryPolicyController(path, QUICK, replan=replan),
+            targets.StochasticTarget(),
+            scenario=sc,
+            seed=4,
+            runs=3,
+        )
         for x, y in zip(a, b, strict=True):
             assert all(np.array_equal(v, y.columns()[k]) for k, v in x.columns().items())
             assert x.controller == y.controller and x.decision_period == y.decision_period
@@ -534,8 +724,10 @@ def test_binary_mu_flies_the_same_trajectory(tmp_path: Path, mu: uavtrack.Policy
     for src in (str(path), data, _core_binary(data)):
         ctrl = sim.BinaryPolicyController(src, QUICK)
         assert ctrl.name == "μ*" and ctrl.period == 2.0 and not ctrl.game
-    assert "from the binary mu.bin (quick-stochastic, 225,000 states)" in \
-        sim.BinaryPolicyController(path, QUICK).describe()
+    assert (
+        "from the binary mu.bin (quick-stochastic, 225,000 states)"
+        in sim.BinaryPolicyController(path, QUICK).describe()
+    )
 
 
 def _core_binary(data: bytes):
@@ -555,9 +747,14 @@ def test_binary_gamma_draws_like_the_policy(gamma: uavtrack.Policy) -> None:
     assert ctrl.game and ctrl.name == "γ*"
     rng = np.random.default_rng(8)
     n = 4000
-    zeta = np.column_stack([rng.uniform(-200, 200, (n, 2)), rng.uniform(-4, 4, n),
-                            np.radians(rng.choice([-30.0, -15.0, 0.0, 15.0, 30.0], n)),
-                            rng.uniform(0, 14, n)])
+    zeta = np.column_stack(
+        [
+            rng.uniform(-200, 200, (n, 2)),
+            rng.uniform(-4, 4, n),
+            np.radians(rng.choice([-30.0, -15.0, 0.0, 15.0, 30.0], n)),
+            rng.uniform(0, 14, n),
+        ]
+    )
     got, want = ctrl._decide(zeta), gamma.query(zeta)
     mixed = (want > 0).sum(axis=1) > 1
     assert mixed.sum() > 50 and np.abs(got - want).max() <= PROB_UNIT
@@ -569,30 +766,45 @@ def test_binary_gamma_draws_like_the_policy(gamma: uavtrack.Policy) -> None:
         assert np.array_equal(x.uav, y.uav) and np.array_equal(x.roll_command, y.roll_command)
 
 
-def test_binary_refuses_a_config_it_was_not_solved_with(mu: uavtrack.Policy,
-                                                        gamma: uavtrack.Policy) -> None:
+def test_binary_refuses_a_config_it_was_not_solved_with(
+    mu: uavtrack.Policy, gamma: uavtrack.Policy
+) -> None:
     data = binary_of(mu)
     cases = [
-        (QUICK_GAME, "binary bytes: 225,000 states; the config quick-game has 138,720 "
-                     "(17 × 17 × 12 × 5 × 8). Give the config the policy was solved with"),
-        (QUICK.with_overrides({"uav": {"roll_commands_deg": [-40, -20, 0, 20, 40],
-                                       "roll_step_deg": 20}}),
-         "binary bytes: roll commands [-30, -15, 0, 15, 30] deg; the config quick-stochastic "
-         "has C = [-40, -20, 0, 20, 40] deg"),
-        (QUICK.with_overrides({"grid": {"position": {"start": -245.0, "stop": 235.0,
-                                                     "step": 20.0}}}),
-         "binary bytes: its grid axes differ from those of the config quick-stochastic "
-         "(states in cells of the config's grid decode as other cells of the binary). Give "
-         "the config the policy was solved with"),
+        (
+            QUICK_GAME,
+            "binary bytes: 225,000 states; the config quick-game has 138,720 "
+            "(17 × 17 × 12 × 5 × 8). Give the config the policy was solved with",
+        ),
+        (
+            QUICK.with_overrides(
+                {"uav": {"roll_commands_deg": [-40, -20, 0, 20, 40], "roll_step_deg": 20}}
+            ),
+            "binary bytes: roll commands [-30, -15, 0, 15, 30] deg; the config quick-stochastic "
+            "has C = [-40, -20, 0, 20, 40] deg",
+        ),
+        (
+            QUICK.with_overrides(
+                {"grid": {"position": {"start": -245.0, "stop": 235.0, "step": 20.0}}}
+            ),
+            "binary bytes: its grid axes differ from those of the config quick-stochastic "
+            "(states in cells of the config's grid decode as other cells of the binary). Give "
+            "the config the policy was solved with",
+        ),
     ]
     for config, message in cases:
         with pytest.raises(ValueError) as err:
             sim.BinaryPolicyController(data, config)
         assert str(err.value) == message
     # A game binary (mixed strategies) with a stochastic config of the same grid.
-    same_grid = QUICK.with_overrides({"grid": {
-        "position": {"start": -192.0, "stop": 192.0, "step": 24.0},
-        "speed": {"start": 0.0, "stop": 14.0, "step": 2.0}}})
+    same_grid = QUICK.with_overrides(
+        {
+            "grid": {
+                "position": {"start": -192.0, "stop": 192.0, "step": 24.0},
+                "speed": {"start": 0.0, "stop": 14.0, "step": 2.0},
+            }
+        }
+    )
     assert same_grid.n_states == QUICK_GAME.n_states
     with pytest.raises(ValueError, match=r"has mixed strategies .* is a stochastic model"):
         sim.BinaryPolicyController(binary_of(gamma), same_grid)
@@ -619,16 +831,17 @@ def test_binary_refuses_a_config_it_was_not_solved_with(mu: uavtrack.Policy,
     assert e.value.kind in ("Corrupt", "MixedMissing", "BadCheckpoints", "BadMixedTable")
 
 
-def test_rich_policies_t1_seven_commands(rich: uavtrack.Policy, rich_game: uavtrack.Policy
-                                         ) -> None:
+def test_rich_policies_t1_seven_commands(rich: uavtrack.Policy, rich_game: uavtrack.Policy) -> None:
     """T = 1 s, |C| = 7 and K = 30 (μ*; γ* with K = 3): the loop decides every T = 1 s by
     default or every replan, only commands of the seven are flown, the metrics count seven
     roll shares, and the binaries fly the same trajectories."""
     assert len(rich.commands) == 7 and rich.config.solver.horizon == 30
     sc = sim.Scenario(duration=90.0, warmup=10.0, wind=(3.0, 0.0))
     c7 = [-30.0, -20.0, -10.0, 0.0, 10.0, 20.0, 30.0]
-    for pol, tgt in ((rich, targets.StochasticTarget()),
-                     (rich_game, targets.EvasiveTarget(rich_game))):
+    for pol, tgt in (
+        (rich, targets.StochasticTarget()),
+        (rich_game, targets.EvasiveTarget(rich_game)),
+    ):
         tr = sim.simulate(pol, tgt, scenario=sc, seed=1)
         assert tr.decision_period == 1.0 and tr.commands_deg == tuple(c7)
         assert np.array_equal(decisions(tr), np.arange(0, tr.t.size - 1, 10))
@@ -636,16 +849,18 @@ def test_rich_policies_t1_seven_commands(rich: uavtrack.Policy, rich_game: uavtr
         m = tr.metrics()
         assert list(m.roll_shares) == ["-30", "-20", "-10", "0", "+10", "+20", "+30"]
         assert sum(m.roll_shares.values()) == pytest.approx(1.0)
-        flown = sim.simulate(sim.BinaryPolicyController(binary_of(pol), pol.config), tgt,
-                             scenario=sc, seed=1)
+        flown = sim.simulate(
+            sim.BinaryPolicyController(binary_of(pol), pol.config), tgt, scenario=sc, seed=1
+        )
         assert np.array_equal(flown.uav, tr.uav)
         fast = sim.simulate(sim.PolicyController(pol, replan=0.3), tgt, scenario=sc, seed=1)
         assert fast.decision_period == 0.3
         assert np.array_equal(decisions(fast), np.arange(0, fast.t.size - 1, 3))
 
 
-def test_cli_simulate_binary_and_replan(tmp_path: Path, mu: uavtrack.Policy,
-                                        capsys: pytest.CaptureFixture[str]) -> None:
+def test_cli_simulate_binary_and_replan(
+    tmp_path: Path, mu: uavtrack.Policy, capsys: pytest.CaptureFixture[str]
+) -> None:
     """``simulate --policy FILE.bin --config FILE`` flies the binary (the same run CSV as the
     npz); ``--replan S`` decides every S seconds."""
     npz = mu.save(tmp_path / "mu.npz")
@@ -653,15 +868,40 @@ def test_cli_simulate_binary_and_replan(tmp_path: Path, mu: uavtrack.Policy,
     toml = tmp_path / "quick.toml"
     toml.write_text(QUICK.to_toml())
     common = ["--minutes", "0.5", "--warmup", "10", "--seed", "3", "--wind", "3", "--no-progress"]
-    assert cli.main(["simulate", "--policy", str(npz), "-o", str(tmp_path / "a.csv"),
-                     *common]) == 0
-    assert cli.main(["simulate", "--policy", str(tmp_path / "mu.bin"), "--config", str(toml),
-                     "-o", str(tmp_path / "b.csv"), *common]) == 0
+    assert cli.main(["simulate", "--policy", str(npz), "-o", str(tmp_path / "a.csv"), *common]) == 0
+    assert (
+        cli.main(
+            [
+                "simulate",
+                "--policy",
+                str(tmp_path / "mu.bin"),
+                "--config",
+                str(toml),
+                "-o",
+                str(tmp_path / "b.csv"),
+                *common,
+            ]
+        )
+        == 0
+    )
     out = capsys.readouterr().out
     assert "μ* from the binary mu.bin" in out and "decided every 2 s" in out
     assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
-    assert cli.main(["simulate", "--policy", str(npz), "--replan", "0.5", "-o",
-                     str(tmp_path / "c.csv"), *common]) == 0
+    assert (
+        cli.main(
+            [
+                "simulate",
+                "--policy",
+                str(npz),
+                "--replan",
+                "0.5",
+                "-o",
+                str(tmp_path / "c.csv"),
+                *common,
+            ]
+        )
+        == 0
+    )
     assert "μ* (replan 0.5 s)" in capsys.readouterr().out
     data = np.genfromtxt(tmp_path / "c.csv", delimiter=",", names=True)
     changes = data["t"][1:][np.diff(data["roll_command_deg"]) != 0]
@@ -670,16 +910,22 @@ def test_cli_simulate_binary_and_replan(tmp_path: Path, mu: uavtrack.Policy,
         (["--policy", str(tmp_path / "mu.bin")], "a compact binary does not carry its config"),
         (["--policy", str(npz), "--preset", "quick-stochastic"], "no .bin policy given"),
         (["--baseline", "lgvf", "--replan", "1"], "--replan 1: only for a --policy"),
-        (["--policy", str(npz), "--replan", "0.25"],
-         "replan period of μ* = 0.25 s: expected a whole multiple"),
-        (["--policy", str(tmp_path / "mu.bin"), "--preset", "quick-game"],
-         "138,720 (17 × 17 × 12 × 5 × 8)"),
+        (
+            ["--policy", str(npz), "--replan", "0.25"],
+            "replan period of μ* = 0.25 s: expected a whole multiple",
+        ),
+        (
+            ["--policy", str(tmp_path / "mu.bin"), "--preset", "quick-game"],
+            "138,720 (17 × 17 × 12 × 5 × 8)",
+        ),
     ]
     for argv, message in errors:
         assert cli.main(["simulate", *argv, "-o", str(tmp_path / "x.csv"), *common]) == 2
         assert message in capsys.readouterr().err, message
-    assert cli.main(["simulate", "--policy", str(npz), "--replan", "0", "-o",
-                     str(tmp_path / "x.csv")]) == 2
+    assert (
+        cli.main(["simulate", "--policy", str(npz), "--replan", "0", "-o", str(tmp_path / "x.csv")])
+        == 2
+    )
     assert "expected a number > 0 (s)" in capsys.readouterr().err
 
 
@@ -722,8 +968,9 @@ def test_the_loop_flies_any_truth_model_through_its_interface(mu: uavtrack.Polic
     wrapped = Wrapped(dead_time=QUIET.dead_time)
     sc = sim.Scenario(duration=30.0, warmup=0.0, truth=QUIET)
     ref = sim.simulate_batch(mu, targets.StochasticTarget(), scenario=sc, seed=2, runs=3)
-    got = sim.simulate_batch(mu, targets.StochasticTarget(), scenario=sc.with_(truth=wrapped),
-                             seed=2, runs=3)
+    got = sim.simulate_batch(
+        mu, targets.StochasticTarget(), scenario=sc.with_(truth=wrapped), seed=2, runs=3
+    )
     assert wrapped.made == [3]
     for a, b in zip(ref, got, strict=True):
         assert np.array_equal(a.uav, b.uav) and np.array_equal(a.g, b.g)

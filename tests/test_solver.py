@@ -10,22 +10,25 @@ import uavtrack
 from uavtrack import _core
 from uavtrack.solver import stochastic_solver
 
-TINY = uavtrack.load_preset("quick-stochastic").with_overrides({
-    "grid": {
-        "position": {"start": -120.0, "stop": 120.0, "step": 30.0},
-        "heading": {"start": 0.0, "stop": 300.0, "step": 60.0},
-        "speed": {"start": 0.0, "stop": 12.0, "step": 6.0},
-    },
-    "solver": {"samples": 20, "horizon": 3},
-    "roll_response": {"library_size": 8},
-})
+TINY = uavtrack.load_preset("quick-stochastic").with_overrides(
+    {
+        "grid": {
+            "position": {"start": -120.0, "stop": 120.0, "step": 30.0},
+            "heading": {"start": 0.0, "stop": 300.0, "step": 60.0},
+            "speed": {"start": 0.0, "stop": 12.0, "step": 6.0},
+        },
+        "solver": {"samples": 20, "horizon": 3},
+        "roll_response": {"library_size": 8},
+    }
+)
 
 
 def numpy_cost(cfg: uavtrack.Config) -> np.ndarray:
     """Eqs (11)–(12) on every grid point (flat order, ζ1 fastest), written independently."""
     ax = [a.values() for a in cfg.axes()]
-    _z5, z4, z3, z2, z1 = np.meshgrid(ax[4], np.radians(ax[3]), np.radians(ax[2]), ax[1], ax[0],
-                                     indexing="ij")
+    _z5, z4, z3, z2, z1 = np.meshgrid(
+        ax[4], np.radians(ax[3]), np.radians(ax[2]), ax[1], ax[0], indexing="ij"
+    )
     h = cfg.uav.altitude
     dx, dy = -z1, -z2  # target minus UAV, in the target frame
     fwd = dx * np.cos(z3) + dy * np.sin(z3)
@@ -37,8 +40,9 @@ def numpy_cost(cfg: uavtrack.Config) -> np.ndarray:
     az = np.where(np.hypot(fwd, yb) <= 1e-12 * h, -np.pi / 2, az)  # straight down: "left"
     el = np.arctan2(zb, np.hypot(fwd, yb))
     c = cfg.cost
-    g1 = (c.lambda1 * np.maximum.reduce([c.azimuth_lo - az, np.zeros_like(az),
-                                         az - c.azimuth_hi])) ** 2
+    g1 = (
+        c.lambda1 * np.maximum.reduce([c.azimuth_lo - az, np.zeros_like(az), az - c.azimuth_hi])
+    ) ** 2
     g2 = c.lambda2**2 * (el - c.elevation_ref) ** 2
     g3 = (c.lambda3 * np.hypot(z1, z2)) ** 2
     return (g1 + g2 + g3).ravel()
@@ -49,8 +53,9 @@ def numpy_solve(cfg: uavtrack.Config) -> tuple[np.ndarray, np.ndarray]:
     solver = stochastic_solver(cfg)
     n1, n2, n3, n4, n5 = (a.count for a in cfg.axes())
     p, n_p, frac = n1 * n2, cfg.solver.samples, _core.WARP_FRAC_BITS
-    j2, j1 = np.meshgrid(np.arange(n2, dtype=np.int64), np.arange(n1, dtype=np.int64),
-                         indexing="ij")
+    j2, j1 = np.meshgrid(
+        np.arange(n2, dtype=np.int64), np.arange(n1, dtype=np.int64), indexing="ij"
+    )
     g = numpy_cost(cfg).astype(np.float32)
     v = g.copy()
     mu = np.zeros(g.size, dtype=np.uint8)
@@ -59,12 +64,14 @@ def numpy_solve(cfg: uavtrack.Config) -> tuple[np.ndarray, np.ndarray]:
         out = np.empty_like(v)
         for s in range(n3 * n4 * n5):
             i3, i4, i5 = s % n3, (s // n3) % n4, s // (n3 * n4)
-            gs = g[s * p:(s + 1) * p].astype(np.float64)
+            gs = g[s * p : (s + 1) * p].astype(np.float64)
             best = np.full(p, np.inf)
             c = cfg.uav.roll_commands
             # Ties: keep the current roll first, then increasing command (a strict < replaces).
-            order = sorted((j for j in range(n4) if abs(c[j] - c[i4]) <= cfg.uav.roll_step
-                            + 1e-9), key=lambda j: (j != i4, j))
+            order = sorted(
+                (j for j in range(n4) if abs(c[j] - c[i4]) <= cfg.uav.roll_step + 1e-9),
+                key=lambda j: (j != i4, j),
+            )
             for cmd in order:
                 smp = solver.item_samples(k, i3, i4, i5, cmd)
                 w = smp["warp"].astype(np.int64)
@@ -80,8 +87,8 @@ def numpy_solve(cfg: uavtrack.Config) -> tuple[np.ndarray, np.ndarray]:
                 q = gs + total * (1.0 / n_p)
                 better = q < best
                 best[better] = q[better]
-                mu[s * p:(s + 1) * p][better] = cmd
-            out[s * p:(s + 1) * p] = best.astype(np.float32)
+                mu[s * p : (s + 1) * p][better] = cmd
+            out[s * p : (s + 1) * p] = best.astype(np.float32)
         v = out
     return v, mu
 
@@ -149,10 +156,12 @@ def test_thread_count_does_not_change_results() -> None:
 
 
 def test_more_samples_make_seeds_agree() -> None:
-    base = uavtrack.load_preset("quick-stochastic").with_overrides({
-        "grid": {"position": {"start": -240.0, "stop": 240.0, "step": 30.0}},
-        "solver": {"horizon": 6},
-    })
+    base = uavtrack.load_preset("quick-stochastic").with_overrides(
+        {
+            "grid": {"position": {"start": -240.0, "stop": 240.0, "step": 30.0}},
+            "solver": {"horizon": 6},
+        }
+    )
     agree = []
     for n_p in (4, 32, 256):
         cfg = base.with_overrides({"solver": {"samples": n_p}})
@@ -186,4 +195,3 @@ def test_simd_environment_variable(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setenv("UAVTRACK_SIMD", "scalar")
     p = uavtrack.solve(TINY, progress=False)
     assert p.report is not None and p.report.simd == "scalar"
-

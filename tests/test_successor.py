@@ -29,7 +29,8 @@ def _sha(a: np.ndarray) -> str:
 
 def _multilinear(horizon: int = 4) -> uavtrack.Config:
     return uavtrack.load_preset("quick-stochastic").with_overrides(
-        {"solver": {"successor": "multilinear", "horizon": horizon}})
+        {"solver": {"successor": "multilinear", "horizon": horizon}}
+    )
 
 
 def test_nearest_is_bit_identical_to_before() -> None:
@@ -59,8 +60,13 @@ def test_multilinear_changes_the_policy_and_verifies() -> None:
     assert report.passed, report.table()
     # Judged with the nearest read instead, the multilinear policy's values do not hold: the
     # check reads V_1 the way the config says.
-    wrong = uavtrack.Policy(config=cfg.with_overrides({"solver": {"successor": "nearest"}}),
-                            seed=lin.seed, mu=lin.mu, values=lin.values, stages=lin.stages)
+    wrong = uavtrack.Policy(
+        config=cfg.with_overrides({"solver": {"successor": "nearest"}}),
+        seed=lin.seed,
+        mu=lin.mu,
+        values=lin.values,
+        stages=lin.stages,
+    )
     bad = uavtrack.verify.verify(wrong, states=150)
     assert "value" in bad.failed
 
@@ -74,18 +80,23 @@ def test_the_verify_read_is_bilinear_and_clamps() -> None:
     flat = uavtrack.verify.grid._flat(cfg, idx)
     v = np.empty(cfg.n_states)
     v[flat] = 3.0 + 2.0 * idx[:, 0] - 5.0 * idx[:, 1]
-    zeta = np.array([[start + 2.25 * step, start + 7.5 * step, 0.0, 0.0, 0.0],
-                     [start - 10 * step, start + 1.0 * step, 0.0, 0.0, 0.0],
-                     [start + (n1 + 3) * step, start + 0.5 * step, 0.0, 0.0, 0.0]])
+    zeta = np.array(
+        [
+            [start + 2.25 * step, start + 7.5 * step, 0.0, 0.0, 0.0],
+            [start - 10 * step, start + 1.0 * step, 0.0, 0.0, 0.0],
+            [start + (n1 + 3) * step, start + 0.5 * step, 0.0, 0.0, 0.0],
+        ]
+    )
     got = _read(cfg, v, zeta)
     assert got == pytest.approx([3 + 4.5 - 37.5, 3 + 0 - 5, 3 + 2 * (n1 - 1) - 2.5])
 
 
 def test_bad_successors_are_refused_with_the_accepted_ones() -> None:
-    with pytest.raises(ConfigError, match=r"solver\.successor = 'cubic': expected one of "
-                                          r"'nearest', 'multilinear'"):
-        uavtrack.load_preset("quick-stochastic").with_overrides(
-            {"solver": {"successor": "cubic"}})
+    with pytest.raises(
+        ConfigError,
+        match=r"solver\.successor = 'cubic': expected one of "
+        r"'nearest', 'multilinear'",
+    ):
+        uavtrack.load_preset("quick-stochastic").with_overrides({"solver": {"successor": "cubic"}})
     with pytest.raises(ConfigError, match=r"solver\.successor = 'multilinear'.*model = 'game'"):
-        uavtrack.load_preset("quick-game").with_overrides(
-            {"solver": {"successor": "multilinear"}})
+        uavtrack.load_preset("quick-game").with_overrides({"solver": {"successor": "multilinear"}})

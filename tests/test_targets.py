@@ -46,8 +46,13 @@ def test_stochastic_target_follows_eq_4_between_draws() -> None:
             seg = tr[r, k : k + h + 1, 3]
             if 0 < seg.min() and seg.max() < vmax:  # no saturation: a constant acceleration
                 a = (end[3] - start[3]) / WORLD.solver.period
-                again = _core.target_step(start[None], np.array([omega]), np.array([a]),
-                                          period=WORLD.solver.period, max_speed=vmax)[0]
+                again = _core.target_step(
+                    start[None],
+                    np.array([omega]),
+                    np.array([a]),
+                    period=WORLD.solver.period,
+                    max_speed=vmax,
+                )[0]
                 assert np.allclose(again, end, atol=1e-9)
                 assert np.allclose(np.diff(seg), a * log_dt, atol=1e-9)
     again = targets.StochasticTarget().prepare(rngs(1, 3), n, log_dt).track
@@ -82,9 +87,12 @@ def test_evasive_target_plays_kappa(gamma: uavtrack.Policy) -> None:
         hit = np.nanargmin(np.hypot(actions[0, :, 0] - omega, actions[0, :, 1] - a))
         assert probs[0, hit] > 0
     with pytest.raises(ValueError, match="must be a game policy"):
-        targets.EvasiveTarget(uavtrack.solve(uavtrack.load_preset("quick-stochastic")
-                                             .with_overrides({"solver": {"horizon": 2}}),
-                                             progress=False))
+        targets.EvasiveTarget(
+            uavtrack.solve(
+                uavtrack.load_preset("quick-stochastic").with_overrides({"solver": {"horizon": 2}}),
+                progress=False,
+            )
+        )
 
 
 def test_road_network_and_driver() -> None:
@@ -140,8 +148,9 @@ def test_replay_round_trip(tmp_path: Path) -> None:
     sc = sim.Scenario(duration=40.0, warmup=0.0)
     a = sim.simulate(ConstantBank(-15.0), targets.StochasticTarget(), scenario=sc, seed=9)
     targets.write_track_csv(tmp_path / "sim.csv", a.t, a.target[:, 0], a.target[:, 1])
-    b = sim.simulate(ConstantBank(-15.0), targets.ReplayTarget(tmp_path / "sim.csv"), scenario=sc,
-                     seed=9)
+    b = sim.simulate(
+        ConstantBank(-15.0), targets.ReplayTarget(tmp_path / "sim.csv"), scenario=sc, seed=9
+    )
     assert np.allclose(b.target[:, :2], a.target[:, :2], atol=1e-9)
     assert not list(tmp_path.glob(".*tmp"))
 
@@ -186,8 +195,10 @@ def test_short_reprs_and_keyword_only_options() -> None:
     track = targets.Track.from_positions(t, x, y, source="circle")
     assert repr(track) == "Track(n=11, t=3…8 s, source='circle')"
     net = targets.generate_road_network(np.random.default_rng(5))
-    assert repr(net) == (f"RoadNetwork(nodes=64, edges={len(net.edges)}, speed_limits="
-                         f"{net.speed_limits.min():g}…{net.speed_limits.max():g} m/s)")
+    assert repr(net) == (
+        f"RoadNetwork(nodes=64, edges={len(net.edges)}, speed_limits="
+        f"{net.speed_limits.min():g}…{net.speed_limits.max():g} m/s)"
+    )
     with pytest.raises(TypeError):
         targets.drive_route(net, np.random.default_rng(6), 100.0)  # type: ignore[misc]
     with pytest.raises(TypeError):
@@ -210,8 +221,9 @@ def test_evasive_draws_are_the_inverse_cdf_of_kappa(gamma: uavtrack.Policy) -> N
     target's original sampler), bit for bit."""
     tgt = targets.EvasiveTarget(gamma)
     batch = tgt.prepare(rngs(7, 6), 201, 0.1)
-    uav = np.column_stack([np.linspace(-150, 150, 6), np.linspace(80, -80, 6),
-                           np.linspace(0, 3, 6), np.zeros(6)])
+    uav = np.column_stack(
+        [np.linspace(-150, 150, 6), np.linspace(80, -80, 6), np.linspace(0, 3, 6), np.zeros(6)]
+    )
     mirror = rngs(7, 6)
     for r in mirror:  # the same streams, past prepare's start draws
         r.uniform(0.0, 2 * math.pi)
@@ -222,8 +234,12 @@ def test_evasive_draws_are_the_inverse_cdf_of_kappa(gamma: uavtrack.Policy) -> N
         want = []
         for k, r in enumerate(mirror):
             cdf = np.cumsum(probs[k])
-            want.append(min(int(np.searchsorted(cdf, r.random() * cdf[-1], side="right")),
-                            probs.shape[1] - 1))
+            want.append(
+                min(
+                    int(np.searchsorted(cdf, r.random() * cdf[-1], side="right")),
+                    probs.shape[1] - 1,
+                )
+            )
         batch.advance(i, uav)
         assert np.array_equal(batch.actions_taken[-1], actions[np.arange(6), want])
 
@@ -232,35 +248,63 @@ def test_target_arguments_name_the_argument_and_unit(gamma: uavtrack.Policy) -> 
     net = targets.generate_road_network(np.random.default_rng(5))
     vmax = WORLD.target.max_speed
     cases = [
-        (lambda: targets.StochasticTarget(initial_speed=(4.0, 40.0)),
-         "initial_speed = (4.0, 40.0): expected [lo, hi] with 0 <= lo <= hi <= "
-         f"target.max_speed, i.e. 0 <= lo <= hi <= {vmax:g} (m/s)"),
-        (lambda: targets.EvasiveTarget(gamma, initial_speed=(10.0, 4.0)),
-         "initial_speed = (10.0, 4.0): expected [lo, hi] with 0 <= lo <= hi (m/s)"),
-        (lambda: targets.generate_road_network(np.random.default_rng(1), size=(1, 8)),
-         "size[0] = 1: expected an integer >= 2 (intersections)"),
-        (lambda: targets.generate_road_network(np.random.default_rng(1), spacing=0),
-         "spacing = 0: expected a finite number > 0 (m)"),
-        (lambda: targets.generate_road_network(np.random.default_rng(1), jitter=0.5),
-         "jitter = 0.5: expected a finite number in [0, 0.5) of the spacing"),
-        (lambda: targets.generate_road_network(np.random.default_rng(1), removal=1.5),
-         "removal = 1.5: expected a finite number in [0, 1]"),
-        (lambda: targets.generate_road_network(np.random.default_rng(1), speed_limits=(8.0, 0)),
-         "speed_limits = (8.0, 0): expected a non-empty list of finite numbers > 0 (m/s)"),
-        (lambda: targets.drive_route(net, np.random.default_rng(6), length=100.0, decel=0),
-         "decel = 0: expected a finite number > 0 (m/s²)"),
-        (lambda: targets.drive_route(net, np.random.default_rng(6), length=100.0,
-                                     stop_time=(8.0, 2.0)),
-         "stop_time = (8.0, 2.0): expected [lo, hi] with 0 <= lo <= hi (s)"),
-        (lambda: targets.drive_route(net, np.random.default_rng(6), length=100.0,
-                                     stop_probability=-0.1),
-         "stop_probability = -0.1: expected a finite number in [0, 1]"),
-        (lambda: targets.RoadTarget(driver={"cruise": (0.0, 1.0)}).prepare(rngs(1, 1), 11, 0.1),
-         "cruise = (0.0, 1.0): expected [lo, hi] with 0 < lo <= hi of the speed limit"),
-        (lambda: targets.StochasticTarget().prepare(rngs(1, 1), 1, 0.1),
-         "n = 1: expected an integer >= 2 (samples)"),
-        (lambda: targets.StochasticTarget().prepare(rngs(1, 1), 11, -0.1),
-         "log_dt = -0.1: expected a finite number > 0 (s)"),
+        (
+            lambda: targets.StochasticTarget(initial_speed=(4.0, 40.0)),
+            "initial_speed = (4.0, 40.0): expected [lo, hi] with 0 <= lo <= hi <= "
+            f"target.max_speed, i.e. 0 <= lo <= hi <= {vmax:g} (m/s)",
+        ),
+        (
+            lambda: targets.EvasiveTarget(gamma, initial_speed=(10.0, 4.0)),
+            "initial_speed = (10.0, 4.0): expected [lo, hi] with 0 <= lo <= hi (m/s)",
+        ),
+        (
+            lambda: targets.generate_road_network(np.random.default_rng(1), size=(1, 8)),
+            "size[0] = 1: expected an integer >= 2 (intersections)",
+        ),
+        (
+            lambda: targets.generate_road_network(np.random.default_rng(1), spacing=0),
+            "spacing = 0: expected a finite number > 0 (m)",
+        ),
+        (
+            lambda: targets.generate_road_network(np.random.default_rng(1), jitter=0.5),
+            "jitter = 0.5: expected a finite number in [0, 0.5) of the spacing",
+        ),
+        (
+            lambda: targets.generate_road_network(np.random.default_rng(1), removal=1.5),
+            "removal = 1.5: expected a finite number in [0, 1]",
+        ),
+        (
+            lambda: targets.generate_road_network(np.random.default_rng(1), speed_limits=(8.0, 0)),
+            "speed_limits = (8.0, 0): expected a non-empty list of finite numbers > 0 (m/s)",
+        ),
+        (
+            lambda: targets.drive_route(net, np.random.default_rng(6), length=100.0, decel=0),
+            "decel = 0: expected a finite number > 0 (m/s²)",
+        ),
+        (
+            lambda: targets.drive_route(
+                net, np.random.default_rng(6), length=100.0, stop_time=(8.0, 2.0)
+            ),
+            "stop_time = (8.0, 2.0): expected [lo, hi] with 0 <= lo <= hi (s)",
+        ),
+        (
+            lambda: targets.drive_route(
+                net, np.random.default_rng(6), length=100.0, stop_probability=-0.1
+            ),
+            "stop_probability = -0.1: expected a finite number in [0, 1]",
+        ),
+        (
+            lambda: targets.RoadTarget(driver={"cruise": (0.0, 1.0)}).prepare(rngs(1, 1), 11, 0.1),
+            "cruise = (0.0, 1.0): expected [lo, hi] with 0 < lo <= hi of the speed limit",
+        ),
+        (
+            lambda: targets.StochasticTarget().prepare(rngs(1, 1), 1, 0.1),
+            "n = 1: expected an integer >= 2 (samples)",
+        ),
+        (
+            lambda: targets.StochasticTarget().prepare(rngs(1, 1), 11, -0.1),
+            "log_dt = -0.1: expected a finite number > 0 (s)",
+        ),
     ]
     for make, message in cases:
         with pytest.raises(ValueError) as err:

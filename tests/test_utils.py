@@ -27,8 +27,15 @@ def test_text_table_aligns_and_titles() -> None:
 
 def test_number_formats() -> None:
     assert fmt_g(0.1 + 0.2) == "0.3" and fmt_g(1 / 3, 6) == "0.333333"
-    assert [fmt_stat(x) for x in (1234.7, 123.46, 12.346, 1.2345, 0.001, math.nan, 0.0)] == \
-        ["1,235", "123.5", "12.35", "1.23", "1.00e-03", "nan", "0"]
+    assert [fmt_stat(x) for x in (1234.7, 123.46, 12.346, 1.2345, 0.001, math.nan, 0.0)] == [
+        "1,235",
+        "123.5",
+        "12.35",
+        "1.23",
+        "1.00e-03",
+        "nan",
+        "0",
+    ]
 
 
 def test_progress_lines_in_a_log() -> None:

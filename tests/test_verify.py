@@ -14,8 +14,15 @@ from uavtrack.verify import verify
 
 
 def _replace(p: uavtrack.Policy, **kw) -> uavtrack.Policy:
-    fields = {"config": p.config, "seed": p.seed, "mu": p.mu, "values": p.values,
-              "stages": p.stages, "meta": p.meta, "game": p.game}
+    fields = {
+        "config": p.config,
+        "seed": p.seed,
+        "mu": p.mu,
+        "values": p.values,
+        "stages": p.stages,
+        "meta": p.meta,
+        "game": p.game,
+    }
     fields.update(kw)
     return uavtrack.Policy(**fields)
 
@@ -37,7 +44,7 @@ def _slices_mask(cfg: uavtrack.Config, share: float, seed: int) -> np.ndarray:
     chosen = rng.choice(n_slices, int(share * n_slices), replace=False)
     mask = np.zeros(cfg.n_states, dtype=bool)
     for s in chosen:
-        mask[s * p:(s + 1) * p] = True
+        mask[s * p : (s + 1) * p] = True
     return mask
 
 
@@ -92,8 +99,9 @@ def test_edited_config_fails_config(mu: uavtrack.Policy, tmp_path: Path) -> None
     assert r.failed == ["config"]
 
 
-def test_cli_exit_codes_and_json(mu: uavtrack.Policy, tmp_path: Path,
-                                 capsys: pytest.CaptureFixture) -> None:
+def test_cli_exit_codes_and_json(
+    mu: uavtrack.Policy, tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
     path = mu.save(tmp_path / "mu.npz")
     assert main(["verify", str(path), "--states", "100", "--json"]) == 0
     out = json.loads(capsys.readouterr().out)

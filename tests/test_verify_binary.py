@@ -44,8 +44,9 @@ def _edit(src: Path, dst: Path, change: Callable[[bytearray], None]) -> Path:
 @pytest.fixture(scope="module")
 def stage0(mu: uavtrack.Policy) -> uavtrack.Policy:
     """μ*'s stage 0 alone (what `uavtrack solve` stores by default)."""
-    return uavtrack.Policy(config=mu.config, seed=mu.seed, mu=mu.mu[:1], values=mu.values[:1],
-                           stages=(0,))
+    return uavtrack.Policy(
+        config=mu.config, seed=mu.seed, mu=mu.mu[:1], values=mu.values[:1], stages=(0,)
+    )
 
 
 @pytest.fixture()
@@ -78,33 +79,42 @@ def test_an_untouched_binary_passes_every_check(stage0: uavtrack.Policy, mu_bin:
 
 
 @pytest.mark.parametrize("d", range(5))
-def test_every_axis_start_and_step(stage0: uavtrack.Policy, mu_bin: Path, d: int,
-                                   tmp_path: Path) -> None:
+def test_every_axis_start_and_step(
+    stage0: uavtrack.Policy, mu_bin: Path, d: int, tmp_path: Path
+) -> None:
     start, step, _, _ = stage0.config.axes_si()[d]
-    p = _edit(mu_bin, tmp_path / "start.bin",
-              lambda b: struct.pack_into("<d", b, _axis(d, "start"), start + 0.25 * step))
+    p = _edit(
+        mu_bin,
+        tmp_path / "start.bin",
+        lambda b: struct.pack_into("<d", b, _axis(d, "start"), start + 0.25 * step),
+    )
     diff = _assert_only(stage0, p, "binary_axes", f"axes[{d}] (ζ{d + 1}).start")
     assert diff["binary"] == start + 0.25 * step and diff["expected"] == start
-    p = _edit(mu_bin, tmp_path / "step.bin",
-              lambda b: struct.pack_into("<d", b, _axis(d, "step"), step * 1.01))
+    p = _edit(
+        mu_bin,
+        tmp_path / "step.bin",
+        lambda b: struct.pack_into("<d", b, _axis(d, "step"), step * 1.01),
+    )
     _assert_only(stage0, p, "binary_axes", f"axes[{d}] (ζ{d + 1}).step")
 
 
 @pytest.mark.parametrize("d", [0, 1, 3, 4])
 def test_periodic_flag(stage0: uavtrack.Policy, mu_bin: Path, d: int, tmp_path: Path) -> None:
-    p = _edit(mu_bin, tmp_path / "periodic.bin",
-              lambda b: struct.pack_into("<I", b, _axis(d, "flags"), 1))
+    p = _edit(
+        mu_bin, tmp_path / "periodic.bin", lambda b: struct.pack_into("<I", b, _axis(d, "flags"), 1)
+    )
     diff = _assert_only(stage0, p, "binary_axes", f"axes[{d}] (ζ{d + 1}).periodic")
-    assert diff == {"field": f"axes[{d}] (ζ{d + 1}).periodic", "binary": True,
-                    "expected": False}
+    assert diff == {"field": f"axes[{d}] (ζ{d + 1}).periodic", "binary": True, "expected": False}
     # ζ3 (the heading) is periodic: clearing it is caught too.
-    p = _edit(mu_bin, tmp_path / "clamped.bin",
-              lambda b: struct.pack_into("<I", b, _axis(2, "flags"), 0))
+    p = _edit(
+        mu_bin, tmp_path / "clamped.bin", lambda b: struct.pack_into("<I", b, _axis(2, "flags"), 0)
+    )
     _assert_only(stage0, p, "binary_axes", "axes[2] (ζ3).periodic")
 
 
-def test_axis_counts_swapped_with_the_same_state_count(stage0: uavtrack.Policy, mu_bin: Path,
-                                                       tmp_path: Path) -> None:
+def test_axis_counts_swapped_with_the_same_state_count(
+    stage0: uavtrack.Policy, mu_bin: Path, tmp_path: Path
+) -> None:
     counts = [a[2] for a in stage0.config.axes_si()]
     # ζ3 and ζ5 counts swapped: N and the block layout (n1·n2 states a block) unchanged, so
     # the reader opens it; most cells move.
@@ -126,15 +136,16 @@ def test_every_command(stage0: uavtrack.Policy, mu_bin: Path, i: int, tmp_path: 
     want = float(np.float32(stage0.commands[i]))
     # The smallest change there is: one unit in the last place of the f32.
     new = float(np.nextafter(np.float32(want), np.float32(np.inf)))
-    p = _edit(mu_bin, tmp_path / "cmd.bin",
-              lambda b: struct.pack_into("<f", b, COMMANDS_AT + 4 * i, new))
+    p = _edit(
+        mu_bin, tmp_path / "cmd.bin", lambda b: struct.pack_into("<f", b, COMMANDS_AT + 4 * i, new)
+    )
     diff = _assert_only(stage0, p, "binary_commands", f"commands[{i}]")
     assert diff["binary"] == new and diff["expected"] == want
 
 
-def test_the_four_decoder_edits_of_issue_20(stage0: uavtrack.Policy, mu_bin: Path,
-                                            tmp_path: Path, capsys: pytest.CaptureFixture
-                                            ) -> None:
+def test_the_four_decoder_edits_of_issue_20(
+    stage0: uavtrack.Policy, mu_bin: Path, tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
     src = stage0.save(tmp_path / "mu.npz")
     edits = {
         "binary_commands": lambda b: struct.pack_into("<f", b, 156, -0.001),
@@ -150,10 +161,12 @@ def test_the_four_decoder_edits_of_issue_20(stage0: uavtrack.Policy, mu_bin: Pat
         assert f"FAIL  {name.strip()}" in out and "all checks passed" not in out
 
 
-def test_stage_numbers(mu: uavtrack.Policy, stage0: uavtrack.Policy, mu_bin: Path,
-                       tmp_path: Path) -> None:
-    p = _edit(mu_bin, tmp_path / "stage.bin",
-              lambda b: struct.pack_into("<I", b, _stage(b, 0, 0), 1))
+def test_stage_numbers(
+    mu: uavtrack.Policy, stage0: uavtrack.Policy, mu_bin: Path, tmp_path: Path
+) -> None:
+    p = _edit(
+        mu_bin, tmp_path / "stage.bin", lambda b: struct.pack_into("<I", b, _stage(b, 0, 0), 1)
+    )
     diff = _assert_only(stage0, p, "binary_stages", "stages[0]")
     assert (diff["binary"], diff["expected"]) == (1, 0)
     # An all-stages binary passes; against stage 0 alone its stage list is wrong; its last
@@ -162,8 +175,11 @@ def test_stage_numbers(mu: uavtrack.Policy, stage0: uavtrack.Policy, mu_bin: Pat
     assert all(c.passed for c in check_binary_file(mu, tmp_path / "all.bin"))
     assert _failed(stage0, tmp_path / "all.bin").keys() == {"binary_stages"}
     assert len(mu.stages) == 4
-    p = _edit(tmp_path / "all.bin", tmp_path / "swap.bin",
-              lambda b: struct.pack_into("<I", b, _stage(b, 3, 0), 5))
+    p = _edit(
+        tmp_path / "all.bin",
+        tmp_path / "swap.bin",
+        lambda b: struct.pack_into("<I", b, _stage(b, 3, 0), 5),
+    )
     _assert_only(mu, p, "binary_stages", "stages[3]")
 
 
@@ -191,21 +207,28 @@ def test_values_offset_scale_and_every_value(stage0: uavtrack.Policy, tmp_path: 
     assert (info["value_offset"], info["value_scale"]) == (o, h)
     raw = (tmp_path / "v.bin").read_bytes()
     at = struct.unpack_from("<I", raw, _stage(raw, 0, 24))[0]
-    p = _edit(tmp_path / "v.bin", tmp_path / "o.bin",
-              lambda b: struct.pack_into("<f", b, at, o - 1.0))
+    p = _edit(
+        tmp_path / "v.bin", tmp_path / "o.bin", lambda b: struct.pack_into("<f", b, at, o - 1.0)
+    )
     _assert_only(stage0, p, "binary_values", "stage 0.value_offset")
-    p = _edit(tmp_path / "v.bin", tmp_path / "h.bin",
-              lambda b: struct.pack_into("<f", b, at + 4, h * 1.5))
+    p = _edit(
+        tmp_path / "v.bin", tmp_path / "h.bin", lambda b: struct.pack_into("<f", b, at + 4, h * 1.5)
+    )
     _assert_only(stage0, p, "binary_values", "stage 0.value_scale")
-    p = _edit(tmp_path / "v.bin", tmp_path / "q.bin",
-              lambda b: struct.pack_into("<H", b, at + 8 + 2 * 17,
-                                         struct.unpack_from("<H", b, at + 8 + 34)[0] ^ 0x100))
+    p = _edit(
+        tmp_path / "v.bin",
+        tmp_path / "q.bin",
+        lambda b: struct.pack_into(
+            "<H", b, at + 8 + 2 * 17, struct.unpack_from("<H", b, at + 8 + 34)[0] ^ 0x100
+        ),
+    )
     _assert_only(stage0, p, "binary_values", "stage 0.values")
 
 
 def test_digest_and_mixed_flag(stage0: uavtrack.Policy, mu_bin: Path, tmp_path: Path) -> None:
-    p = _edit(mu_bin, tmp_path / "digest.bin",
-              lambda b: b.__setitem__(len(b) - 36, b[len(b) - 36] ^ 1))
+    p = _edit(
+        mu_bin, tmp_path / "digest.bin", lambda b: b.__setitem__(len(b) - 36, b[len(b) - 36] ^ 1)
+    )
     assert set(_failed(stage0, p)) == {"binary_digest"}
     p = _edit(mu_bin, tmp_path / "mixed.bin", lambda b: b.__setitem__(12, b[12] | 1))
     failed = _failed(stage0, p)
@@ -216,8 +239,9 @@ def test_digest_and_mixed_flag(stage0: uavtrack.Policy, mu_bin: Path, tmp_path: 
 def test_one_state_changed(stage0: uavtrack.Policy, tmp_path: Path) -> None:
     other = stage0.mu.copy()
     other[0, 5] = 1 if other[0, 5] != 1 else 0
-    changed = uavtrack.Policy(config=stage0.config, seed=stage0.seed, mu=other,
-                              values=stage0.values, stages=stage0.stages)
+    changed = uavtrack.Policy(
+        config=stage0.config, seed=stage0.seed, mu=other, values=stage0.values, stages=stage0.stages
+    )
     export_policy(changed, tmp_path / "changed.bin")
     failed = _failed(stage0, tmp_path / "changed.bin")
     assert set(failed) == {"binary"} and failed["binary"].figures["mismatches"] == 1
@@ -226,12 +250,14 @@ def test_one_state_changed(stage0: uavtrack.Policy, tmp_path: Path) -> None:
 def test_version_edit_is_refused(stage0: uavtrack.Policy, mu_bin: Path, tmp_path: Path) -> None:
     p = _edit(mu_bin, tmp_path / "v3.bin", lambda b: struct.pack_into("<H", b, 8, 3))
     failed = _failed(stage0, p)
-    assert set(failed) == {"binary"} and failed["binary"].figures["open_error"] == \
-        "UnsupportedVersion"
+    assert (
+        set(failed) == {"binary"} and failed["binary"].figures["open_error"] == "UnsupportedVersion"
+    )
 
 
-def test_missing_or_unreadable_bin_is_unusable_input(stage0: uavtrack.Policy, tmp_path: Path,
-                                                     capsys: pytest.CaptureFixture) -> None:
+def test_missing_or_unreadable_bin_is_unusable_input(
+    stage0: uavtrack.Policy, tmp_path: Path, capsys: pytest.CaptureFixture
+) -> None:
     src = stage0.save(tmp_path / "mu.npz")
     assert main(["verify", str(src), "--bin", str(tmp_path / "missing.bin")]) == 2
     err = capsys.readouterr().err

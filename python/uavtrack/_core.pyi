@@ -17,7 +17,6 @@ _F32: TypeAlias = NDArray[np.float32]
 _U8: TypeAlias = NDArray[np.uint8]
 _U32: TypeAlias = NDArray[np.uint32]
 
-
 class _StageInfo(TypedDict):
     number: int
     n_mixed: int
@@ -125,6 +124,7 @@ def sample_target(
 def quantize(
     zeta: _F64, axes: Sequence[tuple[float, float, int, bool]]
 ) -> tuple[NDArray[np.int64], NDArray[np.bool_]]: ...
+
 @final
 class RollLibrary:
     @staticmethod
@@ -232,6 +232,7 @@ class _ItemSamples(TypedDict):
     target_v_next: _F64
 
 def simd_paths() -> list[str]: ...
+
 @final
 class StochasticSolver:
     def __new__(
@@ -262,9 +263,7 @@ class StochasticSolver:
         simd: str = "auto",
         threads: int | None = None,
     ) -> StageResult: ...
-    def item_samples(
-        self, stage: int, i3: int, i4: int, i5: int, command: int
-    ) -> _ItemSamples: ...
+    def item_samples(self, stage: int, i3: int, i4: int, i5: int, command: int) -> _ItemSamples: ...
 
 @final
 class GameSolver:
@@ -328,6 +327,7 @@ def encode_policy(
     length_k: int | None = None,
     config_digest: str | None = None,
 ) -> tuple[bytes, _SizeReport]: ...
+
 @final
 class PolicyBinary:
     """Raises ``uavtrack.exceptions.PolicyFormatError`` for bytes the reader refuses (and for

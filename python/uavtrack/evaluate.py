@@ -69,30 +69,86 @@ __all__ = [
 ]
 
 PAPER_TABLE7: dict[str, dict[str, float]] = {
-    "γ*": {"azimuth_min_deg": -166.7, "azimuth_max_deg": 16.63, "azimuth_var_deg2": 1026.8,
-           "rho_mean": 150.9, "rho_var": 2104.0, "g_mean": 10.76, "lost_count": 1},
-    "μ*": {"azimuth_min_deg": -140.3, "azimuth_max_deg": 20.19, "azimuth_var_deg2": 663.3,
-           "rho_mean": 131.8, "rho_var": 1372.0, "g_mean": 7.753, "lost_count": 0},
+    "γ*": {
+        "azimuth_min_deg": -166.7,
+        "azimuth_max_deg": 16.63,
+        "azimuth_var_deg2": 1026.8,
+        "rho_mean": 150.9,
+        "rho_var": 2104.0,
+        "g_mean": 10.76,
+        "lost_count": 1,
+    },
+    "μ*": {
+        "azimuth_min_deg": -140.3,
+        "azimuth_max_deg": 20.19,
+        "azimuth_var_deg2": 663.3,
+        "rho_mean": 131.8,
+        "rho_var": 1372.0,
+        "g_mean": 7.753,
+        "lost_count": 0,
+    },
 }
 """The paper's Table 7 (15-minute flights; lost-sight counts from Section 4.4's text)."""
 PAPER_TABLE8: dict[float, dict[str, float]] = {
-    3.0: {"azimuth_min_deg": -165.5, "azimuth_max_deg": 61.09, "azimuth_var_deg2": 1378.0,
-          "rho_mean": 158.5, "rho_var": 2967.0, "g_mean": 12.28},
-    4.5: {"azimuth_min_deg": -164.6, "azimuth_max_deg": 55.16, "azimuth_var_deg2": 1273.0,
-          "rho_mean": 182.4, "rho_var": 5890.0, "g_mean": 14.81},
-    6.0: {"azimuth_min_deg": -172.3, "azimuth_max_deg": 86.15, "azimuth_var_deg2": 2318.0,
-          "rho_mean": 217.5, "rho_var": 9415.0, "g_mean": 23.74},
+    3.0: {
+        "azimuth_min_deg": -165.5,
+        "azimuth_max_deg": 61.09,
+        "azimuth_var_deg2": 1378.0,
+        "rho_mean": 158.5,
+        "rho_var": 2967.0,
+        "g_mean": 12.28,
+    },
+    4.5: {
+        "azimuth_min_deg": -164.6,
+        "azimuth_max_deg": 55.16,
+        "azimuth_var_deg2": 1273.0,
+        "rho_mean": 182.4,
+        "rho_var": 5890.0,
+        "g_mean": 14.81,
+    },
+    6.0: {
+        "azimuth_min_deg": -172.3,
+        "azimuth_max_deg": 86.15,
+        "azimuth_var_deg2": 2318.0,
+        "rho_mean": 217.5,
+        "rho_var": 9415.0,
+        "g_mean": 23.74,
+    },
 }
 """The paper's Table 8: γ* in steady wind (Aviones simulation; not run at 7.5 m/s)."""
 PAPER_TABLE9: dict[float, dict[str, float]] = {
-    3.0: {"azimuth_min_deg": -132.0, "azimuth_max_deg": 8.688, "azimuth_var_deg2": 634.7,
-          "rho_mean": 138.8, "rho_var": 1692.0, "g_mean": 7.813},
-    4.5: {"azimuth_min_deg": -136.1, "azimuth_max_deg": 20.22, "azimuth_var_deg2": 954.6,
-          "rho_mean": 140.0, "rho_var": 2385.0, "g_mean": 8.846},
-    6.0: {"azimuth_min_deg": -152.6, "azimuth_max_deg": 30.5, "azimuth_var_deg2": 927.3,
-          "rho_mean": 146.3, "rho_var": 2542.0, "g_mean": 9.244},
-    7.5: {"azimuth_min_deg": -131.5, "azimuth_max_deg": 45.52, "azimuth_var_deg2": 1529.0,
-          "rho_mean": 190.8, "rho_var": 8181.0, "g_mean": 15.82},
+    3.0: {
+        "azimuth_min_deg": -132.0,
+        "azimuth_max_deg": 8.688,
+        "azimuth_var_deg2": 634.7,
+        "rho_mean": 138.8,
+        "rho_var": 1692.0,
+        "g_mean": 7.813,
+    },
+    4.5: {
+        "azimuth_min_deg": -136.1,
+        "azimuth_max_deg": 20.22,
+        "azimuth_var_deg2": 954.6,
+        "rho_mean": 140.0,
+        "rho_var": 2385.0,
+        "g_mean": 8.846,
+    },
+    6.0: {
+        "azimuth_min_deg": -152.6,
+        "azimuth_max_deg": 30.5,
+        "azimuth_var_deg2": 927.3,
+        "rho_mean": 146.3,
+        "rho_var": 2542.0,
+        "g_mean": 9.244,
+    },
+    7.5: {
+        "azimuth_min_deg": -131.5,
+        "azimuth_max_deg": 45.52,
+        "azimuth_var_deg2": 1529.0,
+        "rho_mean": 190.8,
+        "rho_var": 8181.0,
+        "g_mean": 15.82,
+    },
 }
 """The paper's Table 9: μ* in steady wind (Aviones simulation)."""
 
@@ -120,8 +176,12 @@ class RunRecord:
 
 
 def _roll_stats(commands_deg: Sequence[float]) -> tuple[Statistic, ...]:
-    return tuple(Statistic(f"roll_share_{roll_share_key(c)}", f"roll {c:+.0f}°" if c else
-                           "roll 0°", "%", 100.0) for c in commands_deg)
+    return tuple(
+        Statistic(
+            f"roll_share_{roll_share_key(c)}", f"roll {c:+.0f}°" if c else "roll 0°", "%", 100.0
+        )
+        for c in commands_deg
+    )
 
 
 def _cell(mean: float, sd: float) -> str:
@@ -179,12 +239,14 @@ class PairedDifference:
     def summary(self) -> str:
         """One line: A − B = mean ± se (level interval), relative, losses of sight."""
         lo, hi = self.ci
-        return (f"{self.a} − {self.b}, {self.label} at {self.wind:g} m/s over {self.n} paired "
-                f"runs: {fmt_stat(self.mean)} ± {fmt_stat(self.se)} (se), "
-                f"{100 * self.level:g} % interval [{fmt_stat(lo)}, {fmt_stat(hi)}] "
-                f"({_percent(self.relative)} of {self.b}'s {fmt_stat(self.mean_b)}); lost "
-                f"sight {self.lost_a} vs {self.lost_b} times "
-                f"({fmt_stat(self.lost_per_run_a)} vs {fmt_stat(self.lost_per_run_b)} per run)")
+        return (
+            f"{self.a} − {self.b}, {self.label} at {self.wind:g} m/s over {self.n} paired "
+            f"runs: {fmt_stat(self.mean)} ± {fmt_stat(self.se)} (se), "
+            f"{100 * self.level:g} % interval [{fmt_stat(lo)}, {fmt_stat(hi)}] "
+            f"({_percent(self.relative)} of {self.b}'s {fmt_stat(self.mean_b)}); lost "
+            f"sight {self.lost_a} vs {self.lost_b} times "
+            f"({fmt_stat(self.lost_per_run_a)} vs {fmt_stat(self.lost_per_run_b)} per run)"
+        )
 
     def as_dict(self) -> dict[str, Any]:
         """A JSON-ready dict of every field (and ``n``, ``resolved``)."""
@@ -234,9 +296,11 @@ class Evaluation:
     ``"baseline"``: :meth:`default_pairs` pairs every policy with every baseline."""
 
     def __repr__(self) -> str:
-        return (f"Evaluation(controllers={self.controllers}, target={self.target!r}, "
-                f"winds={self.winds}, runs={self.runs}, minutes={self.minutes:g}, "
-                f"seed={self.seed}, records={len(self.records)})")
+        return (
+            f"Evaluation(controllers={self.controllers}, target={self.target!r}, "
+            f"winds={self.winds}, runs={self.runs}, minutes={self.minutes:g}, "
+            f"seed={self.seed}, records={len(self.records)})"
+        )
 
     @property
     def statistics(self) -> tuple[Statistic, ...]:
@@ -245,8 +309,11 @@ class Evaluation:
 
     def runs_of(self, controller: str, wind: float) -> list[Metrics]:
         """The per-run statistics of a controller at a wind speed."""
-        return [r.metrics for r in self.records if r.controller == controller and
-                math.isclose(r.wind, wind, abs_tol=1e-9)]
+        return [
+            r.metrics
+            for r in self.records
+            if r.controller == controller and math.isclose(r.wind, wind, abs_tol=1e-9)
+        ]
 
     def summary(self) -> list[dict[str, Any]]:
         """Rows {controller, wind_mps, statistic, label, unit, mean, sd, runs}; displayed units
@@ -259,9 +326,18 @@ class Evaluation:
                     continue
                 for st in self.statistics:
                     m, s = aggregate(ms, st.key)
-                    rows.append({"controller": c, "wind_mps": w, "statistic": st.key,
-                                 "label": st.label, "unit": st.unit, "mean": m * st.scale,
-                                 "sd": s * st.scale, "runs": len(ms)})
+                    rows.append(
+                        {
+                            "controller": c,
+                            "wind_mps": w,
+                            "statistic": st.key,
+                            "label": st.label,
+                            "unit": st.unit,
+                            "mean": m * st.scale,
+                            "sd": s * st.scale,
+                            "runs": len(ms),
+                        }
+                    )
         return rows
 
     def _cells(self, controller: str, wind: float, spread: str) -> list[str]:
@@ -279,10 +355,13 @@ class Evaluation:
         spread = check_arg("spread", spread, _SPREAD)
         w = self.winds[0] if wind is None else wind
         cols = [self._cells(c, w, spread) for c in self.controllers]
-        rows = [[st.label, *(col[i] for col in cols), st.unit]
-                for i, st in enumerate(self.statistics)]
-        title = (f"Table 7-style: {self.target} target, wind {w:g} m/s, {self.runs} runs × "
-                 f"{self.minutes:g} min ({_SPREAD_TEXT[spread]})")
+        rows = [
+            [st.label, *(col[i] for col in cols), st.unit] for i, st in enumerate(self.statistics)
+        ]
+        title = (
+            f"Table 7-style: {self.target} target, wind {w:g} m/s, {self.runs} runs × "
+            f"{self.minutes:g} min ({_SPREAD_TEXT[spread]})"
+        )
         return Table(title, ["statistic", *self.controllers, "unit"], rows)
 
     def wind_table(self, controller: str, *, spread: str = "sd") -> Table:
@@ -290,10 +369,13 @@ class Evaluation:
         :meth:`table7`)."""
         spread = check_arg("spread", spread, _SPREAD)
         cols = [self._cells(controller, w, spread) for w in self.winds]
-        rows = [[st.label, *(col[i] for col in cols), st.unit]
-                for i, st in enumerate(self.statistics)]
-        title = (f"Tables 8/9-style: {controller} in steady wind, {self.target} target, "
-                 f"{self.runs} runs × {self.minutes:g} min ({_SPREAD_TEXT[spread]})")
+        rows = [
+            [st.label, *(col[i] for col in cols), st.unit] for i, st in enumerate(self.statistics)
+        ]
+        title = (
+            f"Tables 8/9-style: {controller} in steady wind, {self.target} target, "
+            f"{self.runs} runs × {self.minutes:g} min ({_SPREAD_TEXT[spread]})"
+        )
         return Table(title, ["statistic", *(f"{w:g} m/s" for w in self.winds), "unit"], rows)
 
     def table_list(self, *, spread: str = "sd") -> list[Table]:
@@ -314,22 +396,37 @@ class Evaluation:
         for st in self.statistics:
             if st.key == key:
                 return st
-        raise ValueError(f"statistic = {key!r}: expected one of "
-                         f"{', '.join(st.key for st in self.statistics)}")
+        raise ValueError(
+            f"statistic = {key!r}: expected one of {', '.join(st.key for st in self.statistics)}"
+        )
 
     def _by_run(self, controller: str, wind: float) -> dict[int, Metrics]:
         if controller not in self.controllers:
-            raise ValueError(f"controller = {controller!r}: expected one of "
-                             f"{', '.join(map(repr, self.controllers))}")
-        got = {r.run: r.metrics for r in self.records if r.controller == controller and
-               math.isclose(r.wind, wind, abs_tol=1e-9)}
+            raise ValueError(
+                f"controller = {controller!r}: expected one of "
+                f"{', '.join(map(repr, self.controllers))}"
+            )
+        got = {
+            r.run: r.metrics
+            for r in self.records
+            if r.controller == controller and math.isclose(r.wind, wind, abs_tol=1e-9)
+        }
         if not got:
-            raise ValueError(f"wind = {wind:g} m/s: {controller} has no runs there (winds "
-                             f"{', '.join(f'{w:g}' for w in self.winds)} m/s)")
+            raise ValueError(
+                f"wind = {wind:g} m/s: {controller} has no runs there (winds "
+                f"{', '.join(f'{w:g}' for w in self.winds)} m/s)"
+            )
         return got
 
-    def paired(self, a: str, b: str, *, wind: float | None = None,
-               statistic: str = PAIRED_STATISTIC, level: float = 0.95) -> PairedDifference:
+    def paired(
+        self,
+        a: str,
+        b: str,
+        *,
+        wind: float | None = None,
+        statistic: str = PAIRED_STATISTIC,
+        level: float = 0.95,
+    ) -> PairedDifference:
         """The paired comparison A − B of ``statistic`` (a :attr:`statistics` key; default
         the mean cost g) at ``wind`` (default: the first speed), run by run on the runs both
         flew, with a ``level`` t interval (:class:`PairedDifference`). A controller compared
@@ -358,13 +455,27 @@ class Evaluation:
         lost_a = [ra[r].lost_count for r in runs]
         lost_b = [rb[r].lost_count for r in runs]
         return PairedDifference(
-            a=a, b=b, wind=w, statistic=st.key, label=st.label, unit=st.unit, runs=runs,
-            values_a=tuple(va.tolist()), values_b=tuple(vb.tolist()),
-            differences=tuple(d.tolist()), mean_a=float(va.mean()), mean_b=mean_b, mean=mean,
-            se=se, ci=ci, level=level,
+            a=a,
+            b=b,
+            wind=w,
+            statistic=st.key,
+            label=st.label,
+            unit=st.unit,
+            runs=runs,
+            values_a=tuple(va.tolist()),
+            values_b=tuple(vb.tolist()),
+            differences=tuple(d.tolist()),
+            mean_a=float(va.mean()),
+            mean_b=mean_b,
+            mean=mean,
+            se=se,
+            ci=ci,
+            level=level,
             relative=100.0 * mean / mean_b if mean_b != 0 else float("nan"),
-            lost_a=int(sum(lost_a)), lost_b=int(sum(lost_b)),
-            lost_per_run_a=float(np.mean(lost_a)), lost_per_run_b=float(np.mean(lost_b)),
+            lost_a=int(sum(lost_a)),
+            lost_b=int(sum(lost_b)),
+            lost_per_run_a=float(np.mean(lost_a)),
+            lost_per_run_b=float(np.mean(lost_b)),
         )
 
     def default_pairs(self) -> list[tuple[str, str]]:
@@ -374,49 +485,90 @@ class Evaluation:
         base = [c for c in self.controllers if role.get(c) == "baseline"]
         return [(p, b) for p in pol for b in base]
 
-    def paired_list(self, pairs: Sequence[tuple[str, str]] | None = None, *,
-                    statistic: str = PAIRED_STATISTIC, level: float = 0.95
-                    ) -> list[PairedDifference]:
+    def paired_list(
+        self,
+        pairs: Sequence[tuple[str, str]] | None = None,
+        *,
+        statistic: str = PAIRED_STATISTIC,
+        level: float = 0.95,
+    ) -> list[PairedDifference]:
         """:meth:`paired` for each pair (default: :meth:`default_pairs`) at every wind."""
         chosen = self.default_pairs() if pairs is None else list(pairs)
-        return [self.paired(a, b, wind=w, statistic=statistic, level=level)
-                for a, b in chosen for w in self.winds]
+        return [
+            self.paired(a, b, wind=w, statistic=statistic, level=level)
+            for a, b in chosen
+            for w in self.winds
+        ]
 
-    def paired_table(self, pairs: Sequence[tuple[str, str]] | None = None, *,
-                     statistic: str = PAIRED_STATISTIC, level: float = 0.95) -> Table:
+    def paired_table(
+        self,
+        pairs: Sequence[tuple[str, str]] | None = None,
+        *,
+        statistic: str = PAIRED_STATISTIC,
+        level: float = 0.95,
+    ) -> Table:
         """The paired comparisons of :meth:`paired_list` as a table: one row per pair and
         wind with both means, the mean difference ± its standard error, the interval, the
         relative difference and the losses of sight (total, and per run)."""
         rows = []
         for pd in self.paired_list(pairs, statistic=statistic, level=level):
             lo, hi = pd.ci
-            rows.append([f"{pd.a} − {pd.b}", f"{pd.wind:g}", fmt_stat(pd.mean_a),
-                         fmt_stat(pd.mean_b), _cell(pd.mean, pd.se),
-                         f"[{fmt_stat(lo)}, {fmt_stat(hi)}]", _percent(pd.relative),
-                         f"{pd.lost_a} ({fmt_stat(pd.lost_per_run_a)})",
-                         f"{pd.lost_b} ({fmt_stat(pd.lost_per_run_b)})"])
+            rows.append(
+                [
+                    f"{pd.a} − {pd.b}",
+                    f"{pd.wind:g}",
+                    fmt_stat(pd.mean_a),
+                    fmt_stat(pd.mean_b),
+                    _cell(pd.mean, pd.se),
+                    f"[{fmt_stat(lo)}, {fmt_stat(hi)}]",
+                    _percent(pd.relative),
+                    f"{pd.lost_a} ({fmt_stat(pd.lost_per_run_a)})",
+                    f"{pd.lost_b} ({fmt_stat(pd.lost_per_run_b)})",
+                ]
+            )
         st = self._statistic(statistic)
         unit = "" if st.unit in ("", "-") else f", {st.unit}"
-        title = (f"Paired differences (common random numbers): {st.label}{unit}, A − B run by "
-                 f"run, {self.target} target, {self.runs} runs × {self.minutes:g} min (mean "
-                 f"of A, of B, of A − B ± its standard error, {100 * level:g} % t interval, "
-                 "relative to B; lost sight: total (per run))")
-        head = ["A − B", "wind m/s", "A", "B", "difference", f"{100 * level:g} % interval",
-                "relative", "lost sight A", "lost sight B"]
+        title = (
+            f"Paired differences (common random numbers): {st.label}{unit}, A − B run by "
+            f"run, {self.target} target, {self.runs} runs × {self.minutes:g} min (mean "
+            f"of A, of B, of A − B ± its standard error, {100 * level:g} % t interval, "
+            "relative to B; lost sight: total (per run))"
+        )
+        head = [
+            "A − B",
+            "wind m/s",
+            "A",
+            "B",
+            "difference",
+            f"{100 * level:g} % interval",
+            "relative",
+            "lost sight A",
+            "lost sight B",
+        ]
         return Table(title, head, rows)
 
-    def paired_to_csv(self, path: str | Path, pairs: Sequence[tuple[str, str]] | None = None,
-                      *, statistic: str = PAIRED_STATISTIC, level: float = 0.95) -> Path:
+    def paired_to_csv(
+        self,
+        path: str | Path,
+        pairs: Sequence[tuple[str, str]] | None = None,
+        *,
+        statistic: str = PAIRED_STATISTIC,
+        level: float = 0.95,
+    ) -> Path:
         """The paired comparisons as CSV (one row per pair and wind), atomically."""
-        lines = ["a,b,wind_mps,statistic,unit,runs,mean_a,mean_b,mean_difference,se,ci_low,"
-                 "ci_high,level,relative_pct,lost_a,lost_b,lost_per_run_a,lost_per_run_b"]
+        lines = [
+            "a,b,wind_mps,statistic,unit,runs,mean_a,mean_b,mean_difference,se,ci_low,"
+            "ci_high,level,relative_pct,lost_a,lost_b,lost_per_run_a,lost_per_run_b"
+        ]
         for pd in self.paired_list(pairs, statistic=statistic, level=level):
             a, b = (x.replace('"', '""') for x in (pd.a, pd.b))
             nums = (pd.mean_a, pd.mean_b, pd.mean, pd.se, *pd.ci, pd.level, pd.relative)
-            lines.append(f'"{a}","{b}",{pd.wind:g},{pd.statistic},"{pd.unit}",{pd.n},'
-                         + ",".join(f"{x:.10g}" for x in nums)
-                         + f",{pd.lost_a},{pd.lost_b},{pd.lost_per_run_a:.10g},"
-                           f"{pd.lost_per_run_b:.10g}")
+            lines.append(
+                f'"{a}","{b}",{pd.wind:g},{pd.statistic},"{pd.unit}",{pd.n},'
+                + ",".join(f"{x:.10g}" for x in nums)
+                + f",{pd.lost_a},{pd.lost_b},{pd.lost_per_run_a:.10g},"
+                f"{pd.lost_per_run_b:.10g}"
+            )
         return write_atomic(path, "\n".join(lines) + "\n")
 
     def to_csv(self, path: str | Path) -> Path:
@@ -424,8 +576,10 @@ class Evaluation:
         lines = ["controller,wind_mps,statistic,unit,mean,sd,runs"]
         for r in self.summary():
             name = r["controller"].replace('"', '""')
-            lines.append(f'"{name}",{r["wind_mps"]:g},{r["statistic"]},"{r["unit"]}",'
-                         f'{r["mean"]:.10g},{r["sd"]:.10g},{r["runs"]}')
+            lines.append(
+                f'"{name}",{r["wind_mps"]:g},{r["statistic"]},"{r["unit"]}",'
+                f"{r['mean']:.10g},{r['sd']:.10g},{r['runs']}"
+            )
         return write_atomic(path, "\n".join(lines) + "\n")
 
     def to_dict(self) -> dict[str, Any]:
@@ -433,8 +587,10 @@ class Evaluation:
         return {
             "format": "uavtrack-evaluation",
             "package_version": _core.__version__,
-            "controllers": [{"name": c, "description": d}
-                            for c, d in zip(self.controllers, self.descriptions, strict=True)],
+            "controllers": [
+                {"name": c, "description": d}
+                for c, d in zip(self.controllers, self.descriptions, strict=True)
+            ],
             "winds_mps": self.winds,
             "runs": self.runs,
             "minutes": self.minutes,
@@ -442,10 +598,20 @@ class Evaluation:
             "target": self.target,
             "settings": self.settings,
             "summary": self.summary(),
-            **({"paired": [pd.as_dict() for pd in self.paired_list()]}
-               if self.default_pairs() else {}),
-            "records": [{"controller": r.controller, "wind_mps": r.wind, "run": r.run,
-                         **r.metrics.as_dict()} for r in self.records],
+            **(
+                {"paired": [pd.as_dict() for pd in self.paired_list()]}
+                if self.default_pairs()
+                else {}
+            ),
+            "records": [
+                {
+                    "controller": r.controller,
+                    "wind_mps": r.wind,
+                    "run": r.run,
+                    **r.metrics.as_dict(),
+                }
+                for r in self.records
+            ],
         }
 
     def to_json(self, path: str | Path) -> Path:
@@ -459,8 +625,7 @@ def _labels(ctrls: list[Controller]) -> list[str]:
     binary; where names still collide (two μ* policies, say) and the colliding controllers'
     configs have more than one name, the name with the config's name; then a running number
     (#2, #3, …) for what still collides."""
-    names = [f"{c.name} (bin)" if isinstance(c, BinaryPolicyController) else c.name
-             for c in ctrls]
+    names = [f"{c.name} (bin)" if isinstance(c, BinaryPolicyController) else c.name for c in ctrls]
     configs = [None if c.config is None else c.config.name for c in ctrls]
 
     def by_config(name: str) -> bool:
@@ -484,8 +649,10 @@ def _same_world(ctrls: list[Controller]) -> None:
         a, b = cfgs[0], c
         for part in ("cost", "camera"):
             if getattr(a, part) != getattr(b, part):
-                raise ValueError(f"policies {a.name} and {b.name} differ in [{part}]; they "
-                                 "would be scored by different costs")
+                raise ValueError(
+                    f"policies {a.name} and {b.name} differ in [{part}]; they "
+                    "would be scored by different costs"
+                )
         for k in ("airspeed", "gravity", "altitude"):
             if getattr(a.uav, k) != getattr(b.uav, k):
                 raise ValueError(f"policies {a.name} and {b.name} differ in uav.{k}")
@@ -538,12 +705,19 @@ def evaluate(
     total = len(ctrls) * len(pairs)
     done = 0
     ev = Evaluation(
-        controllers=labels, descriptions=[c.describe() for c in ctrls], winds=ws, runs=runs,
-        minutes=minutes, seed=seed, target=target.describe(),
+        controllers=labels,
+        descriptions=[c.describe() for c in ctrls],
+        winds=ws,
+        runs=runs,
+        minutes=minutes,
+        seed=seed,
+        target=target.describe(),
         settings=_settings(sc, wind_direction_deg, ctrls, labels),
         commands_deg=tuple(float(c) for c in commands),
-        roles=["policy" if isinstance(c, PolicyController | BinaryPolicyController) else
-               "baseline" for c in ctrls],
+        roles=[
+            "policy" if isinstance(c, PolicyController | BinaryPolicyController) else "baseline"
+            for c in ctrls
+        ],
     )
     for label, ctrl in zip(labels, ctrls, strict=True):
         for batch in batches:
@@ -552,8 +726,15 @@ def evaluate(
             def tick(f: float, done: int = done, n: int = len(batch), label: str = label) -> None:
                 bar.update((done + f * n) / total, label)
 
-            trajs = simulate_batch(ctrl, target, scenario=sc, seed=seed, runs=[r for _, r in batch],
-                                   winds=wind_rows, progress=tick)
+            trajs = simulate_batch(
+                ctrl,
+                target,
+                scenario=sc,
+                seed=seed,
+                runs=[r for _, r in batch],
+                winds=wind_rows,
+                progress=tick,
+            )
             for (w, r), tr in zip(batch, trajs, strict=True):
                 ev.records.append(RunRecord(label, w, r, tr.metrics()))
             done += len(batch)
@@ -561,15 +742,19 @@ def evaluate(
     return ev
 
 
-def _settings(sc: Scenario, direction: float, ctrls: list[Controller],
-              labels: list[str]) -> dict[str, Any]:
+def _settings(
+    sc: Scenario, direction: float, ctrls: list[Controller], labels: list[str]
+) -> dict[str, Any]:
     ob, tr = sc.observation, sc.truth
     policies = []
     for c in ctrls:
         if c.config is None:
             continue
-        entry: dict[str, Any] = {"controller": c.name, "config": c.config.name,
-                                 "digest": c.config.digest()}
+        entry: dict[str, Any] = {
+            "controller": c.name,
+            "config": c.config.name,
+            "digest": c.config.digest(),
+        }
         if isinstance(c, PolicyController | BinaryPolicyController):
             entry |= {"hold_s": c.hold, "replan_s": c.period}
         if isinstance(c, BinaryPolicyController):
@@ -581,8 +766,11 @@ def _settings(sc: Scenario, direction: float, ctrls: list[Controller],
         "wind_direction_deg": direction,
         "wind_error_mps": list(sc.wind_error),
         "wind_error_std_mps": sc.wind_error_std,
-        "observation": {"noise_std_m": ob.noise_std, "velocity": ob.velocity,
-                        "window_s": ob.window},
+        "observation": {
+            "noise_std_m": ob.noise_std,
+            "velocity": ob.velocity,
+            "window_s": ob.window,
+        },
         "truth": {"model": type(tr).__name__} | dataclasses.asdict(tr),
         "dt_s": sc.dt,
         "log_dt_s": sc.log_dt,

@@ -99,19 +99,28 @@ def summarize_target(config: Config, draws: int, seed: int) -> str:
         d = model.sample_target(np.full(draws, v), config, seed=seed + k)
         h = float(model.turn_rate_std([v / t.max_speed], config)[0])
         clipped = np.mean(d["turn_rate"] != d["turn_rate_raw"])
-        rows.append([
-            f"{v:.1f}",
-            f"{d['accel'].std():.3f} / {t.accel_std:.3f}",
-            f"{d['turn_rate_raw'].std():.3f} / {h:.3f}",
-            f"{100 * clipped:.1f}",
-            f"{d['v_next'].mean():.2f}",
-            f"{np.hypot(d['dx'], d['dy']).mean():.1f}",
-            f"{np.degrees(np.abs(d['dpsi'])).mean():.1f}",
-        ])
+        rows.append(
+            [
+                f"{v:.1f}",
+                f"{d['accel'].std():.3f} / {t.accel_std:.3f}",
+                f"{d['turn_rate_raw'].std():.3f} / {h:.3f}",
+                f"{100 * clipped:.1f}",
+                f"{d['v_next'].mean():.2f}",
+                f"{np.hypot(d['dx'], d['dy']).mean():.1f}",
+                f"{np.degrees(np.abs(d['dpsi'])).mean():.1f}",
+            ]
+        )
     return _table(
         f"Stochastic target over one hold (T = {config.solver.period:g} s, {draws} samples each)",
-        ["v m/s", "sd a (drawn / σ_a)", "sd ω̃ (drawn / h)", "ω clipped %", "mean v'",
-         "mean dist m", "mean |Δψ| deg"],
+        [
+            "v m/s",
+            "sd a (drawn / σ_a)",
+            "sd ω̃ (drawn / h)",
+            "ω clipped %",
+            "mean v'",
+            "mean dist m",
+            "mean |Δψ| deg",
+        ],
         rows,
     )
 
@@ -124,16 +133,20 @@ def summarize_uav(config: Config, draws: int, seed: int) -> str:
     rows = []
     for phi in config.uav.roll_commands_deg:
         for r in np.degrees(model.uav_actions(np.radians(phi), config)):
-            d = model.sample_uav(phi, float(np.round(r, 9)), config, n=draws, seed=seed,
-                                 library=lib)
-            rows.append([
-                f"{phi:+.0f}",
-                f"{r:+.0f}",
-                f"{np.degrees(d['roll_end']).mean():+.2f} ± {np.degrees(d['roll_end']).std():.2f}",
-                f"{np.degrees(d['dpsi']).mean():+.2f} ± {np.degrees(d['dpsi']).std():.2f}",
-                f"{d['dx'].mean():.2f}",
-                f"{d['dy'].mean():+.2f}",
-            ])
+            d = model.sample_uav(
+                phi, float(np.round(r, 9)), config, n=draws, seed=seed, library=lib
+            )
+            roll_end, dpsi = np.degrees(d["roll_end"]), np.degrees(d["dpsi"])
+            rows.append(
+                [
+                    f"{phi:+.0f}",
+                    f"{r:+.0f}",
+                    f"{roll_end.mean():+.2f} ± {roll_end.std():.2f}",
+                    f"{dpsi.mean():+.2f} ± {dpsi.std():.2f}",
+                    f"{d['dx'].mean():.2f}",
+                    f"{d['dy'].mean():+.2f}",
+                ]
+            )
     return _table(
         f"Stochastic UAV over one hold ({draws} samples each; roll library of "
         f"{config.roll_response.library_size} responses per pair, source "
@@ -158,12 +171,23 @@ def summarize_cost(config: Config) -> str:
     az, el, rho = model.line_of_sight(z, h)
     t = model.cost_terms(z, config)
     rows = [
-        [name, f"{np.degrees(az[i]):+.1f}", f"{np.degrees(el[i]):.1f}", f"{rho[i]:.1f}",
-         f"{t['g1'][i]:.2f}", f"{t['g2'][i]:.2f}", f"{t['g3'][i]:.2f}", f"{t['g'][i]:.2f}"]
+        [
+            name,
+            f"{np.degrees(az[i]):+.1f}",
+            f"{np.degrees(el[i]):.1f}",
+            f"{rho[i]:.1f}",
+            f"{t['g1'][i]:.2f}",
+            f"{t['g2'][i]:.2f}",
+            f"{t['g3'][i]:.2f}",
+            f"{t['g'][i]:.2f}",
+        ]
         for i, name in enumerate(states)
     ]
-    return _table("Viewing-geometry cost g (eqs 11–12)",
-                  ["state", "ϑ deg", "φ_el deg", "ρ m", "g1", "g2", "g3", "g"], rows)
+    return _table(
+        "Viewing-geometry cost g (eqs 11–12)",
+        ["state", "ϑ deg", "φ_el deg", "ρ m", "g1", "g2", "g3", "g"],
+        rows,
+    )
 
 
 def summarize_policy(policy: Policy) -> str:
@@ -177,8 +201,10 @@ def summarize_policy(policy: Policy) -> str:
     r = policy.report
     kind = "game policy γ*" if policy.is_game else "stochastic policy μ*"
     if r is not None:
-        head = (f"Solved the {kind}: {config.n_states:,} states, K = {config.solver.horizon}, "
-                f"{r.wall_seconds:.2f} s wall, SIMD path {r.simd}")
+        head = (
+            f"Solved the {kind}: {config.n_states:,} states, K = {config.solver.horizon}, "
+            f"{r.wall_seconds:.2f} s wall, SIMD path {r.simd}"
+        )
         if policy.is_game:
             head += f", pure saddle point at {100 * policy.pure_share():.1f} % of states"
         else:
@@ -189,14 +215,20 @@ def summarize_policy(policy: Policy) -> str:
     pos = config.grid.position.values()
     speed = float(config.grid.speed.values()[np.argmin(np.abs(config.grid.speed.values() - 8))])
     glyph = _glyphs(config.uav.roll_commands_deg)
-    legend = ", ".join(f"{g} = {c:g}°".replace("-", "−") if c <= 0 else f"{g} = +{c:g}°"
-                       for c, g in sorted(glyph.items()))
-    lines += ["", f"μ_0 on the slice ζ3 = 0, ζ4 = 0, ζ5 = {speed:g} m/s (rows: ζ2 from "
-              f"+{pos[-1]:g} to {pos[0]:g} m, columns: ζ1 from {pos[0]:g} to +{pos[-1]:g} m);",
-              f"{legend}, * = mixed"]
+    legend = ", ".join(
+        f"{g} = {c:g}°".replace("-", "−") if c <= 0 else f"{g} = +{c:g}°"
+        for c, g in sorted(glyph.items())
+    )
+    lines += [
+        "",
+        f"μ_0 on the slice ζ3 = 0, ζ4 = 0, ζ5 = {speed:g} m/s (rows: ζ2 from "
+        f"+{pos[-1]:g} to {pos[0]:g} m, columns: ζ1 from {pos[0]:g} to +{pos[-1]:g} m);",
+        f"{legend}, * = mixed",
+    ]
     z1, z2 = np.meshgrid(pos, pos[::-1])
-    zeta = np.column_stack([z1.ravel(), z2.ravel(), np.zeros(z1.size), np.zeros(z1.size),
-                            np.full(z1.size, speed)])
+    zeta = np.column_stack(
+        [z1.ravel(), z2.ravel(), np.zeros(z1.size), np.zeros(z1.size), np.full(z1.size, speed)]
+    )
     if policy.is_game:
         dist = policy.query(zeta)
         cmd = np.where(dist.max(axis=1) < 1.0, np.nan, policy.commands[dist.argmax(axis=1)])
@@ -205,8 +237,9 @@ def summarize_policy(policy: Policy) -> str:
     by_index = [glyph[c] for c in config.uav.roll_commands_deg]
     idx = np.abs(np.degrees(cmd)[:, None] - np.asarray(config.uav.roll_commands_deg)).argmin(1)
     for row, nan in zip(idx.reshape(z1.shape), np.isnan(cmd).reshape(z1.shape), strict=True):
-        lines.append("  " + "".join("*" if m else by_index[i]
-                                    for i, m in zip(row, nan, strict=True)))
+        lines.append(
+            "  " + "".join("*" if m else by_index[i] for i, m in zip(row, nan, strict=True))
+        )
     return "\n".join(lines) + "\n"
 
 
@@ -229,8 +262,15 @@ class Shipped:
     binary_differences: int
 
 
-def ship_and_check(policy: Policy, folder: str | Path, seed: int, out: TextIO, *,
-                   runs: int = JOB_RUNS, minutes: float = JOB_MINUTES) -> Shipped:
+def ship_and_check(
+    policy: Policy,
+    folder: str | Path,
+    seed: int,
+    out: TextIO,
+    *,
+    runs: int = JOB_RUNS,
+    minutes: float = JOB_MINUTES,
+) -> Shipped:
     """Saves, exports, verifies, flies and plots ``policy`` into ``folder``: ``runs`` runs ×
     ``minutes`` beside LGVF on the stochastic target (Table 7-style, and the paired difference
     of the mean cost g with its 95 % interval), and one :data:`CHECK_MINUTES`-minute run flown
@@ -259,34 +299,59 @@ def ship_and_check(policy: Policy, folder: str | Path, seed: int, out: TextIO, *
     out.write("\n" + ev.paired_table().text() + "\n")
     lo, hi = pd.ci
     if pd.resolved:
-        verdict = (f"{a} has the {'lower' if pd.mean < 0 else 'higher'} mean cost g than {b}: "
-                   f"mean per-run difference {pd.mean:+.3g} ± {pd.se:.2g} (se), 95 % interval "
-                   f"[{lo:.3g}, {hi:.3g}] excludes 0")
+        verdict = (
+            f"{a} has the {'lower' if pd.mean < 0 else 'higher'} mean cost g than {b}: "
+            f"mean per-run difference {pd.mean:+.3g} ± {pd.se:.2g} (se), 95 % interval "
+            f"[{lo:.3g}, {hi:.3g}] excludes 0"
+        )
     else:
-        verdict = (f"{a} − {b} in mean cost g is not resolved: mean per-run difference "
-                   f"{pd.mean:+.3g} ± {pd.se:.2g} (se), 95 % interval [{lo:.3g}, {hi:.3g}] "
-                   "includes 0")
-    out.write(f"{verdict} ({pd.n} paired runs × {minutes:g} min); lost sight {pd.lost_a} vs "
-              f"{pd.lost_b} times\n")
+        verdict = (
+            f"{a} − {b} in mean cost g is not resolved: mean per-run difference "
+            f"{pd.mean:+.3g} ± {pd.se:.2g} (se), 95 % interval [{lo:.3g}, {hi:.3g}] "
+            "includes 0"
+        )
+    out.write(
+        f"{verdict} ({pd.n} paired runs × {minutes:g} min); lost sight {pd.lost_a} vs "
+        f"{pd.lost_b} times\n"
+    )
     traj = simulate(policy, target, minutes=CHECK_MINUTES, seed=seed)
-    flown = simulate(BinaryPolicyController(rep.path, policy.config), target,
-                     minutes=CHECK_MINUTES, seed=seed)
-    same = bool(np.array_equal(flown.uav, traj.uav) and
-                np.array_equal(flown.roll_command, traj.roll_command))
+    flown = simulate(
+        BinaryPolicyController(rep.path, policy.config), target, minutes=CHECK_MINUTES, seed=seed
+    )
+    same = bool(
+        np.array_equal(flown.uav, traj.uav)
+        and np.array_equal(flown.roll_command, traj.roll_command)
+    )
     at = np.searchsorted(traj.t, traj.decision_times())
     cmds = int(np.count_nonzero(flown.roll_command[at] != traj.roll_command[at]))
-    out.write(f"\nFlown from {rep.path.name} through the no_std reader: "
-              + ("the same trajectory as from " + npz.name if same else
-                 f"{cmds} of {traj.decision_times().size} decisions differ from {npz.name}")
-              + f" ({CHECK_MINUTES:g} min, seed {seed})\n")
+    out.write(
+        f"\nFlown from {rep.path.name} through the no_std reader: "
+        + (
+            "the same trajectory as from " + npz.name
+            if same
+            else f"{cmds} of {traj.decision_times().size} decisions differ from {npz.name}"
+        )
+        + f" ({CHECK_MINUTES:g} min, seed {seed})\n"
+    )
     written = [Path(npz), Path(rep.path), folder / "run.csv"]
     traj.to_csv(written[-1])
-    for name, fig in (("surface", plots.surface(policy)), ("trajectory", plots.trajectory(traj)),
-                      ("geometry", plots.geometry(traj, policy.config))):
+    for name, fig in (
+        ("surface", plots.surface(policy)),
+        ("trajectory", plots.trajectory(traj)),
+        ("geometry", plots.geometry(traj, policy.config)),
+    ):
         written.append(Path(plots.save(fig, folder / f"{name}.png")))
     out.write(f"\nWrote {folder}/: {', '.join(p.name for p in written)}\n")
-    return Shipped(folder=folder, files=tuple(written), verification=v, evaluation=ev,
-                   paired=pd, run=traj, binary_same=same, binary_differences=cmds)
+    return Shipped(
+        folder=folder,
+        files=tuple(written),
+        verification=v,
+        evaluation=ev,
+        paired=pd,
+        run=traj,
+        binary_same=same,
+        binary_differences=cmds,
+    )
 
 
 @dataclass(frozen=True)
@@ -301,9 +366,16 @@ class JobResult:
     shipped: Shipped | None = None
 
 
-def run_job(config: Config, *, model_draws: int = DEFAULT_MODEL_DRAWS, seed: int | None = None,
-            folder: str | Path | None = None, runs: int = JOB_RUNS,
-            minutes: float = JOB_MINUTES, stream: TextIO | None = None) -> JobResult:
+def run_job(
+    config: Config,
+    *,
+    model_draws: int = DEFAULT_MODEL_DRAWS,
+    seed: int | None = None,
+    folder: str | Path | None = None,
+    runs: int = JOB_RUNS,
+    minutes: float = JOB_MINUTES,
+    stream: TextIO | None = None,
+) -> JobResult:
     """Runs the main job on ``config``: the cost at a few states and ``model_draws`` draws of
     each model per summary row (:func:`summarize_cost`, :func:`summarize_target`,
     :func:`summarize_uav`); the solve of the config's policy (seeded with ``seed``, default

@@ -118,8 +118,9 @@ def cost(zeta: ArrayLike, config: Config) -> Array:
 def azimuth_penalty(azimuth: ArrayLike, config: Config) -> Array:
     """Eq. (12), first line: g1(ϑ) for azimuths ϑ (rad)."""
     c = config.cost
-    return _core.azimuth_penalty(as_vector(azimuth, "azimuth"), c.azimuth_lo, c.azimuth_hi,
-                                 c.lambda1)
+    return _core.azimuth_penalty(
+        as_vector(azimuth, "azimuth"), c.azimuth_lo, c.azimuth_hi, c.lambda1
+    )
 
 
 def uav_step(states: ArrayLike, commands: ArrayLike, config: Config) -> Array:
@@ -142,9 +143,7 @@ def uav_actions(roll: float, config: Config) -> Array:
     return np.array(_core.uav_action_set(float(roll), list(u.roll_commands), u.roll_step))
 
 
-def target_step(
-    states: ArrayLike, omega: ArrayLike, accel: ArrayLike, config: Config
-) -> Array:
+def target_step(states: ArrayLike, omega: ArrayLike, accel: ArrayLike, config: Config) -> Array:
     """Eq. (4), one zero-order hold of T s with (ω rad/s, a m/s²): target states (N, 4) → (N, 4)."""
     s = as_rows(states, 4, "states")
     n = s.shape[0]

@@ -135,8 +135,9 @@ def save(fig: Figure, path: str | os.PathLike[str]) -> Path:
     dest = Path(path)
     fmt = FORMATS.get(dest.suffix.lower())
     if fmt is None:
-        raise ValueError(f"{dest}: unknown image suffix {dest.suffix!r}; expected one of "
-                         f"{', '.join(FORMATS)}")
+        raise ValueError(
+            f"{dest}: unknown image suffix {dest.suffix!r}; expected one of {', '.join(FORMATS)}"
+        )
     folder = dest.parent if str(dest.parent) else Path()
     if not folder.is_dir():
         raise ValueError(f"{dest}: folder {folder} does not exist")
@@ -175,12 +176,15 @@ def snap_slice(config: Config, slice_: Sequence[float]) -> tuple[float, float, f
     """
     vals = [float(v) for v in slice_]
     if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
-        raise ValueError(f"slice {tuple(slice_)}: expected three finite numbers "
-                         "ZETA3_DEG,ZETA4_DEG,ZETA5 (deg, deg, m/s)")
+        raise ValueError(
+            f"slice {tuple(slice_)}: expected three finite numbers "
+            "ZETA3_DEG,ZETA4_DEG,ZETA5 (deg, deg, m/s)"
+        )
     axes = config.axes()
     out = []
-    for v, ax, name in zip(vals, axes[2:], ("ζ3 (heading)", "ζ4 (roll)", "ζ5 (target speed)"),
-                           strict=True):
+    for v, ax, name in zip(
+        vals, axes[2:], ("ζ3 (heading)", "ζ4 (roll)", "ζ5 (target speed)"), strict=True
+    ):
         if ax.periodic:
             period = ax.step * ax.count
             i = round(((v - ax.start) % period) / ax.step) % ax.count
@@ -190,14 +194,14 @@ def snap_slice(config: Config, slice_: Sequence[float]) -> tuple[float, float, f
                 raise ValueError(
                     f"slice {name} = {_g(v)} {ax.unit}: outside the grid's range "
                     f"[{_g(ax.start)}, {_g(ax.stop)}] {ax.unit} (step {_g(ax.step)}; "
-                    f"values up to half a step past the ends are snapped)")
+                    f"values up to half a step past the ends are snapped)"
+                )
             i = min(max(round((v - ax.start) / ax.step), 0), ax.count - 1)
         out.append(ax.start + i * ax.step)
     return out[0], out[1], out[2]
 
 
-def surface(policy: Policy, slice_: Sequence[float] = (0.0, 0.0, 8.0), *,
-            stage: int = 0) -> Figure:
+def surface(policy: Policy, slice_: Sequence[float] = (0.0, 0.0, 8.0), *, stage: int = 0) -> Figure:
     """The control surface of ``policy`` at stage ``stage`` on the (ζ1, ζ2) plane at the slice
     (ζ3 deg, ζ4 deg, ζ5 m/s), snapped by :func:`snap_slice`: one colour per roll command
     (:func:`command_colors`); a game policy's mixed states in :data:`MIXED_COLOR`, hatched."""
@@ -207,8 +211,15 @@ def surface(policy: Policy, slice_: Sequence[float] = (0.0, 0.0, 8.0), *,
     xs = np.asarray(pos.values(), dtype=np.float64)
     z1, z2 = np.meshgrid(xs, xs)  # rows: ζ2, columns: ζ1
     n = z1.size
-    zeta = np.column_stack([z1.ravel(), z2.ravel(), np.full(n, math.radians(z3)),
-                            np.full(n, math.radians(z4)), np.full(n, z5)])
+    zeta = np.column_stack(
+        [
+            z1.ravel(),
+            z2.ravel(),
+            np.full(n, math.radians(z3)),
+            np.full(n, math.radians(z4)),
+            np.full(n, z5),
+        ]
+    )
     commands_deg = [float(c) for c in np.degrees(policy.commands)]
     nc = len(commands_deg)
     if policy.is_game:
@@ -231,37 +242,60 @@ def surface(policy: Policy, slice_: Sequence[float] = (0.0, 0.0, 8.0), *,
     ax.pcolormesh(edges, edges, cat, cmap=cmap, norm=norm, shading="flat")
     mixed = cat == nc
     if mixed.any():
-        ax.contourf(xs, xs, mixed.astype(float), levels=[0.5, 1.5], colors="none",
-                    hatches=["///"])
+        ax.contourf(xs, xs, mixed.astype(float), levels=[0.5, 1.5], colors="none", hatches=["///"])
     # The target at the origin, heading along +ζ1.
     ax.plot([0.0], [0.0], marker="o", color="black", markersize=6, linestyle="none")
-    ax.annotate("", xy=(0.12 * edges[-1], 0.0), xytext=(0.0, 0.0),
-                arrowprops={"arrowstyle": "->", "color": "black", "lw": 1.5})
+    ax.annotate(
+        "",
+        xy=(0.12 * edges[-1], 0.0),
+        xytext=(0.0, 0.0),
+        arrowprops={"arrowstyle": "->", "color": "black", "lw": 1.5},
+    )
     ax.set_aspect("equal")
     ax.set_xlim(edges[0], edges[-1])
     ax.set_ylim(edges[0], edges[-1])
     ax.set_xlabel("ζ1, UAV ahead of the target (m)")
     ax.set_ylabel("ζ2, UAV to the target's left (m)")
-    handles = [Patch(facecolor=palette[c], edgecolor="black", label=f"{c:+g}°" if c else "0°")
-               for c in commands_deg]
+    handles = [
+        Patch(facecolor=palette[c], edgecolor="black", label=f"{c:+g}°" if c else "0°")
+        for c in commands_deg
+    ]
     if policy.is_game:
-        handles.append(Patch(facecolor=MIXED_COLOR, edgecolor="black", hatch="///",
-                             label="mixed"))
-    ax.legend(handles=handles, title="roll command", loc="upper left",
-              bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
+        handles.append(Patch(facecolor=MIXED_COLOR, edgecolor="black", hatch="///", label="mixed"))
+    ax.legend(
+        handles=handles,
+        title="roll command",
+        loc="upper left",
+        bbox_to_anchor=(1.02, 1.0),
+        borderaxespad=0.0,
+    )
     asked = tuple(float(v) for v in slice_)
-    note = "" if asked == (z3, z4, z5) else \
-        f"\n(snapped by q from {_g(asked[0])}°, {_g(asked[1])}°, {_g(asked[2])} m/s)"
-    ax.set_title(f"{symbol} of {cfg.name} (seed {policy.seed}) at ζ3 = {_g(z3)}°, "
-                 f"ζ4 = {_g(z4)}°, ζ5 = {_g(z5)} m/s{note}", fontsize=10)
+    note = (
+        ""
+        if asked == (z3, z4, z5)
+        else f"\n(snapped by q from {_g(asked[0])}°, {_g(asked[1])}°, {_g(asked[2])} m/s)"
+    )
+    ax.set_title(
+        f"{symbol} of {cfg.name} (seed {policy.seed}) at ζ3 = {_g(z3)}°, "
+        f"ζ4 = {_g(z4)}°, ζ5 = {_g(z5)} m/s{note}",
+        fontsize=10,
+    )
     return fig
 
 
 # ------------------------------------------------------------------------------------------------
 # Runs (Figures 13-18)
 
-_RUN_NEEDS = ("t", "uav_x", "uav_y", "target_x", "target_y", "azimuth_deg", "rho",
-              "roll_command_deg")
+_RUN_NEEDS = (
+    "t",
+    "uav_x",
+    "uav_y",
+    "target_x",
+    "target_y",
+    "azimuth_deg",
+    "rho",
+    "roll_command_deg",
+)
 
 
 def load_run(run: str | os.PathLike[str] | Trajectory | Mapping[str, Any]) -> dict[str, Any]:
@@ -304,8 +338,10 @@ def load_run(run: str | os.PathLike[str] | Trajectory | Mapping[str, Any]) -> di
         raise ValueError(f"run: {type(run).__name__}; expected a run CSV path or a Trajectory")
     missing = [c for c in _RUN_NEEDS if c not in cols]
     if missing:
-        raise ValueError(f"{name}: missing column(s) {', '.join(repr(m) for m in missing)} "
-                         "(expected a run CSV of uavtrack simulate)")
+        raise ValueError(
+            f"{name}: missing column(s) {', '.join(repr(m) for m in missing)} "
+            "(expected a run CSV of uavtrack simulate)"
+        )
     cols = dict(cols)
     cols["_name"] = name
     return cols
@@ -318,10 +354,26 @@ def trajectory(run: Any, *, title: str | None = None) -> Figure:
     for who, color, label in (("uav", UAV_COLOR, "UAV"), ("target", TARGET_COLOR, "target")):
         x, y = c[f"{who}_x"], c[f"{who}_y"]
         ax.plot(x, y, color=color, lw=1.2 if who == "uav" else 1.8, label=label)
-        ax.plot(x[0], y[0], marker="o", color=color, markersize=8, linestyle="none",
-                markeredgecolor="black", label=f"{label} start")
-        ax.plot(x[-1], y[-1], marker="s", color=color, markersize=8, linestyle="none",
-                markeredgecolor="black", label=f"{label} end")
+        ax.plot(
+            x[0],
+            y[0],
+            marker="o",
+            color=color,
+            markersize=8,
+            linestyle="none",
+            markeredgecolor="black",
+            label=f"{label} start",
+        )
+        ax.plot(
+            x[-1],
+            y[-1],
+            marker="s",
+            color=color,
+            markersize=8,
+            linestyle="none",
+            markeredgecolor="black",
+            label=f"{label} end",
+        )
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
@@ -364,11 +416,18 @@ def roll(run: Any, *, title: str | None = None) -> Figure:
     fig, ax = _figure()
     if "uav_phi" in c:
         ax.plot(t, np.degrees(c["uav_phi"]), color="0.6", lw=0.8, label="roll φ")
-    ax.plot(t, c["roll_command_deg"], color=UAV_COLOR, lw=1.4, drawstyle="steps-post",
-            label="roll command r")
+    ax.plot(
+        t,
+        c["roll_command_deg"],
+        color=UAV_COLOR,
+        lw=1.4,
+        drawstyle="steps-post",
+        label="roll command r",
+    )
     known = run.commands_deg if hasattr(run, "commands_deg") else default_commands_deg()
-    cmds = sorted({round(float(v), 6) for v in c["roll_command_deg"]} |
-                  {round(float(v), 6) for v in known})
+    cmds = sorted(
+        {round(float(v), 6) for v in c["roll_command_deg"]} | {round(float(v), 6) for v in known}
+    )
     ax.set_yticks(cmds)
     ax.set_ylabel("roll (deg)")
     ax.set_xlabel("time t (s)")
@@ -382,8 +441,9 @@ def roll(run: Any, *, title: str | None = None) -> Figure:
 # Models (Figures 3, 8, 9)
 
 
-def target_samples(config: Config, *, speeds: Sequence[float] = (8.0, 16.0), n: int = 1000,
-                   seed: int | None = None) -> Figure:
+def target_samples(
+    config: Config, *, speeds: Sequence[float] = (8.0, 16.0), n: int = 1000, seed: int | None = None
+) -> Figure:
     """Stochastic target positions after one hold of T s (Section 3.3) from each initial speed
     (m/s), ``n`` samples each, in the target's initial frame (it starts at the origin heading
     along +x)."""
@@ -393,20 +453,34 @@ def target_samples(config: Config, *, speeds: Sequence[float] = (8.0, 16.0), n: 
     palette = ["#1f77b4", "#ff7f0e", "#2ca02c", "#9467bd", "#8c564b"]
     for k, v in enumerate(speeds):
         if not (math.isfinite(v) and 0 <= v <= config.target.max_speed):
-            raise ValueError(f"speed {_g(v)} m/s: expected 0 to the target's max speed "
-                             f"{_g(config.target.max_speed)} m/s")
-        s = model.sample_target(np.full(n, float(v)), config,
-                                seed=((config.seed if seed is None else seed) + k) % SEED_BOUND)
-        ax.scatter(s["dx"], s["dy"], s=6, alpha=0.5, color=palette[k % len(palette)],
-                   label=f"v = {_g(v)} m/s", edgecolors="none")
+            raise ValueError(
+                f"speed {_g(v)} m/s: expected 0 to the target's max speed "
+                f"{_g(config.target.max_speed)} m/s"
+            )
+        s = model.sample_target(
+            np.full(n, float(v)),
+            config,
+            seed=((config.seed if seed is None else seed) + k) % SEED_BOUND,
+        )
+        ax.scatter(
+            s["dx"],
+            s["dy"],
+            s=6,
+            alpha=0.5,
+            color=palette[k % len(palette)],
+            label=f"v = {_g(v)} m/s",
+            edgecolors="none",
+        )
     ax.plot([0.0], [0.0], marker="o", color="black", linestyle="none", label="start")
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x, along the initial heading (m)")
     ax.set_ylabel("y, to the left (m)")
     ax.grid(True, alpha=0.3)
     ax.legend(loc="best", markerscale=2)
-    ax.set_title(f"Target positions after T = {_g(config.solver.period)} s, {n} samples "
-                 f"per speed ({config.name})")
+    ax.set_title(
+        f"Target positions after T = {_g(config.solver.period)} s, {n} samples "
+        f"per speed ({config.name})"
+    )
     return fig
 
 
@@ -417,15 +491,32 @@ def turn_rate_window(config: Config) -> Figure:
     h = model.turn_rate_std(nu, config)
     fig, ax = _figure()
     ax.plot(nu, h, color=UAV_COLOR, lw=2.0, label="h(ν)")
-    for v, lab in ((t.window_nu1, f"ν1 = {_g(t.window_nu1)}"),
-                   (t.window_nu2, f"ν2 = {_g(t.window_nu2)}")):
+    for v, lab in (
+        (t.window_nu1, f"ν1 = {_g(t.window_nu1)}"),
+        (t.window_nu2, f"ν2 = {_g(t.window_nu2)}"),
+    ):
         ax.axvline(v, color="0.4", linestyle="--", lw=1.0)
-        ax.annotate(lab, (v, 0.02 * t.turn_rate_peak_std), xytext=(4, 0),
-                    textcoords="offset points", fontsize=9)
-    ax.axhline(t.turn_rate_peak_std, color="0.6", linestyle=":", lw=1.0,
-               label=f"σ̄ = {_g(t.turn_rate_peak_std)} rad/s")
-    ax.axhline(t.turn_rate_final_std, color="0.6", linestyle="-.", lw=1.0,
-               label=f"σ_f = {_g(t.turn_rate_final_std)} rad/s")
+        ax.annotate(
+            lab,
+            (v, 0.02 * t.turn_rate_peak_std),
+            xytext=(4, 0),
+            textcoords="offset points",
+            fontsize=9,
+        )
+    ax.axhline(
+        t.turn_rate_peak_std,
+        color="0.6",
+        linestyle=":",
+        lw=1.0,
+        label=f"σ̄ = {_g(t.turn_rate_peak_std)} rad/s",
+    )
+    ax.axhline(
+        t.turn_rate_final_std,
+        color="0.6",
+        linestyle="-.",
+        lw=1.0,
+        label=f"σ_f = {_g(t.turn_rate_final_std)} rad/s",
+    )
     ax.set_xlim(0, 1)
     ax.set_ylim(0, 1.15 * max(float(h.max()), t.turn_rate_peak_std))
     ax.set_xlabel("normalized target speed ν = v / v̄")
@@ -446,11 +537,15 @@ def cost(config: Config) -> Figure:
     fig, ax = _figure()
     ax.plot(deg, g1, color=UAV_COLOR, lw=2.0, label="g1(ϑ)")
     c = config.cost
-    ax.axvspan(c.azimuth_lo_deg, c.azimuth_hi_deg, color="#2ca02c", alpha=0.15,
-               label=f"g1 = 0: [{_g(c.azimuth_lo_deg)}°, {_g(c.azimuth_hi_deg)}°]")
+    ax.axvspan(
+        c.azimuth_lo_deg,
+        c.azimuth_hi_deg,
+        color="#2ca02c",
+        alpha=0.15,
+        label=f"g1 = 0: [{_g(c.azimuth_lo_deg)}°, {_g(c.azimuth_hi_deg)}°]",
+    )
     lo, hi = config.camera.pan_limits_deg
-    ax.axvline(lo, color="black", linestyle="--", lw=1.0,
-               label=f"pan limits {_g(lo)}°, {_g(hi)}°")
+    ax.axvline(lo, color="black", linestyle="--", lw=1.0, label=f"pan limits {_g(lo)}°, {_g(hi)}°")
     ax.axvline(hi, color="black", linestyle="--", lw=1.0)
     ax.set_xlim(-180, 180)
     ax.set_xticks(np.arange(-180, 181, 45))
@@ -466,9 +561,11 @@ def cost(config: Config) -> Figure:
 # ------------------------------------------------------------------------------------------------
 # A fitted target model against its held-out holds
 
-_FIT_PANELS = (("dx", "dx, along the start heading (m)", 1.0),
-               ("dy", "dy, to the start heading's left (m)", 1.0),
-               ("dpsi", "heading change Δψ (deg)", 180.0 / math.pi))
+_FIT_PANELS = (
+    ("dx", "dx, along the start heading (m)", 1.0),
+    ("dy", "dy, to the start heading's left (m)", 1.0),
+    ("dpsi", "heading change Δψ (deg)", 180.0 / math.pi),
+)
 _FIT_LEVELS = np.concatenate([[0.001, 0.0025], np.linspace(0.005, 0.995, 199), [0.9975, 0.999]])
 
 
@@ -489,13 +586,33 @@ def target_fit(fit: TargetFit, *, title: str | None = None) -> Figure:
         qo = np.quantile(obs[key] * scale, _FIT_LEVELS)
         lo, hi = float(min(qp.min(), qo.min())), float(max(qp.max(), qo.max()))
         pad = 0.04 * (hi - lo) if hi > lo else 1.0
-        ax.plot([lo - pad, hi + pad], [lo - pad, hi + pad], color="0.4", linestyle="--",
-                lw=1.0, label="1:1")
-        ax.plot(qp, qo, marker="o", markersize=2.5, linestyle="none", color=TARGET_COLOR,
-                label="quantiles 0.1-99.9 %")
+        ax.plot(
+            [lo - pad, hi + pad],
+            [lo - pad, hi + pad],
+            color="0.4",
+            linestyle="--",
+            lw=1.0,
+            label="1:1",
+        )
+        ax.plot(
+            qp,
+            qo,
+            marker="o",
+            markersize=2.5,
+            linestyle="none",
+            color=TARGET_COLOR,
+            label="quantiles 0.1-99.9 %",
+        )
         quart = np.searchsorted(_FIT_LEVELS, [0.25, 0.5, 0.75])
-        ax.plot(qp[quart], qo[quart], marker="s", markersize=5, linestyle="none",
-                color="black", label="quartiles")
+        ax.plot(
+            qp[quart],
+            qo[quart],
+            marker="s",
+            markersize=5,
+            linestyle="none",
+            color="black",
+            label="quartiles",
+        )
         ax.set_xlim(lo - pad, hi + pad)
         ax.set_ylim(lo - pad, hi + pad)
         ax.set_aspect("equal", adjustable="box")
@@ -514,16 +631,35 @@ def target_fit(fit: TargetFit, *, title: str | None = None) -> Figure:
         ci = f" [{fmt_g(e.low, 3)}, {fmt_g(e.high, 3)}]" if math.isfinite(e.low) else ""
         rows.append(f"{e.symbol:<4} {fmt_g(e.value, 4):>9}{ci} {e.unit}")
     straight = math.radians(0.5)
-    lines = [f"T = {_g(fit.period)} s, {len(fit.sources)} track(s)",
-             f"{fit.n_fit} holds fitted, {fit.n_heldout} held out", "", *rows]
+    lines = [
+        f"T = {_g(fit.period)} s, {len(fit.sources)} track(s)",
+        f"{fit.n_fit} holds fitted, {fit.n_heldout} held out",
+        "",
+        *rows,
+    ]
     if fit.bootstrap:
         lines += [f"(95 % block bootstrap, {fit.bootstrap} replicates)"]
-    lines += ["", "held-out holds with |Δψ| < 0.5°:",
-              f"  observed {100 * np.mean(np.abs(obs['dpsi']) < straight):.0f} %, "
-              f"model {100 * np.mean(np.abs(pred['dpsi']) < straight):.0f} %",
-              "KS distance: 0 = same distribution"]
-    text.text(0.0, 1.0, "\n".join(lines), transform=text.transAxes, va="top", ha="left",
-              family="monospace", fontsize=8)
-    fig.suptitle(title or f"Section 3.3 fit vs {fit.n_heldout} held-out holds "
-                          f"(model samples from the observed start speeds)", fontsize=10)
+    lines += [
+        "",
+        "held-out holds with |Δψ| < 0.5°:",
+        f"  observed {100 * np.mean(np.abs(obs['dpsi']) < straight):.0f} %, "
+        f"model {100 * np.mean(np.abs(pred['dpsi']) < straight):.0f} %",
+        "KS distance: 0 = same distribution",
+    ]
+    text.text(
+        0.0,
+        1.0,
+        "\n".join(lines),
+        transform=text.transAxes,
+        va="top",
+        ha="left",
+        family="monospace",
+        fontsize=8,
+    )
+    fig.suptitle(
+        title
+        or f"Section 3.3 fit vs {fit.n_heldout} held-out holds "
+        f"(model samples from the observed start speeds)",
+        fontsize=10,
+    )
     return fig

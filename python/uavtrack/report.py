@@ -42,10 +42,17 @@ def _html_table(t: Table) -> str:
     """One evaluation table as an HTML table (caption, header row, one row per statistic)."""
     e = html.escape
     head = "".join(f'<th scope="col">{e(h)}</th>' for h in t.header)
-    body = "".join("<tr>" + f'<th scope="row">{e(r[0])}</th>' +
-                   "".join(f"<td>{e(c)}</td>" for c in r[1:]) + "</tr>" for r in t.rows)
-    return (f"<table><caption>{e(t.title)}</caption><thead><tr>{head}</tr></thead>"
-            f"<tbody>{body}</tbody></table>")
+    body = "".join(
+        "<tr>"
+        + f'<th scope="row">{e(r[0])}</th>'
+        + "".join(f"<td>{e(c)}</td>" for c in r[1:])
+        + "</tr>"
+        for r in t.rows
+    )
+    return (
+        f"<table><caption>{e(t.title)}</caption><thead><tr>{head}</tr></thead>"
+        f"<tbody>{body}</tbody></table>"
+    )
 
 
 def write_report(
@@ -79,16 +86,19 @@ def write_report(
         f"<h1>uavtrack evaluation — {html.escape(evaluation.target)} target</h1>",
         f"<p>{evaluation.runs} runs × {evaluation.minutes:g} min, winds "
         f"{', '.join(f'{w:g}' for w in evaluation.winds)} m/s, seed {evaluation.seed}.</p>",
-        "<h2>Reproduce</h2>", f"<pre>{html.escape(cmd)}</pre>",
+        "<h2>Reproduce</h2>",
+        f"<pre>{html.escape(cmd)}</pre>",
         "<h2>Tables</h2>",
         *(_html_table(t) for t in evaluation.table_list(spread=spread)),
     ]
     if evaluation.default_pairs():
-        parts += ["<h2>Paired differences</h2>",
-                  "<p>Every controller flew the same runs (target track, start and "
-                  "disturbances per run and wind), so each row differences the statistic run "
-                  "by run.</p>",
-                  _html_table(evaluation.paired_table())]
+        parts += [
+            "<h2>Paired differences</h2>",
+            "<p>Every controller flew the same runs (target track, start and "
+            "disturbances per run and wind), so each row differences the statistic run "
+            "by run.</p>",
+            _html_table(evaluation.paired_table()),
+        ]
     for c in controllers:
         policy = c.policy if isinstance(c, PolicyController) else c
         if isinstance(policy, Policy):
@@ -96,17 +106,20 @@ def write_report(
             cfg = policy.config
             parts.append(f"<h2>{name}: {html.escape(cfg.name)} (seed {policy.seed})</h2>")
             parts.append(_img(plots.surface(policy), f"control surface of {name}"))
-            parts.append(f"<details><summary>config (digest {cfg.digest()[:12]})"
-                         f"</summary><pre>{html.escape(cfg.to_toml())}</pre></details>")
+            parts.append(
+                f"<details><summary>config (digest {cfg.digest()[:12]})"
+                f"</summary><pre>{html.escape(cfg.to_toml())}</pre></details>"
+            )
         elif isinstance(c, BinaryPolicyController) and c.config is not None:
             parts.append(f"<h2>{html.escape(c.describe())}</h2>")
-            parts.append(f"<details><summary>config (digest {c.config.digest()[:12]})"
-                         f"</summary><pre>{html.escape(c.config.to_toml())}</pre></details>")
+            parts.append(
+                f"<details><summary>config (digest {c.config.digest()[:12]})"
+                f"</summary><pre>{html.escape(c.config.to_toml())}</pre></details>"
+            )
     for label, traj in runs.items():
         parts.append(f"<h2>One run: {html.escape(label)}</h2>")
         parts.append(_img(plots.trajectory(traj, title=f"{label}: trajectories"), label))
-        parts.append(_img(plots.geometry(traj, config, title=f"{label}: viewing geometry"),
-                          label))
+        parts.append(_img(plots.geometry(traj, config, title=f"{label}: viewing geometry"), label))
         parts.append(_img(plots.roll(traj, title=f"{label}: roll commands"), label))
     parts.append("</body></html>")
     return write_atomic(out / "report.html", "\n".join(parts) + "\n")

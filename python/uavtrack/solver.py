@@ -49,8 +49,11 @@ def game_solver(config: Config) -> _core.GameSolver:
         config.axes_si(),
         cost=model.cost_params(config),
         uav={"airspeed": u.airspeed, "gravity": u.gravity, "roll_rate": u.roll_rate},
-        target={"max_speed": t.max_speed, "max_accel": t.max_accel,
-                "max_turn_rate": t.max_turn_rate},
+        target={
+            "max_speed": t.max_speed,
+            "max_accel": t.max_accel,
+            "max_turn_rate": t.max_turn_rate,
+        },
         roll_step=u.roll_step,
         period=config.solver.period,
     )
@@ -83,8 +86,9 @@ def solve(
     ``on_stage(k, figures)`` is called after each stage with its lookups, items, SIMD path and
     largest value gap. ``progress`` shows a progress line on stderr.
     """
-    if threads is not None and (isinstance(threads, bool) or not isinstance(threads, int)
-                                or threads < 1):
+    if threads is not None and (
+        isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
+    ):
         raise ValueError(f"threads = {threads!r}: expected an integer >= 1 or None")
     s = config.seed if seed is None else check_seed(seed)
     path = simd if simd is not None else os.environ.get(SIMD_ENV, "auto")
@@ -112,8 +116,10 @@ def solve(
             kept.append(last)
         bar.update(done, work=lookups or done * config.n_states)
         if on_stage is not None:
-            on_stage(k, {"lookups": st.lookups, "items": st.items, "simd": st.simd,
-                         "max_gap": st.max_gap})
+            on_stage(
+                k,
+                {"lookups": st.lookups, "items": st.items, "simd": st.simd, "max_gap": st.max_gap},
+            )
     assert last is not None
     wall = time.perf_counter() - t0
     if all_stages:
@@ -124,13 +130,24 @@ def solve(
         chosen, stages = [last], (0,)
     tables = tuple(c[2] for c in chosen)
     report = SolveReport(wall, lookups, used, _peak_rss_mb())
-    meta: dict[str, object] = {"simd": used, "wall_seconds": wall, "lookups": lookups,
-                               "package_version": _core.__version__}
+    meta: dict[str, object] = {
+        "simd": used,
+        "wall_seconds": wall,
+        "lookups": lookups,
+        "package_version": _core.__version__,
+    }
     if tables[0] is not None:
         meta["max_value_gap"] = max_gap
-    return Policy(config=config, seed=s, mu=np.stack([c[0] for c in chosen]),
-                  values=np.stack([c[1] for c in chosen]), stages=stages, meta=meta,
-                  report=report,
-                  game=None if tables[0] is None else tables)  # type: ignore[arg-type]
+    return Policy(
+        config=config,
+        seed=s,
+        mu=np.stack([c[0] for c in chosen]),
+        values=np.stack([c[1] for c in chosen]),
+        stages=stages,
+        meta=meta,
+        report=report,
+        game=None if tables[0] is None else tables,
+    )  # type: ignore[arg-type]
+
 
 """The figures of a stage passed to ``on_stage`` (the stage dict without its tables)."""

@@ -15,7 +15,10 @@ SEED_BOUND = 2**64
 def check_seed(seed: Any, name: str = "seed") -> int:
     """``seed`` as an int in [0, 2**64), or a ValueError naming ``name``, the value and the
     range."""
-    if (isinstance(seed, bool) or not isinstance(seed, int | np.integer)
-            or not 0 <= seed < SEED_BOUND):
+    if (
+        isinstance(seed, bool)
+        or not isinstance(seed, int | np.integer)
+        or not 0 <= seed < SEED_BOUND
+    ):
         raise ValueError(f"{name} = {seed!r}: expected an integer in [0, 2**64)")
     return int(seed)

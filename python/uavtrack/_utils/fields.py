@@ -136,23 +136,42 @@ class Spec:
 
 
 def number(
-    *, gt: Bound = None, ge: Bound = None, lt: Bound = None, le: Bound = None, unit: str = "",
-    note: str = "", expected: str | None = None, chain: bool = False, optional: bool = False,
+    *,
+    gt: Bound = None,
+    ge: Bound = None,
+    lt: Bound = None,
+    le: Bound = None,
+    unit: str = "",
+    note: str = "",
+    expected: str | None = None,
+    chain: bool = False,
+    optional: bool = False,
 ) -> Spec:
     """A finite number (an int is accepted), converted to float: ``a finite number > 0 (m/s)``."""
     return Spec("number", gt, ge, lt, le, unit, note, expected, chain=chain, optional=optional)
 
 
 def integer(
-    *, gt: Bound = None, ge: Bound = None, lt: Bound = None, le: Bound = None, unit: str = "",
-    note: str = "", expected: str | None = None, chain: bool = False, optional: bool = False,
+    *,
+    gt: Bound = None,
+    ge: Bound = None,
+    lt: Bound = None,
+    le: Bound = None,
+    unit: str = "",
+    note: str = "",
+    expected: str | None = None,
+    chain: bool = False,
+    optional: bool = False,
 ) -> Spec:
     """An integer (never a bool or a float), converted to int: ``an integer >= 1``."""
     return Spec("integer", gt, ge, lt, le, unit, note, expected, chain=chain, optional=optional)
 
 
 def string(
-    *, nonempty: bool = False, note: str = "", expected: str | None = None,
+    *,
+    nonempty: bool = False,
+    note: str = "",
+    expected: str | None = None,
     optional: bool = False,
 ) -> Spec:
     """A string (``nonempty``: not blank): ``a string``, ``a non-empty string``."""
@@ -167,31 +186,55 @@ def choice(
 
 
 def numbers(
-    *, gt: Bound = None, ge: Bound = None, lt: Bound = None, le: Bound = None,
-    length: int | None = None, min_length: int = 0, unit: str = "", note: str = "",
-    expected: str | None = None, optional: bool = False,
+    *,
+    gt: Bound = None,
+    ge: Bound = None,
+    lt: Bound = None,
+    le: Bound = None,
+    length: int | None = None,
+    min_length: int = 0,
+    unit: str = "",
+    note: str = "",
+    expected: str | None = None,
+    optional: bool = False,
 ) -> Spec:
     """A list of finite numbers (bounds on each item), converted to a tuple of floats:
     ``a non-empty list of finite numbers >= 0 (m/s)``."""
-    return Spec("numbers", gt, ge, lt, le, unit, note, expected, length=length,
-                min_length=min_length, optional=optional)
+    return Spec(
+        "numbers",
+        gt,
+        ge,
+        lt,
+        le,
+        unit,
+        note,
+        expected,
+        length=length,
+        min_length=min_length,
+        optional=optional,
+    )
 
 
 def interval(
-    *, gt: Bound = None, ge: Bound = None, lt: Bound = None, le: Bound = None,
-    strict: bool = False, unit: str = "", note: str = "", expected: str | None = None,
+    *,
+    gt: Bound = None,
+    ge: Bound = None,
+    lt: Bound = None,
+    le: Bound = None,
+    strict: bool = False,
+    unit: str = "",
+    note: str = "",
+    expected: str | None = None,
     optional: bool = False,
 ) -> Spec:
     """A pair ``[lo, hi]`` of finite numbers with ``lo <= hi`` (``lo < hi`` when ``strict``),
     converted to a tuple of two floats: ``[lo, hi] with 0 < lo <= hi (rad/s)``."""
-    return Spec("interval", gt, ge, lt, le, unit, note, expected, strict=strict,
-                optional=optional)
+    return Spec("interval", gt, ge, lt, le, unit, note, expected, strict=strict, optional=optional)
 
 
 def specs(cls: Any) -> dict[str, Spec]:
     """The specs declared on the fields of dataclass ``cls`` (or an instance), in field order."""
-    return {f.name: f.metadata[SPEC_KEY] for f in dataclasses.fields(cls)
-            if SPEC_KEY in f.metadata}
+    return {f.name: f.metadata[SPEC_KEY] for f in dataclasses.fields(cls) if SPEC_KEY in f.metadata}
 
 
 # ------------------------------------------------------------------------------------------------
@@ -199,8 +242,13 @@ def specs(cls: Any) -> dict[str, Spec]:
 
 
 def check(
-    value: Any, spec: Spec, *, name: str, refs: Mapping[str, Any] | None = None,
-    source: str | None = None, key: str | None = None,
+    value: Any,
+    spec: Spec,
+    *,
+    name: str,
+    refs: Mapping[str, Any] | None = None,
+    source: str | None = None,
+    key: str | None = None,
 ) -> Any:
     """``value`` checked against ``spec`` and converted; else an error whose message names
     ``name`` (or ``key``), the value and :func:`describe`'s text.
@@ -262,13 +310,16 @@ def _resolve(b: Bound, refs: Mapping[str, Any] | None) -> Any:
     return refs[b]
 
 
-def _within(x: float, spec: Spec, refs: Mapping[str, Any] | None, *, lo: bool = True,
-            hi: bool = True) -> bool:
+def _within(
+    x: float, spec: Spec, refs: Mapping[str, Any] | None, *, lo: bool = True, hi: bool = True
+) -> bool:
     """Whether ``x`` satisfies the spec's lower (``lo``) and upper (``hi``) bounds."""
     gt, ge, lt, le = (_resolve(b, refs) for b in (spec.gt, spec.ge, spec.lt, spec.le))
     return not (
-        (lo and gt is not None and not x > gt) or (lo and ge is not None and not x >= ge)
-        or (hi and lt is not None and not x < lt) or (hi and le is not None and not x <= le)
+        (lo and gt is not None and not x > gt)
+        or (lo and ge is not None and not x >= ge)
+        or (hi and lt is not None and not x < lt)
+        or (hi and le is not None and not x <= le)
     )
 
 
@@ -381,10 +432,20 @@ def _generated(spec: Spec, name: str, refs: Mapping[str, Any] | None) -> str:
 
 def _ends(spec: Spec) -> tuple[tuple[bool, Any] | None, tuple[bool, Any] | None]:
     """The lower and upper bounds as ``(open, bound)``, or None."""
-    lo = (True, spec.gt) if spec.gt is not None else (False, spec.ge) if spec.ge is not None \
+    lo = (
+        (True, spec.gt)
+        if spec.gt is not None
+        else (False, spec.ge)
+        if spec.ge is not None
         else None
-    hi = (True, spec.lt) if spec.lt is not None else (False, spec.le) if spec.le is not None \
+    )
+    hi = (
+        (True, spec.lt)
+        if spec.lt is not None
+        else (False, spec.le)
+        if spec.le is not None
         else None
+    )
     return lo, hi
 
 
@@ -405,15 +466,22 @@ def _range(spec: Spec, name: str, refs: Mapping[str, Any] | None, *, chain: bool
     if lo is not None and hi is not None:
         (lo_open, lo_b), (hi_open, hi_b) = lo, hi
         a, b = _shown(lo_b, refs, True), _shown(hi_b, refs, True)
-        vals = None if a is None or b is None else \
-            f"{'(' if lo_open else '['}{a}, {b}{')' if hi_open else ']'}"
+        vals = (
+            None
+            if a is None or b is None
+            else f"{'(' if lo_open else '['}{a}, {b}{')' if hi_open else ']'}"
+        )
         if chain:
-            text = (f" with {_shown(lo_b, refs, False)} {'<' if lo_open else '<='} {name} "
-                    f"{'<' if hi_open else '<='} {_shown(hi_b, refs, False)}")
+            text = (
+                f" with {_shown(lo_b, refs, False)} {'<' if lo_open else '<='} {name} "
+                f"{'<' if hi_open else '<='} {_shown(hi_b, refs, False)}"
+            )
             sep = ", i.e. in "
         else:
-            text = (f" in {'(' if lo_open else '['}{_shown(lo_b, refs, False)}, "
-                    f"{_shown(hi_b, refs, False)}{')' if hi_open else ']'}")
+            text = (
+                f" in {'(' if lo_open else '['}{_shown(lo_b, refs, False)}, "
+                f"{_shown(hi_b, refs, False)}{')' if hi_open else ']'}"
+            )
             sep = " = "
     else:
         end, ops = (lo, (">", ">=")) if lo is not None else (hi, ("<", "<="))

@@ -22,8 +22,15 @@ class Progress:
     (stages, say) is shown as ``done/total``. With ``unit``, the rate of the ``work`` passed to
     :meth:`update` is shown. Disabled, every call does nothing."""
 
-    def __init__(self, label: str, enabled: bool = True, *, total: float = 1.0,
-                 unit: str | None = None, out: TextIO | None = None) -> None:
+    def __init__(
+        self,
+        label: str,
+        enabled: bool = True,
+        *,
+        total: float = 1.0,
+        unit: str | None = None,
+        out: TextIO | None = None,
+    ) -> None:
         if not total > 0:
             raise ValueError(f"total = {total!r}: expected a number > 0")
         self.label, self.enabled, self.total, self.unit = label, enabled, total, unit

@@ -22,8 +22,19 @@ from uavtrack.exceptions import ConfigError
 
 __all__ = ["COMMANDS", "build_parser", "command", "main", "print_config"]
 
-COMMANDS: tuple[str, ...] = ("info", "run", "solve", "verify", "export", "simulate",
-                             "evaluate", "target-track", "fit-target", "identify-roll", "plot")
+COMMANDS: tuple[str, ...] = (
+    "info",
+    "run",
+    "solve",
+    "verify",
+    "export",
+    "simulate",
+    "evaluate",
+    "target-track",
+    "fit-target",
+    "identify-roll",
+    "plot",
+)
 """The subcommands (modules ``uavtrack.cli.NAME``, hyphens as underscores), in the order
 ``--help`` lists them."""
 

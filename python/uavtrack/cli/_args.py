@@ -20,11 +20,13 @@ def add_config_arguments(parser: argparse.ArgumentParser) -> None:
     """Add the mutually exclusive ``--preset NAME`` / ``--config FILE`` options."""
     group = parser.add_mutually_exclusive_group()
     group.add_argument(
-        "--preset", metavar="NAME",
+        "--preset",
+        metavar="NAME",
         help=f"a bundled preset: {', '.join(PRESETS)} (default: {DEFAULT_PRESET})",
     )
     group.add_argument(
-        "--config", metavar="FILE",
+        "--config",
+        metavar="FILE",
         help='a TOML config file (complete, or `preset = "NAME"` plus overrides)',
     )
 
@@ -39,6 +41,7 @@ def load_from_args(args: argparse.Namespace) -> Config:
 
 def int_in(lo: int, hi: int | None, what: str) -> Callable[[str], int]:
     """An argparse type: an integer in [lo, hi) (``hi`` None: no upper bound)."""
+
     def parse(text: str) -> int:
         try:
             value = int(text)
@@ -53,13 +56,13 @@ def int_in(lo: int, hi: int | None, what: str) -> Callable[[str], int]:
 
 def float_in(lo: float | None, what: str, strict: bool = False) -> Callable[[str], float]:
     """An argparse type: a finite number >= lo (> lo when ``strict``; ``lo`` None: any)."""
+
     def parse(text: str) -> float:
         try:
             value = float(text)
         except ValueError:
             raise argparse.ArgumentTypeError(f"{text!r}: expected a number {what}") from None
-        if not math.isfinite(value) or (
-                lo is not None and (value <= lo if strict else value < lo)):
+        if not math.isfinite(value) or (lo is not None and (value <= lo if strict else value < lo)):
             raise argparse.ArgumentTypeError(f"{text!r}: expected a number {what}")
         return value
 
@@ -72,7 +75,8 @@ def float_list(text: str) -> list[float]:
         values = [float(x) for x in text.split(",") if x.strip()]
     except ValueError:
         raise argparse.ArgumentTypeError(
-            f"{text!r}: expected comma-separated numbers, e.g. 0,3,4.5") from None
+            f"{text!r}: expected comma-separated numbers, e.g. 0,3,4.5"
+        ) from None
     if not values or not all(math.isfinite(v) for v in values):
         raise argparse.ArgumentTypeError(f"{text!r}: expected comma-separated finite numbers")
     return values
@@ -80,8 +84,13 @@ def float_list(text: str) -> list[float]:
 
 def add_seed_argument(parser: argparse.ArgumentParser, default: int | None, help: str) -> None:
     """``--seed S`` with the one seed range of the package, [0, 2**64)."""
-    parser.add_argument("--seed", metavar="S", type=int_in(0, SEED_BOUND, "with 0 <= S < 2**64"),
-                        default=default, help=help)
+    parser.add_argument(
+        "--seed",
+        metavar="S",
+        type=int_in(0, SEED_BOUND, "with 0 <= S < 2**64"),
+        default=default,
+        help=help,
+    )
 
 
 def output_file(text: str) -> Path:
@@ -107,9 +116,20 @@ _AXIS_LABELS = (
 def axes_table(config: Config) -> str:
     """A text table of the five grid axes in ζ order (display units)."""
     header = ("ζ", "name", "set", "count", "first", "last", "step", "unit", "periodic")
-    rows = [(zeta, name, symbol, str(ax.count), fmt_g(ax.start), fmt_g(ax.stop), fmt_g(ax.step),
-             ax.unit, "yes" if ax.periodic else "no")
-            for (zeta, name, symbol), ax in zip(_AXIS_LABELS, config.axes(), strict=True)]
+    rows = [
+        (
+            zeta,
+            name,
+            symbol,
+            str(ax.count),
+            fmt_g(ax.start),
+            fmt_g(ax.stop),
+            fmt_g(ax.step),
+            ax.unit,
+            "yes" if ax.periodic else "no",
+        )
+        for (zeta, name, symbol), ax in zip(_AXIS_LABELS, config.axes(), strict=True)
+    ]
     return text_table(header, rows, left={0, 1, 2, 7, 8})
 
 

@@ -25,28 +25,40 @@ TARGET_CHOICES = ("stochastic", "evasive", "road", "replay")
 BASELINE_CHOICES = ("lgvf", "orbit")
 """The ``--baseline`` controllers."""
 
-POLICY_HELP = ("a solved policy to fly: a policy file (.npz), or its compact binary (.bin, "
-               "from `uavtrack export --format bin`) with --preset/--config naming the config "
-               "it was solved with")
+POLICY_HELP = (
+    "a solved policy to fly: a policy file (.npz), or its compact binary (.bin, "
+    "from `uavtrack export --format bin`) with --preset/--config naming the config "
+    "it was solved with"
+)
 
 
 def add_policy_arguments(parser: argparse.ArgumentParser) -> None:
     """``--preset``/``--config`` (the config of ``.bin`` policies) and ``--replan``."""
     group = parser.add_mutually_exclusive_group()
-    group.add_argument("--preset", metavar="NAME",
-                       help="the preset a .bin --policy was solved with (one of "
-                            f"{', '.join(PRESETS)}): its grid, roll set C, hold T and world; "
-                            "only with a .bin policy")
-    group.add_argument("--config", metavar="FILE",
-                       help="the TOML config a .bin --policy was solved with (as --preset)")
-    parser.add_argument("--replan", metavar="S", type=float_in(0, "> 0 (s)", strict=True),
-                        default=None,
-                        help="re-planning period of the policies, s: decide every S seconds "
-                             "(mu*_0 or a draw of gamma*_0 at the current state) instead of "
-                             "every T; the policy still plans with T-second holds. A whole "
-                             "multiple of 0.1 s, not below the truth model's dead time 0.1 s "
-                             "(default: each policy's hold T). Baselines keep their own "
-                             "periods (LGVF 0.2 s)")
+    group.add_argument(
+        "--preset",
+        metavar="NAME",
+        help="the preset a .bin --policy was solved with (one of "
+        f"{', '.join(PRESETS)}): its grid, roll set C, hold T and world; "
+        "only with a .bin policy",
+    )
+    group.add_argument(
+        "--config",
+        metavar="FILE",
+        help="the TOML config a .bin --policy was solved with (as --preset)",
+    )
+    parser.add_argument(
+        "--replan",
+        metavar="S",
+        type=float_in(0, "> 0 (s)", strict=True),
+        default=None,
+        help="re-planning period of the policies, s: decide every S seconds "
+        "(mu*_0 or a draw of gamma*_0 at the current state) instead of "
+        "every T; the policy still plans with T-second holds. A whole "
+        "multiple of 0.1 s, not below the truth model's dead time 0.1 s "
+        "(default: each policy's hold T). Baselines keep their own "
+        "periods (LGVF 0.2 s)",
+    )
 
 
 def is_binary(path: str) -> bool:
@@ -62,8 +74,9 @@ def is_binary(path: str) -> bool:
         return False
 
 
-def load_controllers(args: argparse.Namespace, files: list[str]
-                     ) -> tuple[list[Policy], list[Controller]]:
+def load_controllers(
+    args: argparse.Namespace, files: list[str]
+) -> tuple[list[Policy], list[Controller]]:
     """The policies of ``files`` (``--policy``): the solved ``.npz`` policies (for the evasive
     target's κ* and the report's surfaces) and a controller per file, in order: a
     :class:`~uavtrack.sim.PolicyController` for a ``.npz``, a
@@ -76,11 +89,15 @@ def load_controllers(args: argparse.Namespace, files: list[str]
     named = args.preset is not None or args.config is not None
     if named and not binaries:
         opt = "--preset" if args.preset is not None else "--config"
-        raise ValueError(f"{opt}: names the config of a .bin --policy; no .bin policy given "
-                         "(a .npz policy carries its own config)")
+        raise ValueError(
+            f"{opt}: names the config of a .bin --policy; no .bin policy given "
+            "(a .npz policy carries its own config)"
+        )
     if binaries and not named:
-        raise ValueError(f"--policy {binaries[0]}: a compact binary does not carry its config; "
-                         "name the config it was solved with (--preset NAME or --config FILE)")
+        raise ValueError(
+            f"--policy {binaries[0]}: a compact binary does not carry its config; "
+            "name the config it was solved with (--preset NAME or --config FILE)"
+        )
     config = load_from_args(args) if binaries else None
     policies: list[Policy] = []
     ctrls: list[Controller] = []
@@ -97,63 +114,154 @@ def load_controllers(args: argparse.Namespace, files: list[str]
 
 def add_sim_arguments(parser: argparse.ArgumentParser, *, evaluate: bool) -> None:
     """The options ``simulate`` and ``evaluate`` share."""
-    parser.add_argument("--target", choices=TARGET_CHOICES, default="stochastic",
-                        help="target model (default: stochastic, Section 3.3 with Table 4)")
-    parser.add_argument("--track", metavar="CSV", default=None,
-                        help="the recorded track of --target replay (header t,x,y: s, m, m)")
-    parser.add_argument("--target-policy", metavar="FILE", default=None,
-                        help="the game policy γ* whose κ* the evasive target plays (default: "
-                             "the first game policy given with --policy)")
-    parser.add_argument("--minutes", metavar="M", type=float_in(0, "> 0", strict=True),
-                        default=15.0, help="length of the metrics window (default: 15)")
-    parser.add_argument("--warmup", metavar="S", type=float_in(0, ">= 0"), default=60.0,
-                        help="seconds flown before the window (default: 60)")
+    parser.add_argument(
+        "--target",
+        choices=TARGET_CHOICES,
+        default="stochastic",
+        help="target model (default: stochastic, Section 3.3 with Table 4)",
+    )
+    parser.add_argument(
+        "--track",
+        metavar="CSV",
+        default=None,
+        help="the recorded track of --target replay (header t,x,y: s, m, m)",
+    )
+    parser.add_argument(
+        "--target-policy",
+        metavar="FILE",
+        default=None,
+        help="the game policy γ* whose κ* the evasive target plays (default: "
+        "the first game policy given with --policy)",
+    )
+    parser.add_argument(
+        "--minutes",
+        metavar="M",
+        type=float_in(0, "> 0", strict=True),
+        default=15.0,
+        help="length of the metrics window (default: 15)",
+    )
+    parser.add_argument(
+        "--warmup",
+        metavar="S",
+        type=float_in(0, ">= 0"),
+        default=60.0,
+        help="seconds flown before the window (default: 60)",
+    )
     add_seed_argument(parser, 1, "random seed (default: 1)")
     if evaluate:
-        parser.add_argument("--runs", metavar="N", type=int_in(1, None, ">= 1"), default=20,
-                            help="runs per controller and wind speed (default: 20)")
-        parser.add_argument("--wind", metavar="LIST", type=float_list, default=[0.0],
-                            help="steady wind speeds, m/s, comma-separated (default: 0)")
+        parser.add_argument(
+            "--runs",
+            metavar="N",
+            type=int_in(1, None, ">= 1"),
+            default=20,
+            help="runs per controller and wind speed (default: 20)",
+        )
+        parser.add_argument(
+            "--wind",
+            metavar="LIST",
+            type=float_list,
+            default=[0.0],
+            help="steady wind speeds, m/s, comma-separated (default: 0)",
+        )
     else:
-        parser.add_argument("--run", metavar="R", type=int_in(0, 2**31, ">= 0"), default=0,
-                            help="run index within the seed (default: 0)")
-        parser.add_argument("--wind", metavar="SPEED", type=float_in(0, ">= 0"), default=0.0,
-                            help="steady wind speed, m/s (default: 0)")
-    parser.add_argument("--wind-direction", metavar="DEG", type=float_in(None, "(deg)"),
-                        default=0.0, help="direction the wind blows to, deg counter-clockwise "
-                                          "from +x (default: 0, east as in Tables 8-9)")
-    parser.add_argument("--wind-error", metavar="E1,E2", type=float_list, default=[0.0, 0.0],
-                        help="bias of the controller's wind estimate, m/s (default: 0,0)")
-    parser.add_argument("--wind-error-std", metavar="SD", type=float_in(0, ">= 0"),
-                        default=0.0, help="per-run random error of the wind estimate per axis, "
-                                          "m/s (default: 0)")
-    parser.add_argument("--gusts", metavar="SD", type=float_in(0, ">= 0"), default=0.0,
-                        help="gust standard deviation per axis, m/s (default: 0)")
-    parser.add_argument("--obs-noise", metavar="SD", type=float_in(0, ">= 0"), default=0.0,
-                        help="noise on the target position the controller sees, m (default: 0)")
-    parser.add_argument("--velocity", choices=["truth", "track"], default="truth",
-                        help="target heading/speed the controller uses: true, or estimated "
-                             "from the observed track (default: truth)")
-    parser.add_argument("--truth-model", choices=TRUTH_CHOICES, default="default",
-                        help="simulated aircraft: the richer kinematic truth model, the "
-                             "planning model (first-order roll, no disturbances), or jsbsim "
-                             "(the JSBSim flight-dynamics engine flying --aircraft with our "
-                             "autopilot; the world's airspeed and altitude come from the "
-                             "policy's config)")
-    parser.add_argument("--aircraft", metavar="NAME", default=None,
-                        help="the --truth-model jsbsim aircraft: one shipped with jsbsim "
-                             f"(default {DEFAULT_AIRCRAFT}, the slowest powered one), or an "
-                             "aircraft folder DIR holding DIR/<DIR's name>.xml")
-    parser.add_argument("--turbulence", metavar="W20", type=float_in(0, ">= 0 (m/s)"),
-                        default=None,
-                        help="--truth-model jsbsim: intensity of JSBSim's Dryden turbulence, "
-                             "the wind speed at 20 ft of MIL-F-8785C, m/s (default 5; 0: none)")
-    parser.add_argument("--standoff", metavar="R", default=None,
-                        help="LGVF standoff radius, m" + (", or 'auto' to sweep it first"
-                                                           if evaluate else "")
-                        + " (default: the documented sweep's choice)")
-    parser.add_argument("--bank", metavar="DEG", type=float_in(None, "(deg)"), default=-15.0,
-                        help="roll command of the constant-bank orbit (default: -15)")
+        parser.add_argument(
+            "--run",
+            metavar="R",
+            type=int_in(0, 2**31, ">= 0"),
+            default=0,
+            help="run index within the seed (default: 0)",
+        )
+        parser.add_argument(
+            "--wind",
+            metavar="SPEED",
+            type=float_in(0, ">= 0"),
+            default=0.0,
+            help="steady wind speed, m/s (default: 0)",
+        )
+    parser.add_argument(
+        "--wind-direction",
+        metavar="DEG",
+        type=float_in(None, "(deg)"),
+        default=0.0,
+        help="direction the wind blows to, deg counter-clockwise "
+        "from +x (default: 0, east as in Tables 8-9)",
+    )
+    parser.add_argument(
+        "--wind-error",
+        metavar="E1,E2",
+        type=float_list,
+        default=[0.0, 0.0],
+        help="bias of the controller's wind estimate, m/s (default: 0,0)",
+    )
+    parser.add_argument(
+        "--wind-error-std",
+        metavar="SD",
+        type=float_in(0, ">= 0"),
+        default=0.0,
+        help="per-run random error of the wind estimate per axis, m/s (default: 0)",
+    )
+    parser.add_argument(
+        "--gusts",
+        metavar="SD",
+        type=float_in(0, ">= 0"),
+        default=0.0,
+        help="gust standard deviation per axis, m/s (default: 0)",
+    )
+    parser.add_argument(
+        "--obs-noise",
+        metavar="SD",
+        type=float_in(0, ">= 0"),
+        default=0.0,
+        help="noise on the target position the controller sees, m (default: 0)",
+    )
+    parser.add_argument(
+        "--velocity",
+        choices=["truth", "track"],
+        default="truth",
+        help="target heading/speed the controller uses: true, or estimated "
+        "from the observed track (default: truth)",
+    )
+    parser.add_argument(
+        "--truth-model",
+        choices=TRUTH_CHOICES,
+        default="default",
+        help="simulated aircraft: the richer kinematic truth model, the "
+        "planning model (first-order roll, no disturbances), or jsbsim "
+        "(the JSBSim flight-dynamics engine flying --aircraft with our "
+        "autopilot; the world's airspeed and altitude come from the "
+        "policy's config)",
+    )
+    parser.add_argument(
+        "--aircraft",
+        metavar="NAME",
+        default=None,
+        help="the --truth-model jsbsim aircraft: one shipped with jsbsim "
+        f"(default {DEFAULT_AIRCRAFT}, the slowest powered one), or an "
+        "aircraft folder DIR holding DIR/<DIR's name>.xml",
+    )
+    parser.add_argument(
+        "--turbulence",
+        metavar="W20",
+        type=float_in(0, ">= 0 (m/s)"),
+        default=None,
+        help="--truth-model jsbsim: intensity of JSBSim's Dryden turbulence, "
+        "the wind speed at 20 ft of MIL-F-8785C, m/s (default 5; 0: none)",
+    )
+    parser.add_argument(
+        "--standoff",
+        metavar="R",
+        default=None,
+        help="LGVF standoff radius, m"
+        + (", or 'auto' to sweep it first" if evaluate else "")
+        + " (default: the documented sweep's choice)",
+    )
+    parser.add_argument(
+        "--bank",
+        metavar="DEG",
+        type=float_in(None, "(deg)"),
+        default=-15.0,
+        help="roll command of the constant-bank orbit (default: -15)",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress display")
 
 
@@ -180,8 +288,10 @@ def load_target(args: argparse.Namespace, policies: list[Policy]) -> TargetModel
     else:
         found = next((p for p in policies if p.is_game), None)
         if found is None:
-            raise ValueError("--target evasive: needs a game policy (--target-policy FILE, or a "
-                             "game policy among --policy; a .bin holds no target strategy κ*)")
+            raise ValueError(
+                "--target evasive: needs a game policy (--target-policy FILE, or a "
+                "game policy among --policy; a .bin holds no target strategy κ*)"
+            )
         game = found
     return targets.EvasiveTarget(game)
 
@@ -195,8 +305,11 @@ def scenario(args: argparse.Namespace, wind: tuple[float, float]) -> Scenario:
         raise ValueError(f"--wind-error {args.wind_error}: expected two numbers E1,E2 (m/s)")
     truth = truth_model(args)
     return sim.Scenario.flight(
-        args.minutes, warmup=args.warmup, wind=wind,
-        wind_error=tuple(args.wind_error), wind_error_std=args.wind_error_std,
+        args.minutes,
+        warmup=args.warmup,
+        wind=wind,
+        wind_error=tuple(args.wind_error),
+        wind_error_std=args.wind_error_std,
         observation=sim.Observation(noise_std=args.obs_noise, velocity=args.velocity),
         truth=truth,
     )
@@ -211,13 +324,16 @@ def truth_model(args: argparse.Namespace) -> TruthModel | JSBSimTruth:
         if value is not None and not jsb:
             raise ValueError(f"{opt} {value}: only used with --truth-model jsbsim")
     if args.gusts and args.truth_model != "default":
-        raise ValueError(f"--gusts: the {args.truth_model} truth model has no gusts"
-                         + (" (JSBSim's turbulence is set with --turbulence)" if jsb else ""))
+        raise ValueError(
+            f"--gusts: the {args.truth_model} truth model has no gusts"
+            + (" (JSBSim's turbulence is set with --turbulence)" if jsb else "")
+        )
     if jsb:
         try:
             return sim.JSBSimTruth(
                 **({} if args.aircraft is None else {"aircraft": args.aircraft}),
-                **({} if args.turbulence is None else {"turbulence_w20": args.turbulence}))
+                **({} if args.turbulence is None else {"turbulence_w20": args.turbulence}),
+            )
         except ValueError as e:
             raise ValueError(f"--aircraft: {e}") from None
     if args.truth_model == "planning":

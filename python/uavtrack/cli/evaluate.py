@@ -11,26 +11,51 @@ from pathlib import Path
 from uavtrack._utils.choices import SPREADS
 from uavtrack.cli import _sim
 
-HELP = ("fly policies and baselines over many runs and winds; print and write Table 7- and "
-        "Tables 8/9-style statistics")
+HELP = (
+    "fly policies and baselines over many runs and winds; print and write Table 7- and "
+    "Tables 8/9-style statistics"
+)
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--policy", metavar="FILE", action="append", default=[],
-                        help=_sim.POLICY_HELP + "; repeat for several")
-    parser.add_argument("--baseline", choices=_sim.BASELINE_CHOICES, action="append", default=[],
-                        help="a baseline controller; repeat for several")
+    parser.add_argument(
+        "--policy",
+        metavar="FILE",
+        action="append",
+        default=[],
+        help=_sim.POLICY_HELP + "; repeat for several",
+    )
+    parser.add_argument(
+        "--baseline",
+        choices=_sim.BASELINE_CHOICES,
+        action="append",
+        default=[],
+        help="a baseline controller; repeat for several",
+    )
     _sim.add_policy_arguments(parser)
     _sim.add_sim_arguments(parser, evaluate=True)
-    parser.add_argument("--spread", choices=SPREADS, default="sd",
-                        help="what the tables' ± shows: the standard deviation over runs (sd) "
-                             "or the standard error of the mean, sd/sqrt(runs) (se) "
-                             "(default: sd)")
-    parser.add_argument("-o", "--output", metavar="PREFIX", default="evaluation",
-                        help="writes PREFIX.csv and PREFIX.json, and with a policy and a "
-                             "baseline PREFIX-paired.csv (default: evaluation)")
-    parser.add_argument("--report", metavar="DIR", default=None,
-                        help="also write DIR/report.html: tables, figures, configs, command")
+    parser.add_argument(
+        "--spread",
+        choices=SPREADS,
+        default="sd",
+        help="what the tables' ± shows: the standard deviation over runs (sd) "
+        "or the standard error of the mean, sd/sqrt(runs) (se) "
+        "(default: sd)",
+    )
+    parser.add_argument(
+        "-o",
+        "--output",
+        metavar="PREFIX",
+        default="evaluation",
+        help="writes PREFIX.csv and PREFIX.json, and with a policy and a "
+        "baseline PREFIX-paired.csv (default: evaluation)",
+    )
+    parser.add_argument(
+        "--report",
+        metavar="DIR",
+        default=None,
+        help="also write DIR/report.html: tables, figures, configs, command",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -46,8 +71,9 @@ def run(args: argparse.Namespace) -> int:
     if not prefix.parent.exists():
         raise ValueError(f"--output {prefix}: folder {prefix.parent} does not exist")
     if args.replan is not None and not args.policy:
-        raise ValueError(f"--replan {args.replan:g}: only for a --policy (a baseline keeps its "
-                         "own period)")
+        raise ValueError(
+            f"--replan {args.replan:g}: only for a --policy (a baseline keeps its own period)"
+        )
     policies, pol_ctrls = _sim.load_controllers(args, args.policy)
     target = _sim.load_target(args, policies)
     # The sweep and the evaluation fly in the policies' world (the baselines have no config).
@@ -55,16 +81,29 @@ def run(args: argparse.Namespace) -> int:
     radius = _sim.standoff(args.standoff)
     if "lgvf" in args.baseline and args.standoff == "auto":
         bar = Progress("standoff sweep", not args.no_progress)
-        sweep = sim.standoff_sweep(target, runs=args.runs, minutes=args.minutes,
-                                   seed=args.seed + sim.SWEEP_SEED, scenario=scenario,
-                                   progress=bar.update)
+        sweep = sim.standoff_sweep(
+            target,
+            runs=args.runs,
+            minutes=args.minutes,
+            seed=args.seed + sim.SWEEP_SEED,
+            scenario=scenario,
+            progress=bar.update,
+        )
         bar.finish()
         print(sweep.table() + "\n")
         radius = sweep.best
     ctrls = [*pol_ctrls, *(_sim.baseline(b, args, radius) for b in args.baseline)]
-    ev = evaluate(ctrls, target, minutes=args.minutes, runs=args.runs, winds=args.wind,
-                  wind_direction_deg=args.wind_direction, seed=args.seed, scenario=scenario,
-                  progress=not args.no_progress)
+    ev = evaluate(
+        ctrls,
+        target,
+        minutes=args.minutes,
+        runs=args.runs,
+        winds=args.wind,
+        wind_direction_deg=args.wind_direction,
+        seed=args.seed,
+        scenario=scenario,
+        progress=not args.no_progress,
+    )
     print(ev.tables(spread=args.spread))
     paired = bool(ev.default_pairs())
     if paired:
@@ -81,10 +120,19 @@ def run(args: argparse.Namespace) -> int:
 
         w0 = args.wind[0] if args.wind else 0.0
         first = scenario.with_(wind=sim.wind_vector(w0, args.wind_direction))
-        runs = {label: sim.simulate(c, target, scenario=first, seed=args.seed)
-                for label, c in zip(ev.controllers, ctrls, strict=True)}
+        runs = {
+            label: sim.simulate(c, target, scenario=first, seed=args.seed)
+            for label, c in zip(ev.controllers, ctrls, strict=True)
+        }
         world = sim.world_config(ctrls, first)
-        path = write_report(args.report, ev, controllers=ctrls, runs=runs, config=world,
-                            argv=args.argv, spread=args.spread)
+        path = write_report(
+            args.report,
+            ev,
+            controllers=ctrls,
+            runs=runs,
+            config=world,
+            argv=args.argv,
+            spread=args.spread,
+        )
         print(f"wrote {path}")
     return 0

@@ -18,17 +18,37 @@ HELP = "solve the configuration's dynamic program and save the policy"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_config_arguments(parser)
-    parser.add_argument("-o", "--output", metavar="FILE", required=True,
-                        help="where to write the policy (.npz, written atomically)")
+    parser.add_argument(
+        "-o",
+        "--output",
+        metavar="FILE",
+        required=True,
+        help="where to write the policy (.npz, written atomically)",
+    )
     add_seed_argument(parser, None, "random seed of the sampling (default: the config's seed)")
-    parser.add_argument("--threads", metavar="N", type=int_in(1, 4097, "with 1 <= N <= 4096"),
-                        default=None, help="worker threads (default: all cores)")
-    parser.add_argument("--simd", choices=list(_core.SIMD_PATHS), default=None,
-                        help="force the kernel path (default: $UAVTRACK_SIMD or auto)")
-    parser.add_argument("--all-stages", action="store_true",
-                        help="keep μ_k and V_k of every stage, not only stages 0 and 1")
-    parser.add_argument("--stage0-only", action="store_true",
-                        help="keep only stage 0 (smaller file; verify then re-solves V_1)")
+    parser.add_argument(
+        "--threads",
+        metavar="N",
+        type=int_in(1, 4097, "with 1 <= N <= 4096"),
+        default=None,
+        help="worker threads (default: all cores)",
+    )
+    parser.add_argument(
+        "--simd",
+        choices=list(_core.SIMD_PATHS),
+        default=None,
+        help="force the kernel path (default: $UAVTRACK_SIMD or auto)",
+    )
+    parser.add_argument(
+        "--all-stages",
+        action="store_true",
+        help="keep μ_k and V_k of every stage, not only stages 0 and 1",
+    )
+    parser.add_argument(
+        "--stage0-only",
+        action="store_true",
+        help="keep only stage 0 (smaller file; verify then re-solves V_1)",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress display")
 
 
@@ -37,24 +57,37 @@ def run(args: argparse.Namespace) -> int:
 
     config = load_from_args(args)
     out = output_file(args.output)
-    print(f"solving {config.name} ({config.model} model, {config.n_states:,} states, "
-          f"K = {config.solver.horizon}, N_p = {config.solver.samples}, "
-          f"seed {config.seed if args.seed is None else args.seed})", flush=True)
-    policy = solve(config, seed=args.seed, progress=not args.no_progress,
-                   threads=args.threads, simd=args.simd, all_stages=args.all_stages,
-                   keep_v1=not args.stage0_only)
+    print(
+        f"solving {config.name} ({config.model} model, {config.n_states:,} states, "
+        f"K = {config.solver.horizon}, N_p = {config.solver.samples}, "
+        f"seed {config.seed if args.seed is None else args.seed})",
+        flush=True,
+    )
+    policy = solve(
+        config,
+        seed=args.seed,
+        progress=not args.no_progress,
+        threads=args.threads,
+        simd=args.simd,
+        all_stages=args.all_stages,
+        keep_v1=not args.stage0_only,
+    )
     policy.save(out)
     r = policy.report
     assert r is not None
     print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB)")
     if policy.is_game:
-        print(f"wall time {r.wall_seconds:.1f} s, peak RSS {r.peak_rss_mb:.0f} MB, "
-              f"SIMD path {r.simd}; pure saddle point (eq. 21) at "
-              f"{100 * policy.pure_share():.2f} % of states (stage 0)")
+        print(
+            f"wall time {r.wall_seconds:.1f} s, peak RSS {r.peak_rss_mb:.0f} MB, "
+            f"SIMD path {r.simd}; pure saddle point (eq. 21) at "
+            f"{100 * policy.pure_share():.2f} % of states (stage 0)"
+        )
     else:
-        print(f"wall time {r.wall_seconds:.1f} s, {r.lookups:.3e} state-samples, "
-              f"{r.lookups_per_second:.3e} state-samples/s, peak RSS {r.peak_rss_mb:.0f} MB, "
-              f"SIMD path {r.simd}")
+        print(
+            f"wall time {r.wall_seconds:.1f} s, {r.lookups:.3e} state-samples, "
+            f"{r.lookups_per_second:.3e} state-samples/s, peak RSS {r.peak_rss_mb:.0f} MB, "
+            f"SIMD path {r.simd}"
+        )
     shares = ", ".join(f"{c}: {100 * f:.1f} %" for c, f in policy.command_shares().items())
     name = "γ_0 (pure) command shares" if policy.is_game else "μ_0 command shares"
     print(f"{name}: {shares}")

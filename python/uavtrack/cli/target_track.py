@@ -20,22 +20,44 @@ TARGETS = ("road", "stochastic")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--target", choices=TARGETS, default="road",
-                        help="road: a casual driver on a generated road network; stochastic: "
-                             "Section 3.3 (default: road)")
+    parser.add_argument(
+        "--target",
+        choices=TARGETS,
+        default="road",
+        help="road: a casual driver on a generated road network; stochastic: "
+        "Section 3.3 (default: road)",
+    )
     add_seed_argument(parser, 1, "random seed (default: 1, as uavtrack simulate)")
-    parser.add_argument("--run", metavar="R", type=int_in(0, 2**31, ">= 0"), default=0,
-                        help="run index within the seed (default: 0)")
-    parser.add_argument("--minutes", metavar="M", type=float_in(0, "> 0", strict=True),
-                        default=15.0, help="minutes after the warm-up, as uavtrack simulate's "
-                                           "--minutes (default: 15)")
-    parser.add_argument("--warmup", metavar="S", type=float_in(0, ">= 0"), default=60.0,
-                        help="seconds before them, as uavtrack simulate's --warmup (default: "
-                             "60); the track covers warm-up + minutes")
+    parser.add_argument(
+        "--run",
+        metavar="R",
+        type=int_in(0, 2**31, ">= 0"),
+        default=0,
+        help="run index within the seed (default: 0)",
+    )
+    parser.add_argument(
+        "--minutes",
+        metavar="M",
+        type=float_in(0, "> 0", strict=True),
+        default=15.0,
+        help="minutes after the warm-up, as uavtrack simulate's --minutes (default: 15)",
+    )
+    parser.add_argument(
+        "--warmup",
+        metavar="S",
+        type=float_in(0, ">= 0"),
+        default=60.0,
+        help="seconds before them, as uavtrack simulate's --warmup (default: "
+        "60); the track covers warm-up + minutes",
+    )
     add_config_arguments(parser)
-    parser.add_argument("-o", "--output", metavar="FILE", required=True,
-                        help="where to write the track (CSV t,x,y, one row per 0.1 s, written "
-                             "atomically)")
+    parser.add_argument(
+        "-o",
+        "--output",
+        metavar="FILE",
+        required=True,
+        help="where to write the track (CSV t,x,y, one row per 0.1 s, written atomically)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -48,8 +70,10 @@ def run(args: argparse.Namespace) -> int:
     out = output_file(args.output)
     if args.target == "road":
         if args.preset is not None or args.config is not None:
-            raise ValueError("--preset/--config: only used with --target stochastic (its "
-                             "[target] table and period)")
+            raise ValueError(
+                "--preset/--config: only used with --target stochastic (its "
+                "[target] table and period)"
+            )
         target: sim.TargetModel = targets.RoadTarget()
     elif args.preset is None and args.config is None:
         target = targets.StochasticTarget()  # what uavtrack simulate flies against
@@ -64,11 +88,18 @@ def run(args: argparse.Namespace) -> int:
     targets.write_track_csv(out, t, track[:, 0], track[:, 1])
     v = track[:, 3]
     print(f"wrote {out} ({n} rows, every {log_dt:g} s, {duration:g} s)")
-    print(f"{target.describe()}, seed {args.seed} run {args.run}: speed mean {v.mean():.2f} m/s, "
-          f"max {v.max():.2f} m/s, stopped {100 * np.mean(v < targets.STOPPED_SPEED):.1f} % "
-          "of the time")
-    print(f"the track a run of uavtrack simulate --target {args.target} --seed {args.seed} "
-          f"--run {args.run} --minutes {args.minutes:g} --warmup {args.warmup:g} meets"
-          + ("" if args.target == "road" or (args.preset is None and args.config is None)
-             else " (with the default preset's target; here the config's)"))
+    print(
+        f"{target.describe()}, seed {args.seed} run {args.run}: speed mean {v.mean():.2f} m/s, "
+        f"max {v.max():.2f} m/s, stopped {100 * np.mean(v < targets.STOPPED_SPEED):.1f} % "
+        "of the time"
+    )
+    print(
+        f"the track a run of uavtrack simulate --target {args.target} --seed {args.seed} "
+        f"--run {args.run} --minutes {args.minutes:g} --warmup {args.warmup:g} meets"
+        + (
+            ""
+            if args.target == "road" or (args.preset is None and args.config is None)
+            else " (with the default preset's target; here the config's)"
+        )
+    )
     return 0

@@ -12,10 +12,19 @@ HELP = "check a solved policy (and its binary) independently of the solver"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("policy", metavar="POLICY", help="a policy file (.npz) to check")
-    parser.add_argument("--bin", metavar="FILE", default=None,
-                        help="also check this exported binary against the policy")
-    parser.add_argument("--states", metavar="N", type=int_in(1, None, ">= 1"), default=1000,
-                        help="grid states to re-check (default: 1000)")
+    parser.add_argument(
+        "--bin",
+        metavar="FILE",
+        default=None,
+        help="also check this exported binary against the policy",
+    )
+    parser.add_argument(
+        "--states",
+        metavar="N",
+        type=int_in(1, None, ">= 1"),
+        default=1000,
+        help="grid states to re-check (default: 1000)",
+    )
     add_seed_argument(parser, 20240607, "seed of the check's own samples")
     parser.add_argument("--json", action="store_true", help="print the report as JSON")
 

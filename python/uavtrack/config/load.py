@@ -53,8 +53,9 @@ def _load_config(cls: type[Config], path: str | Path) -> Config:
     return _from_mapping(cls, data, source, p.resolve().parent)
 
 
-def _from_mapping(cls: type[Config], data: Mapping[str, Any], source: str, base_dir: Path
-                  ) -> Config:
+def _from_mapping(
+    cls: type[Config], data: Mapping[str, Any], source: str, base_dir: Path
+) -> Config:
     """Apply ``preset = NAME`` (if present) and validate into a ``cls``."""
     if not isinstance(data, Mapping):
         raise ConfigError(f"{source}: expected a table at top level", source=source)
@@ -66,7 +67,8 @@ def _from_mapping(cls: type[Config], data: Mapping[str, Any], source: str, base_
     if not isinstance(name, str) or name not in PRESETS:
         raise ConfigError(
             f"{source}: preset = {name!r}: expected one of {', '.join(PRESETS)}",
-            source=source, key="preset",
+            source=source,
+            key="preset",
         )
     rest = {k: v for k, v in data.items() if k != "preset"}
     with include:
@@ -103,8 +105,10 @@ def _include_target(
     written = data.get("target") if isinstance(data, Mapping) else None
     if written is None or isinstance(written, Mapping):
         return data, _Included()
-    expected = ("a table [target], or the path (a string) of a TOML file with a [target] "
-                "table (relative to the config file's folder)")
+    expected = (
+        "a table [target], or the path (a string) of a TOML file with a [target] "
+        "table (relative to the config file's folder)"
+    )
     if not isinstance(written, str) or not written.strip():
         raise _error(source, "target", written, expected)
     file = Path(written).expanduser()

@@ -13,8 +13,16 @@ from uavtrack.exceptions import ConfigError
 
 __all__ = ["DEFAULT_PRESET", "PRESETS"]
 
-PRESETS: tuple[str, ...] = ("paper-game", "paper-stochastic", "quick-game", "quick-stochastic",
-                           "road-stochastic", "quick-road", "j3cub-stochastic", "j3cub-paper")
+PRESETS: tuple[str, ...] = (
+    "paper-game",
+    "paper-stochastic",
+    "quick-game",
+    "quick-stochastic",
+    "road-stochastic",
+    "quick-road",
+    "j3cub-stochastic",
+    "j3cub-paper",
+)
 """Names of the bundled presets (files ``presets/NAME.toml``)."""
 
 DEFAULT_PRESET: str = "quick-stochastic"

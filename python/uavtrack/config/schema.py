@@ -66,8 +66,10 @@ class Config:
     source: str = field(default="<dict>", compare=False)
 
     def __repr__(self) -> str:
-        return (f"Config(name={self.name!r}, model={self.model!r}, states={self.n_states}, "
-                f"source={self.source!r})")
+        return (
+            f"Config(name={self.name!r}, model={self.model!r}, states={self.n_states}, "
+            f"source={self.source!r})"
+        )
 
     # -- grid ------------------------------------------------------------------------------------
 
@@ -138,7 +140,10 @@ class Config:
             if d["solver"][key] == default:
                 del d["solver"][key]
         text = json.dumps(
-            d, sort_keys=True, separators=(",", ":"), ensure_ascii=True,
+            d,
+            sort_keys=True,
+            separators=(",", ":"),
+            ensure_ascii=True,
             allow_nan=False,
         )
         return hashlib.sha256(text.encode("ascii")).hexdigest()
@@ -151,8 +156,7 @@ class Config:
         ``target`` may be the path of a TOML file with a ``[target]`` table (an include, relative
         to the current folder; see the module's docstring).
         """
-        over, include = _include_target(dict(overrides), f"<{self.name} + overrides>",
-                                        Path.cwd())
+        over, include = _include_target(dict(overrides), f"<{self.name} + overrides>", Path.cwd())
         over = dict(over)
         alias = over.pop("roll_response", None)
         merged = _deep_merge(self.to_dict(), over)

@@ -118,11 +118,15 @@ class RollResponseConfig:
     natural_frequency: tuple[float, float] = field(metadata=interval(gt=0, unit="rad/s").meta)
     damping: tuple[float, float] = field(metadata=interval(gt=0).meta)
     dead_time: tuple[float, float] = field(
-        metadata=interval(ge=0, note="< solver.period", unit="s").meta)
+        metadata=interval(ge=0, note="< solver.period", unit="s").meta
+    )
     noise_std_deg: float = field(metadata=number(ge=0, unit="deg").meta)
     noise_tau: float = field(metadata=number(gt=0, unit="s").meta)
-    dt: float = field(metadata=number(gt=0, le=_MAX_DT, chain=True, unit="s",
-                                      note="and solver.period/dt an integer").meta)
+    dt: float = field(
+        metadata=number(
+            gt=0, le=_MAX_DT, chain=True, unit="s", note="and solver.period/dt an integer"
+        ).meta
+    )
 
     @property
     def noise_std(self) -> float:
@@ -145,10 +149,12 @@ class TargetConfig:
     accel_std: float = field(metadata=number(ge=0, unit="m/s²").meta)
     turn_rate_peak_std: float = field(metadata=number(ge=0, unit="rad/s").meta)
     turn_rate_final_std: float = field(
-        metadata=number(ge=0, le="turn_rate_peak_std", unit="rad/s").meta)
+        metadata=number(ge=0, le="turn_rate_peak_std", unit="rad/s").meta
+    )
     window_nu1: float = field(metadata=number(gt=0, lt=1, expected=_NU).meta)
     window_nu2: float = field(
-        metadata=number(gt="window_nu1", lt=1, expected=_NU + ", i.e. in ({window_nu1}, 1)").meta)
+        metadata=number(gt="window_nu1", lt=1, expected=_NU + ", i.e. in ({window_nu1}, 1)").meta
+    )
     min_turn_radius: float = field(metadata=number(gt=0, unit="m").meta)
 
     @property
@@ -189,12 +195,17 @@ class CameraConfig:
     """Gimbal pan limits and azimuth field of regard (Section 4.1), deg."""
 
     pan_limits_deg: tuple[float, float] = field(
-        metadata=interval(ge=-180, le=180, strict=True, unit="deg").meta)
-    field_of_regard_deg: tuple[float, float] = field(metadata=interval(
-        ge=-180, le=180, strict=True,
-        expected="[lo, hi] with -180 <= lo < hi <= 180 (deg) that contains the pan limits "
-                 "{pan_limits_deg}",
-    ).meta)
+        metadata=interval(ge=-180, le=180, strict=True, unit="deg").meta
+    )
+    field_of_regard_deg: tuple[float, float] = field(
+        metadata=interval(
+            ge=-180,
+            le=180,
+            strict=True,
+            expected="[lo, hi] with -180 <= lo < hi <= 180 (deg) that contains the pan limits "
+            "{pan_limits_deg}",
+        ).meta
+    )
 
     @property
     def pan_limits(self) -> tuple[float, float]:

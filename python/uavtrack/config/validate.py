@@ -47,7 +47,11 @@ class _Table:
     plus the sub-tables ``extra``; every ConfigError names source and dotted key."""
 
     def __init__(
-        self, data: Any, source: str, path: str, fields: Mapping[str, Spec],
+        self,
+        data: Any,
+        source: str,
+        path: str,
+        fields: Mapping[str, Spec],
         extra: Sequence[str] = (),
     ):
         self.source, self.path = source, path
@@ -63,7 +67,8 @@ class _Table:
                 key = self.key(k)
                 raise ConfigError(
                     f"{source}: unknown key {key!r}; accepted keys {where}: {', '.join(keys)}",
-                    source=source, key=key,
+                    source=source,
+                    key=key,
                 )
         self.data, self.specs = data, dict(fields)
         self.defaults: dict[str, Any] = {}
@@ -84,7 +89,8 @@ class _Table:
             raise ConfigError(
                 f"{self.source}: missing key {key!r} (expected {expected}); a config file without "
                 f'`preset = "NAME"` must set every field',
-                source=self.source, key=key,
+                source=self.source,
+                key=key,
             )
         return self.data[k]
 
@@ -101,8 +107,9 @@ class _Table:
                     self.values[k] = self.defaults[k]
                     continue
                 raw = self.get(k, self.expected(k))
-                self.values[k] = check(raw, spec, name=k, refs=self.values, source=self.source,
-                                       key=self.key(k))
+                self.values[k] = check(
+                    raw, spec, name=k, refs=self.values, source=self.source, key=self.key(k)
+                )
             if k == through:
                 break
         return self.values
@@ -114,13 +121,21 @@ class _Table:
     def table(self, k: str, cls: type | None = None, extra: Sequence[str] = ()) -> _Table:
         """Sub-table ``k``, its fields declared by dataclass ``cls``."""
         path = self.key(k)
-        t = _Table(self.get(k, f"a table [{path}]"), self.source, path,
-                   {} if cls is None else specs(cls), extra)
+        t = _Table(
+            self.get(k, f"a table [{path}]"),
+            self.source,
+            path,
+            {} if cls is None else specs(cls),
+            extra,
+        )
         if cls is not None:
             # Fields added after the first release carry a default: files written before them
             # stay valid (and keep their digest, see Config.digest).
-            t.defaults = {f.name: f.default for f in dataclasses.fields(cls)
-                          if f.default is not dataclasses.MISSING}
+            t.defaults = {
+                f.name: f.default
+                for f in dataclasses.fields(cls)
+                if f.default is not dataclasses.MISSING
+            }
         return t
 
 
@@ -171,8 +186,12 @@ def _axis(
         start, stop, step = v["start"], v["stop"], v["step"]
         n = (stop - start) / step
         if not _near_int(n):
-            raise t.fail(k, raw, f"a step that divides stop - start exactly ({unit})",
-                         f"(stop - start)/step = {fmt_g(n)} is not an integer")
+            raise t.fail(
+                k,
+                raw,
+                f"a step that divides stop - start exactly ({unit})",
+                f"(stop - start)/step = {fmt_g(n)} is not an integer",
+            )
         count = round(n) + 1
     elif isinstance(raw, list):
         if not raw:
@@ -216,9 +235,12 @@ def _build(cls: type[Config], data: Mapping[str, Any], source: str, base_dir: Pa
     if 0.0 not in commands:
         raise u.reject("roll_commands_deg", "C does not contain 0")
     if not _close(u.parse()["roll_step_deg"], c_step):
-        raise u.fail("roll_step_deg", u.data["roll_step_deg"],
-                     f"the spacing of uav.roll_commands_deg, {fmt_g(c_step)} deg",
-                     "the roll step Δ does not fit the roll set C")
+        raise u.fail(
+            "roll_step_deg",
+            u.data["roll_step_deg"],
+            f"the spacing of uav.roll_commands_deg, {fmt_g(c_step)} deg",
+            "the roll step Δ does not fit the roll set C",
+        )
     uav = UavConfig(**u.values)
 
     # [uav.roll_response]: the CSV file exists (resolved against the config file's folder).
@@ -254,12 +276,20 @@ def _build(cls: type[Config], data: Mapping[str, Any], source: str, base_dir: Pa
     heading, h_raw = _axis(gr, "heading", "deg", periodic=True, min_count=2)
     h_form = "a heading axis with values in [0, 360) and count·step = 360 deg (the whole circle)"
     if heading.start < 0 or heading.stop >= 360:
-        raise gr.fail("heading", h_raw, h_form,
-                      f"values from {fmt_g(heading.start)} to {fmt_g(heading.stop)} deg")
+        raise gr.fail(
+            "heading",
+            h_raw,
+            h_form,
+            f"values from {fmt_g(heading.start)} to {fmt_g(heading.stop)} deg",
+        )
     if not _close(heading.count * heading.step, 360.0):
-        raise gr.fail("heading", h_raw, h_form,
-                      f"count·step = {heading.count} × {fmt_g(heading.step)} = "
-                      f"{fmt_g(heading.count * heading.step)} deg does not cover the circle")
+        raise gr.fail(
+            "heading",
+            h_raw,
+            h_form,
+            f"count·step = {heading.count} × {fmt_g(heading.step)} = "
+            f"{fmt_g(heading.count * heading.step)} deg does not cover the circle",
+        )
     speed, s_raw = _axis(gr, "speed", "m/s")
     if speed.start < 0:
         raise gr.fail("speed", s_raw, "a speed axis with start >= 0 (m/s)")
@@ -271,37 +301,53 @@ def _build(cls: type[Config], data: Mapping[str, Any], source: str, base_dir: Pa
     # Checks across tables.
     period, dt, airspeed = solver.period, roll_response.dt, uav.airspeed
     if not roll_response.dead_time[1] < period:
-        at_period = dataclasses.replace(r.specs["dead_time"],
-                                        note=f"< solver.period = {fmt_g(period)}")
+        at_period = dataclasses.replace(
+            r.specs["dead_time"], note=f"< solver.period = {fmt_g(period)}"
+        )
         raise r.reject("dead_time", spec=at_period)
     if not _near_int(period / dt):
-        raise r.fail("dt", r.data["dt"],
-                     f"a step that divides solver.period = {fmt_g(period)} s, with 0 < dt <= "
-                     f"{_MAX_DT} (s)", f"period/dt = {fmt_g(period / dt)} is not an integer")
+        raise r.fail(
+            "dt",
+            r.data["dt"],
+            f"a step that divides solver.period = {fmt_g(period)} s, with 0 < dt <= {_MAX_DT} (s)",
+            f"period/dt = {fmt_g(period / dt)} is not an integer",
+        )
     max_speed = target.max_speed
     if head["model"] == "game":
         if solver.sampling != "mc":
-            raise st.fail("sampling", solver.sampling,
-                          "'mc' with model = 'game' (the game solve is deterministic: it draws "
-                          "no samples)")
+            raise st.fail(
+                "sampling",
+                solver.sampling,
+                "'mc' with model = 'game' (the game solve is deterministic: it draws no samples)",
+            )
         if solver.successor != "nearest":
-            raise st.fail("successor", solver.successor,
-                          "'nearest' with model = 'game' (the game solve reads V_{k+1} at the "
-                          "nearest grid point of eq. 19)")
+            raise st.fail(
+                "successor",
+                solver.successor,
+                "'nearest' with model = 'game' (the game solve reads V_{k+1} at the "
+                "nearest grid point of eq. 19)",
+            )
         if not max_speed < airspeed:
-            raise g.fail("max_speed", g.data["max_speed"],
-                         f"a finite number < uav.airspeed = {fmt_g(airspeed)} (m/s)",
-                         "target max speed not below the airspeed")
+            raise g.fail(
+                "max_speed",
+                g.data["max_speed"],
+                f"a finite number < uav.airspeed = {fmt_g(airspeed)} (m/s)",
+                "target max speed not below the airspeed",
+            )
         a_t = target.max_accel * period
         n_w = max_speed / a_t
         if not _near_int(n_w) or round(n_w) < 1:
-            raise g.fail("max_speed", g.data["max_speed"],
-                         f"a multiple of āT = {fmt_g(a_t)} m/s (eq. 5: the game's speed set "
-                         "W = {0, āT, 2āT, …, v̄} must be invariant under the target's actions)",
-                         f"v̄/(āT) = {fmt_g(n_w)} is not a positive integer")
+            raise g.fail(
+                "max_speed",
+                g.data["max_speed"],
+                f"a multiple of āT = {fmt_g(a_t)} m/s (eq. 5: the game's speed set "
+                "W = {0, āT, 2āT, …, v̄} must be invariant under the target's actions)",
+                f"v̄/(āT) = {fmt_g(n_w)} is not a positive integer",
+            )
         if not (speed.start == 0 and _close(speed.step, a_t) and speed.count == round(n_w) + 1):
             raise gr.fail(
-                "speed", s_raw,
+                "speed",
+                s_raw,
                 f"exactly W = {{0, āT, 2āT, …, v̄}} = {{start = 0, stop = {fmt_g(max_speed)}, "
                 f"step = {fmt_g(a_t)}}} m/s with ā = target.max_accel, T = solver.period, "
                 "v̄ = target.max_speed (eq. 5: W must be invariant under the target's "
@@ -309,13 +355,28 @@ def _build(cls: type[Config], data: Mapping[str, Any], source: str, base_dir: Pa
                 "the game model's speed axis is not W",
             )
     if not speed.stop < airspeed:
-        raise gr.fail("speed", s_raw, f"a largest value < uav.airspeed = {fmt_g(airspeed)} m/s",
-                      f"top speed {fmt_g(speed.stop)} m/s: target max speed not below the "
-                      "airspeed")
+        raise gr.fail(
+            "speed",
+            s_raw,
+            f"a largest value < uav.airspeed = {fmt_g(airspeed)} m/s",
+            f"top speed {fmt_g(speed.stop)} m/s: target max speed not below the airspeed",
+        )
     if head["model"] == "stochastic" and not speed.stop <= max_speed * (1 + _REL_TOL):
-        raise gr.fail("speed", s_raw,
-                      f"a largest value <= target.max_speed = {fmt_g(max_speed)} m/s",
-                      f"top speed {fmt_g(speed.stop)} m/s is above the target's max speed")
+        raise gr.fail(
+            "speed",
+            s_raw,
+            f"a largest value <= target.max_speed = {fmt_g(max_speed)} m/s",
+            f"top speed {fmt_g(speed.stop)} m/s is above the target's max speed",
+        )
 
-    return cls(**head, uav=uav, roll_response=roll_response, target=target, cost=cost,
-                  camera=camera, grid=grid, solver=solver, source=source)
+    return cls(
+        **head,
+        uav=uav,
+        roll_response=roll_response,
+        target=target,
+        cost=cost,
+        camera=camera,
+        grid=grid,
+        solver=solver,
+        source=source,
+    )

@@ -18,8 +18,15 @@ if TYPE_CHECKING:
 __all__ = ["PARTS"]
 
 PARTS: dict[str, tuple[str, ...]] = {
-    "all": ("max_speed", "accel_std", "turn_rate_peak_std", "turn_rate_final_std", "window_nu1",
-            "window_nu2", "min_turn_radius"),
+    "all": (
+        "max_speed",
+        "accel_std",
+        "turn_rate_peak_std",
+        "turn_rate_final_std",
+        "window_nu1",
+        "window_nu2",
+        "min_turn_radius",
+    ),
     "speed": ("max_speed", "accel_std", "min_turn_radius"),
 }
 """Which fitted ``[target]`` keys :meth:`TargetFit.to_toml` writes and :meth:`TargetFit.apply`
@@ -59,8 +66,9 @@ def config_overrides(fit: TargetFit, parts: str = "all") -> dict[str, Any]:
     return {"target": {k: v for k, v in vals.items() if k in keys}}
 
 
-def speed_axis(fit: TargetFit, step: float = 1.0, *, start: float = 0.0,
-               below: float | None = None) -> dict[str, float]:
+def speed_axis(
+    fit: TargetFit, step: float = 1.0, *, start: float = 0.0, below: float | None = None
+) -> dict[str, float]:
     """:meth:`TargetFit.speed_axis`."""
     step = check_arg("step", step, number(gt=0, unit="m/s"))
     vbar = config_overrides(fit)["target"]["max_speed"]
@@ -68,8 +76,7 @@ def speed_axis(fit: TargetFit, step: float = 1.0, *, start: float = 0.0,
     if below is not None:
         while k > 0 and start + k * step >= below:
             k -= 1
-    return {"start": float(start), "stop": float(start + max(k, 0) * step),
-            "step": float(step)}
+    return {"start": float(start), "stop": float(start + max(k, 0) * step), "step": float(step)}
 
 
 def apply(fit: TargetFit, config: Config, parts: str = "all") -> Config:
@@ -79,13 +86,15 @@ def apply(fit: TargetFit, config: Config, parts: str = "all") -> Config:
             f"{config.name}: solver.period = {fmt_g(config.solver.period)} s, but the target "
             f"model was fitted with holds of T = {fmt_g(fit.period)} s (its parameters are "
             f"per hold): fit with --period {fmt_g(config.solver.period)} or set [solver] "
-            f"period = {fmt_g(fit.period)}")
+            f"period = {fmt_g(fit.period)}"
+        )
     over: dict[str, Any] = config_overrides(fit, parts)
     ax = config.grid.speed
     vbar = over["target"]["max_speed"]
     if config.model == "stochastic" and ax.stop > vbar * (1 + 1e-9):
-        over["grid"] = {"speed": speed_axis(fit, ax.step, start=ax.start,
-                                            below=config.uav.airspeed)}
+        over["grid"] = {
+            "speed": speed_axis(fit, ax.step, start=ax.start, below=config.uav.airspeed)
+        }
     return config.with_overrides(over)
 
 
@@ -95,8 +104,7 @@ def model_config(fit: TargetFit, base: Config | None = None) -> Config:
     over: dict[str, Any] = config_overrides(fit)
     over["solver"] = {"period": fit.period}
     ax = base.grid.speed
-    over["grid"] = {"speed": speed_axis(fit, ax.step, start=ax.start,
-                                        below=base.uav.airspeed)}
+    over["grid"] = {"speed": speed_axis(fit, ax.step, start=ax.start, below=base.uav.airspeed)}
     rr = base.roll_response
     fix: dict[str, Any] = {}
     if rr.dead_time[1] >= fit.period:

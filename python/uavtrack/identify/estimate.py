@@ -49,16 +49,19 @@ def _fit_accel(acc: Array, c_low: Array, c_high: Array) -> float:
 
     def nll(ls: float) -> float:
         s = math.exp(ls)
-        return float(n * ls + ss / (2 * s * s) - np.sum(log_ndtr(c_low / s))
-                     - np.sum(log_ndtr(-c_high / s)))
+        return float(
+            n * ls + ss / (2 * s * s) - np.sum(log_ndtr(c_low / s)) - np.sum(log_ndtr(-c_high / s))
+        )
 
-    res = minimize_scalar(nll, bounds=(math.log(1e-6), math.log(1e3)), method="bounded",
-                          options={"xatol": 1e-10})
+    res = minimize_scalar(
+        nll, bounds=(math.log(1e-6), math.log(1e3)), method="bounded", options={"xatol": 1e-10}
+    )
     return math.exp(float(res.x))
 
 
-def _fit_turn(nu_u: Array, w_u: Array, nu_s: Array, b_s: Array,
-              starts: Sequence[Sequence[float]]) -> tuple[float, ...]:
+def _fit_turn(
+    nu_u: Array, w_u: Array, nu_s: Array, b_s: Array, starts: Sequence[Sequence[float]]
+) -> tuple[float, ...]:
     """ML window coordinates u from uncensored |ω| ``w_u`` at ``nu_u`` and holds at their
     bound ``b_s`` at ``nu_s``; the best of the searches from ``starts`` (L-BFGS-B with the
     analytic gradient)."""
@@ -86,19 +89,27 @@ def _fit_turn(nu_u: Array, w_u: Array, nu_s: Array, b_s: Array,
         mills = np.exp(-0.5 * zs * zs - log_2pi - log_phi)
         g = np.concatenate([1.0 / hu - z * z / hu, -mills * b_s / (hs * hs)]) * ok
         gp = d @ g
-        grad = np.array([
-            gp[0] * peak + gp[1] * final,
-            gp[1] * peak * s1 * (1 - s1),
-            (gp[2] + gp[3] * (1 - s3)) * s2 * (1 - s2),
-            gp[3] * (1 - nu1) * s3 * (1 - s3),
-        ])
+        grad = np.array(
+            [
+                gp[0] * peak + gp[1] * final,
+                gp[1] * peak * s1 * (1 - s1),
+                (gp[2] + gp[3] * (1 - s3)) * s2 * (1 - s2),
+                gp[3] * (1 - nu1) * s3 * (1 - s3),
+            ]
+        )
         return f / total, grad / total
 
     bounds = [_PEAK_BOUNDS] + [(-_U_BOUND, _U_BOUND)] * 3
     best: tuple[float, tuple[float, ...]] | None = None
     for u0 in starts:
-        res = minimize(nll, np.asarray(u0, dtype=np.float64), jac=True, method="L-BFGS-B",
-                       bounds=bounds, options={"maxiter": 1000, "ftol": 1e-13, "gtol": 1e-9})
+        res = minimize(
+            nll,
+            np.asarray(u0, dtype=np.float64),
+            jac=True,
+            method="L-BFGS-B",
+            bounds=bounds,
+            options={"maxiter": 1000, "ftol": 1e-13, "gtol": 1e-9},
+        )
         if best is None or float(res.fun) < best[0]:
             best = (float(res.fun), tuple(float(v) for v in res.x))
     assert best is not None
@@ -113,56 +124,73 @@ class _Settings:
     stopped: float
 
 
-def _estimate(v0: Array, v1: Array, dpsi: Array, st: _Settings,
-              starts: Sequence[Sequence[float]] | None = None,
-              ) -> tuple[dict[str, float], dict[str, int], tuple[float, ...]]:
+def _estimate(
+    v0: Array,
+    v1: Array,
+    dpsi: Array,
+    st: _Settings,
+    starts: Sequence[Sequence[float]] | None = None,
+) -> tuple[dict[str, float], dict[str, int], tuple[float, ...]]:
     """The seven estimates from the holds' (v0, v1, Δψ), the holds each used, and the window's
     search coordinates (the start of the bootstrap's searches)."""
     big_t = st.period
     omega = np.abs(dpsi) / big_t
-    vbar = float(np.quantile(np.concatenate([v0, v1]), st.speed_quantile,
-                             method="inverted_cdf"))
+    vbar = float(np.quantile(np.concatenate([v0, v1]), st.speed_quantile, method="inverted_cdf"))
     if vbar < st.stopped:
-        raise ValueError(f"the {st.speed_quantile:g} quantile of the speeds is "
-                         f"{fmt_g(vbar, 4)} m/s, below {fmt_g(st.stopped)} m/s: the targets "
-                         "hardly move")
+        raise ValueError(
+            f"the {st.speed_quantile:g} quantile of the speeds is "
+            f"{fmt_g(vbar, 4)} m/s, below {fmt_g(st.stopped)} m/s: the targets "
+            "hardly move"
+        )
     a0 = np.where(v0 < st.stopped, 0.0, np.minimum(v0, vbar))
     a1 = np.where(v1 < st.stopped, 0.0, np.minimum(v1, vbar))
     slow = np.minimum(a0, a1)
     moving = slow > 0
     if not moving.any():
-        raise ValueError("no hold moves from start to end; ϱ and the turn-rate window cannot "
-                         "be identified")
+        raise ValueError(
+            "no hold moves from start to end; ϱ and the turn-rate window cannot be identified"
+        )
     with np.errstate(divide="ignore"):
         radii = np.where(omega[moving] > 0, slow[moving] / omega[moving], np.inf)
     rho = float(np.quantile(radii, st.radius_quantile, method="inverted_cdf"))
     if not math.isfinite(rho):
-        raise ValueError("almost no hold turns; ϱ and the turn-rate window cannot be "
-                         "identified")
+        raise ValueError("almost no hold turns; ϱ and the turn-rate window cannot be identified")
     # σ_a: the censored normal likelihood of the end speeds.
     top = vbar * (1.0 - _SAT_TOL)
     stopped_end, at_top = a1 == 0.0, a1 >= top
     low = stopped_end & (a0 > 0)
     high = at_top & (a0 < top)
     free = ~(stopped_end | at_top)
-    sigma_a = _fit_accel((a1[free] - a0[free]) / big_t, -a0[low] / big_t,
-                         (vbar - a0[high]) / big_t)
+    sigma_a = _fit_accel((a1[free] - a0[free]) / big_t, -a0[low] / big_t, (vbar - a0[high]) / big_t)
     # The window: the censored normal likelihood of the turn rates.
     use = moving  # a0 > 0 and b > 0
     b = slow[use] / rho
     nu = a0[use] / vbar
     w = omega[use]
     sat = w >= b * (1.0 - _SAT_TOL)
-    u = _fit_turn(nu[~sat], w[~sat], nu[sat], b[sat],
-                  _window_starts(w[~sat]) if starts is None else starts)
+    u = _fit_turn(
+        nu[~sat], w[~sat], nu[sat], b[sat], _window_starts(w[~sat]) if starts is None else starts
+    )
     peak, final, nu1, nu2 = _window_params(u)
-    values = {"max_speed": vbar, "accel_std": sigma_a, "turn_rate_peak_std": peak,
-              "turn_rate_final_std": final, "window_nu1": nu1, "window_nu2": nu2,
-              "min_turn_radius": rho}
+    values = {
+        "max_speed": vbar,
+        "accel_std": sigma_a,
+        "turn_rate_peak_std": peak,
+        "turn_rate_final_std": final,
+        "window_nu1": nu1,
+        "window_nu2": nu2,
+        "min_turn_radius": rho,
+    }
     n_turn = int(use.sum())
-    counts = {"max_speed": int(v0.size), "accel_std": int((free | low | high).sum()),
-              "turn_rate_peak_std": n_turn, "turn_rate_final_std": n_turn,
-              "window_nu1": n_turn, "window_nu2": n_turn, "min_turn_radius": int(moving.sum())}
+    counts = {
+        "max_speed": int(v0.size),
+        "accel_std": int((free | low | high).sum()),
+        "turn_rate_peak_std": n_turn,
+        "turn_rate_final_std": n_turn,
+        "window_nu1": n_turn,
+        "window_nu2": n_turn,
+        "min_turn_radius": int(moving.sum()),
+    }
     return values, counts, u
 
 

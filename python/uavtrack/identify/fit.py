@@ -59,8 +59,9 @@ class TargetFit:
 
     def __repr__(self) -> str:
         vals = ", ".join(f"{k}={fmt_g(e.value, 4)}" for k, e in self.estimates.items())
-        return (f"TargetFit(T={self.period:g} s, holds={self.n_fit}+{self.n_heldout} held out, "
-                f"{vals})")
+        return (
+            f"TargetFit(T={self.period:g} s, holds={self.n_fit}+{self.n_heldout} held out, {vals})"
+        )
 
     # -- values ----------------------------------------------------------------------------------
 
@@ -78,8 +79,9 @@ class TargetFit:
         the written file give the same Config)."""
         return configs.config_overrides(self, parts)
 
-    def speed_axis(self, step: float = 1.0, *, start: float = 0.0,
-                   below: float | None = None) -> dict[str, float]:
+    def speed_axis(
+        self, step: float = 1.0, *, start: float = 0.0, below: float | None = None
+    ) -> dict[str, float]:
         """A ``[grid] speed`` axis ``{start, stop, step}`` (m/s) for the fitted v̄: the largest
         stop ``start + k·step`` at or below v̄ (and below ``below``, an airspeed, if given)."""
         return configs.speed_axis(self, step, start=start, below=below)
@@ -104,8 +106,9 @@ class TargetFit:
         """The held-out holds' ``dx``, ``dy`` (m) and ``dpsi`` (rad)."""
         return heldout.observed(self)
 
-    def predicted(self, per_hold: int | None = None, *, seed: int | None = None
-                  ) -> dict[str, Array]:
+    def predicted(
+        self, per_hold: int | None = None, *, seed: int | None = None
+    ) -> dict[str, Array]:
         """Samples of the fitted model after one hold from the held-out holds' start speeds
         (clipped to [0, v̄], below 0.1 m/s taken as 0), ``per_hold`` per hold (default: the
         fit's ``predictions``), drawn by :func:`uavtrack.model.sample_target` with ``seed``
@@ -174,16 +177,28 @@ def fit_target(
         tr, lines = _load(item)
         parts.append(_holds(tr, lines, period, stopped, k))
         sources.append(tr.source)
+
     def cat(name: str) -> Any:
         return np.concatenate([getattr(p, name) for p in parts])
 
-    allh = Holds(period, cat("track"), cat("index"), cat("t0"), cat("v0"), cat("v1"),
-                 cat("dpsi"), cat("dx"), cat("dy"),
-                 np.concatenate([p.index % heldout_every == heldout_every - 1 for p in parts]))
+    allh = Holds(
+        period,
+        cat("track"),
+        cat("index"),
+        cat("t0"),
+        cat("v0"),
+        cat("v1"),
+        cat("dpsi"),
+        cat("dx"),
+        cat("dy"),
+        np.concatenate([p.index % heldout_every == heldout_every - 1 for p in parts]),
+    )
     fit = allh.select(~allh.heldout)
     if fit.n < 10:
-        raise ValueError(f"{fit.n} holds to fit (after holding out every {heldout_every}th); "
-                         f"at least 10 are needed: give longer tracks or a shorter period")
+        raise ValueError(
+            f"{fit.n} holds to fit (after holding out every {heldout_every}th); "
+            f"at least 10 are needed: give longer tracks or a shorter period"
+        )
     st = _Settings(period, speed_quantile, radius_quantile, stopped)
     values, counts, u_hat = _estimate(fit.v0, fit.v1, fit.dpsi, st)
 
@@ -192,7 +207,7 @@ def fit_target(
     blocks: list[NDArray[np.int64]] = []
     for k in range(len(parts)):
         idx = np.flatnonzero(fit.track == k)
-        blocks += [idx[i:i + per_block] for i in range(0, idx.size, per_block)]
+        blocks += [idx[i : i + per_block] for i in range(0, idx.size, per_block)]
     keys = [k for k, _, _ in PARAMETERS]
     reps = np.full((bootstrap, len(keys)), np.nan)
     rng = np.random.default_rng(np.random.SeedSequence(seed))
@@ -221,13 +236,31 @@ def fit_target(
         how = _METHODS[key].format(q=fmt_g(q))
         if at_bound.get(key):
             how += ", at the search's bound"
-        estimates[key] = Estimate(key, symbol, unit, values[key], float(lo[j]), float(hi[j]),
-                                  counts[key], how)
-    settings = {"speed_quantile": speed_quantile, "radius_quantile": radius_quantile,
-                "stopped": stopped, "heldout_every": heldout_every, "predictions": predictions,
-                "block_seconds": block}
-    result = TargetFit(period, estimates, allh, fit.n, allh.n - fit.n, tuple(sources),
-                       bootstrap, seed, per_block, failed, {}, settings)
+        estimates[key] = Estimate(
+            key, symbol, unit, values[key], float(lo[j]), float(hi[j]), counts[key], how
+        )
+    settings = {
+        "speed_quantile": speed_quantile,
+        "radius_quantile": radius_quantile,
+        "stopped": stopped,
+        "heldout_every": heldout_every,
+        "predictions": predictions,
+        "block_seconds": block,
+    }
+    result = TargetFit(
+        period,
+        estimates,
+        allh,
+        fit.n,
+        allh.n - fit.n,
+        tuple(sources),
+        bootstrap,
+        seed,
+        per_block,
+        failed,
+        {},
+        settings,
+    )
     if result.n_heldout:
         obs, pred = result.observed(), result.predicted()
         result.gof.update({k: _ks(pred[k], obs[k]) for k in ("dx", "dy", "dpsi")})

@@ -31,11 +31,15 @@ def observed(fit: TargetFit) -> dict[str, Array]:
     return {"dx": h.dx, "dy": h.dy, "dpsi": h.dpsi}
 
 
-def predicted(fit: TargetFit, per_hold: int | None = None, *, seed: int | None = None
-              ) -> dict[str, Array]:
+def predicted(
+    fit: TargetFit, per_hold: int | None = None, *, seed: int | None = None
+) -> dict[str, Array]:
     """:meth:`TargetFit.predicted`."""
-    n = int(fit.settings["predictions"]) if per_hold is None else \
-        check_arg("per_hold", per_hold, _PREDICTIONS)
+    n = (
+        int(fit.settings["predictions"])
+        if per_hold is None
+        else check_arg("per_hold", per_hold, _PREDICTIONS)
+    )
     seed = fit.seed if seed is None else check_seed(seed)
     cfg = model_config(fit)
     vbar = cfg.target.max_speed

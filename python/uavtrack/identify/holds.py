@@ -52,8 +52,7 @@ class Holds:
     heldout: NDArray[np.bool_]
 
     def __repr__(self) -> str:
-        return (f"Holds(n={self.n}, period={self.period:g} s, "
-                f"heldout={int(self.heldout.sum())})")
+        return f"Holds(n={self.n}, period={self.period:g} s, heldout={int(self.heldout.sum())})"
 
     @property
     def n(self) -> int:
@@ -72,9 +71,18 @@ class Holds:
 
     def select(self, mask: NDArray[np.bool_]) -> Holds:
         """The holds where ``mask`` is true."""
-        return Holds(self.period, self.track[mask], self.index[mask], self.t0[mask],
-                     self.v0[mask], self.v1[mask], self.dpsi[mask], self.dx[mask],
-                     self.dy[mask], self.heldout[mask])
+        return Holds(
+            self.period,
+            self.track[mask],
+            self.index[mask],
+            self.t0[mask],
+            self.v0[mask],
+            self.v1[mask],
+            self.dpsi[mask],
+            self.dx[mask],
+            self.dy[mask],
+            self.heldout[mask],
+        )
 
 
 def _data_lines(path: Path) -> NDArray[np.int64]:
@@ -110,12 +118,14 @@ def _load(item: Any) -> tuple[Track, NDArray[np.int64] | None]:
         path = Path(item)
         track = read_track_csv(path)
         return track, _data_lines(path)
-    raise ValueError(f"tracks: {type(item).__name__}; expected paths of track CSVs or "
-                     "uavtrack.sim.Track objects")
+    raise ValueError(
+        f"tracks: {type(item).__name__}; expected paths of track CSVs or uavtrack.sim.Track objects"
+    )
 
 
-def _uniform(track: Track, lines: NDArray[np.int64] | None,
-             period: float) -> tuple[Array, Array, Array, float, int, _Where]:
+def _uniform(
+    track: Track, lines: NDArray[np.int64] | None, period: float
+) -> tuple[Array, Array, Array, float, int, _Where]:
     """The track's samples on a uniform grid, its interval dt and the samples per hold."""
     t, x, y = (np.asarray(a, dtype=np.float64) for a in (track.t, track.x, track.y))
     where = _Where(track.source, t, lines)
@@ -130,8 +140,10 @@ def _uniform(track: Track, lines: NDArray[np.int64] | None,
     bad = np.flatnonzero(dts <= 0)
     if bad.size:
         i = int(bad[0]) + 1
-        raise TrackFileError(f"{where(i)}: t = {fmt_g(t[i])} s is not after the previous time "
-                             f"{fmt_g(t[i - 1])} s; expected strictly increasing times")
+        raise TrackFileError(
+            f"{where(i)}: t = {fmt_g(t[i])} s is not after the previous time "
+            f"{fmt_g(t[i - 1])} s; expected strictly increasing times"
+        )
     dt = float(np.median(dts))
     gaps = np.flatnonzero(dts > GAP_FACTOR * dt)
     if gaps.size:
@@ -140,7 +152,8 @@ def _uniform(track: Track, lines: NDArray[np.int64] | None,
             f"{where(i)}: a gap: t = {fmt_g(t[i])} s comes {fmt_g(dts[i - 1], 4)} s after the "
             f"previous sample, {fmt_g(dts[i - 1] / dt, 3)}× the median interval "
             f"{fmt_g(dt, 6)} s (at most {GAP_FACTOR:g}× is accepted); split the track at the "
-            "gap")
+            "gap"
+        )
     steps = period / dt
     m = round(steps)
     irregular = bool(np.max(np.abs(dts - dt)) > 1e-6 * dt)
@@ -148,7 +161,8 @@ def _uniform(track: Track, lines: NDArray[np.int64] | None,
         raise TrackFileError(
             f"{track.source}: the period T = {fmt_g(period)} s is not a whole multiple, at "
             f"least 2, of the track's sample interval dt = {fmt_g(dt, 6)} s (T/dt = "
-            f"{fmt_g(steps, 6)}); choose a period that is")
+            f"{fmt_g(steps, 6)}); choose a period that is"
+        )
     if irregular:  # resample onto a uniform grid of T/m, m = T/(median interval) rounded
         dt = period / m
         n = math.floor((t[-1] - t[0]) / dt + 1e-9) + 1
@@ -157,8 +171,9 @@ def _uniform(track: Track, lines: NDArray[np.int64] | None,
     return t, x, y, dt, m, where
 
 
-def track_holds(track: Track | str | os.PathLike[str], period: float = 2.0, *,
-                stopped: float = STOPPED_SPEED) -> Holds:
+def track_holds(
+    track: Track | str | os.PathLike[str], period: float = 2.0, *, stopped: float = STOPPED_SPEED
+) -> Holds:
     """The holds of T = ``period`` seconds of one track (a :class:`Track` or the path of a
     track CSV), consecutive from its first sample, with the per-hold quantities of the module's
     docstring (none held out). :class:`~uavtrack.exceptions.TrackFileError` names the file,
@@ -169,21 +184,25 @@ def track_holds(track: Track | str | os.PathLike[str], period: float = 2.0, *,
     return _holds(tr, lines, period, stopped, 0)
 
 
-def _holds(track: Track, lines: NDArray[np.int64] | None, period: float, stopped: float,
-           number_: int) -> Holds:
+def _holds(
+    track: Track, lines: NDArray[np.int64] | None, period: float, stopped: float, number_: int
+) -> Holds:
     t, x, y, dt, m, where = _uniform(track, lines, period)
     dxc, dyc = np.diff(x), np.diff(y)
     speed = np.hypot(dxc, dyc) / dt
     moving = speed >= stopped
     if not moving.any():
-        raise TrackFileError(f"{where.span()}: the target never moves (every speed below "
-                             f"{fmt_g(stopped)} m/s); nothing to fit")
+        raise TrackFileError(
+            f"{where.span()}: the target never moves (every speed below "
+            f"{fmt_g(stopped)} m/s); nothing to fit"
+        )
     n_holds = (t.size - 1) // m
     if n_holds < 2:
         raise TrackFileError(
             f"{where(t.size - 1)}: the track ends at t = {fmt_g(t[-1])} s after "
             f"{fmt_g(t[-1] - t[0])} s: {n_holds} hold(s) of T = {fmt_g(period)} s; at least "
-            f"two holds ({fmt_g(2 * period)} s) are needed")
+            f"two holds ({fmt_g(2 * period)} s) are needed"
+        )
     # Chord headings: held from the last moving chord (the first moving one before it).
     idx = np.where(moving, np.arange(speed.size), -1)
     idx = np.maximum.accumulate(idx)
@@ -206,6 +225,15 @@ def _holds(track: Track, lines: NDArray[np.int64] | None, period: float, stopped
     ex, ey = x[start + m] - x[start], y[start + m] - y[start]
     c, sn = np.cos(psi0), np.sin(psi0)
     index = np.arange(n_holds, dtype=np.int64)
-    return Holds(period, np.full(n_holds, number_, dtype=np.int64), index, t[start],
-                 v0, v1, psi1 - psi0, c * ex + sn * ey, -sn * ex + c * ey,
-                 np.zeros(n_holds, dtype=bool))
+    return Holds(
+        period,
+        np.full(n_holds, number_, dtype=np.int64),
+        index,
+        t[start],
+        v0,
+        v1,
+        psi1 - psi0,
+        c * ex + sn * ey,
+        -sn * ex + c * ey,
+        np.zeros(n_holds, dtype=bool),
+    )

@@ -32,19 +32,28 @@ def _describe_ci(fit: TargetFit) -> str:
     if fit.bootstrap == 0:
         return "no intervals (bootstrap = 0)"
     failed = f", {fit.failed} failed" if fit.failed else ""
-    return (f"95 % intervals: moving-block bootstrap over holds, {fit.bootstrap} "
-            f"replicates{failed}, blocks of {fit.block} holds, seed {fit.seed}")
+    return (
+        f"95 % intervals: moving-block bootstrap over holds, {fit.bootstrap} "
+        f"replicates{failed}, blocks of {fit.block} holds, seed {fit.seed}"
+    )
 
 
 def table(fit: TargetFit) -> str:
     """:meth:`TargetFit.table`."""
-    rows = [(e.key, e.symbol, fmt_g(e.value, 4), _interval(e), e.unit or "-",
-             str(e.holds), e.how) for e in fit.estimates.values()]
-    head = (f"Section 3.3 target model fitted to {len(fit.sources)} track(s), holds of "
-            f"T = {fmt_g(fit.period)} s: {fit.n_fit} fitted, {fit.n_heldout} held out "
-            f"(every {int(fit.settings['heldout_every'])}th)")
-    body = text_table(("key", "symbol", "estimate", "95 % interval", "unit", "holds",
-                       "how"), rows, left={0, 1, 4, 6})
+    rows = [
+        (e.key, e.symbol, fmt_g(e.value, 4), _interval(e), e.unit or "-", str(e.holds), e.how)
+        for e in fit.estimates.values()
+    ]
+    head = (
+        f"Section 3.3 target model fitted to {len(fit.sources)} track(s), holds of "
+        f"T = {fmt_g(fit.period)} s: {fit.n_fit} fitted, {fit.n_heldout} held out "
+        f"(every {int(fit.settings['heldout_every'])}th)"
+    )
+    body = text_table(
+        ("key", "symbol", "estimate", "95 % interval", "unit", "holds", "how"),
+        rows,
+        left={0, 1, 4, 6},
+    )
     return "\n".join([head, _describe_ci(fit), body, _speeds_line(fit), _gof_line(fit)])
 
 
@@ -52,18 +61,22 @@ def _speeds_line(fit: TargetFit) -> str:
     h = fit.holds.select(~fit.holds.heldout)
     v = np.concatenate([h.v0, h.v1])
     stopped = float(np.mean(v < fit.settings["stopped"]))
-    return (f"speeds: {fmt_g(float(v.min()), 3)} to {fmt_g(float(v.max()), 4)} m/s, "
-            f"mean {fmt_g(float(v.mean()), 3)} m/s, {100 * stopped:.1f} % stopped "
-            "(boundary speeds of the fitted holds)")
+    return (
+        f"speeds: {fmt_g(float(v.min()), 3)} to {fmt_g(float(v.max()), 4)} m/s, "
+        f"mean {fmt_g(float(v.mean()), 3)} m/s, {100 * stopped:.1f} % stopped "
+        "(boundary speeds of the fitted holds)"
+    )
 
 
 def _gof_line(fit: TargetFit) -> str:
     if not fit.gof:
         return "goodness of fit: no held-out holds"
     g = fit.gof
-    return (f"goodness of fit on the {fit.n_heldout} held-out holds (Kolmogorov-Smirnov "
-            f"distance, fitted model vs observed; 0 = same distribution): dx {g['dx']:.3f}, "
-            f"dy {g['dy']:.3f}, dpsi {g['dpsi']:.3f}")
+    return (
+        f"goodness of fit on the {fit.n_heldout} held-out holds (Kolmogorov-Smirnov "
+        f"distance, fitted model vs observed; 0 = same distribution): dx {g['dx']:.3f}, "
+        f"dy {g['dy']:.3f}, dpsi {g['dpsi']:.3f}"
+    )
 
 
 def to_toml(fit: TargetFit, parts: str = "all") -> str:
@@ -91,24 +104,31 @@ def to_toml(fit: TargetFit, parts: str = "all") -> str:
     for k, text in enumerate(paragraphs):
         if k in (2, len(paragraphs) - 1):
             lines.append("#")
-        lines += textwrap.wrap(text, 98, initial_indent="# ", subsequent_indent="# ",
-                               break_on_hyphens=False)
+        lines += textwrap.wrap(
+            text, 98, initial_indent="# ", subsequent_indent="# ", break_on_hyphens=False
+        )
     lines.append("#   [grid]")
     for step, who in ((1.0, "paper-stochastic"), (3.0, "quick-stochastic")):
         ax = speed_axis(fit, step, below=18.0)
-        lines.append(f"#   speed = {{ start = {ax['start']!r}, stop = {ax['stop']!r}, "
-                     f"step = {ax['step']!r} }}   # {who}")
+        lines.append(
+            f"#   speed = {{ start = {ax['start']!r}, stop = {ax['stop']!r}, "
+            f"step = {ax['step']!r} }}   # {who}"
+        )
     lines += ["", "[target]"]
     width = max(len(f"{k} = {v!r}") for k, v in vals.items())
     if written != PARTS["all"]:
-        lines.insert(-1, f"# Written: the {parts} part ({', '.join(written)}); the other "
-                         "estimates follow as comments, the including config keeps its own.")
+        lines.insert(
+            -1,
+            f"# Written: the {parts} part ({', '.join(written)}); the other "
+            "estimates follow as comments, the including config keeps its own.",
+        )
     for key, e in fit.estimates.items():
         text = f"{'' if key in written else '# '}{key} = {vals[key]!r}"
         unit = f" ({e.unit})" if e.unit else ""
         ci = _interval(e, 6)
-        lines.append(f"{text.ljust(width)}   # {e.symbol}{unit}, 95 % {ci}, {e.holds} "
-                     f"holds, {e.how}")
+        lines.append(
+            f"{text.ljust(width)}   # {e.symbol}{unit}, 95 % {ci}, {e.holds} holds, {e.how}"
+        )
     lines.append("")
     return "\n".join(lines)
 

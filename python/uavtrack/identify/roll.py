@@ -63,42 +63,55 @@ def roll_pairs(config: Config) -> list[tuple[float, float]]:
     return [(a, b) for a in c for b in c if abs(b - a) <= d + 1e-9]
 
 
-def identify_roll(config: Config, *, truth: JSBSimTruth | None = None, trials: int = 10,
-                  seed: int = 1) -> list[RollTrial]:
+def identify_roll(
+    config: Config, *, truth: JSBSimTruth | None = None, trials: int = 10, seed: int = 1
+) -> list[RollTrial]:
     """The roll-command steps of every (φ0, r) pair, ``trials`` each (module docstring)."""
     truth = JSBSimTruth() if truth is None else truth
     trials = check_arg("trials", trials, _TRIALS)
     period = config.solver.period
     steps = round(period * FDM_RATE_HZ)
     if abs(steps - period * FDM_RATE_HZ) > 1e-6 or steps % _THIN:
-        raise ValueError(f"solver.period = {period:g} s: expected a whole multiple of the "
-                         f"JSBSim step 1/{FDM_RATE_HZ // _THIN} s")
+        raise ValueError(
+            f"solver.period = {period:g} s: expected a whole multiple of the "
+            f"JSBSim step 1/{FDM_RATE_HZ // _THIN} s"
+        )
     out: list[RollTrial] = []
     for k, (phi0, r) in enumerate(roll_pairs(config)):
         rng = run_streams(seed, k)["truth"]
-        settle = [2 * period + round(float(rng.uniform(0, period)) * FDM_RATE_HZ) / FDM_RATE_HZ
-                  for _ in range(trials)]
+        settle = [
+            2 * period + round(float(rng.uniform(0, period)) * FDM_RATE_HZ) / FDM_RATE_HZ
+            for _ in range(trials)
+        ]
         cmds: list[float] = []
         holds: list[float] = []
         for s in settle:
             cmds += [phi0, r]
             holds += [s, period]
-        fl = fly_commands(cmds, holds, config=config, truth=truth,
-                          seed=int(rng.integers(1, 2**31 - 1)))
+        fl = fly_commands(
+            cmds, holds, config=config, truth=truth, seed=int(rng.integers(1, 2**31 - 1))
+        )
         start = 0
         for j, s in enumerate(settle):
             switch = start + round(s * FDM_RATE_HZ)
             seg = fl["phi"][switch : switch + steps + 1 : _THIN]
-            out.append(RollTrial(
-                trial=f"{phi0:+g}>{r:+g}#{j}", phi0_deg=phi0, r_deg=r,
-                t=np.arange(0, steps + 1, _THIN) / FDM_RATE_HZ, roll=seg.copy(),
-                settled_error_deg=math.degrees(float(fl["phi"][switch]) - math.radians(phi0))))
+            out.append(
+                RollTrial(
+                    trial=f"{phi0:+g}>{r:+g}#{j}",
+                    phi0_deg=phi0,
+                    r_deg=r,
+                    t=np.arange(0, steps + 1, _THIN) / FDM_RATE_HZ,
+                    roll=seg.copy(),
+                    settled_error_deg=math.degrees(float(fl["phi"][switch]) - math.radians(phi0)),
+                )
+            )
             start = switch + steps
     return out
 
 
-def write_roll_csv(path: str | os.PathLike[str], trials: list[RollTrial], *,
-                   header: str = "") -> Path:
+def write_roll_csv(
+    path: str | os.PathLike[str], trials: list[RollTrial], *, header: str = ""
+) -> Path:
     """Writes ``trials`` as a roll-response CSV (``trial,phi0_deg,r_deg,t_s,roll_deg``, the
     layout of ``[uav.roll_response] source = "csv"``), atomically; ``header`` becomes ``#``
     comment lines at the top."""

@@ -14,8 +14,15 @@ __all__ = ["window"]
 
 Array = NDArray[np.float64]
 
-_WINDOW_STARTS = ((0.125, 0.5), (0.05, 0.25), (0.25, 0.75), (0.1, 0.9), (0.4, 0.6),
-                  (0.02, 0.1), (0.6, 0.95))
+_WINDOW_STARTS = (
+    (0.125, 0.5),
+    (0.05, 0.25),
+    (0.25, 0.75),
+    (0.1, 0.9),
+    (0.4, 0.6),
+    (0.02, 0.1),
+    (0.6, 0.95),
+)
 _U_BOUND = 12.0  # bound of the logit coordinates of the window search
 _PEAK_BOUNDS = (math.log(1e-4), math.log(50.0))  # bounds of log σ̄ in the search (rad/s)
 
@@ -26,8 +33,11 @@ def window(nu: Array, peak: float, final: float, nu1: float, nu2: float) -> Arra
     nu = np.asarray(nu, dtype=np.float64)
     rise = 0.5 * peak * (1.0 + np.cos(np.pi * (nu - nu1) / nu1))
     fall = 0.5 * (peak - final) * (1.0 + np.cos(np.pi * (nu - nu2) / (1.0 - nu2))) + final
-    return np.where(nu <= 0, 0.0, np.where(nu < nu1, rise, np.where(
-        nu < nu2, peak, np.where(nu < 1.0, fall, final))))
+    return np.where(
+        nu <= 0,
+        0.0,
+        np.where(nu < nu1, rise, np.where(nu < nu2, peak, np.where(nu < 1.0, fall, final))),
+    )
 
 
 def _expit(u: float) -> float:

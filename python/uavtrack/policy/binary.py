@@ -42,15 +42,21 @@ class ExportReport:
 
     def summary(self) -> str:
         """One line for people."""
-        versus = (f"{self.ratio:.1f}× smaller than" if self.ratio >= 1.0
-                  else f"{1.0 / self.ratio:.1f}× larger than")
-        return (f"wrote {self.path} ({self.format}): {self.bytes:,} bytes, "
-                f"{self.bits_per_state:.4f} bits/state, {versus} one byte per state "
-                f"({self.n_states:,} states × {self.n_stages} stage(s))")
+        versus = (
+            f"{self.ratio:.1f}× smaller than"
+            if self.ratio >= 1.0
+            else f"{1.0 / self.ratio:.1f}× larger than"
+        )
+        return (
+            f"wrote {self.path} ({self.format}): {self.bytes:,} bytes, "
+            f"{self.bits_per_state:.4f} bits/state, {versus} one byte per state "
+            f"({self.n_states:,} states × {self.n_stages} stage(s))"
+        )
 
 
-def encode(policy: Policy, *, all_stages: bool = False, values: bool = False
-           ) -> tuple[bytes, dict[str, Any]]:
+def encode(
+    policy: Policy, *, all_stages: bool = False, values: bool = False
+) -> tuple[bytes, dict[str, Any]]:
     """The binary encoding of ``policy`` (stage 0, or every stored stage) and its size report."""
     rows = range(len(policy.stages)) if all_stages else [0]
     nc = len(policy.commands)
@@ -62,16 +68,21 @@ def encode(policy: Policy, *, all_stages: bool = False, values: bool = False
         else:
             mixed = np.zeros(0, dtype=np.uint32)
             probs = np.zeros((0, nc), dtype=np.float32)
-        stages.append({
-            "stage": int(policy.stages[k]),
-            "actions": np.ascontiguousarray(policy.mu[k]),
-            "mixed_states": np.ascontiguousarray(mixed, dtype=np.uint32),
-            "mixed_probs": np.ascontiguousarray(probs, dtype=np.float32),
-            "values": np.ascontiguousarray(policy.values[k]) if values else None,
-        })
-    data, report = _core.encode_policy(policy.config.axes_si(),
-                                       [float(c) for c in policy.commands], stages,
-                                       config_digest=policy.config.digest())
+        stages.append(
+            {
+                "stage": int(policy.stages[k]),
+                "actions": np.ascontiguousarray(policy.mu[k]),
+                "mixed_states": np.ascontiguousarray(mixed, dtype=np.uint32),
+                "mixed_probs": np.ascontiguousarray(probs, dtype=np.float32),
+                "values": np.ascontiguousarray(policy.values[k]) if values else None,
+            }
+        )
+    data, report = _core.encode_policy(
+        policy.config.axes_si(),
+        [float(c) for c in policy.commands],
+        stages,
+        config_digest=policy.config.digest(),
+    )
     return bytes(data), dict(report)
 
 
@@ -94,17 +105,30 @@ def export_policy(
     n = policy.config.n_states
     if format == "npz":
         if not all_stages and len(policy.stages) > 1:
-            policy = type(policy)(config=policy.config, seed=policy.seed, mu=policy.mu[:1],
-                                  values=policy.values[:1], stages=(0,), meta=policy.meta,
-                                  game=None if policy.game is None else policy.game[:1])
+            policy = type(policy)(
+                config=policy.config,
+                seed=policy.seed,
+                mu=policy.mu[:1],
+                values=policy.values[:1],
+                stages=(0,),
+                meta=policy.meta,
+                game=None if policy.game is None else policy.game[:1],
+            )
         policy.save(dest)
         size = dest.stat().st_size
         s = len(policy.stages)
         return ExportReport(dest, "npz", size, n, s, 8 * size / (n * s), n * s / size)
     data, r = encode(policy, all_stages=all_stages, values=values)
     write_atomic(dest, data)
-    return ExportReport(dest, "bin", int(r["bytes"]), n, int(r["n_stages"]),
-                        float(r["bits_per_state"]), float(r["ratio"]))
+    return ExportReport(
+        dest,
+        "bin",
+        int(r["bytes"]),
+        n,
+        int(r["n_stages"]),
+        float(r["bits_per_state"]),
+        float(r["ratio"]),
+    )
 
 
 def open_binary(path: str | os.PathLike[str]) -> _core.PolicyBinary:
@@ -121,6 +145,8 @@ def open_binary(path: str | os.PathLike[str]) -> _core.PolicyBinary:
         detail = ""
         if e.kind == "UnsupportedVersion" and len(data) >= 10:
             found = int.from_bytes(data[8:10], "little")
-            detail = (f"; the file says version {found}: export the policy again with this "
-                      f"uavtrack (`uavtrack export POLICY.npz --format bin`)")
+            detail = (
+                f"; the file says version {found}: export the policy again with this "
+                f"uavtrack (`uavtrack export POLICY.npz --format bin`)"
+            )
         raise PolicyFormatError(f"{p}: {e}{detail}", e.kind) from None

@@ -68,8 +68,9 @@ def read_policy(
     stages = tuple(int(s) for s in meta.get("stages", [0]))
     n = config.n_states
     if mu.dtype != np.uint8 or values.dtype != np.float32:
-        raise PolicyFileError(f"{p}: table dtypes {mu.dtype}, {values.dtype}; expected uint8, "
-                              "float32")
+        raise PolicyFileError(
+            f"{p}: table dtypes {mu.dtype}, {values.dtype}; expected uint8, float32"
+        )
     if mu.shape != (len(stages), n) or values.shape != (len(stages), n):
         raise PolicyFileError(
             f"{p}: tables of shape {mu.shape} and {values.shape}; the stored grid needs "
@@ -84,15 +85,24 @@ def read_policy(
         raise PolicyFileError(f"{p}: command index {bad} outside the roll set C")
     if not np.all(np.isfinite(values)):
         raise PolicyFileError(f"{p}: non-finite values in V")
-    extra = {k: v for k, v in meta.items()
-             if k in _RUN_META}
-    policy = Policy(config=config, seed=int(meta["seed"]), mu=mu, values=values, stages=stages,
-                    meta=extra, game=game)
+    extra = {k: v for k, v in meta.items() if k in _RUN_META}
+    policy = Policy(
+        config=config,
+        seed=int(meta["seed"]),
+        mu=mu,
+        values=values,
+        stages=stages,
+        meta=extra,
+        game=game,
+    )
     return policy, meta
 
 
 def _load_game_tables(
-    p: Path, config: Config, stages: tuple[int, ...], mu: np.ndarray,
+    p: Path,
+    config: Config,
+    stages: tuple[int, ...],
+    mu: np.ndarray,
     arrays: dict[str, np.ndarray],
 ) -> tuple[GameTables, ...] | None:
     if config.model != "game":
@@ -104,13 +114,19 @@ def _load_game_tables(
     out = []
     for k in range(len(stages)):
         try:
-            ms, um, tm = (arrays[f"{name}_{k}"] for name in
-                          ("mixed_states", "uav_mixed", "target_mixed"))
+            ms, um, tm = (
+                arrays[f"{name}_{k}"] for name in ("mixed_states", "uav_mixed", "target_mixed")
+            )
         except KeyError as e:
             raise PolicyFileError(f"{p}: game policy without its mixed tables ({e})") from None
         m = ms.shape[0] if ms.ndim == 1 else -1
-        if (ms.dtype != np.uint32 or um.dtype != np.float32 or tm.dtype != np.float32
-                or um.shape != (m, nc) or tm.shape != (m, MAX_TARGET_ACTIONS)):
+        if (
+            ms.dtype != np.uint32
+            or um.dtype != np.float32
+            or tm.dtype != np.float32
+            or um.shape != (m, nc)
+            or tm.shape != (m, MAX_TARGET_ACTIONS)
+        ):
             raise PolicyFileError(f"{p}: malformed mixed tables of stage {stages[k]}")
         if m and (np.any(np.diff(ms.astype(np.int64)) <= 0) or int(ms[-1]) >= n):
             raise PolicyFileError(f"{p}: mixed state indices not increasing within the grid")

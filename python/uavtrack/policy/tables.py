@@ -25,6 +25,7 @@ from uavtrack.policy.binary import ExportReport, export_policy
 
 __all__ = ["MAX_TARGET_ACTIONS", "MIXED", "GameTables", "Policy", "SolveReport"]
 
+
 @dataclass(frozen=True)
 class SolveReport:
     """Figures of one solve."""
@@ -66,8 +67,12 @@ class GameTables:
         """The tables of one solver stage (its ``StageResult.tables``; None for μ*)."""
         if tables is None:
             return None
-        return cls(target_pure=tables.target_pure, mixed_states=tables.mixed_states,
-                   uav_mixed=tables.uav_mixed, target_mixed=tables.target_mixed)
+        return cls(
+            target_pure=tables.target_pure,
+            mixed_states=tables.mixed_states,
+            uav_mixed=tables.uav_mixed,
+            target_mixed=tables.target_mixed,
+        )
 
     @property
     def pure_share(self) -> float:
@@ -79,8 +84,11 @@ class GameTables:
         """Which flat states are mixed, and their rows in the mixed tables (0 where pure)."""
         pos = np.searchsorted(self.mixed_states, flat)
         pos = np.minimum(pos, max(self.mixed_states.size - 1, 0))
-        hit = (self.mixed_states.size > 0) & (self.mixed_states[pos] == flat) if \
-            self.mixed_states.size else np.zeros(flat.shape, dtype=bool)
+        hit = (
+            (self.mixed_states.size > 0) & (self.mixed_states[pos] == flat)
+            if self.mixed_states.size
+            else np.zeros(flat.shape, dtype=bool)
+        )
         return hit, np.where(hit, pos, 0)
 
 
@@ -153,12 +161,14 @@ class Policy:
         return self.stages.index(stage)
 
     @overload
-    def query(self, zeta: ArrayLike, *, stage: int = 0,
-              return_outside: Literal[False] = False) -> NDArray[np.float64]: ...
+    def query(
+        self, zeta: ArrayLike, *, stage: int = 0, return_outside: Literal[False] = False
+    ) -> NDArray[np.float64]: ...
 
     @overload
-    def query(self, zeta: ArrayLike, *, stage: int = 0, return_outside: Literal[True]
-              ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]: ...
+    def query(
+        self, zeta: ArrayLike, *, stage: int = 0, return_outside: Literal[True]
+    ) -> tuple[NDArray[np.float64], NDArray[np.bool_]]: ...
 
     def query(
         self, zeta: ArrayLike, *, stage: int = 0, return_outside: bool = False
@@ -268,16 +278,23 @@ class Policy:
         mu = self.mu[self._stage_row(stage)]
         counts = np.bincount(mu, minlength=256)
         total = mu.size
-        out = {f"{np.degrees(c):+.0f}": float(counts[k] / total)
-               for k, c in enumerate(self.commands)}
+        out = {
+            f"{np.degrees(c):+.0f}": float(counts[k] / total) for k, c in enumerate(self.commands)
+        }
         if self.game is not None:
             out["mixed"] = float(counts[MIXED] / total)
         return out
 
     # -- files ---------------------------------------------------------------------------------
 
-    def export(self, path: str | os.PathLike[str], *, format: str = "bin",
-               all_stages: bool = False, values: bool = False) -> ExportReport:
+    def export(
+        self,
+        path: str | os.PathLike[str],
+        *,
+        format: str = "bin",
+        all_stages: bool = False,
+        values: bool = False,
+    ) -> ExportReport:
         """Writes the policy for the aircraft (see :func:`uavtrack.policy.export_policy`)."""
         return export_policy(self, path, format=format, all_stages=all_stages, values=values)
 
@@ -287,6 +304,7 @@ class Policy:
 
     def __repr__(self) -> str:
         kind = "γ*" if self.game is not None else "μ*"
-        return (f"Policy({kind}, config={self.config.name!r}, seed={self.seed}, "
-                f"states={self.config.n_states:,}, stages={list(self.stages)})")
-
+        return (
+            f"Policy({kind}, config={self.config.name!r}, seed={self.seed}, "
+            f"states={self.config.n_states:,}, stages={list(self.stages)})"
+        )

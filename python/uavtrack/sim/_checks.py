@@ -39,8 +39,10 @@ def whole_steps(period: float, log_dt: float, name: str) -> int:
     """``period`` (s) in sampling intervals ``log_dt``: a whole number >= 1."""
     k = round(period / log_dt)
     if k < 1 or abs(k * log_dt - period) > 1e-9 * max(1.0, period):
-        raise ValueError(f"{name} = {period:g} s: expected a whole multiple of the sampling "
-                         f"interval log_dt = {log_dt:g} s")
+        raise ValueError(
+            f"{name} = {period:g} s: expected a whole multiple of the sampling "
+            f"interval log_dt = {log_dt:g} s"
+        )
     return int(k)
 
 

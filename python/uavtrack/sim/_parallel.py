@@ -42,29 +42,60 @@ def _init(payload: bytes) -> None:
 
 def _one(k: int) -> tuple[int, Trajectory]:
     j = _JOB
-    tr = j["fly"](j["ctrl"], j["target"], scenario=j["scenario"], seed=j["seed"],
-                  runs=[j["runs"][k]], winds=j["winds"][k : k + 1], parallel=False)[0]
+    tr = j["fly"](
+        j["ctrl"],
+        j["target"],
+        scenario=j["scenario"],
+        seed=j["seed"],
+        runs=[j["runs"][k]],
+        winds=j["winds"][k : k + 1],
+        parallel=False,
+    )[0]
     return k, tr
 
 
-def simulate_parallel(fly: Callable[..., list[Trajectory]], ctrl: Controller,
-                      target: TargetModel, *, scenario: Scenario, seed: int,
-                      runs: Sequence[int], winds: np.ndarray, workers: int,
-                      progress: Callable[[float], None] | None = None) -> list[Trajectory]:
+def simulate_parallel(
+    fly: Callable[..., list[Trajectory]],
+    ctrl: Controller,
+    target: TargetModel,
+    *,
+    scenario: Scenario,
+    seed: int,
+    runs: Sequence[int],
+    winds: np.ndarray,
+    workers: int,
+    progress: Callable[[float], None] | None = None,
+) -> list[Trajectory]:
     """The runs ``runs`` (with steady winds ``winds``, (len(runs), 2) m/s) flown one per task
     on ``workers`` processes by the batch function ``fly`` (a module-level function, pickled
     by reference); the trajectories in the order of ``runs``."""
-    job = dict(fly=fly, ctrl=ctrl, target=target, scenario=scenario, seed=seed, runs=list(runs),
-               winds=np.asarray(winds, dtype=np.float64))
+    job = dict(
+        fly=fly,
+        ctrl=ctrl,
+        target=target,
+        scenario=scenario,
+        seed=seed,
+        runs=list(runs),
+        winds=np.asarray(winds, dtype=np.float64),
+    )
     try:
         payload = pickle.dumps(job)
     except (TypeError, pickle.PicklingError, AttributeError):
-        return fly(ctrl, target, scenario=scenario, seed=seed, runs=list(runs), winds=winds,
-                   progress=progress, parallel=False)
+        return fly(
+            ctrl,
+            target,
+            scenario=scenario,
+            seed=seed,
+            runs=list(runs),
+            winds=winds,
+            progress=progress,
+            parallel=False,
+        )
     out: list[Trajectory | None] = [None] * len(runs)
     ctx = multiprocessing.get_context("forkserver")
-    with ProcessPoolExecutor(max_workers=workers, mp_context=ctx, initializer=_init,
-                             initargs=(payload,)) as pool:
+    with ProcessPoolExecutor(
+        max_workers=workers, mp_context=ctx, initializer=_init, initargs=(payload,)
+    ) as pool:
         futures = [pool.submit(_one, k) for k in range(len(runs))]
         done = 0
         for fut in as_completed(futures):

@@ -75,8 +75,14 @@ class Truth(Protocol):
     def describe(self) -> str:
         """A one-line summary."""
 
-    def make_aircraft(self, config: Config, dt: float, uav: Array,
-                 rngs: Sequence[np.random.Generator], wind: Array) -> Aircraft:
+    def make_aircraft(
+        self,
+        config: Config,
+        dt: float,
+        uav: Array,
+        rngs: Sequence[np.random.Generator],
+        wind: Array,
+    ) -> Aircraft:
         """The N aircraft of a batch in the world of ``config`` (airspeed, gravity, altitude),
         integrated on steps of ``dt`` (s), starting level at ``uav`` (N, 4) = (x, y, ψ, φ) in
         the steady ``wind`` (N, 2), m/s, drawing their disturbances from ``rngs`` (each run's
@@ -86,8 +92,9 @@ class Truth(Protocol):
         """How many processes a batch of ``runs`` runs is spread over (1: flown in this
         process, vectorized across runs)."""
 
-    def view(self, target: Array, recorded: Mapping[str, Array], config: Config
-             ) -> tuple[Array, Array, Array, Array]:
+    def view(
+        self, target: Array, recorded: Mapping[str, Array], config: Config
+    ) -> tuple[Array, Array, Array, Array]:
         """The azimuth ϑ and elevation φ_el (rad) of the line of sight, the horizontal range
         ρ (m) and the cost g (eqs 11–12) at every recorded sample: ``target`` (M, 4) the true
         target states and ``recorded`` the aircraft's fields flattened to (M, ...)."""

@@ -32,8 +32,7 @@ __all__ = [
     "standoff_sweep",
 ]
 
-DEFAULT_RADII: tuple[float, ...] = (60.0, 80.0, 100.0, 120.0, 140.0, 160.0, 180.0, 200.0,
-                                    240.0)
+DEFAULT_RADII: tuple[float, ...] = (60.0, 80.0, 100.0, 120.0, 140.0, 160.0, 180.0, 200.0, 240.0)
 """Standoff radii (m) of the default sweep."""
 SWEEP_SEED = 7919
 """Seed of the sweep's runs: not the evaluation's default seed, so the radius is not chosen on
@@ -57,9 +56,11 @@ class SweepResult:
 
     def table(self) -> str:
         """A text table of the sweep."""
-        lines = [f"LGVF standoff sweep ({self.runs} runs × {self.minutes:g} min, seed "
-                 f"{self.seed}): mean g per standoff radius",
-                 f"{'r_d (m)':>8}  {'avg g':>8}  {'sd':>7}"]
+        lines = [
+            f"LGVF standoff sweep ({self.runs} runs × {self.minutes:g} min, seed "
+            f"{self.seed}): mean g per standoff radius",
+            f"{'r_d (m)':>8}  {'avg g':>8}  {'sd':>7}",
+        ]
         for r, m, s in zip(self.radii, self.g_mean, self.g_sd, strict=True):
             mark = "  ← chosen" if r == self.best else ""
             lines.append(f"{r:8g}  {m:8.3f}  {s:7.3f}{mark}")
@@ -87,9 +88,11 @@ def standoff_sweep(
     sc = flight_scenario(minutes, scenario)
     means, sds = [], []
     for k, r in enumerate(rs):
+
         def part(f: float, k: int = k) -> None:
             if progress is not None:
                 progress((k + f) / len(rs))
+
         trajs = simulate_batch(LGVF(r), tgt, scenario=sc, seed=seed, runs=runs, progress=part)
         m, s = aggregate([t.metrics() for t in trajs], "g_mean")
         means.append(m)

@@ -136,8 +136,15 @@ class _Planned(Controller):
     hold: float = 2.0
     replan: float | None = None
 
-    def _setup(self, config: Config, game: bool, roll_state: str, replan: float | None,
-               name: str | None, default_name: str) -> None:
+    def _setup(
+        self,
+        config: Config,
+        game: bool,
+        roll_state: str,
+        replan: float | None,
+        name: str | None,
+        default_name: str,
+    ) -> None:
         self.roll_state = check_arg("roll_state", roll_state, _ROLL_STATE)
         self.config, self.game = config, game
         self.hold = config.solver.period
@@ -151,8 +158,11 @@ class _Planned(Controller):
         self.rngs: list[np.random.Generator] = []
 
     def _replan_text(self) -> str:
-        return "" if self.period == self.hold else \
-            f", T = {self.hold:g} s, replan every {self.period:g} s"
+        return (
+            ""
+            if self.period == self.hold
+            else f", T = {self.hold:g} s, replan every {self.period:g} s"
+        )
 
     def reset(self, rngs: Sequence[np.random.Generator]) -> None:
         self.rngs = list(rngs)
@@ -185,18 +195,32 @@ class PolicyController(_Planned):
 
     The controller's ``name`` is μ* or γ*, with ``(replan S s)`` added when S ≠ T."""
 
-    def __init__(self, policy: Policy, *, roll_state: str = "measured",
-                 replan: float | None = None, name: str | None = None) -> None:
+    def __init__(
+        self,
+        policy: Policy,
+        *,
+        roll_state: str = "measured",
+        replan: float | None = None,
+        name: str | None = None,
+    ) -> None:
         if not isinstance(policy, Policy):
             raise ValueError(f"policy: {type(policy).__name__}; expected a uavtrack Policy")
         self.policy = policy
-        self._setup(policy.config, policy.is_game, roll_state, replan, name,
-                    "γ*" if policy.is_game else "μ*")
+        self._setup(
+            policy.config,
+            policy.is_game,
+            roll_state,
+            replan,
+            name,
+            "γ*" if policy.is_game else "μ*",
+        )
 
     def describe(self) -> str:
         c = self.policy.config
-        return (f"{self.name} ({c.name}, {c.n_states:,} states, K = {c.solver.horizon}"
-                f"{self._replan_text()})")
+        return (
+            f"{self.name} ({c.name}, {c.n_states:,} states, K = {c.solver.horizon}"
+            f"{self._replan_text()})"
+        )
 
     def _decide(self, zeta: Array) -> Array:
         return np.asarray(self.policy.query(zeta))
@@ -230,12 +254,20 @@ class BinaryPolicyController(_Planned):
     uniform falls within |C|·2^-15 of a boundary of the CDF (same commands otherwise, with the
     same uniforms from the same streams)."""
 
-    def __init__(self, binary: str | os.PathLike[str] | bytes | _core.PolicyBinary,
-                 config: Config, *, roll_state: str = "measured", replan: float | None = None,
-                 name: str | None = None) -> None:
+    def __init__(
+        self,
+        binary: str | os.PathLike[str] | bytes | _core.PolicyBinary,
+        config: Config,
+        *,
+        roll_state: str = "measured",
+        replan: float | None = None,
+        name: str | None = None,
+    ) -> None:
         if not isinstance(config, Config):
-            raise ValueError(f"config: {type(config).__name__}; expected a uavtrack Config (the "
-                             "config the policy was solved with)")
+            raise ValueError(
+                f"config: {type(config).__name__}; expected a uavtrack Config (the "
+                "config the policy was solved with)"
+            )
         if isinstance(binary, _core.PolicyBinary):
             self.binary, self.source = binary, "binary"
         elif isinstance(binary, bytes | bytearray | memoryview):
@@ -243,8 +275,10 @@ class BinaryPolicyController(_Planned):
         elif isinstance(binary, str | os.PathLike):
             self.binary, self.source = open_binary(binary), Path(binary).name
         else:
-            raise ValueError(f"binary: {type(binary).__name__}; expected a file path, bytes or a "
-                             "uavtrack._core.PolicyBinary")
+            raise ValueError(
+                f"binary: {type(binary).__name__}; expected a file path, bytes or a "
+                "uavtrack._core.PolicyBinary"
+            )
         game = config.model == "game"
         _check_binary(self.binary, config, game, self.source)
         self.slot = self.binary.stages.index(0)
@@ -253,12 +287,13 @@ class BinaryPolicyController(_Planned):
     def describe(self) -> str:
         c = self.config
         assert c is not None
-        return (f"{self.name} from the binary {self.source} ({c.name}, "
-                f"{c.n_states:,} states{self._replan_text()})")
+        return (
+            f"{self.name} from the binary {self.source} ({c.name}, "
+            f"{c.n_states:,} states{self._replan_text()})"
+        )
 
     def _decide(self, zeta: Array) -> Array:
-        actions, probs = self.binary.lookup(np.ascontiguousarray(zeta, dtype=np.float64),
-                                            self.slot)
+        actions, probs = self.binary.lookup(np.ascontiguousarray(zeta, dtype=np.float64), self.slot)
         if self.game:
             return np.asarray(probs, dtype=np.float64)
         assert self.config is not None
@@ -275,22 +310,29 @@ def _check_binary(b: _core.PolicyBinary, config: Config, game: bool, source: str
         raise PolicyFormatError(f"{what}: {e}", e.kind) from None
     if b.n_states != config.n_states:
         shape = " × ".join(str(a.count) for a in config.axes())
-        raise ValueError(f"{what}: {b.n_states:,} states; the config {config.name} has "
-                         f"{config.n_states:,} ({shape}). Give the config the policy was "
-                         "solved with")
+        raise ValueError(
+            f"{what}: {b.n_states:,} states; the config {config.name} has "
+            f"{config.n_states:,} ({shape}). Give the config the policy was "
+            "solved with"
+        )
     mine = config.uav.roll_commands
     theirs = np.asarray(b.commands, dtype=np.float64)
     if theirs.shape != mine.shape or not np.allclose(theirs, mine, rtol=0, atol=1e-6):
+
         def deg(v: np.ndarray) -> str:
             return "[" + ", ".join(f"{x:g}" for x in np.round(np.degrees(v), 4)) + "]"
 
-        raise ValueError(f"{what}: roll commands {deg(theirs)} deg; the config {config.name} "
-                         f"has C = {deg(mine)} deg")
+        raise ValueError(
+            f"{what}: roll commands {deg(theirs)} deg; the config {config.name} "
+            f"has C = {deg(mine)} deg"
+        )
     if 0 not in b.stages:
         raise ValueError(f"{what}: stores stages {list(b.stages)}; expected stage 0")
     if b.has_mixed and not game:
-        raise ValueError(f"{what}: has mixed strategies (a game policy γ*); the config "
-                         f"{config.name} is a {config.model} model")
+        raise ValueError(
+            f"{what}: has mixed strategies (a game policy γ*); the config "
+            f"{config.name} is a {config.model} model"
+        )
     # The quantizer: states inside cells of the config's grid (up to 0.45 of a step off their
     # centres, clear of the f32 rounding at cell boundaries) must decode as those cells do.
     axes = config.axes_si()
@@ -306,9 +348,11 @@ def _check_binary(b: _core.PolicyBinary, config: Config, game: bool, source: str
     got = b.lookup(np.ascontiguousarray(zeta), slot)
     want = b.lookup_flat(flat.astype(np.uint32), slot)
     if not (np.array_equal(got[0], want[0]) and np.array_equal(got[1], want[1])):
-        raise ValueError(f"{what}: its grid axes differ from those of the config "
-                         f"{config.name} (states in cells of the config's grid decode as other "
-                         "cells of the binary). Give the config the policy was solved with")
+        raise ValueError(
+            f"{what}: its grid axes differ from those of the config "
+            f"{config.name} (states in cells of the config's grid decode as other "
+            "cells of the binary). Give the config the policy was solved with"
+        )
 
 
 def as_controller(obj: Controller | Policy) -> Controller:
@@ -359,8 +403,10 @@ class LGVF(Controller):
         self.name = f"LGVF {self.standoff:g} m"
 
     def describe(self) -> str:
-        return (f"LGVF standoff tracking (r_d {self.standoff:g} m, k {self.gain:g} 1/s, every "
-                f"{self.period:g} s, ±{math.degrees(self.max_roll):g} deg)")
+        return (
+            f"LGVF standoff tracking (r_d {self.standoff:g} m, k {self.gain:g} 1/s, every "
+            f"{self.period:g} s, ±{math.degrees(self.max_roll):g} deg)"
+        )
 
     def heading(self, rel: np.ndarray, c: np.ndarray, s: float) -> np.ndarray:
         """Desired air heading θ_d (rad) at relative positions ``rel`` (N, 2) with the target

@@ -27,8 +27,12 @@ TILT_LIMITS_DEG: tuple[float, float] = (0.0, 90.0)
 down (the paper: the tilt limits leave no blind spot looking down)."""
 
 _ANGLES = interval(unit="rad")
-_HALF_FOV = numbers(length=2, gt=0, lt=math.pi / 2,
-                    expected="two half-angles (horizontal, vertical) in (0, π/2) (rad)")
+_HALF_FOV = numbers(
+    length=2,
+    gt=0,
+    lt=math.pi / 2,
+    expected="two half-angles (horizontal, vertical) in (0, π/2) (rad)",
+)
 
 
 @dataclass(frozen=True)
@@ -44,10 +48,12 @@ class Gimbal:
     _: KW_ONLY
     tilt_limits: tuple[float, float] = field(
         default=(math.radians(TILT_LIMITS_DEG[0]), math.radians(TILT_LIMITS_DEG[1])),
-        metadata=_ANGLES.meta)
+        metadata=_ANGLES.meta,
+    )
     half_fov: tuple[float, float] = field(
         default=(math.radians(CAMERA_HALF_FOV_DEG[0]), math.radians(CAMERA_HALF_FOV_DEG[1])),
-        metadata=_HALF_FOV.meta)
+        metadata=_HALF_FOV.meta,
+    )
 
     def __post_init__(self) -> None:
         check_fields(self)

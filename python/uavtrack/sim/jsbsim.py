@@ -71,6 +71,7 @@ FDM_RATE_HZ = 120
 # DEFAULT_AIRCRAFT (the J3Cub; uavtrack._utils.choices says why) is defined below every
 # layer, so that the CLI's --help shows it without loading the simulator.
 
+
 @cache
 def _jsbsim() -> Any:
     import jsbsim
@@ -90,8 +91,10 @@ def resolve_aircraft(name: str) -> tuple[str | None, str, str]:
     aircraft the jsbsim package ships, or a folder DIR holding DIR/<basename>.xml. A
     ValueError names the value and what is accepted."""
     if not isinstance(name, str) or not name.strip():
-        raise ValueError(f"aircraft = {name!r}: expected the name of an aircraft shipped with "
-                         "jsbsim or an aircraft folder")
+        raise ValueError(
+            f"aircraft = {name!r}: expected the name of an aircraft shipped with "
+            "jsbsim or an aircraft folder"
+        )
     shipped = shipped_aircraft()
     if name in shipped:
         return None, "aircraft", name
@@ -100,12 +103,16 @@ def resolve_aircraft(name: str) -> tuple[str | None, str, str]:
         p = p.resolve()
         if (p / f"{p.name}.xml").is_file():
             return str(p.parent), str(p.parent), p.name
-        raise ValueError(f"aircraft = {name!r}: the folder has no {p.name}.xml; expected an "
-                         "aircraft folder DIR holding DIR/<DIR's name>.xml, or one of the "
-                         f"aircraft shipped with jsbsim: {', '.join(shipped)}")
-    raise ValueError(f"aircraft = {name!r}: unknown aircraft; expected one shipped with jsbsim "
-                     f"({', '.join(shipped)}) or an aircraft folder DIR holding "
-                     "DIR/<DIR's name>.xml")
+        raise ValueError(
+            f"aircraft = {name!r}: the folder has no {p.name}.xml; expected an "
+            "aircraft folder DIR holding DIR/<DIR's name>.xml, or one of the "
+            f"aircraft shipped with jsbsim: {', '.join(shipped)}"
+        )
+    raise ValueError(
+        f"aircraft = {name!r}: unknown aircraft; expected one shipped with jsbsim "
+        f"({', '.join(shipped)}) or an aircraft folder DIR holding "
+        "DIR/<DIR's name>.xml"
+    )
 
 
 @contextmanager
@@ -197,8 +204,7 @@ class JSBSimTruth:
     aircraft: str = field(default=DEFAULT_AIRCRAFT, metadata=string().meta)
     turbulence_w20: float = field(default=5.0, metadata=number(ge=0, unit="m/s").meta)
     autopilot: Autopilot = field(default_factory=Autopilot)
-    workers: int | None = field(default=None,
-                                metadata=integer(ge=1, optional=True).meta)
+    workers: int | None = field(default=None, metadata=integer(ge=1, optional=True).meta)
 
     dead_time = 0.0
     """The loop adds no dead time of its own (the aircraft's actuators have their lags)."""
@@ -211,8 +217,11 @@ class JSBSimTruth:
 
     def describe(self) -> str:
         """A one-line summary."""
-        turb = (f"Dryden turbulence W20 {self.turbulence_w20:g} m/s" if self.turbulence_w20
-                else "no turbulence")
+        turb = (
+            f"Dryden turbulence W20 {self.turbulence_w20:g} m/s"
+            if self.turbulence_w20
+            else "no turbulence"
+        )
         return f"JSBSim {self.aircraft} with our autopilot, {turb}"
 
     def n_workers(self, runs: int) -> int:
@@ -227,27 +236,34 @@ class JSBSimTruth:
 
     # The truth-model interface (uavtrack.sim.aircraft.Truth).
 
-    def make_aircraft(self, config: Config, dt: float, uav: Array,
-                 rngs: Sequence[np.random.Generator], wind: Array) -> JSBSimAircraft:
+    def make_aircraft(
+        self,
+        config: Config,
+        dt: float,
+        uav: Array,
+        rngs: Sequence[np.random.Generator],
+        wind: Array,
+    ) -> JSBSimAircraft:
         """The N aircraft of a batch (:class:`JSBSimAircraft`), trimmed in the steady
         ``wind``."""
         return JSBSimAircraft(self, config, dt, uav, list(rngs), wind)
 
-    def view(self, target: Array, recorded: Mapping[str, Array], config: Config
-             ) -> tuple[Array, Array, Array, Array]:
+    def view(
+        self, target: Array, recorded: Mapping[str, Array], config: Config
+    ) -> tuple[Array, Array, Array, Array]:
         """The line of sight in the body frame of the recorded attitude and height
         (:func:`attitude_line_of_sight`) and its cost (:func:`attitude_cost`)."""
         uav, att = recorded["uav"], recorded["attitude"]
-        az, el, rho = attitude_line_of_sight(uav[:, :2], target[:, :2], att[:, 0], att[:, 1],
-                                             uav[:, 3], recorded["altitude"])
+        az, el, rho = attitude_line_of_sight(
+            uav[:, :2], target[:, :2], att[:, 0], att[:, 1], uav[:, 3], recorded["altitude"]
+        )
         return az, el, rho, attitude_cost(az, el, rho, config)
 
     def trajectory_fields(self, recorded: Mapping[str, Array]) -> dict[str, Array]:
         """The body ``pitch`` and ``sideslip`` (rad) and the ``altitude`` (m above the
         target)."""
         att = recorded["attitude"]
-        return {"pitch": att[:, :, 1], "sideslip": att[:, :, 2],
-                "altitude": recorded["altitude"]}
+        return {"pitch": att[:, :, 1], "sideslip": att[:, :, 2], "altitude": recorded["altitude"]}
 
 
 # ------------------------------------------------------------------------------------------------
@@ -257,8 +273,17 @@ class JSBSimTruth:
 class _Flight:
     """One trimmed JSBSim aircraft and the autopilot's state."""
 
-    def __init__(self, truth: JSBSimTruth, config: Config, *, x: float, y: float, psi: float,
-                 wind: tuple[float, float], seed: int) -> None:
+    def __init__(
+        self,
+        truth: JSBSimTruth,
+        config: Config,
+        *,
+        x: float,
+        y: float,
+        psi: float,
+        wind: tuple[float, float],
+        seed: int,
+    ) -> None:
         jsb = _jsbsim()
         root, path, name = resolve_aircraft(truth.aircraft)
         fdm = jsb.FGFDMExec(root)
@@ -268,8 +293,7 @@ class _Flight:
         with _quiet():
             ok = fdm.load_model(name)
         if not ok:
-            raise ValueError(f"aircraft = {truth.aircraft!r}: JSBSim could not load "
-                             f"{name}.xml")
+            raise ValueError(f"aircraft = {truth.aircraft!r}: JSBSim could not load {name}.xml")
         fdm.set_dt(1.0 / FDM_RATE_HZ)
         u = config.uav
         self.fdm, self.ap, self.g = fdm, truth.autopilot, u.gravity
@@ -301,14 +325,21 @@ class _Flight:
             raise ValueError(_untrimmable(truth.aircraft, config))
         got = (fdm["atmosphere/wind-east-fps"] * FT, fdm["atmosphere/wind-north-fps"] * FT)
         vt, beta = fdm["velocities/vt-fps"] * FT, fdm["aero/beta-deg"]
-        if abs(got[0] - w1) > 1e-6 or abs(got[1] - w2) > 1e-6 or \
-                abs(vt - u.airspeed) > 0.01 or abs(beta) > 0.5:
-            raise RuntimeError(f"JSBSim: trimmed with wind {got} m/s (set {wind}), airspeed "
-                               f"{vt:.3f} m/s (set {u.airspeed:g}), sideslip {beta:.2f} deg")
+        if (
+            abs(got[0] - w1) > 1e-6
+            or abs(got[1] - w2) > 1e-6
+            or abs(vt - u.airspeed) > 0.01
+            or abs(beta) > 0.5
+        ):
+            raise RuntimeError(
+                f"JSBSim: trimmed with wind {got} m/s (set {wind}), airspeed "
+                f"{vt:.3f} m/s (set {u.airspeed:g}), sideslip {beta:.2f} deg"
+            )
         if truth.turbulence_w20 > 0:
             fdm["atmosphere/turb-type"] = 3
-            fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = \
+            fdm["atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps"] = (
                 truth.turbulence_w20 / FT
+            )
             fdm["atmosphere/turbulence/milspec/severity"] = 3
         self.throttle0 = fdm["fcs/throttle-cmd-norm"]
         self.theta0 = fdm["attitude/theta-rad"]
@@ -337,8 +368,9 @@ class _Flight:
         rud = -ap.k_beta * beta + ap.k_r * (r - rc)
         eh = self.h_cmd - h
         self.i_alt = _clip(self.i_alt + eh * dt, lim / ap.k_hi if ap.k_hi else 0.0)
-        thc = self.theta0 + _clip(ap.k_h * eh - ap.k_hdot * hdot + ap.k_hi * self.i_alt,
-                                  math.radians(ap.pitch_limit_deg))
+        thc = self.theta0 + _clip(
+            ap.k_h * eh - ap.k_hdot * hdot + ap.k_hi * self.i_alt, math.radians(ap.pitch_limit_deg)
+        )
         cphi = max(math.cos(phi), 0.2)
         qc = rc * math.sin(phi) / cphi  # the steady turn's pitch rate, (g/V)·sin φ·tan φ·cos θ
         elev = -ap.k_theta * (thc - theta) + ap.k_q * (q - qc) - ap.k_turn * (1.0 / cphi - 1.0)
@@ -358,16 +390,19 @@ class _Flight:
             if self.steps % every == 0:
                 self._autopilot(dt)
             if not f.run():
-                raise RuntimeError(f"JSBSim stopped the simulation at t = "
-                                   f"{f['simulation/sim-time-sec']:.2f} s")
+                raise RuntimeError(
+                    f"JSBSim stopped the simulation at t = {f['simulation/sim-time-sec']:.2f} s"
+                )
             self.steps += 1
         h = f["position/h-agl-ft"] * FT
         if h < 0.25 * self.h_cmd:
-            raise ValueError(f"uav.airspeed = {self.v_cmd:g} m/s: the aircraft fell to {h:.1f} m "
-                             f"above the target at t = {f['simulation/sim-time-sec']:.2f} s (the "
-                             f"autopilot could not hold uav.altitude = {self.h_cmd:g} m); "
-                             "expected an airspeed at which the aircraft holds its altitude in "
-                             "the turns flown (a faster one)")
+            raise ValueError(
+                f"uav.airspeed = {self.v_cmd:g} m/s: the aircraft fell to {h:.1f} m "
+                f"above the target at t = {f['simulation/sim-time-sec']:.2f} s (the "
+                f"autopilot could not hold uav.altitude = {self.h_cmd:g} m); "
+                "expected an airspeed at which the aircraft holds its altitude in "
+                "the turns flown (a faster one)"
+            )
 
     def sample(self) -> tuple[float, ...]:
         """(x, y, ψ_a unwrapped, φ, φ̇, airspeed, wind x, wind y, ψ body, θ, β, height)."""
@@ -378,12 +413,20 @@ class _Flight:
         d = (psi - self._psi_wrapped + math.pi) % (2 * math.pi) - math.pi
         self.psi_air += d
         self._psi_wrapped = psi
-        return (self.x0 + f["position/from-start-neu-e-ft"] * FT,
-                self.y0 + f["position/from-start-neu-n-ft"] * FT,
-                self.psi_air, f["attitude/phi-rad"], f["velocities/phidot-rad_sec"],
-                f["velocities/vt-fps"] * FT, we * FT, wn * FT,
-                math.pi / 2 - f["attitude/psi-rad"], f["attitude/theta-rad"],
-                f["aero/beta-rad"], f["position/h-agl-ft"] * FT)
+        return (
+            self.x0 + f["position/from-start-neu-e-ft"] * FT,
+            self.y0 + f["position/from-start-neu-n-ft"] * FT,
+            self.psi_air,
+            f["attitude/phi-rad"],
+            f["velocities/phidot-rad_sec"],
+            f["velocities/vt-fps"] * FT,
+            we * FT,
+            wn * FT,
+            math.pi / 2 - f["attitude/psi-rad"],
+            f["attitude/theta-rad"],
+            f["aero/beta-rad"],
+            f["position/h-agl-ft"] * FT,
+        )
 
 
 def _clip(x: float, lim: float) -> float:
@@ -426,11 +469,16 @@ def _trim_range(aircraft: str, altitude: float) -> tuple[float, float] | None:
 def _untrimmable(aircraft: str, config: Config) -> str:
     u = config.uav
     rng = _trim_range(aircraft, u.altitude)
-    accepted = ("it trims at no airspeed from 5 to 120 m/s" if rng is None else
-                f"it trims from {rng[0]} to {rng[1]} m/s (1-m/s steps)")
-    return (f"uav.airspeed = {u.airspeed:g} m/s (config {config.name}): aircraft "
-            f"{aircraft!r} cannot fly it (no level-flight trim at {u.altitude:g} m); expected "
-            f"an airspeed the aircraft can fly: {accepted}")
+    accepted = (
+        "it trims at no airspeed from 5 to 120 m/s"
+        if rng is None
+        else f"it trims from {rng[0]} to {rng[1]} m/s (1-m/s steps)"
+    )
+    return (
+        f"uav.airspeed = {u.airspeed:g} m/s (config {config.name}): aircraft "
+        f"{aircraft!r} cannot fly it (no level-flight trim at {u.altitude:g} m); expected "
+        f"an airspeed the aircraft can fly: {accepted}"
+    )
 
 
 # ------------------------------------------------------------------------------------------------
@@ -444,14 +492,29 @@ class JSBSimAircraft:
     ``dt`` is the scenario's integration step; the aircraft integrate at 1/120 s, so every
     span asked of them (a sampling interval) must be a whole number of 1/120-s steps."""
 
-    def __init__(self, truth: JSBSimTruth, config: Config, dt: float, uav: Array,
-                 rngs: list[np.random.Generator], wind: Array) -> None:
+    def __init__(
+        self,
+        truth: JSBSimTruth,
+        config: Config,
+        dt: float,
+        uav: Array,
+        rngs: list[np.random.Generator],
+        wind: Array,
+    ) -> None:
         self.truth, self.dt = truth, dt
         seeds = [int(rng.integers(1, 2**31 - 1)) for rng in rngs]
         self.flights = [
-            _Flight(truth, config, x=float(u[0]), y=float(u[1]), psi=float(u[2]),
-                    wind=(float(w[0]), float(w[1])), seed=s)
-            for u, w, s in zip(uav, wind, seeds, strict=True)]
+            _Flight(
+                truth,
+                config,
+                x=float(u[0]),
+                y=float(u[1]),
+                psi=float(u[2]),
+                wind=(float(w[0]), float(w[1])),
+                seed=s,
+            )
+            for u, w, s in zip(uav, wind, seeds, strict=True)
+        ]
         self._last = np.array([f.sample() for f in self.flights])
 
     def command(self, r: Array) -> None:
@@ -477,8 +540,10 @@ class JSBSimAircraft:
         k = steps * self.dt * FDM_RATE_HZ
         n = round(k)
         if n < 1 or abs(n - k) > 1e-6:
-            raise ValueError(f"{what} = {steps * self.dt:g} s: expected a whole multiple of the "
-                             f"JSBSim step 1/{FDM_RATE_HZ} s")
+            raise ValueError(
+                f"{what} = {steps * self.dt:g} s: expected a whole multiple of the "
+                f"JSBSim step 1/{FDM_RATE_HZ} s"
+            )
         return n
 
     def advance(self, steps: int, wind: Array, every: int) -> dict[str, Array]:
@@ -497,9 +562,12 @@ class JSBSimAircraft:
 
 def _fields(s: Array) -> dict[str, Array]:
     return {
-        "uav": s[:, :, :4].copy(), "roll_rate": s[:, :, 4].copy(),
-        "airspeed": s[:, :, 5].copy(), "wind": s[:, :, 6:8].copy(),
-        "attitude": s[:, :, 8:11].copy(), "altitude": s[:, :, 11].copy(),
+        "uav": s[:, :, :4].copy(),
+        "roll_rate": s[:, :, 4].copy(),
+        "airspeed": s[:, :, 5].copy(),
+        "wind": s[:, :, 6:8].copy(),
+        "attitude": s[:, :, 8:11].copy(),
+        "altitude": s[:, :, 11].copy(),
     }
 
 
@@ -507,9 +575,14 @@ def _fields(s: Array) -> dict[str, Array]:
 # Line of sight and cost with the aircraft's attitude
 
 
-def attitude_line_of_sight(uav_xy: ArrayLike, target_xy: ArrayLike, heading: ArrayLike,
-                           pitch: ArrayLike, roll: ArrayLike, height: ArrayLike
-                           ) -> tuple[Array, Array, Array]:
+def attitude_line_of_sight(
+    uav_xy: ArrayLike,
+    target_xy: ArrayLike,
+    heading: ArrayLike,
+    pitch: ArrayLike,
+    roll: ArrayLike,
+    height: ArrayLike,
+) -> tuple[Array, Array, Array]:
     """Azimuth ϑ, elevation φ_el (rad) and horizontal range ρ (m) of the target in the body
     frame of a UAV with body ``heading`` ψ (rad, our convention: counter-clockwise from +x),
     ``pitch`` θ and ``roll`` φ (rad) at ``height`` (m) above the target (the module docstring
@@ -530,8 +603,9 @@ def attitude_line_of_sight(uav_xy: ArrayLike, target_xy: ArrayLike, heading: Arr
     return az, el, np.hypot(de, dn)
 
 
-def attitude_cost(azimuth: ArrayLike, elevation: ArrayLike, rho: ArrayLike,
-                  config: Config) -> Array:
+def attitude_cost(
+    azimuth: ArrayLike, elevation: ArrayLike, rho: ArrayLike, config: Config
+) -> Array:
     """Eqs (11)–(12) from the line of sight itself: g = g1(ϑ) + λ2²(φ_el − φ_ref)² + (λ3 ρ)²."""
     c = config.cost
     az = np.asarray(azimuth, dtype=np.float64)
@@ -545,17 +619,26 @@ def attitude_cost(azimuth: ArrayLike, elevation: ArrayLike, rho: ArrayLike,
 # One aircraft alone
 
 
-def fly_commands(commands_deg: Sequence[float], hold: float | Sequence[float], *,
-                 config: Config, truth: JSBSimTruth | None = None,
-                 wind: tuple[float, float] = (0.0, 0.0), seed: int = 0,
-                 psi: float = 0.0) -> dict[str, Array]:
+def fly_commands(
+    commands_deg: Sequence[float],
+    hold: float | Sequence[float],
+    *,
+    config: Config,
+    truth: JSBSimTruth | None = None,
+    wind: tuple[float, float] = (0.0, 0.0),
+    seed: int = 0,
+    psi: float = 0.0,
+) -> dict[str, Array]:
     """One aircraft, trimmed at the config's altitude and airspeed, flown through the roll
     commands ``commands_deg`` (deg) held ``hold`` seconds each (one value, or one per
     command; whole multiples of 1/120 s). Returns every FDM step's t (s), command (rad),
     x, y (m), ψ_a (rad), φ, φ̇, airspeed, θ, β and height (m) above the target."""
     truth = JSBSimTruth() if truth is None else truth
-    holds = [float(hold)] * len(commands_deg) if isinstance(hold, int | float) else \
-        [float(h) for h in hold]
+    holds = (
+        [float(hold)] * len(commands_deg)
+        if isinstance(hold, int | float)
+        else [float(h) for h in hold]
+    )
     if len(holds) != len(commands_deg):
         raise ValueError(f"hold: {len(holds)} values for {len(commands_deg)} commands")
     f = _Flight(truth, config, x=0.0, y=0.0, psi=psi, wind=wind, seed=seed)
@@ -563,14 +646,25 @@ def fly_commands(commands_deg: Sequence[float], hold: float | Sequence[float], *
     for c, h in zip(commands_deg, holds, strict=True):
         n = round(h * FDM_RATE_HZ)
         if n < 1 or abs(n - h * FDM_RATE_HZ) > 1e-6:
-            raise ValueError(f"hold = {h:g} s: expected a positive whole multiple of "
-                             f"1/{FDM_RATE_HZ} s")
+            raise ValueError(
+                f"hold = {h:g} s: expected a positive whole multiple of 1/{FDM_RATE_HZ} s"
+            )
         f.command = math.radians(c)
         for _ in range(n):
             f.run(1)
             rows.append(f.sample())
             cmds.append(f.command)
     s = np.array(rows)
-    return {"t": np.arange(s.shape[0]) / FDM_RATE_HZ, "command": np.array(cmds),
-            "x": s[:, 0], "y": s[:, 1], "psi": s[:, 2], "phi": s[:, 3], "roll_rate": s[:, 4],
-            "airspeed": s[:, 5], "pitch": s[:, 9], "sideslip": s[:, 10], "height": s[:, 11]}
+    return {
+        "t": np.arange(s.shape[0]) / FDM_RATE_HZ,
+        "command": np.array(cmds),
+        "x": s[:, 0],
+        "y": s[:, 1],
+        "psi": s[:, 2],
+        "phi": s[:, 3],
+        "roll_rate": s[:, 4],
+        "airspeed": s[:, 5],
+        "pitch": s[:, 9],
+        "sideslip": s[:, 10],
+        "height": s[:, 11],
+    }

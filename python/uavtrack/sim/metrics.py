@@ -157,8 +157,10 @@ def compute_metrics(
     dt = float(steps.mean())
     if not np.all(steps > 0):
         k = int(np.flatnonzero(steps <= 0)[0])
-        raise ValueError(f"t: t[{k + 1}] = {tt[k + 1]} is not after t[{k}] = {tt[k]}; "
-                         "expected strictly increasing times")
+        raise ValueError(
+            f"t: t[{k + 1}] = {tt[k + 1]} is not after t[{k}] = {tt[k]}; "
+            "expected strictly increasing times"
+        )
     if np.max(np.abs(steps - dt)) > 1e-6 * max(dt, 1e-12) + 1e-9:
         raise ValueError("t: sampling intervals differ; expected uniformly sampled times")
     az = _vector(azimuth, "azimuth", n)
@@ -175,8 +177,9 @@ def compute_metrics(
     sel = (tt >= t0 - eps) & (tt < t1 - eps)
     m = int(sel.sum())
     if m == 0:
-        raise ValueError(f"window = ({t0:g}, {t1:g}) s holds no samples of t in "
-                         f"[{tt[0]:g}, {tt[-1]:g}] s")
+        raise ValueError(
+            f"window = ({t0:g}, {t1:g}) s holds no samples of t in [{tt[0]:g}, {tt[-1]:g}] s"
+        )
     first = float(tt[sel][0])
     az_deg = np.degrees(az[sel])
     out = ~fr[sel]

@@ -70,8 +70,17 @@ from uavtrack.sim.targets.base import Observation, TargetBatch, TargetModel, Tar
 from uavtrack.sim.trajectory import Trajectory
 from uavtrack.sim.truth import DEFAULT_DT, TruthModel
 
-__all__ = ["DEFAULT_LOG_DT", "DEFAULT_WARMUP", "Scenario", "check_decision_period",
-           "flight_scenario", "simulate", "simulate_batch", "wind_vector", "world_config"]
+__all__ = [
+    "DEFAULT_LOG_DT",
+    "DEFAULT_WARMUP",
+    "Scenario",
+    "check_decision_period",
+    "flight_scenario",
+    "simulate",
+    "simulate_batch",
+    "wind_vector",
+    "world_config",
+]
 
 Array = NDArray[np.float64]
 
@@ -115,22 +124,26 @@ class Scenario:
     truth: Truth = field(default_factory=TruthModel)
     dt: float = field(default=DEFAULT_DT, metadata=SECONDS.meta)
     log_dt: float = field(default=DEFAULT_LOG_DT, metadata=SECONDS.meta)
-    initial_range: tuple[float, float] = field(default=(80.0, 200.0),
-                                               metadata=interval(ge=0, unit="m").meta)
+    initial_range: tuple[float, float] = field(
+        default=(80.0, 200.0), metadata=interval(ge=0, unit="m").meta
+    )
     config: Config | None = None
 
     def __post_init__(self) -> None:
         check_fields(self)
         if self.warmup >= self.duration:
-            raise ValueError(f"warmup = {self.warmup:g} s: expected less than the duration "
-                             f"{self.duration:g} s")
+            raise ValueError(
+                f"warmup = {self.warmup:g} s: expected less than the duration {self.duration:g} s"
+            )
         whole_steps(self.log_dt, self.dt, "log_dt")
         whole_steps(self.duration, self.log_dt, "duration")
         if not isinstance(self.observation, Observation):
             raise ValueError("observation: expected a uavtrack.sim.targets.Observation")
         if not isinstance(self.truth, Truth):
-            raise ValueError("truth: expected a uavtrack.sim.TruthModel or a "
-                             "uavtrack.sim.JSBSimTruth (a uavtrack.sim.aircraft.Truth)")
+            raise ValueError(
+                "truth: expected a uavtrack.sim.TruthModel or a "
+                "uavtrack.sim.JSBSimTruth (a uavtrack.sim.aircraft.Truth)"
+            )
 
     @classmethod
     def flight(cls, minutes: float, **fields: Any) -> Scenario:
@@ -151,8 +164,9 @@ class Scenario:
         """A copy lasting its warm-up plus ``minutes`` of metrics window."""
         return self.with_(duration=_duration(self.warmup, minutes))
 
-    def in_world_of(self, controllers: Controller | Policy | Sequence[Controller | Policy]
-                    ) -> Scenario:
+    def in_world_of(
+        self, controllers: Controller | Policy | Sequence[Controller | Policy]
+    ) -> Scenario:
         """This scenario in its world (:func:`world_config`): itself when it has a config,
         else a copy with the config of the first of ``controllers`` that has one; itself when
         none has (its world is then the default preset)."""
@@ -160,8 +174,9 @@ class Scenario:
         return self if own is None or own is self.config else self.with_(config=own)
 
 
-def _world(controllers: Controller | Policy | Sequence[Controller | Policy],
-           scenario: Scenario | None) -> Config | None:
+def _world(
+    controllers: Controller | Policy | Sequence[Controller | Policy], scenario: Scenario | None
+) -> Config | None:
     """The world's config where one is given: the scenario's, else that of the first of
     ``controllers`` that has one; None when neither has."""
     if scenario is not None and scenario.config is not None:
@@ -176,8 +191,10 @@ def flight_scenario(minutes: float, scenario: Scenario | None = None) -> Scenari
     return Scenario.flight(minutes) if scenario is None else scenario.with_minutes(minutes)
 
 
-def world_config(controllers: Controller | Policy | Sequence[Controller | Policy],
-                 scenario: Scenario | None = None) -> Config:
+def world_config(
+    controllers: Controller | Policy | Sequence[Controller | Policy],
+    scenario: Scenario | None = None,
+) -> Config:
     """The config of the simulated world: the scenario's, else that of the first of
     ``controllers`` that has one (a policy's own), else the default preset
     (:data:`uavtrack.config.DEFAULT_PRESET`)."""
@@ -203,10 +220,14 @@ def check_decision_period(controller: Controller | Policy, scenario: Scenario) -
     dead = scenario.truth.dead_time
     if dead > ctrl.period + 1e-12:
         if replan:
-            raise ValueError(f"{what} = {ctrl.period:g} s: expected at least the truth model's "
-                             f"dead_time = {dead:g} s (a command takes effect only after it)")
-        raise ValueError(f"truth dead_time = {dead:g} s: expected at most the "
-                         f"controller period {ctrl.period:g} s")
+            raise ValueError(
+                f"{what} = {ctrl.period:g} s: expected at least the truth model's "
+                f"dead_time = {dead:g} s (a command takes effect only after it)"
+            )
+        raise ValueError(
+            f"truth dead_time = {dead:g} s: expected at most the "
+            f"controller period {ctrl.period:g} s"
+        )
     return steps
 
 
@@ -229,8 +250,7 @@ def simulate_batch(
     depend on how the runs are split."""
     ctrl = as_controller(controller)
     if not isinstance(target, TargetModel):
-        raise ValueError(f"target: {type(target).__name__}; expected a uavtrack.sim.targets "
-                         "model")
+        raise ValueError(f"target: {type(target).__name__}; expected a uavtrack.sim.targets model")
     if not isinstance(scenario, Scenario):
         raise ValueError(f"scenario: {type(scenario).__name__}; expected a Scenario")
     if isinstance(runs, int | np.integer):
@@ -250,23 +270,46 @@ def simulate_batch(
     wind = _steady_winds(sc, winds, n_runs)
     workers = sc.truth.n_workers(n_runs) if parallel else 1
     if workers > 1:
-        return simulate_parallel(simulate_batch, ctrl, target, scenario=sc, seed=seed,
-                                 runs=run_ids, winds=wind, workers=workers, progress=progress)
+        return simulate_parallel(
+            simulate_batch,
+            ctrl,
+            target,
+            scenario=sc,
+            seed=seed,
+            runs=run_ids,
+            winds=wind,
+            workers=workers,
+            progress=progress,
+        )
     ac = sc.truth.make_aircraft(cfg, sc.dt, start, [s["truth"] for s in streams], wind)
     est = wind + np.asarray(sc.wind_error)
     if sc.wind_error_std > 0:
         est = est + np.stack([s["wind"].normal(0.0, sc.wind_error_std, 2) for s in streams])
     observer = sc.observation.observer([s["observation"] for s in streams], n, sc.log_dt)
     ctrl.reset([s["controller"] for s in streams])
-    recorded, held = _fly(ctrl, ac, batch, observer, sc, cfg, n=n, c_steps=c_steps, wind=wind,
-                          est=est, progress=progress)
+    recorded, held = _fly(
+        ctrl,
+        ac,
+        batch,
+        observer,
+        sc,
+        cfg,
+        n=n,
+        c_steps=c_steps,
+        wind=wind,
+        est=est,
+        progress=progress,
+    )
     if not np.all(np.isfinite(batch.track)):
         raise ValueError(f"target {target.name}: produced non-finite states")
     return _records(recorded, held, batch.track, sc, cfg, ctrl, target, seed, run_ids)
 
 
-def _start_states(streams: Sequence[dict[str, np.random.Generator]], target: Array,
-                  initial_range: tuple[float, float]) -> Array:
+def _start_states(
+    streams: Sequence[dict[str, np.random.Generator]],
+    target: Array,
+    initial_range: tuple[float, float],
+) -> Array:
     """The UAVs' start states (N, 4) = (x, y, ψ, φ): level, at a range uniform on
     ``initial_range`` (m) and a uniform bearing from the targets' start positions ``target``
     (N, ≥ 2), with a uniform heading; drawn from each run's ``start`` stream."""
@@ -275,8 +318,12 @@ def _start_states(streams: Sequence[dict[str, np.random.Generator]], target: Arr
         rng = s["start"]
         rng_r = rng.uniform(*initial_range)
         bearing = rng.uniform(0.0, 2 * math.pi)
-        start[k] = (target[k, 0] + rng_r * math.cos(bearing),
-                    target[k, 1] + rng_r * math.sin(bearing), rng.uniform(0.0, 2 * math.pi), 0.0)
+        start[k] = (
+            target[k, 0] + rng_r * math.cos(bearing),
+            target[k, 1] + rng_r * math.sin(bearing),
+            rng.uniform(0.0, 2 * math.pi),
+            0.0,
+        )
     return start
 
 
@@ -290,9 +337,20 @@ def _steady_winds(scenario: Scenario, winds: ArrayLike | None, n_runs: int) -> A
     return wind
 
 
-def _fly(ctrl: Controller, ac: Aircraft, batch: TargetBatch, observer: TargetObserver,
-         sc: Scenario, cfg: Config, *, n: int, c_steps: int, wind: Array, est: Array,
-         progress: Callable[[float], None] | None) -> tuple[dict[str, Array], Array]:
+def _fly(
+    ctrl: Controller,
+    ac: Aircraft,
+    batch: TargetBatch,
+    observer: TargetObserver,
+    sc: Scenario,
+    cfg: Config,
+    *,
+    n: int,
+    c_steps: int,
+    wind: Array,
+    est: Array,
+    progress: Callable[[float], None] | None,
+) -> tuple[dict[str, Array], Array]:
     """The loop: every ``c_steps`` samples the controller decides on what ``observer`` sees,
     and the aircraft ``ac`` flies on to the next decision or target hold (a reactive target
     advances at each of its holds). Returns every field the aircraft records (N, n, ...) and
@@ -313,13 +371,26 @@ def _fly(ctrl: Controller, ac: Aircraft, batch: TargetBatch, observer: TargetObs
             batch.advance(i, now)
         if i % c_steps == 0:
             seen = observer.observe(i, batch.track, now)  # the one view of the target
-            cmd = np.asarray(ctrl(ControllerInput(i * sc.log_dt, now, last_cmd.copy(), seen,
-                                                  est.copy(), cfg.uav.airspeed,
-                                                  cfg.uav.gravity)), dtype=np.float64)
+            cmd = np.asarray(
+                ctrl(
+                    ControllerInput(
+                        i * sc.log_dt,
+                        now,
+                        last_cmd.copy(),
+                        seen,
+                        est.copy(),
+                        cfg.uav.airspeed,
+                        cfg.uav.gravity,
+                    )
+                ),
+                dtype=np.float64,
+            )
             if cmd.shape != (n_runs,) or not np.all(np.isfinite(cmd)):
-                raise ValueError(f"controller {ctrl.name}: returned {cmd.shape} commands "
-                                 f"(finite: {bool(np.all(np.isfinite(cmd)))}); expected "
-                                 f"({n_runs},) finite roll commands")
+                raise ValueError(
+                    f"controller {ctrl.name}: returned {cmd.shape} commands "
+                    f"(finite: {bool(np.all(np.isfinite(cmd)))}); expected "
+                    f"({n_runs},) finite roll commands"
+                )
             ac.command(cmd)
             last_cmd = cmd
         m = min(chunk, n - 1 - i)
@@ -333,9 +404,17 @@ def _fly(ctrl: Controller, ac: Aircraft, batch: TargetBatch, observer: TargetObs
     return recorded, held
 
 
-def _records(recorded: dict[str, Array], held: Array, track: Array, sc: Scenario, cfg: Config,
-             ctrl: Controller, target: TargetModel, seed: int,
-             run_ids: Sequence[int]) -> list[Trajectory]:
+def _records(
+    recorded: dict[str, Array],
+    held: Array,
+    track: Array,
+    sc: Scenario,
+    cfg: Config,
+    ctrl: Controller,
+    target: TargetModel,
+    seed: int,
+    run_ids: Sequence[int],
+) -> list[Trajectory]:
     """The runs' trajectories from the recorded fields (N, n, ...), the held commands (N, n)
     and the true target ``track`` (N, n, 4): the line of sight and cost of the truth model
     (:meth:`~uavtrack.sim.aircraft.Truth.view`) and the gimbal at every sample."""
@@ -350,18 +429,33 @@ def _records(recorded: dict[str, Array], held: Array, track: Array, sc: Scenario
     shape = (n_runs, n)
     out = []
     for k, r in enumerate(run_ids):
-        out.append(Trajectory(
-            t=t, uav=recorded["uav"][k], roll_rate=recorded["roll_rate"][k], target=track[k],
-            roll_command=held[k], airspeed=recorded["airspeed"][k], wind=recorded["wind"][k],
-            azimuth=az.reshape(shape)[k], elevation=el.reshape(shape)[k],
-            rho=rho.reshape(shape)[k], g=g.reshape(shape)[k], pan=pan.reshape(shape)[k],
-            tilt=tilt.reshape(shape)[k], in_for=in_for.reshape(shape)[k],
-            in_fov=in_fov.reshape(shape)[k], controller=ctrl.name, target_name=target.name,
-            seed=int(seed), run=r, warmup=sc.warmup,
-            commands_deg=tuple(float(c) for c in cfg.uav.roll_commands_deg),
-            decision_period=float(ctrl.period),
-            **{name: v[k] for name, v in extra.items()},
-        ))
+        out.append(
+            Trajectory(
+                t=t,
+                uav=recorded["uav"][k],
+                roll_rate=recorded["roll_rate"][k],
+                target=track[k],
+                roll_command=held[k],
+                airspeed=recorded["airspeed"][k],
+                wind=recorded["wind"][k],
+                azimuth=az.reshape(shape)[k],
+                elevation=el.reshape(shape)[k],
+                rho=rho.reshape(shape)[k],
+                g=g.reshape(shape)[k],
+                pan=pan.reshape(shape)[k],
+                tilt=tilt.reshape(shape)[k],
+                in_for=in_for.reshape(shape)[k],
+                in_fov=in_fov.reshape(shape)[k],
+                controller=ctrl.name,
+                target_name=target.name,
+                seed=int(seed),
+                run=r,
+                warmup=sc.warmup,
+                commands_deg=tuple(float(c) for c in cfg.uav.roll_commands_deg),
+                decision_period=float(ctrl.period),
+                **{name: v[k] for name, v in extra.items()},
+            )
+        )
     return out
 
 
@@ -383,5 +477,6 @@ def simulate(
         scenario = Scenario.flight(minutes)
     elif minutes is not None:
         raise ValueError("simulate: give a scenario or minutes, not both")
-    return simulate_batch(controller, target, scenario=scenario, seed=seed, runs=[run],
-                          progress=progress)[0]
+    return simulate_batch(
+        controller, target, scenario=scenario, seed=seed, runs=[run], progress=progress
+    )[0]

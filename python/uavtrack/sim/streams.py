@@ -21,5 +21,7 @@ def run_streams(seed: int, run: int) -> dict[str, np.random.Generator]:
     """The random generators of run ``run`` of seed ``seed``, one per name in :data:`STREAMS`
     (``SeedSequence(seed, spawn_key=(run, k))``); both are integers in [0, 2**64)."""
     s, r = check_seed(seed, "seed"), check_seed(run, "run")
-    return {name: np.random.default_rng(np.random.SeedSequence(s, spawn_key=(r, k)))
-            for k, name in enumerate(STREAMS)}
+    return {
+        name: np.random.default_rng(np.random.SeedSequence(s, spawn_key=(r, k)))
+        for k, name in enumerate(STREAMS)
+    }

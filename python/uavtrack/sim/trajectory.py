@@ -49,24 +49,37 @@ Array = NDArray[np.float64]
 
 RUN_CSV_COLUMNS: tuple[tuple[str, str], ...] = (
     ("t", "s"),
-    ("uav_x", "m"), ("uav_y", "m"), ("uav_psi", "rad, air heading, wrapped to [-pi, pi)"),
-    ("uav_phi", "rad, actual roll"), ("uav_roll_rate", "rad/s"),
-    ("target_x", "m"), ("target_y", "m"), ("target_psi", "rad, wrapped"), ("target_v", "m/s"),
-    ("azimuth_deg", "deg"), ("elevation_deg", "deg"), ("rho", "m"), ("g", "cost, eq. 11"),
-    ("roll_command_deg", "deg, the command held"), ("pan_deg", "deg"), ("tilt_deg", "deg"),
-    ("in_for", "0/1"), ("in_fov", "0/1"), ("airspeed", "m/s"), ("wind_x", "m/s"),
+    ("uav_x", "m"),
+    ("uav_y", "m"),
+    ("uav_psi", "rad, air heading, wrapped to [-pi, pi)"),
+    ("uav_phi", "rad, actual roll"),
+    ("uav_roll_rate", "rad/s"),
+    ("target_x", "m"),
+    ("target_y", "m"),
+    ("target_psi", "rad, wrapped"),
+    ("target_v", "m/s"),
+    ("azimuth_deg", "deg"),
+    ("elevation_deg", "deg"),
+    ("rho", "m"),
+    ("g", "cost, eq. 11"),
+    ("roll_command_deg", "deg, the command held"),
+    ("pan_deg", "deg"),
+    ("tilt_deg", "deg"),
+    ("in_for", "0/1"),
+    ("in_fov", "0/1"),
+    ("airspeed", "m/s"),
+    ("wind_x", "m/s"),
     ("wind_y", "m/s"),
 )
 """Columns of a run CSV (:meth:`Trajectory.to_csv`) and their units."""
 
 ATTITUDE_CSV_COLUMNS: tuple[tuple[str, str], ...] = (
-    ("pitch_deg", "deg, body pitch"), ("sideslip_deg", "deg"),
+    ("pitch_deg", "deg, body pitch"),
+    ("sideslip_deg", "deg"),
     ("altitude", "m, height above the target"),
 )
 """Columns a run CSV adds after :data:`RUN_CSV_COLUMNS` when the run recorded the attitude
 (the JSBSim truth model: :class:`uavtrack.sim.jsbsim.JSBSimTruth`)."""
-
-
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -130,34 +143,62 @@ class Trajectory:
     def __repr__(self) -> str:
         n = self.t.size
         span = f"{self.t[0]:g}…{self.t[-1]:g} s" if n else "empty"
-        return (f"Trajectory(n={n}, t={span}, controller={self.controller!r}, "
-                f"target={self.target_name!r})")
+        return (
+            f"Trajectory(n={n}, t={span}, controller={self.controller!r}, "
+            f"target={self.target_name!r})"
+        )
 
     def metrics(self, *, window: tuple[float, float] | None = None) -> Metrics:
         """The statistics (:func:`uavtrack.sim.metrics.compute_metrics`) over ``window``
         (default: from the end of the warm-up to the end of the run)."""
         if window is None:
             window = (self.warmup, float(self.t[-1]))
-        return compute_metrics(self.t, self.azimuth, self.rho, self.g, self.in_for,
-                               self.in_fov, self.roll_command, window=window,
-                               commands_deg=self.commands_deg)
+        return compute_metrics(
+            self.t,
+            self.azimuth,
+            self.rho,
+            self.g,
+            self.in_for,
+            self.in_fov,
+            self.roll_command,
+            window=window,
+            commands_deg=self.commands_deg,
+        )
 
     def columns(self) -> dict[str, Array]:
         """The run CSV's columns (:attr:`csv_columns`)."""
         return {
-            "t": self.t, "uav_x": self.uav[:, 0], "uav_y": self.uav[:, 1],
-            "uav_psi": wrap_angle(self.uav[:, 2]), "uav_phi": self.uav[:, 3],
+            "t": self.t,
+            "uav_x": self.uav[:, 0],
+            "uav_y": self.uav[:, 1],
+            "uav_psi": wrap_angle(self.uav[:, 2]),
+            "uav_phi": self.uav[:, 3],
             "uav_roll_rate": self.roll_rate,
-            "target_x": self.target[:, 0], "target_y": self.target[:, 1],
-            "target_psi": wrap_angle(self.target[:, 2]), "target_v": self.target[:, 3],
-            "azimuth_deg": np.degrees(self.azimuth), "elevation_deg": np.degrees(self.elevation),
-            "rho": self.rho, "g": self.g, "roll_command_deg": np.degrees(self.roll_command),
-            "pan_deg": np.degrees(self.pan), "tilt_deg": np.degrees(self.tilt),
-            "in_for": self.in_for.astype(np.float64), "in_fov": self.in_fov.astype(np.float64),
-            "airspeed": self.airspeed, "wind_x": self.wind[:, 0], "wind_y": self.wind[:, 1],
-        } | ({} if self.pitch is None or self.sideslip is None or self.altitude is None else {
-            "pitch_deg": np.degrees(self.pitch), "sideslip_deg": np.degrees(self.sideslip),
-            "altitude": self.altitude})
+            "target_x": self.target[:, 0],
+            "target_y": self.target[:, 1],
+            "target_psi": wrap_angle(self.target[:, 2]),
+            "target_v": self.target[:, 3],
+            "azimuth_deg": np.degrees(self.azimuth),
+            "elevation_deg": np.degrees(self.elevation),
+            "rho": self.rho,
+            "g": self.g,
+            "roll_command_deg": np.degrees(self.roll_command),
+            "pan_deg": np.degrees(self.pan),
+            "tilt_deg": np.degrees(self.tilt),
+            "in_for": self.in_for.astype(np.float64),
+            "in_fov": self.in_fov.astype(np.float64),
+            "airspeed": self.airspeed,
+            "wind_x": self.wind[:, 0],
+            "wind_y": self.wind[:, 1],
+        } | (
+            {}
+            if self.pitch is None or self.sideslip is None or self.altitude is None
+            else {
+                "pitch_deg": np.degrees(self.pitch),
+                "sideslip_deg": np.degrees(self.sideslip),
+                "altitude": self.altitude,
+            }
+        )
 
     def to_csv(self, path: str | os.PathLike[str]) -> Path:
         """Writes the run as CSV (header :attr:`csv_columns`), atomically."""
@@ -199,12 +240,12 @@ class Track:
         return float(self.t[-1] - self.t[0])
 
     def __repr__(self) -> str:
-        return (f"Track(n={self.t.size}, t={self.t[0]:g}…{self.t[-1]:g} s, "
-                f"source={self.source!r})")
+        return f"Track(n={self.t.size}, t={self.t[0]:g}…{self.t[-1]:g} s, source={self.source!r})"
 
     @classmethod
-    def from_positions(cls, t: ArrayLike, x: ArrayLike, y: ArrayLike, *,
-                       source: str = "<array>") -> Track:
+    def from_positions(
+        cls, t: ArrayLike, x: ArrayLike, y: ArrayLike, *, source: str = "<array>"
+    ) -> Track:
         """A track from times and positions (validated like the CSV reader)."""
         tt = model.as_vector(t, "t")
         xx = model.as_vector(x, "x", tt.shape[0])
@@ -214,8 +255,10 @@ class Track:
         bad = np.flatnonzero(np.diff(tt) <= 0)
         if bad.size:
             k = int(bad[0]) + 1
-            raise ValueError(f"{source}: t[{k}] = {tt[k]:g} is not after t[{k - 1}] = "
-                             f"{tt[k - 1]:g}; expected strictly increasing times")
+            raise ValueError(
+                f"{source}: t[{k}] = {tt[k]:g} is not after t[{k - 1}] = "
+                f"{tt[k - 1]:g}; expected strictly increasing times"
+            )
         vx, vy = np.gradient(xx, tt), np.gradient(yy, tt)
         v = np.hypot(vx, vy)
         moving = v >= STOPPED_SPEED
@@ -253,7 +296,8 @@ def read_track_csv(path: str | os.PathLike[str]) -> Track:
         if missing:
             raise TrackFileError(
                 f"{p}: line 1: missing column(s) {', '.join(repr(c) for c in missing)}; the "
-                f"header is {','.join(names)!r}, expected 't,x,y' (s, m, m)")
+                f"header is {','.join(names)!r}, expected 't,x,y' (s, m, m)"
+            )
         cols = {c: names.index(c) for c in ("t", "x", "y")}
         rows: dict[str, list[float]] = {"t": [], "x": [], "y": []}
         try:
@@ -263,21 +307,26 @@ def read_track_csv(path: str | os.PathLike[str]) -> Track:
                     continue
                 for c, k in cols.items():
                     if k >= len(rec):
-                        raise TrackFileError(f"{p}: line {line}: column {c!r} is missing "
-                                             f"({len(rec)} fields, header has {len(names)})")
+                        raise TrackFileError(
+                            f"{p}: line {line}: column {c!r} is missing "
+                            f"({len(rec)} fields, header has {len(names)})"
+                        )
                     text = rec[k].strip()
                     try:
                         value = float(text)
                     except ValueError:
-                        raise TrackFileError(f"{p}: line {line}, column {c!r}: {text!r} is "
-                                             "not a number") from None
+                        raise TrackFileError(
+                            f"{p}: line {line}, column {c!r}: {text!r} is not a number"
+                        ) from None
                     if not math.isfinite(value):
-                        raise TrackFileError(f"{p}: line {line}, column {c!r}: {text!r}; "
-                                             "expected a finite value")
+                        raise TrackFileError(
+                            f"{p}: line {line}, column {c!r}: {text!r}; expected a finite value"
+                        )
                     if c == "t" and rows["t"] and value <= rows["t"][-1]:
                         raise TrackFileError(
                             f"{p}: line {line}, column 't': {value:g} is not after the previous "
-                            f"time {rows['t'][-1]:g}; expected strictly increasing times")
+                            f"time {rows['t'][-1]:g}; expected strictly increasing times"
+                        )
                     rows[c].append(value)
         except (csv.Error, UnicodeDecodeError) as e:
             raise TrackFileError(f"{p}: line {reader.line_num}: unreadable CSV ({e})") from None
@@ -286,10 +335,11 @@ def read_track_csv(path: str | os.PathLike[str]) -> Track:
     return Track.from_positions(rows["t"], rows["x"], rows["y"], source=str(p))
 
 
-def write_track_csv(path: str | os.PathLike[str], t: ArrayLike, x: ArrayLike,
-                    y: ArrayLike) -> Path:
+def write_track_csv(path: str | os.PathLike[str], t: ArrayLike, x: ArrayLike, y: ArrayLike) -> Path:
     """Writes a track CSV (``t,x,y``) that :func:`read_track_csv` reads back; atomic."""
     track = Track.from_positions(t, x, y)
-    lines = ["t,x,y"] + [f"{a!r},{b!r},{c!r}" for a, b, c in
-                         zip(track.t.tolist(), track.x.tolist(), track.y.tolist(), strict=True)]
+    lines = ["t,x,y"] + [
+        f"{a!r},{b!r},{c!r}"
+        for a, b, c in zip(track.t.tolist(), track.x.tolist(), track.y.tolist(), strict=True)
+    ]
     return write_atomic(path, "\n".join(lines) + "\n")

@@ -59,7 +59,8 @@ class TruthModel:
     damping: float = field(default=0.75, metadata=number(gt=0).meta)
     dead_time: float = field(default=0.1, metadata=number(ge=0, unit="s").meta)
     roll_rate_limit_deg: float | None = field(
-        default=25.0, metadata=number(gt=0, unit="deg/s", optional=True).meta)
+        default=25.0, metadata=number(gt=0, unit="deg/s", optional=True).meta
+    )
     roll_noise_deg: float = field(default=0.5, metadata=number(ge=0, unit="deg").meta)
     roll_noise_tau: float = field(default=0.3, metadata=number(gt=0, unit="s").meta)
     airspeed_std: float = field(default=0.8, metadata=number(ge=0, unit="m/s").meta)
@@ -74,25 +75,42 @@ class TruthModel:
     def planning(cls) -> TruthModel:
         """The game's planning model (eq. 1): first-order roll, constant airspeed, no dead time,
         rate limit, turbulence or gusts."""
-        return cls(roll_model="first-order", dead_time=0.0, roll_rate_limit_deg=None,
-                   roll_noise_deg=0.0, airspeed_std=0.0, gust_std=0.0)
+        return cls(
+            roll_model="first-order",
+            dead_time=0.0,
+            roll_rate_limit_deg=None,
+            roll_noise_deg=0.0,
+            airspeed_std=0.0,
+            gust_std=0.0,
+        )
 
     def describe(self) -> str:
         """A one-line summary."""
         if self.roll_model == "first-order":
             roll = "first-order roll"
         else:
-            roll = (f"2nd-order roll (ω_n {self.natural_frequency:g} rad/s, ζ {self.damping:g})")
-        lim = "no rate limit" if self.roll_rate_limit_deg is None else \
-            f"≤ {self.roll_rate_limit_deg:g} deg/s"
-        return (f"{roll}, dead time {self.dead_time:g} s, {lim}, roll noise "
-                f"{self.roll_noise_deg:g} deg, airspeed σ {self.airspeed_std:g} m/s, gusts σ "
-                f"{self.gust_std:g} m/s")
+            roll = f"2nd-order roll (ω_n {self.natural_frequency:g} rad/s, ζ {self.damping:g})"
+        lim = (
+            "no rate limit"
+            if self.roll_rate_limit_deg is None
+            else f"≤ {self.roll_rate_limit_deg:g} deg/s"
+        )
+        return (
+            f"{roll}, dead time {self.dead_time:g} s, {lim}, roll noise "
+            f"{self.roll_noise_deg:g} deg, airspeed σ {self.airspeed_std:g} m/s, gusts σ "
+            f"{self.gust_std:g} m/s"
+        )
 
     # The truth-model interface (uavtrack.sim.aircraft.Truth).
 
-    def make_aircraft(self, config: Config, dt: float, uav: Array,
-                 rngs: Sequence[np.random.Generator], wind: Array) -> KinematicAircraft:
+    def make_aircraft(
+        self,
+        config: Config,
+        dt: float,
+        uav: Array,
+        rngs: Sequence[np.random.Generator],
+        wind: Array,
+    ) -> KinematicAircraft:
         """The N aircraft of a batch (:class:`KinematicAircraft`); the steady ``wind`` is
         given at each step instead."""
         return KinematicAircraft(self, config, dt, uav, list(rngs))
@@ -101,8 +119,9 @@ class TruthModel:
         """1: a batch is vectorized across runs in this process."""
         return 1
 
-    def view(self, target: Array, recorded: Mapping[str, Array], config: Config
-             ) -> tuple[Array, Array, Array, Array]:
+    def view(
+        self, target: Array, recorded: Mapping[str, Array], config: Config
+    ) -> tuple[Array, Array, Array, Array]:
         """The line of sight and the cost of the rolled, level aircraft at the config's
         altitude: ζ from eqs (9)–(10), (ϑ, φ_el, ρ) of PAPER_NOTES.md's body frame and g of
         eqs (11)–(12)."""
@@ -132,8 +151,14 @@ class KinematicAircraft:
     """The kinematic truth model's state for N runs and its integration over whole steps (an
     :class:`uavtrack.sim.aircraft.Aircraft`)."""
 
-    def __init__(self, truth: TruthModel, config: Config, dt: float, uav: Array,
-                 rngs: list[np.random.Generator]) -> None:
+    def __init__(
+        self,
+        truth: TruthModel,
+        config: Config,
+        dt: float,
+        uav: Array,
+        rngs: list[np.random.Generator],
+    ) -> None:
         self.truth, self.dt = truth, dt
         u = config.uav
         self.airspeed, self.gravity = u.airspeed, u.gravity
@@ -150,17 +175,19 @@ class KinematicAircraft:
             self.f1 = math.exp(-u.roll_rate * dt)
         self.delay = round(truth.dead_time / dt)
         lim = truth.roll_rate_limit_deg
-        self.pmax = None if lim is None or truth.roll_model == "first-order" else \
-            math.radians(lim)
-        sig = np.array([math.radians(truth.roll_noise_deg), truth.airspeed_std,
-                        truth.gust_std, truth.gust_std])
-        tau = np.array([truth.roll_noise_tau, truth.airspeed_tau, truth.gust_tau,
-                        truth.gust_tau])
+        self.pmax = None if lim is None or truth.roll_model == "first-order" else math.radians(lim)
+        sig = np.array(
+            [math.radians(truth.roll_noise_deg), truth.airspeed_std, truth.gust_std, truth.gust_std]
+        )
+        tau = np.array([truth.roll_noise_tau, truth.airspeed_tau, truth.gust_tau, truth.gust_tau])
         self.ou_a = np.exp(-dt / tau)
         self.ou_b = sig * np.sqrt(1.0 - self.ou_a**2)
         self.noisy = bool(np.any(sig > 0))
-        self.ou = np.stack([rng.standard_normal(4) for rng in rngs]) * sig if self.noisy else \
-            np.zeros((n, 4))
+        self.ou = (
+            np.stack([rng.standard_normal(4) for rng in rngs]) * sig
+            if self.noisy
+            else np.zeros((n, 4))
+        )
         self.r_old = np.zeros(n)
         self.r_new = np.zeros(n)
         self.since = 10**9
@@ -243,9 +270,12 @@ class KinematicAircraft:
     def sample(self, wind: Array) -> dict[str, Array]:
         """The current state (N, 1, 4), roll rate (N, 1), airspeed (N, 1) and wind with gusts
         (N, 1, 2), as :meth:`advance` gives its samples, in the steady ``wind`` (N, 2)."""
-        return {"uav": self.state()[:, None, :], "roll_rate": self.p[:, None],
-                "airspeed": (self.airspeed + self.ou[:, 1])[:, None],
-                "wind": (wind + self.ou[:, 2:4])[:, None, :]}
+        return {
+            "uav": self.state()[:, None, :],
+            "roll_rate": self.p[:, None],
+            "airspeed": (self.airspeed + self.ou[:, 1])[:, None],
+            "wind": (wind + self.ou[:, 2:4])[:, None, :],
+        }
 
     def advance(self, steps: int, wind: Array, every: int) -> dict[str, Array]:
         """Integrate ``steps`` steps of ``dt`` in the steady ``wind`` (N, 2); returns the
@@ -258,10 +288,12 @@ class KinematicAircraft:
         k_old = min(max(self.delay - self.since, 0), steps)
         if k_old:
             phis[:, 1 : k_old + 1], rates[:, 1 : k_old + 1] = self._roll_phase(
-                self.phi, self.p, self.r_old, k_old)
+                self.phi, self.p, self.r_old, k_old
+            )
         if steps > k_old:
             phis[:, k_old + 1 :], rates[:, k_old + 1 :] = self._roll_phase(
-                phis[:, k_old], rates[:, k_old], self.r_new, steps - k_old)
+                phis[:, k_old], rates[:, k_old], self.r_new, steps - k_old
+            )
         ous[:, 1:] = self._noise(steps)
         phi, p, ou = phis[:, -1].copy(), rates[:, -1].copy(), ous[:, -1].copy()
         self.since += steps
@@ -280,12 +312,12 @@ class KinematicAircraft:
         self.phi, self.p, self.ou = phi, p, ou
         pick = np.arange(every - 1, steps, every)
         return {
-            "uav": np.stack([xs[:, pick], ys[:, pick], psis[:, pick], roll[:, pick + 1]],
-                            axis=-1),
+            "uav": np.stack([xs[:, pick], ys[:, pick], psis[:, pick], roll[:, pick + 1]], axis=-1),
             "roll_rate": rates[:, pick + 1],
             "airspeed": self.airspeed + ous[:, pick + 1, 1],
-            "wind": np.stack([wind[:, 0:1] + ous[:, pick + 1, 2],
-                              wind[:, 1:2] + ous[:, pick + 1, 3]], axis=-1),
+            "wind": np.stack(
+                [wind[:, 0:1] + ous[:, pick + 1, 2], wind[:, 1:2] + ous[:, pick + 1, 3]], axis=-1
+            ),
         }
 
 

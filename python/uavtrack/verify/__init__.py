@@ -49,8 +49,14 @@ from uavtrack.verify.report import Check, VerifyReport
 from uavtrack.verify.stochastic import _check_stochastic
 from uavtrack.verify.tables import _check_config, _check_table
 
-__all__ = ["Check", "VerifyReport", "check_binary", "check_binary_digest", "check_binary_file",
-           "verify"]
+__all__ = [
+    "Check",
+    "VerifyReport",
+    "check_binary",
+    "check_binary_digest",
+    "check_binary_file",
+    "verify",
+]
 
 
 def _check_readable(path: str | Path) -> None:
@@ -60,8 +66,7 @@ def _check_readable(path: str | Path) -> None:
         with p.open("rb"):
             pass
     except OSError as e:
-        raise PolicyFileError(f"--bin {p}: cannot read policy binary: {e.strerror or e}"
-                              ) from None
+        raise PolicyFileError(f"--bin {p}: cannot read policy binary: {e.strerror or e}") from None
 
 
 def verify(
@@ -79,9 +84,14 @@ def verify(
         pol, meta = read_policy(policy, check_digest=False)
     else:
         source = "<policy>"
-        pol, meta = policy, {"config_digest": policy.config.digest(),
-                             "format_version": FORMAT_VERSION,
-                             "package_version": _core.__version__}
+        pol, meta = (
+            policy,
+            {
+                "config_digest": policy.config.digest(),
+                "format_version": FORMAT_VERSION,
+                "package_version": _core.__version__,
+            },
+        )
     seed = check_seed(seed)
     if isinstance(states, bool) or not isinstance(states, int) or states < 1:
         raise ValueError(f"states = {states!r}: expected an integer >= 1")

@@ -40,19 +40,32 @@ from uavtrack.exceptions import PolicyFormatError
 from uavtrack.policy import MIXED, PROB_UNIT, Policy, open_binary
 from uavtrack.verify.report import Check
 
-__all__ = ["BINARY_CHECKS", "check_binary", "check_binary_digest", "check_binary_file",
-           "expected_value_quantization"]
+__all__ = [
+    "BINARY_CHECKS",
+    "check_binary",
+    "check_binary_digest",
+    "check_binary_file",
+    "expected_value_quantization",
+]
 
-BINARY_CHECKS = ("binary_header", "binary_axes", "binary_commands", "binary_stages",
-                 "binary_values", "binary_digest", "binary")
+BINARY_CHECKS = (
+    "binary_header",
+    "binary_axes",
+    "binary_commands",
+    "binary_stages",
+    "binary_values",
+    "binary_digest",
+    "binary",
+)
 """The names of the binary checks, in the order they are reported."""
 
 AXIS_NAMES = ("ζ1", "ζ2", "ζ3", "ζ4", "ζ5")
 _VALUE_Q_MAX = 65535
 
 
-def _diff(field: str, binary: Any, expected: Any, shown: tuple[str, str] | None = None
-          ) -> dict[str, Any]:
+def _diff(
+    field: str, binary: Any, expected: Any, shown: tuple[str, str] | None = None
+) -> dict[str, Any]:
     """One difference; ``shown`` is how the summary writes (binary, expected)."""
     d = {"field": field, "binary": binary, "expected": expected}
     if shown is not None:
@@ -70,8 +83,9 @@ def _describe(diffs: Sequence[dict[str, Any]], limit: int = 4) -> str:
     return "; ".join(parts) + more
 
 
-def _field_check(name: str, diffs: list[dict[str, Any]], ok_summary: str, tolerance: str,
-                 **figures: Any) -> Check:
+def _field_check(
+    name: str, diffs: list[dict[str, Any]], ok_summary: str, tolerance: str, **figures: Any
+) -> Check:
     if diffs:
         return Check(name, False, _describe(diffs), tolerance, {"differences": diffs, **figures})
     return Check(name, True, ok_summary, tolerance, {"differences": [], **figures})
@@ -108,10 +122,15 @@ def _header_check(b: _core.PolicyBinary, policy: Policy, slots: list[int | None]
     got_mixed = bool(b.flags & 1)
     if got_mixed != want_mixed:
         diffs.append(_diff("flags.MIXED", got_mixed, want_mixed))
-    return _field_check("binary_header", diffs,
-                        f"version {b.format_version}, MIXED {'set' if got_mixed else 'clear'}",
-                        "version and MIXED flag as the policy requires",
-                        checkpoint_rows=b.checkpoint_rows, length_k=b.length_k, flags=b.flags)
+    return _field_check(
+        "binary_header",
+        diffs,
+        f"version {b.format_version}, MIXED {'set' if got_mixed else 'clear'}",
+        "version and MIXED flag as the policy requires",
+        checkpoint_rows=b.checkpoint_rows,
+        length_k=b.length_k,
+        flags=b.flags,
+    )
 
 
 def _axes_check(b: _core.PolicyBinary, policy: Policy) -> Check:
@@ -131,8 +150,12 @@ def _axes_check(b: _core.PolicyBinary, policy: Policy) -> Check:
             diffs.append(_diff(f"{name}.step", g_step, float(w_step)))
         if bool(g_periodic) != bool(w_periodic):
             diffs.append(_diff(f"{name}.periodic", bool(g_periodic), bool(w_periodic)))
-    return _field_check("binary_axes", diffs, "5 axes: counts, starts, steps, periodic flags "
-                        "equal the config's", "every axis field exactly as the config's grid")
+    return _field_check(
+        "binary_axes",
+        diffs,
+        "5 axes: counts, starts, steps, periodic flags equal the config's",
+        "every axis field exactly as the config's grid",
+    )
 
 
 def _commands_check(b: _core.PolicyBinary, policy: Policy) -> Check:
@@ -143,12 +166,18 @@ def _commands_check(b: _core.PolicyBinary, policy: Policy) -> Check:
         diffs.append(_diff("|C|", len(got), len(want)))
     for i, (g, w) in enumerate(zip(got, want, strict=False)):
         if _f32_bits(g) != _f32_bits(w):
-            shown = (f"{np.float32(g)!s} rad ({math.degrees(g):.6g}°)",
-                     f"{np.float32(w)!s} rad ({math.degrees(w):.6g}°)")
+            shown = (
+                f"{np.float32(g)!s} rad ({math.degrees(g):.6g}°)",
+                f"{np.float32(w)!s} rad ({math.degrees(w):.6g}°)",
+            )
             diffs.append(_diff(f"commands[{i}]", g, w, shown))
     degrees = ", ".join(f"{math.degrees(c):g}°" for c in got)
-    return _field_check("binary_commands", diffs, f"|C| = {len(got)}: {degrees}",
-                        "every command the f32 of the config's roll set C")
+    return _field_check(
+        "binary_commands",
+        diffs,
+        f"|C| = {len(got)}: {degrees}",
+        "every command the f32 of the config's roll set C",
+    )
 
 
 def _stage_slots(b: _core.PolicyBinary, policy: Policy) -> tuple[Check, list[int | None]]:
@@ -157,14 +186,21 @@ def _stage_slots(b: _core.PolicyBinary, policy: Policy) -> tuple[Check, list[int
     got = list(b.stages)
     full = [int(k) for k in policy.stages]
     want = full if len(got) == len(full) else full[:1]
-    diffs = [_diff(f"stages[{i}]", g, w) for i, (g, w) in enumerate(zip(got, want, strict=False))
-             if g != w]
+    diffs = [
+        _diff(f"stages[{i}]", g, w)
+        for i, (g, w) in enumerate(zip(got, want, strict=False))
+        if g != w
+    ]
     if len(got) != len(want):
         diffs.append(_diff("stage count", len(got), f"1 or {len(full)}"))
     row_of = {k: j for j, k in enumerate(full)}
     slots = [row_of.get(k) for k in got]
-    check = _field_check("binary_stages", diffs, f"stages {got}",
-                         "stage 0 alone, or every stage of the policy file in order")
+    check = _field_check(
+        "binary_stages",
+        diffs,
+        f"stages {got}",
+        "stage 0 alone, or every stage of the policy file in order",
+    )
     return check, slots
 
 
@@ -173,8 +209,13 @@ def _values_check(b: _core.PolicyBinary, policy: Policy, slots: list[int | None]
     infos = b.stage_info
     stored = [s for s, info in enumerate(infos) if info["has_values"]]
     if not stored:
-        return Check("binary_values", True, "the binary stores no values", "values as the "
-                     "policy's V_k where stored", {"differences": [], "stages_with_values": 0})
+        return Check(
+            "binary_values",
+            True,
+            "the binary stores no values",
+            "values as the policy's V_k where stored",
+            {"differences": [], "stages_with_values": 0},
+        )
     n = policy.config.n_states
     worst = 0.0
     for s in stored:
@@ -198,19 +239,28 @@ def _values_check(b: _core.PolicyBinary, policy: Policy, slots: list[int | None]
         for lo in range(0, n, chunk):
             flat = np.arange(lo, min(lo + chunk, n), dtype=np.uint32)
             got = b.values(flat, s).astype(np.float64)
-            err = np.abs(got - v[lo:lo + flat.size].astype(np.float64))
+            err = np.abs(got - v[lo : lo + flat.size].astype(np.float64))
             err = np.where(np.isfinite(err), err, np.inf)
             bad += int(np.count_nonzero(err > bound))
             err_max = max(err_max, float(err.max()))
         worst = max(worst, err_max / bound if bound > 0 else (0.0 if err_max == 0 else np.inf))
         if bad:
-            diffs.append(_diff(f"stage {number}.values", f"{bad:,} of {n:,} states off by up "
-                               f"to {err_max:.3g}", f"within {bound:.3g}"))
-    return _field_check("binary_values", diffs,
-                        f"{len(stored)} stage(s) with values: offset and scale as FORMAT.md's "
-                        f"quantization of V_k; every value within its bound",
-                        "offset and scale exact; every value within h/2 + f32 rounding",
-                        stages_with_values=len(stored), worst_error_over_bound=worst)
+            diffs.append(
+                _diff(
+                    f"stage {number}.values",
+                    f"{bad:,} of {n:,} states off by up to {err_max:.3g}",
+                    f"within {bound:.3g}",
+                )
+            )
+    return _field_check(
+        "binary_values",
+        diffs,
+        f"{len(stored)} stage(s) with values: offset and scale as FORMAT.md's "
+        f"quantization of V_k; every value within its bound",
+        "offset and scale exact; every value within h/2 + f32 rounding",
+        stages_with_values=len(stored),
+        worst_error_over_bound=worst,
+    )
 
 
 def _digest_check(b: _core.PolicyBinary, policy: Policy, npz_digest: str | None) -> Check:
@@ -218,12 +268,20 @@ def _digest_check(b: _core.PolicyBinary, policy: Policy, npz_digest: str | None)
     expect = "the binary's config digest equals the policy's"
     got = b.config_digest
     if got is None:
-        return Check("binary_digest", False, "the binary records no config digest (all zeros)",
-                     expect, {"binary": None, "policy": want})
+        return Check(
+            "binary_digest",
+            False,
+            "the binary records no config digest (all zeros)",
+            expect,
+            {"binary": None, "policy": want},
+        )
     ok = got == want
-    summary = (f"config digest {got[:12]}… matches" if ok else
-               f"config digest {got[:12]}… differs from the policy's {want[:12]}…: the binary "
-               f"was exported from another configuration")
+    summary = (
+        f"config digest {got[:12]}… matches"
+        if ok
+        else f"config digest {got[:12]}… differs from the policy's {want[:12]}…: the binary "
+        f"was exported from another configuration"
+    )
     return Check("binary_digest", ok, summary, expect, {"binary": got, "policy": want})
 
 
@@ -231,12 +289,16 @@ def _states_check(b: _core.PolicyBinary, policy: Policy, slots: list[int | None]
     try:
         b.validate()
     except PolicyFormatError as e:
-        return Check("binary", False, f"opens, but does not validate: {e} ({e.kind})",
-                     "every body decodes (validate)", {"validate_error": e.kind})
+        return Check(
+            "binary",
+            False,
+            f"opens, but does not validate: {e} ({e.kind})",
+            "every body decodes (validate)",
+            {"validate_error": e.kind},
+        )
     n = policy.config.n_states
     if b.n_states != n:
-        return Check("binary", False, f"{b.n_states:,} states; the policy has {n:,}",
-                     "same grid")
+        return Check("binary", False, f"{b.n_states:,} states; the policy has {n:,}", "same grid")
     wrong = 0
     worst = 0.0
     checked = 0
@@ -250,39 +312,53 @@ def _states_check(b: _core.PolicyBinary, policy: Policy, slots: list[int | None]
             try:
                 cmd, probs = b.lookup_flat(flat, slot)
             except PolicyFormatError as e:
-                return Check("binary", False, f"validates, but a lookup in states {lo:,}–"
-                             f"{lo + flat.size - 1:,} fails: {e} ({e.kind})",
-                             "every state decodes", {"lookup_error": e.kind})
-            want = policy.mu[j, lo:lo + flat.size]
+                return Check(
+                    "binary",
+                    False,
+                    f"validates, but a lookup in states {lo:,}–"
+                    f"{lo + flat.size - 1:,} fails: {e} ({e.kind})",
+                    "every state decodes",
+                    {"lookup_error": e.kind},
+                )
+            want = policy.mu[j, lo : lo + flat.size]
             wrong += int(np.count_nonzero(cmd != want))
             if policy.game is not None:
                 t = policy.game[j]
                 mixed = want == MIXED
                 if mixed.any():
                     hit, pos = t.mixed_rows(flat[mixed].astype(np.int64))
-                    err = (np.abs(probs[mixed] - t.uav_mixed[pos]).max() if hit.all()
-                           else np.inf)
+                    err = np.abs(probs[mixed] - t.uav_mixed[pos]).max() if hit.all() else np.inf
                     worst = max(worst, float(err))
     ok = wrong == 0 and worst <= PROB_UNIT and checked > 0
-    summary = (f"{wrong:,} of {n:,} grid states × {checked} stage(s) decode to another "
-               f"action")
+    summary = f"{wrong:,} of {n:,} grid states × {checked} stage(s) decode to another action"
     if policy.game is not None:
         summary += f"; mixed probabilities within {worst:.2e} (bound {PROB_UNIT:.2e})"
-    return Check("binary", ok, summary, "every state of every stored stage exact; mixed "
-                 "within 2⁻¹⁵", {"mismatches": wrong, "max_probability_error": worst,
-                                 "stages_checked": checked})
+    return Check(
+        "binary",
+        ok,
+        summary,
+        "every state of every stored stage exact; mixed within 2⁻¹⁵",
+        {"mismatches": wrong, "max_probability_error": worst, "stages_checked": checked},
+    )
 
 
-def check_binary_file(policy: Policy, path: str | os.PathLike[str],
-                      npz_digest: str | None = None) -> list[Check]:
+def check_binary_file(
+    policy: Policy, path: str | os.PathLike[str], npz_digest: str | None = None
+) -> list[Check]:
     """Every check of the binary at ``path`` against ``policy`` (see the module docstring), in
     :data:`BINARY_CHECKS` order. A file the reader refuses at open fails ``binary`` alone."""
     try:
         b = open_binary(path)
     except PolicyFormatError as e:
-        return [Check("binary", False, f"the reader refuses it: {e}",
-                      "file opens (magic, version, sizes, offsets, CRC)",
-                      {"open_error": e.kind})]
+        return [
+            Check(
+                "binary",
+                False,
+                f"the reader refuses it: {e}",
+                "file opens (magic, version, sizes, offsets, CRC)",
+                {"open_error": e.kind},
+            )
+        ]
     stages, slots = _stage_slots(b, policy)
     return [
         _header_check(b, policy, slots),
@@ -295,8 +371,9 @@ def check_binary_file(policy: Policy, path: str | os.PathLike[str],
     ]
 
 
-def _checks_by_name(policy: Policy, path: str | os.PathLike[str],
-                    npz_digest: str | None) -> dict[str, Check]:
+def _checks_by_name(
+    policy: Policy, path: str | os.PathLike[str], npz_digest: str | None
+) -> dict[str, Check]:
     return {c.name: c for c in check_binary_file(policy, path, npz_digest)}
 
 
@@ -306,8 +383,9 @@ def check_binary(policy: Policy, path: str | os.PathLike[str]) -> Check:
     return _checks_by_name(policy, path, None)["binary"]
 
 
-def check_binary_digest(policy: Policy, path: str | os.PathLike[str],
-                        npz_digest: str | None) -> Check:
+def check_binary_digest(
+    policy: Policy, path: str | os.PathLike[str], npz_digest: str | None
+) -> Check:
     """The ``binary_digest`` check alone: the trailer's config digest equals ``npz_digest``
     (or, when None, the policy's config digest)."""
     checks = _checks_by_name(policy, path, npz_digest)

@@ -14,12 +14,14 @@ from uavtrack.config import Config
 def _counts(cfg: Config) -> list[int]:
     return [a.count for a in cfg.axes()]
 
+
 def _flat(cfg: Config, idx: np.ndarray) -> np.ndarray:
     n = _counts(cfg)
     f = idx[:, 4].astype(np.int64)
     for d in (3, 2, 1, 0):
         f = f * n[d] + idx[:, d]
     return f
+
 
 def _unflat(cfg: Config, flat: np.ndarray) -> np.ndarray:
     out = np.empty((flat.size, 5), dtype=np.int64)
@@ -29,9 +31,11 @@ def _unflat(cfg: Config, flat: np.ndarray) -> np.ndarray:
         f //= n
     return out
 
+
 def _point(cfg: Config, idx: np.ndarray) -> np.ndarray:
     si = cfg.axes_si()
     return np.column_stack([si[d][0] + idx[:, d] * si[d][1] for d in range(5)])
+
 
 def _q(cfg: Config, zeta: np.ndarray) -> np.ndarray:
     """Eq. (19) per axis: nearest point, half up; heading wrapped, the rest clamped."""
@@ -40,6 +44,7 @@ def _q(cfg: Config, zeta: np.ndarray) -> np.ndarray:
         k = np.floor((zeta[..., d] - start) / step + 0.5).astype(np.int64)
         idx[..., d] = np.mod(k, count) if periodic else np.clip(k, 0, count - 1)
     return idx
+
 
 def _read(cfg: Config, v: np.ndarray, zeta: np.ndarray) -> np.ndarray:
     """V (flat, the grid's) at the successors ζ' (M, 5) as the config's ``solver.successor``
@@ -72,12 +77,14 @@ def _actions(cfg: Config, i4: int) -> list[int]:
     c = cfg.uav.roll_commands
     return [j for j in range(len(c)) if abs(c[j] - c[i4]) <= cfg.uav.roll_step + 1e-9]
 
+
 def _stratified_states(cfg: Config, n: int, rng: np.random.Generator) -> np.ndarray:
     """n grid multi-indices: the (ζ3, ζ4, ζ5) slices in a random order (each once before any
     repeats), each with a uniformly random position."""
     n3, n4, n5 = _counts(cfg)[2:]
-    slices = np.concatenate([rng.permutation(n3 * n4 * n5) for _ in range(
-        math.ceil(n / (n3 * n4 * n5)))])[:n]
+    slices = np.concatenate(
+        [rng.permutation(n3 * n4 * n5) for _ in range(math.ceil(n / (n3 * n4 * n5)))]
+    )[:n]
     idx = np.empty((n, 5), dtype=np.int64)
     idx[:, 0] = rng.integers(0, cfg.axes()[0].count, n)
     idx[:, 1] = rng.integers(0, cfg.axes()[1].count, n)
@@ -86,13 +93,20 @@ def _stratified_states(cfg: Config, n: int, rng: np.random.Generator) -> np.ndar
     idx[:, 4] = slices // (n3 * n4)
     return idx
 
-def _successors(zeta: np.ndarray, u: dict[str, np.ndarray], t: dict[str, np.ndarray]
-                ) -> np.ndarray:
+
+def _successors(zeta: np.ndarray, u: dict[str, np.ndarray], t: dict[str, np.ndarray]) -> np.ndarray:
     """ζ' from ζ (5,) and transitions in the agents' own initial frames (eqs 9–10)."""
     z3 = zeta[2]
     c1 = np.cos(z3) * u["dx"] - np.sin(z3) * u["dy"] - t["dx"]
     c2 = np.sin(z3) * u["dx"] + np.cos(z3) * u["dy"] - t["dy"]
     th = t["dpsi"]
     x, y = zeta[0] + c1, zeta[1] + c2
-    return np.column_stack([np.cos(th) * x + np.sin(th) * y, -np.sin(th) * x + np.cos(th) * y,
-                            z3 + u["dpsi"] - th, u["roll_end"], t["v_next"]])
+    return np.column_stack(
+        [
+            np.cos(th) * x + np.sin(th) * y,
+            -np.sin(th) * x + np.cos(th) * y,
+            z3 + u["dpsi"] - th,
+            u["roll_end"],
+            t["v_next"],
+        ]
+    )

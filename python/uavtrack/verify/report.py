@@ -19,6 +19,7 @@ class Check:
     tolerance: str
     figures: dict[str, Any] = field(default_factory=dict)
 
+
 @dataclass
 class VerifyReport:
     """All checks of one policy."""
@@ -39,8 +40,16 @@ class VerifyReport:
 
     def to_json(self) -> str:
         """The report as JSON."""
-        return json.dumps({"source": self.source, "model": self.model, "passed": self.passed,
-                           "checks": [asdict(c) for c in self.checks]}, indent=2, default=float)
+        return json.dumps(
+            {
+                "source": self.source,
+                "model": self.model,
+                "passed": self.passed,
+                "checks": [asdict(c) for c in self.checks],
+            },
+            indent=2,
+            default=float,
+        )
 
     def table(self) -> str:
         """A readable summary table."""
@@ -49,6 +58,5 @@ class VerifyReport:
         for c in self.checks:
             lines.append(f"  {'PASS' if c.passed else 'FAIL'}  {c.name:<{w}}  {c.summary}")
             lines.append(f"  {'':4}  {'':<{w}}  tolerance: {c.tolerance}")
-        lines.append("all checks passed" if self.passed else
-                     f"FAILED: {', '.join(self.failed)}")
+        lines.append("all checks passed" if self.passed else f"FAILED: {', '.join(self.failed)}")
         return "\n".join(lines)

@@ -17,8 +17,9 @@ from uavtrack.verify.report import Check
 from uavtrack.verify.values import _v1
 
 
-def _check_stochastic(policy: Policy, states: int, seed: int, z: float,
-                      resolve_samples: int) -> list[Check]:
+def _check_stochastic(
+    policy: Policy, states: int, seed: int, z: float, resolve_samples: int
+) -> list[Check]:
     cfg = policy.config
     rng = np.random.default_rng(seed)
     v1, source = _v1(policy, resolve_samples, (seed + 1) % SEED_BOUND)
@@ -43,8 +44,9 @@ def _check_stochastic(policy: Policy, states: int, seed: int, z: float,
         q_by, se_by = {}, {}
         for k, a in enumerate(_actions(cfg, i4)):
             key = int(rng.integers(0, 2**63))
-            u = model.sample_uav(float(c_deg[i4]), float(c_deg[a]), cfg, n=n_p, seed=key,
-                                 library=lib)
+            u = model.sample_uav(
+                float(c_deg[i4]), float(c_deg[a]), cfg, n=n_p, seed=key, library=lib
+            )
             t = model.sample_target(np.full(n_p, v), cfg, seed=key ^ (k + 1))
             vals = _read(cfg, v1, _successors(zeta[s], u, t))
             q_by[a] = g[s] + vals.mean()
@@ -62,18 +64,32 @@ def _check_stochastic(policy: Policy, states: int, seed: int, z: float,
     share_a, share_v = float(ok_action.mean()), float(ok_value.mean())
     rel_se = float(np.median(ses / np.abs(policy.values[0, flat])))
     return [
-        Check("bellman", share_a >= share_tol,
-              f"stored command optimal or within {z:g}·√2 MC standard errors at "
-              f"{100 * share_a:.2f} % of {states} states ({source}; median MC standard error "
-              f"{100 * rel_se:.3f} % of V)",
-              f"≥ {100 * share_tol:.0f} % of states",
-              {"share": share_a, "states": states, "median_relative_se": rel_se,
-               "v1_source": source, "z": z}),
-        Check("value", share_v >= share_tol,
-              f"V_0 residual: median {100 * float(np.median(np.abs(resid))):.3f} %, "
-              f"99th percentile {100 * float(np.quantile(np.abs(resid), 0.99)):.3f} %; within "
-              f"{z_value:g}·√2 standard errors at {100 * share_v:.2f} % of states",
-              f"≥ {100 * share_tol:.0f} % of states",
-              {"share": share_v, "median_relative_residual": float(np.median(np.abs(resid))),
-               "p99_relative_residual": float(np.quantile(np.abs(resid), 0.99))}),
+        Check(
+            "bellman",
+            share_a >= share_tol,
+            f"stored command optimal or within {z:g}·√2 MC standard errors at "
+            f"{100 * share_a:.2f} % of {states} states ({source}; median MC standard error "
+            f"{100 * rel_se:.3f} % of V)",
+            f"≥ {100 * share_tol:.0f} % of states",
+            {
+                "share": share_a,
+                "states": states,
+                "median_relative_se": rel_se,
+                "v1_source": source,
+                "z": z,
+            },
+        ),
+        Check(
+            "value",
+            share_v >= share_tol,
+            f"V_0 residual: median {100 * float(np.median(np.abs(resid))):.3f} %, "
+            f"99th percentile {100 * float(np.quantile(np.abs(resid), 0.99)):.3f} %; within "
+            f"{z_value:g}·√2 standard errors at {100 * share_v:.2f} % of states",
+            f"≥ {100 * share_tol:.0f} % of states",
+            {
+                "share": share_v,
+                "median_relative_residual": float(np.median(np.abs(resid))),
+                "p99_relative_residual": float(np.quantile(np.abs(resid), 0.99)),
+            },
+        ),
     ]

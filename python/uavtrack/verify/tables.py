@@ -30,21 +30,29 @@ def _check_config(policy: Policy, meta: dict[str, Any]) -> Check:
     ver = str(meta.get("package_version", "?"))
     if ver.split(".")[:2] != _core.__version__.split(".")[:2]:
         problems.append(f"written by uavtrack {ver}, this is {_core.__version__}")
-    return Check("config", not problems, "; ".join(problems) or
-                 f"config valid, digest matches, {n:,} states, written by uavtrack {ver}",
-                 "exact", {"states": n, "package_version": ver})
+    return Check(
+        "config",
+        not problems,
+        "; ".join(problems)
+        or f"config valid, digest matches, {n:,} states, written by uavtrack {ver}",
+        "exact",
+        {"states": n, "package_version": ver},
+    )
+
 
 def _check_table(policy: Policy) -> Check:
     cfg = policy.config
     mu = policy.mu[0]
-    i4 = (np.arange(mu.size) // (cfg.axes()[0].count * cfg.axes()[1].count * cfg.axes()[2].count)
-          ) % cfg.axes()[3].count
+    i4 = (
+        np.arange(mu.size) // (cfg.axes()[0].count * cfg.axes()[1].count * cfg.axes()[2].count)
+    ) % cfg.axes()[3].count
     c = cfg.uav.roll_commands
     pure = mu != MIXED
     bad = np.zeros(mu.size, dtype=bool)
     safe = np.where(pure, mu, 0).astype(np.int64)
-    bad[pure] = (safe[pure] >= len(c)) | (np.abs(c[np.minimum(safe[pure], len(c) - 1)]
-                                                 - c[i4[pure]]) > cfg.uav.roll_step + 1e-9)
+    bad[pure] = (safe[pure] >= len(c)) | (
+        np.abs(c[np.minimum(safe[pure], len(c) - 1)] - c[i4[pure]]) > cfg.uav.roll_step + 1e-9
+    )
     if policy.game is None:
         bad |= ~pure
     n_bad = int(bad.sum())
@@ -57,5 +65,6 @@ def _check_table(policy: Policy) -> Check:
         figures["max_distribution_error"] = dist_err
         msg += f"; mixed strategies sum to 1 within {dist_err:.1e}"
         n_bad += int(dist_err > 1e-4)
-    return Check("table", n_bad == 0, msg, "every action in U(φ); distributions within 1e-4",
-                 figures)
+    return Check(
+        "table", n_bad == 0, msg, "every action in U(φ); distributions within 1e-4", figures
+    )

@@ -25,6 +25,7 @@ def _v1(policy: Policy, resolve_samples: int, seed: int) -> tuple[np.ndarray, st
     # Stages K−1 … 1 of the original are stages K−2 … 0 of the shortened horizon.
     return solve(cfg, seed=seed, progress=False).values[0], f"V_1 from {how}"
 
+
 def _costs(cfg: Config) -> np.ndarray:
     idx = _unflat(cfg, np.arange(cfg.n_states))
     return model.cost(_point(cfg, idx), cfg).astype(np.float32)

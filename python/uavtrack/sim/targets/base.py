@@ -32,7 +32,12 @@ Array = NDArray[np.float64]
 
 
 def zoh_states(
-    start: ArrayLike, omega: ArrayLike, accel: ArrayLike, *, period: float, max_speed: float,
+    start: ArrayLike,
+    omega: ArrayLike,
+    accel: ArrayLike,
+    *,
+    period: float,
+    max_speed: float,
     n_out: int,
 ) -> Array:
     """Eq. (4) with (ω, a) held from each start state: the states (H, n_out, 4) at
@@ -43,8 +48,7 @@ def zoh_states(
     a = model.as_vector(accel, "accel", h)
     out = np.empty((h, n_out, 4))
     for j in range(1, n_out + 1):
-        out[:, j - 1] = _core.target_step(s, w, a, period=period * j / n_out,
-                                          max_speed=max_speed)
+        out[:, j - 1] = _core.target_step(s, w, a, period=period * j / n_out, max_speed=max_speed)
     return out
 
 
@@ -127,8 +131,9 @@ class Observation:
             return np.zeros((len(rngs), n, 2))
         return np.stack([rng.normal(0.0, self.noise_std, (n, 2)) for rng in rngs])
 
-    def observe(self, track: Array, noise: Array, i: int, log_dt: float,
-                last: Array | None) -> Array:
+    def observe(
+        self, track: Array, noise: Array, i: int, log_dt: float, last: Array | None
+    ) -> Array:
         """The target states (N, 4) the controller sees at sample ``i``; ``last`` is the
         previous estimate (for holding the heading when stopped)."""
         true = track[:, i]
@@ -149,8 +154,9 @@ class Observation:
         seen[:, 3] = speed
         return seen
 
-    def observer(self, rngs: Sequence[np.random.Generator], n: int, log_dt: float
-                 ) -> TargetObserver:
+    def observer(
+        self, rngs: Sequence[np.random.Generator], n: int, log_dt: float
+    ) -> TargetObserver:
         """The observer of a batch of ``len(rngs)`` runs of ``n`` samples ``log_dt`` seconds
         apart: the position errors are drawn now from ``rngs`` (each run's ``observation``
         stream, :meth:`noise`), and each decision sees :meth:`observe` of the true track."""

@@ -28,8 +28,14 @@ Array = NDArray[np.float64]
 
 
 class _EvasiveBatch(TargetBatch):
-    def __init__(self, track: Array, hold_steps: int, policy: Policy, period: float,
-                 rngs: list[np.random.Generator]) -> None:
+    def __init__(
+        self,
+        track: Array,
+        hold_steps: int,
+        policy: Policy,
+        period: float,
+        rngs: list[np.random.Generator],
+    ) -> None:
         super().__init__(track, hold_steps=hold_steps)
         self.policy, self.period, self.rngs = policy, period, rngs
         self.actions_taken: list[Array] = []
@@ -47,8 +53,14 @@ class _EvasiveBatch(TargetBatch):
         chosen = actions[np.arange(len(pick)), pick]
         self.actions_taken.append(chosen)
         cfg = self.policy.config
-        inner = zoh_states(now, chosen[:, 0], chosen[:, 1], period=self.period,
-                           max_speed=cfg.target.max_speed, n_out=h)
+        inner = zoh_states(
+            now,
+            chosen[:, 0],
+            chosen[:, 1],
+            period=self.period,
+            max_speed=cfg.target.max_speed,
+            n_out=h,
+        )
         m = min(h, n - 1 - i)
         self.track[:, i + 1 : i + 1 + m] = inner[:, :m]
 
@@ -65,24 +77,28 @@ class EvasiveTarget(TargetModel):
 
     name = "evasive"
 
-    def __init__(self, policy: Policy, *,
-                 initial_speed: tuple[float, float] = (4.0, 10.0)) -> None:
+    def __init__(self, policy: Policy, *, initial_speed: tuple[float, float] = (4.0, 10.0)) -> None:
         if not getattr(policy, "is_game", False):
-            raise ValueError("EvasiveTarget: policy must be a game policy γ* (model = 'game'); "
-                             "a stochastic policy has no target strategy")
+            raise ValueError(
+                "EvasiveTarget: policy must be a game policy γ* (model = 'game'); "
+                "a stochastic policy has no target strategy"
+            )
         self.policy = policy
         self.period = policy.config.solver.period
         speeds = policy.config.grid.speed.values()
         lo, hi = check_arg("initial_speed", initial_speed, _INITIAL_SPEED)
         self.speeds = speeds[(speeds >= lo - 1e-9) & (speeds <= hi + 1e-9)]
         if self.speeds.size == 0:
-            raise ValueError(f"initial_speed = {initial_speed!r}: no grid speed of W "
-                             f"{list(speeds)} lies in it")
+            raise ValueError(
+                f"initial_speed = {initial_speed!r}: no grid speed of W {list(speeds)} lies in it"
+            )
 
     def describe(self) -> str:
         c = self.policy.config
-        return (f"evasive (κ* of {c.name}, v̄ {c.target.max_speed:g} m/s, "
-                f"ω̄ {c.target.max_turn_rate_deg:g} deg/s)")
+        return (
+            f"evasive (κ* of {c.name}, v̄ {c.target.max_speed:g} m/s, "
+            f"ω̄ {c.target.max_turn_rate_deg:g} deg/s)"
+        )
 
     def prepare(self, rngs: Sequence[np.random.Generator], n: int, log_dt: float) -> TargetBatch:
         rngs = rng_list(rngs)

@@ -21,6 +21,7 @@ __all__ = ["ReplayTarget"]
 
 Array = NDArray[np.float64]
 
+
 class ReplayTarget(TargetModel):
     """Replays a recorded track (a :class:`Track` or the path of a track CSV) from its first
     sample, shifted to t = 0; positions, heading and speed are interpolated linearly onto the
@@ -41,8 +42,10 @@ class ReplayTarget(TargetModel):
         tr = self.track
         need = (n - 1) * log_dt
         if need > tr.duration + 1e-9:
-            raise ValueError(f"{tr.source}: the track covers {tr.duration:g} s; the run needs "
-                             f"{need:g} s (warm-up included)")
+            raise ValueError(
+                f"{tr.source}: the track covers {tr.duration:g} s; the run needs "
+                f"{need:g} s (warm-up included)"
+            )
         times = tr.t[0] + np.arange(n) * log_dt
         one = _resample(tr.t, tr.x, tr.y, tr.psi, tr.v, times)
         return TargetBatch(np.repeat(one[None], len(rngs), axis=0))
@@ -52,5 +55,11 @@ def _resample(t: Array, x: Array, y: Array, psi: Array, v: Array, times: Array) 
     # np.interp needs increasing abscissae; a stop repeats a point at two times (fine), and
     # coincident times (zero-length pieces) are nudged apart.
     tt = np.maximum.accumulate(t + np.arange(t.size) * 1e-12)
-    return np.column_stack([np.interp(times, tt, x), np.interp(times, tt, y),
-                            np.interp(times, tt, psi), np.interp(times, tt, v)])
+    return np.column_stack(
+        [
+            np.interp(times, tt, x),
+            np.interp(times, tt, y),
+            np.interp(times, tt, psi),
+            np.interp(times, tt, v),
+        ]
+    )

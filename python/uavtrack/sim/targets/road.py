@@ -49,8 +49,9 @@ class RoadNetwork:
     def __repr__(self) -> str:
         lim = self.speed_limits
         speeds = f"{lim.min():g}…{lim.max():g} m/s" if lim.size else "none"
-        return (f"RoadNetwork(nodes={len(self.nodes)}, edges={len(self.edges)}, "
-                f"speed_limits={speeds})")
+        return (
+            f"RoadNetwork(nodes={len(self.nodes)}, edges={len(self.edges)}, speed_limits={speeds})"
+        )
 
     @cached_property
     def adjacency(self) -> list[list[tuple[int, int]]]:
@@ -116,8 +117,7 @@ def generate_road_network(
             kept = trial
             degree[a] -= 1
             degree[b] -= 1
-    return RoadNetwork(nodes, np.array(kept, dtype=np.int64),
-                       rng.choice(limits, size=len(kept)))
+    return RoadNetwork(nodes, np.array(kept, dtype=np.int64), rng.choice(limits, size=len(kept)))
 
 
 def drive_route(
@@ -180,8 +180,9 @@ def drive_route(
     limit_len = 0.45 * np.minimum(seg_len[:-1], seg_len[1:])
     radius = np.where(tangent > limit_len, limit_len / np.maximum(np.tan(half), 1e-12), radius)
     tangent = np.minimum(tangent, limit_len)
-    stops = np.array([len(adj[route[k + 1]]) >= 3 and rng.random() < stop_probability
-                      for k in range(n_corner)])
+    stops = np.array(
+        [len(adj[route[k + 1]]) >= 3 and rng.random() < stop_probability for k in range(n_corner)]
+    )
     dwell = rng.uniform(stop_time[0], stop_time[1], n_corner)
     xs: list[Array] = []
     ys: list[Array] = []
@@ -194,8 +195,11 @@ def drive_route(
         b = tangent[k] if k < n_corner else 0.0
         u = seg[k] / seg_len[k]
         m = max(math.ceil((seg_len[k] - a - b) / ds), 1)
-        f = np.linspace(a, seg_len[k] - b, m + 1)[:-1] if k < n_corner else \
-            np.linspace(a, seg_len[k] - b, m + 1)
+        f = (
+            np.linspace(a, seg_len[k] - b, m + 1)[:-1]
+            if k < n_corner
+            else np.linspace(a, seg_len[k] - b, m + 1)
+        )
         xs.append(pts[k, 0] + u[0] * f)
         ys.append(pts[k, 1] + u[1] * f)
         hs.append(np.full(f.size, heading[k]))
@@ -266,8 +270,9 @@ class RoadTarget(TargetModel):
             vmax = float(np.max(net.speed_limits))
             t, x, y, psi, v = drive_route(net, rng, length=vmax * duration, **self.driver_options)
             while t[-1] < duration:  # slow drives (many stops): drive further
-                t, x, y, psi, v = drive_route(net, rng, length=2 * vmax * duration,
-                                              **self.driver_options)
+                t, x, y, psi, v = drive_route(
+                    net, rng, length=2 * vmax * duration, **self.driver_options
+                )
             track[r] = _resample_drive(t, x, y, psi, v, times)
         return TargetBatch(track)
 

@@ -36,13 +36,18 @@ class StochasticTarget(TargetModel):
     ) -> None:
         self.config = load_preset(DEFAULT_PRESET) if config is None else config
         self.initial_speed: tuple[float, float] = check_arg(
-            "initial_speed", initial_speed, _INITIAL_SPEED,
-            {"target.max_speed": self.config.target.max_speed})
+            "initial_speed",
+            initial_speed,
+            _INITIAL_SPEED,
+            {"target.max_speed": self.config.target.max_speed},
+        )
 
     def describe(self) -> str:
         t = self.config.target
-        return (f"stochastic (Section 3.3: σ_a {t.accel_std:g} m/s², v̄ {t.max_speed:g} m/s, "
-                f"ϱ {t.min_turn_radius:g} m, T {self.config.solver.period:g} s)")
+        return (
+            f"stochastic (Section 3.3: σ_a {t.accel_std:g} m/s², v̄ {t.max_speed:g} m/s, "
+            f"ϱ {t.min_turn_radius:g} m, T {self.config.solver.period:g} s)"
+        )
 
     def prepare(self, rngs: Sequence[np.random.Generator], n: int, log_dt: float) -> TargetBatch:
         rngs = rng_list(rngs)
@@ -67,8 +72,9 @@ class StochasticTarget(TargetModel):
                 dx, dy = float(d["dx"][0]), float(d["dy"][0])
                 x, y = x + c * dx - s * dy, y + s * dx + c * dy
                 psi, v = psi + float(d["dpsi"][0]), float(d["v_next"][0])
-            inner = zoh_states(start, omega, accel, period=period, max_speed=vmax,
-                               n_out=h).reshape(holds * h, 4)
+            inner = zoh_states(start, omega, accel, period=period, max_speed=vmax, n_out=h).reshape(
+                holds * h, 4
+            )
             track[r, 0] = start[0]
             track[r, 1:] = inner[: n - 1]
         return TargetBatch(track)
