@@ -81,6 +81,7 @@ def solve_with_library(
         samples=cfg.solver.samples,
         seed=seed,
         sampling=cfg.solver.sampling,
+        successor=cfg.solver.successor,
     )
     g = solver.costs(None)
     v, v1 = g, None

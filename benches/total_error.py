@@ -39,9 +39,10 @@ import time
 from pathlib import Path
 
 import numpy as np
+from sample_efficiency import solve_with_library
 
 import uavtrack
-from uavtrack import _core, model
+from uavtrack import model
 from uavtrack.verify.grid import (
     _actions,
     _flat,
@@ -71,40 +72,16 @@ def family(step: float, successor: str, sampling: str, samples: int) -> uavtrack
     )
 
 
-def solve(cfg: uavtrack.Config, seed: int, out: Path, keep_v1: bool = False) -> dict:
-    """V_0, μ_0 (and V_1) of ``cfg`` at sampling ``seed`` with the config's own roll library,
-    cached under ``out`` by digest and seed."""
+def solve(cfg: uavtrack.Config, seed: int, out: Path) -> dict:
+    """V_0, μ_0 and V_1 of ``cfg`` at sampling ``seed`` with the config's own roll library
+    (``sample_efficiency.solve_with_library``), cached under ``out`` by digest and seed."""
     f = out / f"solve-{cfg.digest()[:16]}-{seed}.npz"
     if f.exists():
         z = np.load(f)
         return {k: z[k] for k in z.files}
-    u = cfg.uav
-    solver = _core.StochasticSolver(
-        cfg.axes_si(),
-        cost=model.cost_params(cfg),
-        uav={"airspeed_mean": u.airspeed, "airspeed_std": u.airspeed_std, "gravity": u.gravity},
-        target=model.target_params(cfg),
-        library=model.roll_library(cfg),
-        roll_step=u.roll_step,
-        period=cfg.solver.period,
-        samples=cfg.solver.samples,
-        seed=seed,
-        sampling=cfg.solver.sampling,
-        successor=cfg.solver.successor,
-    )
     t = time.perf_counter()
-    g = solver.costs(None)
-    v, v1 = g, g
-    for k in reversed(range(cfg.solver.horizon)):
-        v1 = v
-        st = solver.stage(k, g, v)
-        v = st.values
-    res = {
-        "v0": v.astype(np.float64),
-        "mu0": st.actions,
-        "v1": v1.astype(np.float64),
-        "wall": np.float64(time.perf_counter() - t),
-    }
+    v0, mu0, v1 = solve_with_library(cfg, seed, keep_v1=True)
+    res = {"v0": v0, "mu0": mu0, "v1": v1, "wall": np.float64(time.perf_counter() - t)}
     tmp = f.with_suffix(".tmp.npz")
     np.savez(tmp, **res)
     tmp.replace(f)

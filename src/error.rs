@@ -45,10 +45,35 @@ pub enum Error {
     /// A compact policy binary that the reader refuses (or a lookup in it that fails).
     #[error("policy binary: {0}")]
     PolicyFormat(#[from] uavtrack_policy::Error),
+    /// An allocation of a whole-grid array that the allocator refused.
+    #[error(
+        "out of memory: {what} needs {bytes} bytes more ({mib:.0} MiB), which cannot be \
+         allocated; shrink the grid (fewer or wider axis steps)",
+        mib = *bytes as f64 / 1048576.0
+    )]
+    OutOfMemory { what: String, bytes: u64 },
 }
 
 /// Result alias of the core.
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// A vector of `n` copies of `value`, or [`Error::OutOfMemory`] naming `what` where the
+/// allocator refuses it (instead of the abort of `vec!`): for the arrays that grow with the
+/// grid.
+pub fn try_filled<T: Clone>(n: usize, value: T, what: &str) -> Result<Vec<T>> {
+    let mut v = Vec::new();
+    try_grow(&mut v, n, what)?;
+    v.resize(n, value);
+    Ok(v)
+}
+
+/// Reserves room for `n` more elements in `v`, or [`Error::OutOfMemory`] naming `what`.
+pub fn try_grow<T>(v: &mut Vec<T>, n: usize, what: &str) -> Result<()> {
+    v.try_reserve_exact(n).map_err(|_| Error::OutOfMemory {
+        what: what.to_string(),
+        bytes: (n as u64).saturating_mul(std::mem::size_of::<T>() as u64),
+    })
+}
 
 impl Error {
     /// Shorthand for [`Error::InvalidArgument`].

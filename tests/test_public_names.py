@@ -4,7 +4,8 @@ the package facade) is importable from the same place, and the public classes ke
 methods with the same signatures.
 
 The lists below were computed from the code before the split (commit 362e9ee): the names each
-module defined (not those it imported for its own use) and its ``__all__``.
+module defined (not those it imported for its own use) and its ``__all__``; names added since
+are marked with the issue that added them.
 """
 
 from __future__ import annotations
@@ -99,6 +100,7 @@ ALL: dict[str, tuple[str, ...]] = {
         "DEFAULT_PRESET",
         "PRESETS",
         "SAMPLINGS",
+        "SUCCESSORS",  # added by issue #26 ([solver] successor), after the split
         "Axis",
         "CameraConfig",
         "Config",

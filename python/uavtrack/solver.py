@@ -4,6 +4,7 @@ each one a call into the Rust core with the GIL released.
 
 from __future__ import annotations
 
+import math
 import os
 import resource
 import time
@@ -13,11 +14,27 @@ import numpy as np
 
 from uavtrack import _core, model
 from uavtrack._utils.checks import check_seed
+from uavtrack._utils.memory import (
+    MemoryEstimate,
+    available_memory,
+    format_bytes,
+    process_rss,
+    solve_bytes_per_state,
+)
 from uavtrack._utils.progress import Progress
 from uavtrack.config import Config
+from uavtrack.exceptions import MemoryLimitError
 from uavtrack.policy import GameTables, Policy, SolveReport
 
-__all__ = ["SIMD_ENV", "SolveReport", "game_solver", "solve", "stochastic_solver"]
+__all__ = [
+    "SIMD_ENV",
+    "SolveReport",
+    "check_memory",
+    "estimate_memory",
+    "game_solver",
+    "solve",
+    "stochastic_solver",
+]
 
 SIMD_ENV = "UAVTRACK_SIMD"
 """Environment variable forcing the kernel path: auto (default), avx512, avx2 or scalar."""
@@ -63,6 +80,71 @@ def _peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
+def stored_stages(config: Config, *, all_stages: bool = False, keep_v1: bool = True) -> int:
+    """How many stages a solve with these options keeps (see :func:`solve`)."""
+    k = config.solver.horizon
+    return k if all_stages else (2 if keep_v1 and k >= 2 else 1)
+
+
+def estimate_memory(
+    config: Config, *, all_stages: bool = False, keep_v1: bool = True
+) -> MemoryEstimate:
+    """The estimated peak memory of :func:`solve` with these options, before anything is
+    allocated (``uavtrack._utils.memory``: bytes per state of the stored stages, plus what this
+    process holds now)."""
+    stages = stored_stages(config, all_stages=all_stages, keep_v1=keep_v1)
+    return MemoryEstimate(
+        n_states=config.n_states,
+        stages=stages,
+        bytes_per_state=solve_bytes_per_state(config.model, stages),
+        process_bytes=process_rss(),
+    )
+
+
+def _shrink_hint(config: Config, factor: float) -> str:
+    """How to shrink the grid by at least ``factor`` in states, in words."""
+    pos = config.grid.position
+    n = config.axes()[0].count
+    side = math.ceil(math.sqrt(factor) * 100) / 100
+    step = pos.step * side
+    return (
+        f"shrink the grid: the positions have {n} × {n} points ({pos.step:g} m apart); a "
+        f"position step of {step:.3g} m (or fewer heading or speed points) gives "
+        f"{factor:.2g}× fewer states"
+    )
+
+
+def check_memory(
+    config: Config,
+    *,
+    all_stages: bool = False,
+    keep_v1: bool = True,
+    max_memory: int | None = None,
+) -> MemoryEstimate:
+    """The memory estimate of a solve, refused with :class:`MemoryLimitError` when it exceeds
+    ``max_memory`` bytes (default: the memory available to this process, where it can be
+    read). The message names the estimate, the limit and how to shrink the grid."""
+    est = estimate_memory(config, all_stages=all_stages, keep_v1=keep_v1)
+    limit = max_memory if max_memory is not None else available_memory()
+    where = "the limit given" if max_memory is not None else "the memory available"
+    if limit is not None and est.peak_bytes > limit:
+        room = limit - est.process_bytes
+        factor = est.arrays_bytes / room if room > 0 else math.inf
+        hint = (
+            _shrink_hint(config, factor)
+            if math.isfinite(factor)
+            else ("the process alone already holds more than the limit")
+        )
+        raise MemoryLimitError(
+            f"{config.source or config.name}: the solve needs an estimated {est.summary()}; "
+            f"{where} is "
+            f"{format_bytes(limit)}. Refused before allocating: {hint}",
+            estimate=est.peak_bytes,
+            limit=limit,
+        )
+    return est
+
+
 def solve(
     config: Config,
     *,
@@ -73,6 +155,7 @@ def solve(
     all_stages: bool = False,
     keep_v1: bool = True,
     on_stage: Callable[[int, dict[str, object]], None] | None = None,
+    max_memory: int | None = None,
 ) -> Policy:
     """Solves ``config`` by backward value iteration and returns the policy.
 
@@ -85,12 +168,18 @@ def solve(
     ``uavtrack verify`` recompute eq. (27) or (16) at stage 0 from the stored V_1.
     ``on_stage(k, figures)`` is called after each stage with its lookups, items, SIMD path and
     largest value gap. ``progress`` shows a progress line on stderr.
+
+    Before it allocates, the solve's peak memory is estimated (:func:`estimate_memory`) and a
+    solve that would not fit ``max_memory`` bytes (default: the memory available) raises
+    :class:`~uavtrack.exceptions.MemoryLimitError`; an allocation that still fails raises
+    :class:`MemoryError`.
     """
     if threads is not None and (
         isinstance(threads, bool) or not isinstance(threads, int) or threads < 1
     ):
         raise ValueError(f"threads = {threads!r}: expected an integer >= 1 or None")
     s = config.seed if seed is None else check_seed(seed)
+    check_memory(config, all_stages=all_stages, keep_v1=keep_v1, max_memory=max_memory)
     path = simd if simd is not None else os.environ.get(SIMD_ENV, "auto")
     t0 = time.perf_counter()
     game = config.model == "game"

@@ -3,9 +3,10 @@
 //! A reader error of the compact policy binary ([`Error::PolicyFormat`]) becomes
 //! `uavtrack.exceptions.PolicyFormatError(message, kind)` (a ValueError; `kind` is the name of
 //! the `uavtrack_policy::Error` variant), a file the OS cannot read ([`Error::Read`]) an
-//! OSError, and every other core error a ValueError with the core's message.
+//! OSError, an allocation the allocator refused ([`Error::OutOfMemory`]) a MemoryError, and
+//! every other core error a ValueError with the core's message.
 
-use pyo3::exceptions::{PyOSError, PyValueError};
+use pyo3::exceptions::{PyMemoryError, PyOSError, PyValueError};
 use pyo3::PyErr;
 
 use crate::Error;
@@ -17,6 +18,7 @@ impl From<Error> for PyErr {
         match &e {
             Error::PolicyFormat(kind) => PolicyFormatError::new_err((e.to_string(), kind.name())),
             Error::Read { .. } => PyOSError::new_err(e.to_string()),
+            Error::OutOfMemory { .. } => PyMemoryError::new_err(e.to_string()),
             _ => PyValueError::new_err(e.to_string()),
         }
     }

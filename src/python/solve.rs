@@ -92,7 +92,7 @@ fn solver_costs<'py, S: StageSolver>(
     solver: &S,
     threads: Option<usize>,
 ) -> PyResult<Bound<'py, PyArray1<f32>>> {
-    let g = py.detach(|| with_threads(threads, || solver.costs()))?;
+    let g = py.detach(|| with_threads(threads, || solver.costs()))??;
     Ok(g.into_pyarray(py))
 }
 

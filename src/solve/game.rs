@@ -10,6 +10,7 @@
 //! solved exactly ([`super::matrix_game`]): V_k(ζ) is its value, γ_k(ζ) and κ_k(ζ) its
 //! strategies.
 
+use crate::error::try_grow;
 use crate::grid::Grid;
 use crate::model::target::{self, GameTargetParams};
 use crate::model::uav::{self, UavParams};
@@ -108,7 +109,7 @@ impl GameProblem {
     }
 
     /// g(ζ) at every grid point, as f32 (V_K).
-    pub fn costs(&self) -> Vec<f32> {
+    pub fn costs(&self) -> Result<Vec<f32>> {
         grid_costs(&self.grid, &self.cost)
     }
 
@@ -242,12 +243,10 @@ impl GameProblem {
                 out
             })
             .collect();
-        let mut stage = GameStage {
-            values: Vec::with_capacity(n),
-            uav_pure: Vec::with_capacity(n),
-            target_pure: Vec::with_capacity(n),
-            ..GameStage::default()
-        };
+        let mut stage = GameStage::default();
+        try_grow(&mut stage.values, n, "V_k of the stage")?;
+        try_grow(&mut stage.uav_pure, n, "γ_k's pure actions of the stage")?;
+        try_grow(&mut stage.target_pure, n, "κ_k's pure actions of the stage")?;
         for sl in slices {
             stage.values.extend_from_slice(&sl.values);
             stage.uav_pure.extend_from_slice(&sl.uav_pure);
@@ -262,7 +261,7 @@ impl GameProblem {
 }
 
 impl StageSolver for GameProblem {
-    fn costs(&self) -> Vec<f32> {
+    fn costs(&self) -> Result<Vec<f32>> {
         GameProblem::costs(self)
     }
 

@@ -265,10 +265,7 @@ pub fn accumulate(
     shape: SliceShape,
     rows: std::ops::Range<usize>,
 ) {
-    assert!(src.len() >= shape.n1 * shape.n2, "source slice too short");
-    assert!(rows.end <= shape.n2 && acc.len() >= rows.end * shape.stride);
-    assert!(shape.stride.is_multiple_of(16) && shape.stride >= shape.n1);
-    assert!(shape.stride <= MAX_AXIS_POINTS && shape.n2 <= MAX_AXIS_POINTS);
+    check_bounds(src, acc, shape, &rows);
     match path {
         // SAFETY: a SimdPath other than Scalar is only used where `is_available` holds (callers
         // obtain it from `detect` or `from_name`), and the asserts above bound every access.
@@ -282,6 +279,16 @@ pub fn accumulate(
         },
         _ => accumulate_scalar(w, src, acc, shape, rows),
     }
+}
+
+/// The bounds every path relies on: `src` holds the slice, `acc` the rows, rows are padded to a
+/// multiple of 16 lanes within [`MAX_AXIS_POINTS`]. Panics otherwise (a caller bug, never user
+/// input).
+fn check_bounds(src: &[f32], acc: &[f32], shape: SliceShape, rows: &std::ops::Range<usize>) {
+    assert!(src.len() >= shape.n1 * shape.n2, "source slice too short");
+    assert!(rows.end <= shape.n2 && acc.len() >= rows.end * shape.stride);
+    assert!(shape.stride.is_multiple_of(16) && shape.stride >= shape.n1);
+    assert!(shape.stride <= MAX_AXIS_POINTS && shape.n2 <= MAX_AXIS_POINTS);
 }
 
 fn accumulate_scalar(
@@ -323,10 +330,7 @@ pub fn accumulate_bilinear(
     shape: SliceShape,
     rows: std::ops::Range<usize>,
 ) {
-    assert!(src.len() >= shape.n1 * shape.n2, "source slice too short");
-    assert!(rows.end <= shape.n2 && acc.len() >= rows.end * shape.stride);
-    assert!(shape.stride.is_multiple_of(16) && shape.stride >= shape.n1);
-    assert!(shape.stride <= MAX_AXIS_POINTS && shape.n2 <= MAX_AXIS_POINTS);
+    check_bounds(src, acc, shape, &rows);
     match path {
         // SAFETY: as in `accumulate`: the path is available and the asserts bound every access.
         #[cfg(target_arch = "x86_64")]

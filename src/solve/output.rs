@@ -9,7 +9,7 @@ use crate::Result;
 /// A backward value iteration over the grid, one stage per call.
 pub trait StageSolver: Sync {
     /// g at every grid point (f32, flat order with ζ1 fastest): V_K.
-    fn costs(&self) -> Vec<f32>;
+    fn costs(&self) -> Result<Vec<f32>>;
 
     /// Stage `stage` from V_{k+1} (`v_next`) and g (`costs`) on the kernel path `path`.
     fn stage(

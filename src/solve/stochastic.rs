@@ -34,6 +34,7 @@ use crate::solve::sampling::{
     sobol_bits, strata, stratified, Sampling, SOBOL_DIMS,
 };
 use crate::solve::transition::{check_grid, grid_costs, rigid_successor, Motion};
+use crate::error::try_filled;
 use crate::{Error, Result};
 use rand::Rng;
 use rayon::prelude::*;
@@ -219,7 +220,7 @@ impl StochasticProblem {
     }
 
     /// g(ζ) at every grid point, as f32 (V_K, eq. 25).
-    pub fn costs(&self) -> Vec<f32> {
+    pub fn costs(&self) -> Result<Vec<f32>> {
         grid_costs(&self.grid, &self.cost)
     }
 
@@ -419,8 +420,8 @@ impl StochasticProblem {
         path: SimdPath,
     ) -> Result<StageOutput> {
         let n = self.grid.len();
-        let mut values = vec![0.0f32; n];
-        let mut actions = vec![0u8; n];
+        let mut values = try_filled(n, 0.0f32, "V_k of the stage")?;
+        let mut actions = try_filled(n, 0u8, "μ_k of the stage")?;
         let stats = self.solve_stage(stage, costs, v_next, &mut values, &mut actions, path)?;
         Ok(StageOutput {
             values,
@@ -525,7 +526,7 @@ impl StochasticProblem {
 }
 
 impl StageSolver for StochasticProblem {
-    fn costs(&self) -> Vec<f32> {
+    fn costs(&self) -> Result<Vec<f32>> {
         StochasticProblem::costs(self)
     }
 
@@ -600,7 +601,7 @@ mod tests {
 
     fn solve(p: &StochasticProblem, path: SimdPath, threads: usize) -> (Vec<f32>, Vec<u8>) {
         crate::parallel::with_threads(Some(threads), || {
-            let g = p.costs();
+            let g = p.costs().unwrap();
             let mut v = g.clone();
             let mut out = vec![0.0; v.len()];
             let mut mu = vec![0u8; v.len()];

@@ -4,6 +4,7 @@
 
 use crate::grid::Grid;
 use crate::model::CostParams;
+use crate::error::try_grow;
 use crate::parallel::map_indices;
 use crate::solve::kernel::{Warp, MAX_AXIS_POINTS, MAX_STEP_RATIO};
 use crate::{Error, Result};
@@ -46,10 +47,15 @@ pub fn check_grid(grid: &Grid) -> Result<()> {
 /// Eqs (11)–(12) do not involve the target's speed ζ5 (the slowest axis of the flat order), so
 /// g is computed on the first ζ5 block and repeated over the others: the same values, |ζ5|
 /// times less work.
-pub fn grid_costs(grid: &Grid, cost: &CostParams) -> Vec<f32> {
+pub fn grid_costs(grid: &Grid, cost: &CostParams) -> Result<Vec<f32>> {
     let block = grid.len() / grid.axes[4].count;
     let first = map_indices(block, |f| cost.cost(&grid.point(grid.unflat(f))) as f32);
-    first.repeat(grid.axes[4].count)
+    let mut all = Vec::new();
+    try_grow(&mut all, grid.len(), "g at every grid point")?;
+    for _ in 0..grid.axes[4].count {
+        all.extend_from_slice(&first);
+    }
+    Ok(all)
 }
 
 /// One hold's motion of each agent in its own frame at the start of the hold: displacement
@@ -112,7 +118,7 @@ mod tests {
             ],
         };
         let cost = CostParams::paper();
-        let g = grid_costs(&grid, &cost);
+        let g = grid_costs(&grid, &cost).unwrap();
         assert_eq!(g.len(), grid.len());
         for (f, &v) in g.iter().enumerate() {
             assert_eq!(

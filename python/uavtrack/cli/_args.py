@@ -133,11 +133,30 @@ def axes_table(config: Config) -> str:
     return text_table(header, rows, left={0, 1, 2, 7, 8})
 
 
+def byte_size(text: str) -> int:
+    """An argparse type: a size such as 6G, 500M or a number of bytes."""
+    from uavtrack._utils.memory import parse_bytes
+
+    try:
+        return parse_bytes(text)
+    except ValueError as e:
+        raise argparse.ArgumentTypeError(str(e)) from None
+
+
 def print_config(config: Config, out: TextIO) -> None:
-    """Print the resolved config as TOML, the grid axes, the state count and the digest."""
+    """Print the resolved config as TOML, the grid axes, the state count, the estimated peak
+    memory of each way to solve it, and the digest."""
+    from uavtrack.solver import estimate_memory
+
     out.write(f"# resolved config (source: {config.source})\n")
     out.write(config.to_toml())
     out.write("\n")
     out.write(axes_table(config) + "\n")
     out.write(f"states: {config.n_states:,}\n")
+    for label, keep in (
+        ("uavtrack solve", {}),
+        ("solve --stage0-only", {"keep_v1": False}),
+        ("solve --all-stages", {"all_stages": True}),
+    ):
+        out.write(f"memory ({label}): {estimate_memory(config, **keep).summary()}\n")
     out.write(f"digest: {config.digest()}\n")

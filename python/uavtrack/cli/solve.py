@@ -8,6 +8,7 @@ from uavtrack import _core
 from uavtrack.cli._args import (
     add_config_arguments,
     add_seed_argument,
+    byte_size,
     int_in,
     load_from_args,
     output_file,
@@ -49,18 +50,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="keep only stage 0 (smaller file; verify then re-solves V_1)",
     )
+    parser.add_argument(
+        "--max-memory",
+        metavar="SIZE",
+        type=byte_size,
+        default=None,
+        help="refuse a solve whose estimated peak memory exceeds SIZE (e.g. 6G, 500M; "
+        "default: the memory available)",
+    )
     parser.add_argument("--no-progress", action="store_true", help="no progress display")
 
 
 def run(args: argparse.Namespace) -> int:
-    from uavtrack.solver import solve
+    from uavtrack.solver import check_memory, solve
 
     config = load_from_args(args)
     out = output_file(args.output)
+    keep = {"all_stages": args.all_stages, "keep_v1": not args.stage0_only}
+    est = check_memory(config, max_memory=args.max_memory, **keep)
     print(
         f"solving {config.name} ({config.model} model, {config.n_states:,} states, "
         f"K = {config.solver.horizon}, N_p = {config.solver.samples}, "
-        f"seed {config.seed if args.seed is None else args.seed})",
+        f"seed {config.seed if args.seed is None else args.seed}); memory {est.summary()}",
         flush=True,
     )
     policy = solve(
@@ -69,8 +80,8 @@ def run(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         threads=args.threads,
         simd=args.simd,
-        all_stages=args.all_stages,
-        keep_v1=not args.stage0_only,
+        max_memory=args.max_memory,
+        **keep,
     )
     policy.save(out)
     r = policy.report
