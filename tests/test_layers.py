@@ -74,7 +74,7 @@ LAYERS: Layers = {
         ("fit",),
     ),
     "uavtrack._utils": (
-        ("angles", "checks", "choices", "format", "io", "progress", "sampling"),
+        ("angles", "checks", "choices", "format", "io", "memory", "progress", "sampling"),
         ("fields",),
     ),
     "uavtrack.policy": (
