@@ -51,17 +51,19 @@ MEASURE = textwrap.dedent(
     ],
 )
 def test_the_estimate_holds_within_20_percent(preset: str, keep: dict) -> None:
-    # 4-m positions over ±240 m: 5.3 million states (quick-game: 7.0 million), so that the
-    # solve's arrays, not the interpreter, dominate the peak.
+    # 3-m positions over ±240 m: 9.3 million states (quick-game: more), so that the solve's
+    # arrays, not the interpreter, dominate the peak, and each f32 array (4·N bytes) is above
+    # glibc's largest mmap threshold (32 MiB): smaller arrays come from the heap, whose
+    # fragmentation can add up to ~40 % to the peak of a small grid (where memory is no concern).
     out = subprocess.run(
-        [sys.executable, "-c", MEASURE, preset, "4.0", json.dumps(keep)],
+        [sys.executable, "-c", MEASURE, preset, "3.0", json.dumps(keep)],
         capture_output=True,
         text=True,
         check=True,
         timeout=600,
     )
     r = json.loads(out.stdout.strip().splitlines()[-1])
-    assert r["states"] > 5_000_000
+    assert 4 * r["states"] > 32 << 20
     ratio = r["estimate"] / r["peak"]
     assert 0.8 <= ratio <= 1.2, (preset, keep, r, ratio)
 

@@ -14,7 +14,10 @@ against the peak RSS of real solves within 20 %):
 
 Per-thread scratch (a slice's accumulators) and the sample pools are small beside these; the
 process's own memory at the start of the solve (the interpreter, numpy) is measured, not
-estimated.
+estimated. The estimate holds for grids whose f32 arrays exceed glibc's largest mmap threshold
+(32 MiB, about 8 million states): smaller arrays come from the heap, whose fragmentation can
+add up to ~40 % to the peak of such a small solve (measured: 229 MB against 162 MB estimated at
+5.3 million states), where memory is no concern.
 """
 
 from __future__ import annotations
