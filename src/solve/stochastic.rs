@@ -20,6 +20,7 @@
 //! Ties. Commands are tried in the order: keep the current roll, then by increasing roll
 //! command; a later command replaces the incumbent only if its Q is strictly smaller.
 
+use crate::error::try_filled;
 use crate::grid::Grid;
 use crate::model::roll::RollLibrary;
 use crate::model::target::{self, StochasticTargetParams, TargetSample};
@@ -34,7 +35,6 @@ use crate::solve::sampling::{
     sobol_bits, strata, stratified, Sampling, SOBOL_DIMS,
 };
 use crate::solve::transition::{check_grid, grid_costs, rigid_successor, Motion};
-use crate::error::try_filled;
 use crate::{Error, Result};
 use rand::Rng;
 use rayon::prelude::*;

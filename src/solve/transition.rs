@@ -2,9 +2,9 @@
 //! the rigid motion that one (UAV transition, target transition) pair applies to a whole
 //! (ζ1, ζ2) slice (eqs 9–10 with the quantization q of eq. 19).
 
+use crate::error::try_grow;
 use crate::grid::Grid;
 use crate::model::CostParams;
-use crate::error::try_grow;
 use crate::parallel::map_indices;
 use crate::solve::kernel::{Warp, MAX_AXIS_POINTS, MAX_STEP_RATIO};
 use crate::{Error, Result};
