@@ -30,20 +30,23 @@ checks it):
 - :mod:`.toml`: reading TOML text, and the small writer :func:`toml_dumps`;
 - :mod:`.tables`: the dataclasses of the tables (:class:`UavConfig`, :class:`RollResponseConfig`,
   :class:`TargetConfig`, :class:`CostConfig`, :class:`CameraConfig`, :class:`GridConfig` and its
-  :class:`Axis`, :class:`SolverConfig`) with their field specs, and the accepted values
-  (:data:`MODELS`, :data:`SAMPLINGS`, :data:`SUCCESSORS`, :data:`ROLL_SOURCES`);
-- :mod:`.presets`: the bundled presets (:data:`PRESETS`, :data:`DEFAULT_PRESET`) and their files;
+  :class:`Axis`, :class:`SolverConfig`, :class:`SensorConfig`) with their field specs, and the
+  accepted values (:data:`MODELS`, :data:`SAMPLINGS`, :data:`SUCCESSORS`, :data:`ROLL_SOURCES`,
+  :data:`SENSOR_MODELS`, :data:`TRACKERS`);
+- :mod:`.presets`: the bundled presets (:data:`PRESETS`, :data:`DEFAULT_PRESET`,
+  :data:`SENSOR_PRESETS`) and their files;
 - :mod:`.validate`: the parser of the field specs and the checks across fields;
 - :mod:`.load`: files, ``preset = "NAME"``, the ``target = "FILE"`` include, overrides;
 - :mod:`.schema`: :class:`Config` itself (grid, serialisation, digest, ``from_dict``,
-  ``with_overrides``) and :func:`load_preset`, :func:`load_config`, :func:`resolve`.
+  ``with_overrides``) and :func:`load_preset`, :func:`load_config`, :func:`load_sensor`,
+  :func:`resolve`.
 
 The modules below :mod:`.schema` are handed the Config class by its constructors rather than
 import it. Every public name is importable from here.
 """
 
-from uavtrack.config.presets import DEFAULT_PRESET, PRESETS
-from uavtrack.config.schema import Config, load_config, load_preset, resolve
+from uavtrack.config.presets import DEFAULT_PRESET, PRESETS, SENSOR_PRESETS
+from uavtrack.config.schema import Config, load_config, load_preset, load_sensor, resolve
 from uavtrack.config.tables import MODELS as MODELS
 from uavtrack.config.tables import ROLL_SOURCES as ROLL_SOURCES
 from uavtrack.config.tables import (
@@ -54,6 +57,7 @@ from uavtrack.config.tables import (
     CostConfig,
     GridConfig,
     RollResponseConfig,
+    SensorConfig,
     SolverConfig,
     TargetConfig,
     UavConfig,
@@ -65,6 +69,7 @@ __all__ = [
     "DEFAULT_PRESET",
     "PRESETS",
     "SAMPLINGS",
+    "SENSOR_PRESETS",
     "SUCCESSORS",
     "Axis",
     "CameraConfig",
@@ -73,11 +78,13 @@ __all__ = [
     "CostConfig",
     "GridConfig",
     "RollResponseConfig",
+    "SensorConfig",
     "SolverConfig",
     "TargetConfig",
     "UavConfig",
     "load_config",
     "load_preset",
+    "load_sensor",
     "resolve",
     "toml_dumps",
 ]

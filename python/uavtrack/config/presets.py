@@ -11,7 +11,7 @@ from typing import Any
 from uavtrack.config.toml import _parse_toml
 from uavtrack.exceptions import ConfigError
 
-__all__ = ["DEFAULT_PRESET", "PRESETS"]
+__all__ = ["DEFAULT_PRESET", "PRESETS", "SENSOR_PRESETS"]
 
 PRESETS: tuple[str, ...] = (
     "paper-game",
@@ -27,6 +27,25 @@ PRESETS: tuple[str, ...] = (
 
 DEFAULT_PRESET: str = "quick-stochastic"
 """The preset used when neither a preset nor a config file is given."""
+
+
+SENSOR_PRESETS: tuple[str, ...] = ("camera", "camera-noisy", "camera-short")
+"""Names of the bundled sensor presets (files ``presets/sensors/NAME.toml``, each a
+``[sensor]`` table): ``uavtrack simulate|evaluate --sensor NAME``; docs/vision.md."""
+
+
+def _read_sensor_preset(name: str) -> tuple[Any, str]:
+    """The ``[sensor]`` table of the bundled sensor preset ``name`` and its source."""
+    res = importlib.resources.files("uavtrack") / "presets" / "sensors" / f"{name}.toml"
+    source = f"sensor preset {name}"
+    try:
+        text = res.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(f"{source}: cannot read {res}: {exc}", source=source) from exc
+    data = _parse_toml(text, source)
+    if set(data) != {"sensor"}:
+        raise ConfigError(f"{source}: expected exactly one table [sensor]", source=source)
+    return data["sensor"], source
 
 
 def _read_preset(name: str) -> tuple[dict[str, Any], str, Path]:

@@ -24,7 +24,7 @@ from uavtrack.config.load import (
     _load_config,
     _load_preset_cached,
 )
-from uavtrack.config.presets import DEFAULT_PRESET, PRESETS
+from uavtrack.config.presets import DEFAULT_PRESET, PRESETS, SENSOR_PRESETS, _read_sensor_preset
 from uavtrack.config.tables import (
     _INLINE_TABLES,
     MODELS,
@@ -33,15 +33,16 @@ from uavtrack.config.tables import (
     CostConfig,
     GridConfig,
     RollResponseConfig,
+    SensorConfig,
     SolverConfig,
     TargetConfig,
     UavConfig,
 )
-from uavtrack.config.toml import toml_dumps
-from uavtrack.config.validate import _build
+from uavtrack.config.toml import _parse_toml, toml_dumps
+from uavtrack.config.validate import _build, _build_sensor
 from uavtrack.exceptions import ConfigError
 
-__all__ = ["Config", "load_config", "load_preset", "resolve"]
+__all__ = ["Config", "load_config", "load_preset", "load_sensor", "resolve"]
 
 
 _LATER_DEFAULTS = (("sampling", "mc"), ("successor", "nearest"))
@@ -63,6 +64,10 @@ class Config:
     camera: CameraConfig
     grid: GridConfig
     solver: SolverConfig
+    sensor: SensorConfig = field(default_factory=SensorConfig)
+    """What the controller sees of the target (issue 22; default: the truth). Added after the
+    first release: :meth:`to_dict` (hence :meth:`to_toml` and :meth:`digest`) leaves the
+    table out while it holds its defaults, so every earlier config keeps its digest."""
     source: str = field(default="<dict>", compare=False)
 
     def __repr__(self) -> str:
@@ -109,6 +114,14 @@ class Config:
             rr[k] = list(rr[k])
         uav["roll_response"] = rr
         camera = {k: list(v) for k, v in dataclasses.asdict(self.camera).items()}
+        sensor = {}
+        if self.sensor != SensorConfig():
+            sensor = {
+                "sensor": {
+                    k: list(v) if isinstance(v, tuple) else v
+                    for k, v in dataclasses.asdict(self.sensor).items()
+                }
+            }
         return {
             "name": self.name,
             "description": self.description,
@@ -124,6 +137,7 @@ class Config:
                 "speed": self.grid.speed.to_dict(),
             },
             "solver": dataclasses.asdict(self.solver),
+            **sensor,
         }
 
     def to_toml(self) -> str:
@@ -178,6 +192,42 @@ def load_preset(name: str) -> Config:
             f"unknown preset {name!r}; available presets: {', '.join(PRESETS)}", key="preset"
         )
     return _load_preset_cached(Config, name)
+
+
+def load_sensor(spec: str | Path | SensorConfig | None) -> SensorConfig:
+    """The sensor of ``spec``: ``"truth"`` (or None: the default, perfect knowledge), the name
+    of a bundled sensor preset (:data:`SENSOR_PRESETS`; ``"camera"`` is the documented
+    default camera), or the path of a TOML file holding a ``[sensor]`` table (keys it does not
+    set keep their defaults); a :class:`SensorConfig` is returned as it is."""
+    if isinstance(spec, SensorConfig):
+        return spec
+    if spec is None or spec == "truth":
+        return SensorConfig()
+    name = str(spec)
+    if name in SENSOR_PRESETS:
+        table, source = _read_sensor_preset(name)
+        return _build_sensor(table, source)
+    p = Path(name)
+    if not p.suffix.lower() == ".toml" and not p.is_file():
+        raise ConfigError(
+            f"sensor = {name!r}: expected 'truth', a sensor preset "
+            f"({', '.join(SENSOR_PRESETS)}) or a TOML file with a [sensor] table",
+            key="sensor",
+        )
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ConfigError(
+            f"{name}: cannot read the sensor file ({exc.strerror or exc})", source=name
+        ) from None
+    data = _parse_toml(text, name)
+    if "sensor" not in data or set(data) != {"sensor"}:
+        raise ConfigError(
+            f"{name}: expected a file with exactly one table [sensor] (keys: "
+            f"{', '.join(data) or 'none'})",
+            source=name,
+        )
+    return _build_sensor(data["sensor"], name)
 
 
 def load_config(path: str | Path) -> Config:

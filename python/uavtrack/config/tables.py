@@ -19,12 +19,15 @@ __all__ = [
     "MODELS",
     "ROLL_SOURCES",
     "SAMPLINGS",
+    "SENSOR_MODELS",
     "SUCCESSORS",
+    "TRACKERS",
     "Axis",
     "CameraConfig",
     "CostConfig",
     "GridConfig",
     "RollResponseConfig",
+    "SensorConfig",
     "SolverConfig",
     "TargetConfig",
     "UavConfig",
@@ -40,6 +43,13 @@ SUCCESSORS: tuple[str, ...] = tuple(_core.SUCCESSORS)
 
 ROLL_SOURCES: tuple[str, ...] = ("generated", "csv")
 """Accepted values of ``uav.roll_response.source``."""
+
+SENSOR_MODELS: tuple[str, ...] = ("truth", "camera")
+"""Accepted values of ``sensor.model``: the true target state (the default), or a camera and
+a tracker."""
+TRACKERS: tuple[str, ...] = ("vectorized", "stonesoup")
+"""Accepted values of ``sensor.tracker``: the vectorized filter of :mod:`uavtrack.sim.tracker`,
+or the same rules built from Stone Soup's components (needs the ``vision`` extra)."""
 
 _REL_TOL = 1e-9
 _MAX_DT = 0.02  # s, the finest-step bound of the Section 3.2 reconstruction
@@ -242,3 +252,75 @@ class SolverConfig:
     samples: int = field(metadata=integer(ge=1).meta)
     sampling: str = field(default="mc", metadata=choice(SAMPLINGS).meta)
     successor: str = field(default="nearest", metadata=choice(SUCCESSORS).meta)
+
+
+@dataclass(frozen=True)
+class SensorConfig:
+    """What the controller sees of the target (issue 22): ``model = "truth"`` (the default,
+    perfect knowledge) or ``"camera"``, a camera on the pan-tilt gimbal whose detections feed a
+    tracker. Every field has a default (the table may set only ``model``); docs/vision.md gives
+    the source of each. Units: px, deg, deg/s, Hz, m, s, m²/s³; rates per frame."""
+
+    model: str = field(default="truth", metadata=choice(SENSOR_MODELS).meta)
+    # The camera and its gimbal.
+    resolution_px: tuple[float, ...] = field(
+        default=(640.0, 480.0), metadata=numbers(length=2, ge=16, unit="px").meta
+    )
+    fov_deg: tuple[float, ...] = field(
+        default=(34.0, 26.0), metadata=numbers(length=2, gt=0, lt=170, unit="deg").meta
+    )
+    frame_rate_hz: float = field(default=10.0, metadata=number(gt=0, unit="Hz").meta)
+    tilt_limits_deg: tuple[float, float] = field(
+        default=(0.0, 90.0), metadata=interval(ge=-90, le=90, strict=True, unit="deg").meta
+    )
+    slew_rate_deg_s: tuple[float, ...] = field(
+        default=(90.0, 90.0), metadata=numbers(length=2, gt=0, unit="deg/s").meta
+    )
+    # Detection.
+    target_size_m: tuple[float, ...] = field(
+        default=(4.5, 1.8), metadata=numbers(length=2, gt=0, unit="m").meta
+    )
+    pd_max: float = field(default=0.95, metadata=number(gt=0, le=1).meta)
+    pd_half_px: float = field(default=6.0, metadata=number(gt=0, unit="px").meta)
+    pd_width_px: float = field(default=1.5, metadata=number(gt=0, unit="px").meta)
+    false_alarm_rate: float = field(
+        default=0.02, metadata=number(ge=0, le=2, unit="per frame").meta
+    )
+    latency_s: float = field(default=0.2, metadata=number(ge=0, le=5, unit="s").meta)
+    # Measurement errors (standard deviations; first-order Gauss-Markov with error_tau_s).
+    pixel_noise_px: float = field(default=1.0, metadata=number(ge=0, unit="px").meta)
+    attitude_noise_deg: float = field(default=0.5, metadata=number(ge=0, le=10, unit="deg").meta)
+    gimbal_noise_deg: float = field(default=0.2, metadata=number(ge=0, le=10, unit="deg").meta)
+    position_noise_m: tuple[float, ...] = field(
+        default=(1.5, 3.0),
+        metadata=numbers(length=2, ge=0, unit="m", note="(horizontal per axis, height)").meta,
+    )
+    error_tau_s: float = field(default=0.0, metadata=number(ge=0, unit="s").meta)
+    # The tracker.
+    tracker: str = field(default="vectorized", metadata=choice(TRACKERS).meta)
+    accel_psd: float = field(default=1.0, metadata=number(gt=0, unit="m²/s³").meta)
+    gate_probability: float = field(default=0.999, metadata=number(gt=0, lt=1).meta)
+    confirm_hits: int = field(default=3, metadata=integer(ge=1, unit="frames").meta)
+    confirm_window: int = field(default=5, metadata=integer(ge="confirm_hits", unit="frames").meta)
+    coast_s: float = field(default=10.0, metadata=number(gt=0, unit="s").meta)
+    max_position_sd_m: float = field(default=50.0, metadata=number(gt=0, unit="m").meta)
+    init_speed_sd: float = field(default=8.0, metadata=number(gt=0, unit="m/s").meta)
+    cue_sd_m: float = field(default=20.0, metadata=number(gt=0, unit="m").meta)
+    search_speed: float = field(default=5.0, metadata=number(ge=0, unit="m/s").meta)
+    search_radius_m: float = field(default=150.0, metadata=number(ge=0, unit="m").meta)
+    search_period_s: float = field(default=6.0, metadata=number(gt=0, unit="s").meta)
+
+    @property
+    def camera(self) -> bool:
+        """Whether the controller flies on a camera and a tracker (``model = "camera"``)."""
+        return self.model == "camera"
+
+    @property
+    def frame_period(self) -> float:
+        """Seconds between frames, 1/``frame_rate_hz``."""
+        return 1.0 / self.frame_rate_hz
+
+    @property
+    def latency_frames(self) -> int:
+        """The latency in frames (a whole number: the config checks it)."""
+        return round(self.latency_s * self.frame_rate_hz)

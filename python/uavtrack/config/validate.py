@@ -28,6 +28,7 @@ from uavtrack.config.tables import (
     CostConfig,
     GridConfig,
     RollResponseConfig,
+    SensorConfig,
     SolverConfig,
     TargetConfig,
     UavConfig,
@@ -148,7 +149,7 @@ def _fields(cls: type) -> tuple[str, ...]:
     return tuple(f.name for f in dataclasses.fields(cls))
 
 
-_TABLES = ("uav", "target", "cost", "camera", "grid", "solver")
+_TABLES = ("uav", "target", "cost", "camera", "grid", "solver", "sensor")
 _AXIS_SPECS = {"start": number(), "stop": number(ge="start"), "step": number(gt=0)}
 
 
@@ -298,6 +299,9 @@ def _build(cls: type[Config], data: Mapping[str, Any], source: str, base_dir: Pa
     st = top.table("solver", SolverConfig)
     solver = SolverConfig(**st.parse())
 
+    # [sensor] (optional; every key has a default): the latency is a whole number of frames.
+    sensor = _sensor(top.table("sensor", SensorConfig)) if "sensor" in data else SensorConfig()
+
     # Checks across tables.
     period, dt, airspeed = solver.period, roll_response.dt, uav.airspeed
     if not roll_response.dead_time[1] < period:
@@ -378,5 +382,27 @@ def _build(cls: type[Config], data: Mapping[str, Any], source: str, base_dir: Pa
         camera=camera,
         grid=grid,
         solver=solver,
+        sensor=sensor,
         source=source,
     )
+
+
+def _sensor(t: _Table) -> SensorConfig:
+    """The ``[sensor]`` table ``t`` (keys it does not set keep their defaults)."""
+    v = t.parse()
+    frames = v["latency_s"] * v["frame_rate_hz"]
+    if not _near_int(frames):
+        raise t.fail(
+            "latency_s",
+            v["latency_s"],
+            f"a whole number of frames: a multiple of 1/frame_rate_hz = "
+            f"{fmt_g(1.0 / v['frame_rate_hz'])} s",
+            f"latency_s·frame_rate_hz = {fmt_g(frames)} is not an integer",
+        )
+    return SensorConfig(**v)
+
+
+def _build_sensor(data: Any, source: str) -> SensorConfig:
+    """A ``[sensor]`` table alone (a sensor file or preset, ``--sensor FILE``), validated."""
+    t = _Table({"sensor": data}, source, "", {}, ("sensor",)).table("sensor", SensorConfig)
+    return _sensor(t)
