@@ -88,9 +88,9 @@ LAYERS: Layers = {
         ("binary", "game", "stochastic", "tables"),
     ),
     "uavtrack.sim": (
-        ("_checks", "streams", "aircraft", "metrics", "gimbal", "jsbsim"),
-        ("truth", "trajectory", "controllers"),
-        ("targets",),
+        ("_checks", "streams", "aircraft", "metrics", "gimbal", "jsbsim", "tracker"),
+        ("truth", "trajectory", "controllers", "sensor", "_stonesoup"),
+        ("targets", "vision"),
         ("_parallel",),
         ("run",),
         ("baselines",),

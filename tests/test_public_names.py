@@ -95,10 +95,12 @@ NAMES: dict[str, tuple[str, ...]] = {
 }
 
 ALL: dict[str, tuple[str, ...]] = {
-    "uavtrack.config": (
+    "uavtrack.config": (  # SUCCESSORS (the solver option) and the sensor names added since
         "DEFAULT_PRESET",
         "PRESETS",
         "SAMPLINGS",
+        "SENSOR_PRESETS",
+        "SUCCESSORS",
         "Axis",
         "CameraConfig",
         "Config",
@@ -106,11 +108,13 @@ ALL: dict[str, tuple[str, ...]] = {
         "CostConfig",
         "GridConfig",
         "RollResponseConfig",
+        "SensorConfig",
         "SolverConfig",
         "TargetConfig",
         "UavConfig",
         "load_config",
         "load_preset",
+        "load_sensor",
         "resolve",
         "toml_dumps",
     ),
@@ -134,8 +138,8 @@ MEMBERS: dict[str, dict[str, str]] = {
         "seed: 'int', uav: 'UavConfig', roll_response: "
         "'RollResponseConfig', target: 'TargetConfig', cost: "
         "'CostConfig', camera: 'CameraConfig', grid: "
-        "'GridConfig', solver: 'SolverConfig', source: 'str' = "
-        "'<dict>') -> None",
+        "'GridConfig', solver: 'SolverConfig', sensor: 'SensorConfig' = "
+        "<factory>, source: 'str' = '<dict>') -> None",  # sensor: issue 22, defaulted
         "axes": "(self) -> 'list[Axis]'",
         "axes_si": "(self) -> 'list[tuple[float, float, int, bool]]'",
         "digest": "(self) -> 'str'",

@@ -14,6 +14,9 @@ it, lazy imports included):
 - :mod:`.gimbal`: the pan-tilt gimbal and the camera's field of view (:class:`Gimbal`);
 - :mod:`.jsbsim`: the JSBSim truth model (:class:`JSBSimTruth`, its :class:`Autopilot`;
   :func:`fly_commands` flies one aircraft alone), and the line of sight with the attitude;
+- :mod:`.tracker`: the target tracker fed by detections (:class:`Tracker`: nearly constant
+  velocity, gating, M-of-N initiation, deletion) and the heading and speed a controller gets
+  of a track (:func:`kinematics`);
 
 2. on those:
 
@@ -23,11 +26,17 @@ it, lazy imports included):
 - :mod:`.controllers`: the controller interface, policies flown in receding horizon
   (:class:`PolicyController`, from a solved policy; :class:`BinaryPolicyController`, from its
   exported compact binary) and the baselines (:class:`LGVF`, :class:`ConstantBank`);
+- :mod:`.sensor`: the onboard camera on the gimbal (:class:`Camera`: field of view, detection
+  probability, false detections, geolocation and its propagated covariance);
+- :mod:`._stonesoup`: the tracker's rules built from Stone Soup's components
+  (:class:`StoneSoupTracker`, the reference of the vectorized tracker; the ``vision`` extra);
 
 3. then, one group each:
 
 - :mod:`.targets`: the target models, one module each, and what the controller sees of them
   (:class:`Observation`, and the :class:`TargetObserver` it makes for a batch);
+- :mod:`.vision`: the camera and the tracker in the loop (:class:`CameraObserver`, the observer
+  of a ``[sensor]`` camera, with its per-sample hook and the controllers' fallback);
 - :mod:`._parallel`: JSBSim batches spread over processes;
 - :mod:`.run`: the loop itself (:class:`Scenario`, :func:`simulate`, :func:`simulate_batch`),
   and what is decided once for it: the world (:func:`world_config`), a flight's duration
@@ -40,6 +49,7 @@ Every public name of those modules is importable from here.
 
 from uavtrack.exceptions import TrackFileError
 from uavtrack.sim import baselines, metrics, targets
+from uavtrack.sim._stonesoup import StoneSoupTracker
 from uavtrack.sim.aircraft import Aircraft, Truth
 from uavtrack.sim.baselines import DEFAULT_RADII, SWEEP_SEED, SweepResult, standoff_sweep
 from uavtrack.sim.controllers import (
@@ -66,12 +76,14 @@ from uavtrack.sim.jsbsim import (
 )
 from uavtrack.sim.metrics import (
     STATISTICS,
+    TRACK_STATISTICS,
     Metrics,
     Statistic,
     aggregate,
     compute_metrics,
     default_commands_deg,
     roll_share_key,
+    track_metrics,
 )
 from uavtrack.sim.run import (
     DEFAULT_LOG_DT,
@@ -84,6 +96,7 @@ from uavtrack.sim.run import (
     wind_vector,
     world_config,
 )
+from uavtrack.sim.sensor import Camera, Detections, Pose
 from uavtrack.sim.streams import STREAMS, run_streams
 from uavtrack.sim.targets import (
     STOPPED_SPEED,
@@ -101,15 +114,18 @@ from uavtrack.sim.targets import (
     generate_road_network,
     zoh_states,
 )
+from uavtrack.sim.tracker import Tracker, kinematics
 from uavtrack.sim.trajectory import (
     ATTITUDE_CSV_COLUMNS,
     RUN_CSV_COLUMNS,
+    TRACK_CSV_COLUMNS,
     Track,
     Trajectory,
     read_track_csv,
     write_track_csv,
 )
 from uavtrack.sim.truth import DEFAULT_DT, ROLL_MODELS, KinematicAircraft, TruthModel, fly
+from uavtrack.sim.vision import CameraObserver
 
 __all__ = [
     "ATTITUDE_CSV_COLUMNS",
@@ -129,13 +145,18 @@ __all__ = [
     "STREAMS",
     "SWEEP_SEED",
     "TILT_LIMITS_DEG",
+    "TRACK_CSV_COLUMNS",
+    "TRACK_STATISTICS",
     "VELOCITY_ESTIMATES",
     "Aircraft",
     "Autopilot",
     "BinaryPolicyController",
+    "Camera",
+    "CameraObserver",
     "ConstantBank",
     "Controller",
     "ControllerInput",
+    "Detections",
     "EvasiveTarget",
     "Gimbal",
     "JSBSimTruth",
@@ -143,18 +164,21 @@ __all__ = [
     "Metrics",
     "Observation",
     "PolicyController",
+    "Pose",
     "ReplayTarget",
     "RoadNetwork",
     "RoadTarget",
     "Scenario",
     "Statistic",
     "StochasticTarget",
+    "StoneSoupTracker",
     "SweepResult",
     "TargetBatch",
     "TargetModel",
     "TargetObserver",
     "Track",
     "TrackFileError",
+    "Tracker",
     "Trajectory",
     "Truth",
     "TruthModel",
@@ -172,6 +196,7 @@ __all__ = [
     "fly",
     "fly_commands",
     "generate_road_network",
+    "kinematics",
     "metrics",
     "read_track_csv",
     "roll_share_key",
@@ -181,6 +206,7 @@ __all__ = [
     "simulate_batch",
     "standoff_sweep",
     "targets",
+    "track_metrics",
     "wind_vector",
     "world_config",
     "write_track_csv",

@@ -27,12 +27,14 @@ from uavtrack.config import DEFAULT_PRESET, load_preset
 
 __all__ = [
     "STATISTICS",
+    "TRACK_STATISTICS",
     "Metrics",
     "Statistic",
     "aggregate",
     "compute_metrics",
     "default_commands_deg",
     "roll_share_key",
+    "track_metrics",
 ]
 
 _WINDOW = interval(strict=True, expected="(t0, t1), finite times with t0 < t1 (s)")
@@ -70,6 +72,19 @@ STATISTICS: tuple[Statistic, ...] = (
 )
 """The Table 7 statistics (the first six) and the additions, in table order."""
 
+TRACK_STATISTICS: tuple[Statistic, ...] = (
+    Statistic("geo_rms_m", "geolocation RMS", "m"),
+    Statistic("geo_p95_m", "geolocation 95th pct", "m"),
+    Statistic("track_share", "time with a track", "%", 100.0),
+    Statistic("track_losses", "track losses", "count"),
+    Statistic("reacquire_s", "time to reacquire", "s"),
+    Statistic("nees", "NEES (ideal 2)", "-"),
+    Statistic("detections_per_min", "detections", "1/min"),
+    Statistic("false_per_min", "false detections", "1/min"),
+)
+"""The track-quality statistics of a run flown on a camera (issue 22; :func:`track_metrics`),
+in table order."""
+
 
 def roll_share_key(command_deg: float) -> str:
     """The key of a roll command's share in :attr:`Metrics.roll_shares`, e.g. ``'-15'``."""
@@ -94,6 +109,19 @@ class Metrics:
     fov_share: float
     for_share: float
     roll_shares: dict[str, float] = field(default_factory=dict)
+    geo_rms_m: float | None = None
+    geo_p95_m: float | None = None
+    track_share: float | None = None
+    track_losses: int | None = None
+    reacquire_s: float | None = None
+    nees: float | None = None
+    detections_per_min: float | None = None
+    false_per_min: float | None = None
+
+    @property
+    def tracked(self) -> bool:
+        """Whether the run was flown on a camera (the track statistics are set)."""
+        return self.track_share is not None
 
     @property
     def duration(self) -> float:
@@ -104,6 +132,9 @@ class Metrics:
         """A flat dict: every field, the roll shares as ``roll_share_<cmd>`` keys."""
         d = asdict(self)
         shares = d.pop("roll_shares")
+        for st in TRACK_STATISTICS:
+            if d[st.key] is None:
+                del d[st.key]
         d.update({f"roll_share_{k}": v for k, v in shares.items()})
         return d
 
@@ -206,6 +237,69 @@ def compute_metrics(
         for_share=float(np.count_nonzero(~out) / m),
         roll_shares=shares,
     )
+
+
+def track_metrics(
+    t: ArrayLike,
+    estimate: ArrayLike,
+    target: ArrayLike,
+    status: ArrayLike,
+    nees: ArrayLike,
+    detections: ArrayLike,
+    false_detections: ArrayLike,
+    *,
+    window: tuple[float, float] | None = None,
+) -> dict[str, float]:
+    """The track quality of one run sampled at uniform times ``t`` (s) (issue 22): the
+    estimated and true target positions ``estimate``, ``target`` (n, ≥ 2), m; the track
+    ``status`` (n,) (2: a confirmed track, :mod:`uavtrack.sim.tracker`), the position ``nees``
+    (n,), and the ``detections`` and ``false_detections`` of each image (n,).
+
+    Over the samples of ``window`` (default all): ``geo_rms_m`` and ``geo_p95_m``, the RMS and
+    95th percentile of the geolocation error |x̂ − x| over the samples with a confirmed track
+    (NaN without one); ``track_share``, the share of samples with one; ``track_losses``, the
+    number of times it ended (a window that begins without one counts one, as losses of sight
+    do); ``reacquire_s``, the mean length of the gaps without one (0 when none; a gap the
+    window cuts counts up to its end); ``nees``, the mean position NEES over the tracked
+    samples (2 for a consistent filter); ``detections_per_min`` and ``false_per_min``."""
+    tt = _vector(t, "t", None)
+    n = tt.shape[0]
+    if n < 2:
+        raise ValueError(f"t: {n} sample(s); expected at least 2")
+    dt = float(np.diff(tt).mean())
+    est = np.asarray(estimate, dtype=np.float64)[:, :2]
+    tgt = np.asarray(target, dtype=np.float64)[:, :2]
+    if est.shape != (n, 2) or tgt.shape != (n, 2):
+        raise ValueError(f"estimate, target: shapes {est.shape}, {tgt.shape}; expected ({n}, 2)")
+    live_all = _vector(status, "status", n, dtype=np.int64) == 2
+    ne = np.asarray(nees, dtype=np.float64)
+    det = _vector(detections, "detections", n, dtype=np.int64)
+    fal = _vector(false_detections, "false_detections", n, dtype=np.int64)
+    if window is None:
+        t0, t1 = float(tt[0]), float(tt[-1]) + dt
+    else:
+        t0, t1 = check_arg("window", window, _WINDOW)
+    eps = 1e-9 * max(1.0, abs(t1))
+    sel = (tt >= t0 - eps) & (tt < t1 - eps)
+    m = int(sel.sum())
+    if m == 0:
+        raise ValueError(f"window = ({t0:g}, {t1:g}) s holds no samples")
+    live = live_all[sel]
+    err = np.hypot(*(est[sel] - tgt[sel]).T)[live]
+    out = ~live
+    starts = out & ~np.concatenate([[False], out[:-1]])
+    gaps = int(np.count_nonzero(starts))
+    minutes = m * dt / 60.0
+    return {
+        "geo_rms_m": float(np.sqrt(np.mean(err**2))) if err.size else float("nan"),
+        "geo_p95_m": float(np.percentile(err, 95)) if err.size else float("nan"),
+        "track_share": float(np.count_nonzero(live) / m),
+        "track_losses": gaps,
+        "reacquire_s": float(np.count_nonzero(out) * dt / gaps) if gaps else 0.0,
+        "nees": float(np.mean(ne[sel][live])) if err.size else float("nan"),
+        "detections_per_min": float(det[sel].sum() / minutes),
+        "false_per_min": float(fal[sel].sum() / minutes),
+    }
 
 
 def aggregate(runs: list[Metrics], key: str) -> tuple[float, float]:

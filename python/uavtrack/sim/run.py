@@ -28,10 +28,14 @@ answer to the controller as :attr:`ControllerInput.target
 <uavtrack.sim.controllers.ControllerInput.target>`. Today the observer returns the truth, or
 the truth with GPS-like position errors and a velocity estimated from the observed positions
 (``Observation(noise_std=…, velocity="track")``, the CLI's ``--obs-noise`` and ``--velocity``).
-A camera model and a tracker replace it by an observer that detects the target in the camera
-image (from the UAV state it is given and the gimbal) and returns the tracker's estimate; the
-recorded ``target`` stays the truth, and the line of sight and cost stay those of the true
-target.
+With a camera (a ``[sensor]`` of ``model = "camera"``: the scenario's ``sensor``, else the
+world config's; the CLI's ``--sensor``) the observer is a
+:class:`~uavtrack.sim.vision.CameraObserver`: the camera runs at video rate, so the loop
+also hands it every recorded sample as the aircraft flies (the per-sample hook, its
+``frames`` method: the first sample, then each stretch the aircraft advanced), and it answers
+each decision with the tracker's estimate (or its fallback without a track). The recorded
+``target`` stays the truth, and the line of sight and cost stay those of the true target;
+the run also records the estimate and the camera's gimbal and detections.
 
 Everything random is seeded: run ``r`` of seed ``s`` draws from its own streams
 (:func:`uavtrack.sim.streams.run_streams`), so a run is the same whether simulated alone or in
@@ -58,7 +62,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from uavtrack._utils.fields import check_arg, check_fields, interval, number
-from uavtrack.config import DEFAULT_PRESET, Config, load_preset
+from uavtrack.config import DEFAULT_PRESET, Config, SensorConfig, load_preset
 from uavtrack.policy import Policy
 from uavtrack.sim._checks import MINUTES, RUNS, SECONDS, WIND, whole_steps
 from uavtrack.sim._parallel import simulate_parallel
@@ -69,6 +73,7 @@ from uavtrack.sim.streams import run_streams
 from uavtrack.sim.targets.base import Observation, TargetBatch, TargetModel, TargetObserver
 from uavtrack.sim.trajectory import Trajectory
 from uavtrack.sim.truth import DEFAULT_DT, TruthModel
+from uavtrack.sim.vision import CameraObserver
 
 __all__ = [
     "DEFAULT_LOG_DT",
@@ -109,7 +114,11 @@ class Scenario:
     ``dt`` and ``log_dt``: integration and sampling steps (s); the UAV starts level at a distance
     uniform on ``initial_range`` (m) from the target, at a uniform bearing and heading.
     ``config`` supplies the airspeed, gravity, altitude, cost, camera and roll set C (default:
-    the controller's config, else the default preset; :func:`world_config`). Every field but
+    the controller's config, else the default preset; :func:`world_config`). ``sensor``: what
+    the controller sees of the target (a :class:`uavtrack.config.SensorConfig`; default None:
+    the world config's ``[sensor]``, by default the truth; with ``model = "camera"`` the
+    camera and the tracker of :mod:`uavtrack.sim.vision`, and ``observation`` must be left at
+    its default). Every field but
     ``duration`` is keyword-only; :meth:`flight` gives the duration in minutes after the
     warm-up.
     """
@@ -128,6 +137,7 @@ class Scenario:
         default=(80.0, 200.0), metadata=interval(ge=0, unit="m").meta
     )
     config: Config | None = None
+    sensor: SensorConfig | None = None
 
     def __post_init__(self) -> None:
         check_fields(self)
@@ -139,6 +149,16 @@ class Scenario:
         whole_steps(self.duration, self.log_dt, "duration")
         if not isinstance(self.observation, Observation):
             raise ValueError("observation: expected a uavtrack.sim.targets.Observation")
+        if self.sensor is not None and not isinstance(self.sensor, SensorConfig):
+            raise ValueError(
+                f"sensor: {type(self.sensor).__name__}; expected a uavtrack.config.SensorConfig "
+                "(uavtrack.config.load_sensor) or None"
+            )
+        if self.sensor is not None and self.sensor.camera and self.observation != Observation():
+            raise ValueError(
+                "observation: position noise or a velocity estimate with a camera sensor; the "
+                "camera and its tracker are the observation (leave observation at its default)"
+            )
         if not isinstance(self.truth, Truth):
             raise ValueError(
                 "truth: expected a uavtrack.sim.TruthModel or a "
@@ -163,6 +183,10 @@ class Scenario:
     def with_minutes(self, minutes: float) -> Scenario:
         """A copy lasting its warm-up plus ``minutes`` of metrics window."""
         return self.with_(duration=_duration(self.warmup, minutes))
+
+    def sensor_of(self, config: Config) -> SensorConfig:
+        """The sensor flown in the world of ``config``: :attr:`sensor`, else the config's."""
+        return config.sensor if self.sensor is None else self.sensor
 
     def in_world_of(
         self, controllers: Controller | Policy | Sequence[Controller | Policy]
@@ -285,7 +309,24 @@ def simulate_batch(
     est = wind + np.asarray(sc.wind_error)
     if sc.wind_error_std > 0:
         est = est + np.stack([s["wind"].normal(0.0, sc.wind_error_std, 2) for s in streams])
-    observer = sc.observation.observer([s["observation"] for s in streams], n, sc.log_dt)
+    sensor = sc.sensor_of(cfg)
+    if sensor.camera:
+        if sc.observation != Observation():
+            raise ValueError(
+                "observation: position noise or a velocity estimate with the world's camera "
+                "sensor; the camera and its tracker are the observation"
+            )
+        observer: TargetObserver = CameraObserver(
+            sensor,
+            cfg,
+            [s["observation"] for s in streams],
+            n,
+            sc.log_dt,
+            batch.track[:, 0],
+            start,
+        )
+    else:
+        observer = sc.observation.observer([s["observation"] for s in streams], n, sc.log_dt)
     ctrl.reset([s["controller"] for s in streams])
     recorded, held = _fly(
         ctrl,
@@ -302,7 +343,8 @@ def simulate_batch(
     )
     if not np.all(np.isfinite(batch.track)):
         raise ValueError(f"target {target.name}: produced non-finite states")
-    return _records(recorded, held, batch.track, sc, cfg, ctrl, target, seed, run_ids)
+    seen = observer.record() if isinstance(observer, CameraObserver) else None
+    return _records(recorded, held, batch.track, sc, cfg, ctrl, target, seed, run_ids, seen)
 
 
 def _start_states(
@@ -360,6 +402,9 @@ def _fly(
     h_steps = batch.hold_steps
     chunk = math.gcd(c_steps, h_steps) if h_steps else c_steps
     first = ac.sample(wind)
+    frames = getattr(observer, "frames", None)  # the per-sample hook of a camera
+    if frames is not None:
+        frames(0, first, batch.track)
     recorded = {k: np.empty((n_runs, n, *v.shape[2:])) for k, v in first.items()}
     for k, arr in recorded.items():
         arr[:, 0] = first[k][:, 0]
@@ -396,12 +441,18 @@ def _fly(
         m = min(chunk, n - 1 - i)
         held[:, i] = last_cmd
         got = ac.advance(m * sub, wind, sub)
+        if frames is not None:
+            frames(i + 1, got, batch.track)
         for k, arr in recorded.items():
             arr[:, i + 1 : i + 1 + m] = got[k]
         held[:, i + 1 : i + 1 + m] = last_cmd[:, None]
         if progress is not None:
             progress((i + m) / (n - 1))
     return recorded, held
+
+
+_SEEN = ("estimate", "estimate_sd", "nees", "track_status", "detections", "false_detections")
+"""The fields a :class:`~uavtrack.sim.vision.CameraObserver` adds to a run's trajectory."""
 
 
 def _records(
@@ -414,10 +465,13 @@ def _records(
     target: TargetModel,
     seed: int,
     run_ids: Sequence[int],
+    seen: dict[str, Array] | None = None,
 ) -> list[Trajectory]:
     """The runs' trajectories from the recorded fields (N, n, ...), the held commands (N, n)
     and the true target ``track`` (N, n, 4): the line of sight and cost of the truth model
-    (:meth:`~uavtrack.sim.aircraft.Truth.view`) and the gimbal at every sample."""
+    (:meth:`~uavtrack.sim.aircraft.Truth.view`) and the gimbal at every sample; with a camera,
+    ``seen`` (:meth:`CameraObserver.record <uavtrack.sim.vision.CameraObserver.record>`): its
+    gimbal and image in place of the geometric ones, and the estimate."""
     n_runs, n = held.shape
     flat = {k: v.reshape(n_runs * n, *v.shape[2:]) for k, v in recorded.items()}
     az, el, rho, g = sc.truth.view(track.reshape(-1, 4), flat, cfg)
@@ -425,6 +479,9 @@ def _records(
     pan, tilt = gim.pan(az), gim.tilt(el)
     in_for, in_fov = gim.in_field_of_regard(az), gim.in_field_of_view(az, el)
     extra = sc.truth.trajectory_fields(recorded)
+    if seen is not None:
+        pan, tilt, in_fov = seen["pan"], seen["tilt"], seen["in_fov"]
+        extra |= {k: seen[k] for k in _SEEN}
     t = np.arange(n, dtype=np.float64) * sc.log_dt
     shape = (n_runs, n)
     out = []

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import csv
 import math
-from dataclasses import KW_ONLY, dataclass, field
+from dataclasses import KW_ONLY, dataclass, field, replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -26,7 +26,7 @@ from uavtrack import model
 from uavtrack._utils.angles import wrap_angle
 from uavtrack._utils.io import write_atomic
 from uavtrack.exceptions import TrackFileError
-from uavtrack.sim.metrics import Metrics, compute_metrics, default_commands_deg
+from uavtrack.sim.metrics import Metrics, compute_metrics, default_commands_deg, track_metrics
 
 if TYPE_CHECKING:
     import os
@@ -35,6 +35,7 @@ __all__ = [
     "ATTITUDE_CSV_COLUMNS",
     "RUN_CSV_COLUMNS",
     "STOPPED_SPEED",
+    "TRACK_CSV_COLUMNS",
     "Track",
     "TrackFileError",
     "Trajectory",
@@ -81,6 +82,21 @@ ATTITUDE_CSV_COLUMNS: tuple[tuple[str, str], ...] = (
 """Columns a run CSV adds after :data:`RUN_CSV_COLUMNS` when the run recorded the attitude
 (the JSBSim truth model: :class:`uavtrack.sim.jsbsim.JSBSimTruth`)."""
 
+TRACK_CSV_COLUMNS: tuple[tuple[str, str], ...] = (
+    ("est_x", "m, the target position the controller saw"),
+    ("est_y", "m"),
+    ("est_psi", "rad, wrapped"),
+    ("est_v", "m/s"),
+    ("est_sd", "m, position sd of the confirmed track (nan without one)"),
+    ("geo_error", "m, |estimate - truth| (nan without a confirmed track)"),
+    ("nees", "position NEES (nan without a confirmed track)"),
+    ("track_status", "0 none, 1 tentative, 2 confirmed"),
+    ("detections", "detections of the target in the image taken then"),
+    ("false_detections", "false detections in that image"),
+)
+"""Columns a run CSV adds last when the run flew on a camera (issue 22:
+:mod:`uavtrack.sim.vision`); ``pan_deg``, ``tilt_deg`` and ``in_fov`` are then the camera's."""
+
 
 @dataclass(frozen=True, eq=False, repr=False)
 class Trajectory:
@@ -95,7 +111,12 @@ class Trajectory:
     baseline's own period; 0 when unknown): the controller decided at t = 0,
     ``decision_period``, 2·``decision_period``, … (:meth:`decision_times`). Runs of the
     JSBSim truth model also record the body ``pitch`` and ``sideslip`` (rad) and the
-    ``altitude`` (m above the target); None for the kinematic model."""
+    ``altitude`` (m above the target); None for the kinematic model. Runs flown on a camera
+    (:mod:`uavtrack.sim.vision`) record what the controller saw, ``estimate`` (n, 4), the
+    confirmed track's position sd ``estimate_sd`` (m) and ``nees`` (NaN without one), the
+    ``track_status`` (0 none, 1 tentative, 2 confirmed), and the ``detections`` and
+    ``false_detections`` of each image; their ``pan``, ``tilt`` and ``in_fov`` are the
+    camera's (it points at the estimate); None otherwise."""
 
     t: Array
     uav: Array
@@ -123,12 +144,36 @@ class Trajectory:
     pitch: Array | None = None
     sideslip: Array | None = None
     altitude: Array | None = None
+    estimate: Array | None = None
+    estimate_sd: Array | None = None
+    nees: Array | None = None
+    track_status: NDArray[np.int64] | None = None
+    detections: NDArray[np.int64] | None = None
+    false_detections: NDArray[np.int64] | None = None
+
+    @property
+    def tracked(self) -> bool:
+        """Whether the run flew on a camera and a tracker (the estimate is recorded)."""
+        return self.estimate is not None
 
     @property
     def csv_columns(self) -> tuple[tuple[str, str], ...]:
         """The run CSV's columns and units: :data:`RUN_CSV_COLUMNS`, plus
-        :data:`ATTITUDE_CSV_COLUMNS` when the attitude was recorded."""
-        return RUN_CSV_COLUMNS + (ATTITUDE_CSV_COLUMNS if self.pitch is not None else ())
+        :data:`ATTITUDE_CSV_COLUMNS` when the attitude was recorded and
+        :data:`TRACK_CSV_COLUMNS` when the run flew on a camera."""
+        return (
+            RUN_CSV_COLUMNS
+            + (ATTITUDE_CSV_COLUMNS if self.pitch is not None else ())
+            + (TRACK_CSV_COLUMNS if self.tracked else ())
+        )
+
+    def geo_error(self) -> Array:
+        """|estimate − truth| (n,), m, at the samples with a confirmed track (NaN elsewhere;
+        all NaN for a run without a camera)."""
+        if self.estimate is None or self.track_status is None:
+            return np.full(self.t.size, np.nan)
+        e = np.hypot(*(self.estimate[:, :2] - self.target[:, :2]).T)
+        return np.where(self.track_status == 2, e, np.nan)
 
     def decision_times(self) -> Array:
         """The times (s) at which the controller decided: every ``decision_period`` from 0
@@ -153,7 +198,7 @@ class Trajectory:
         (default: from the end of the warm-up to the end of the run)."""
         if window is None:
             window = (self.warmup, float(self.t[-1]))
-        return compute_metrics(
+        m = compute_metrics(
             self.t,
             self.azimuth,
             self.rho,
@@ -164,48 +209,91 @@ class Trajectory:
             window=window,
             commands_deg=self.commands_deg,
         )
+        if not self.tracked:
+            return m
+        assert self.estimate is not None and self.track_status is not None
+        track = track_metrics(
+            self.t,
+            self.estimate,
+            self.target,
+            self.track_status,
+            self.nees if self.nees is not None else np.full(self.t.size, np.nan),
+            self.detections if self.detections is not None else np.zeros(self.t.size, int),
+            self.false_detections
+            if self.false_detections is not None
+            else np.zeros(self.t.size, int),
+            window=window,
+        )
+        return replace(m, **track)
 
     def columns(self) -> dict[str, Array]:
         """The run CSV's columns (:attr:`csv_columns`)."""
-        return {
-            "t": self.t,
-            "uav_x": self.uav[:, 0],
-            "uav_y": self.uav[:, 1],
-            "uav_psi": wrap_angle(self.uav[:, 2]),
-            "uav_phi": self.uav[:, 3],
-            "uav_roll_rate": self.roll_rate,
-            "target_x": self.target[:, 0],
-            "target_y": self.target[:, 1],
-            "target_psi": wrap_angle(self.target[:, 2]),
-            "target_v": self.target[:, 3],
-            "azimuth_deg": np.degrees(self.azimuth),
-            "elevation_deg": np.degrees(self.elevation),
-            "rho": self.rho,
-            "g": self.g,
-            "roll_command_deg": np.degrees(self.roll_command),
-            "pan_deg": np.degrees(self.pan),
-            "tilt_deg": np.degrees(self.tilt),
-            "in_for": self.in_for.astype(np.float64),
-            "in_fov": self.in_fov.astype(np.float64),
-            "airspeed": self.airspeed,
-            "wind_x": self.wind[:, 0],
-            "wind_y": self.wind[:, 1],
-        } | (
-            {}
-            if self.pitch is None or self.sideslip is None or self.altitude is None
-            else {
-                "pitch_deg": np.degrees(self.pitch),
-                "sideslip_deg": np.degrees(self.sideslip),
-                "altitude": self.altitude,
+        return (
+            {
+                "t": self.t,
+                "uav_x": self.uav[:, 0],
+                "uav_y": self.uav[:, 1],
+                "uav_psi": wrap_angle(self.uav[:, 2]),
+                "uav_phi": self.uav[:, 3],
+                "uav_roll_rate": self.roll_rate,
+                "target_x": self.target[:, 0],
+                "target_y": self.target[:, 1],
+                "target_psi": wrap_angle(self.target[:, 2]),
+                "target_v": self.target[:, 3],
+                "azimuth_deg": np.degrees(self.azimuth),
+                "elevation_deg": np.degrees(self.elevation),
+                "rho": self.rho,
+                "g": self.g,
+                "roll_command_deg": np.degrees(self.roll_command),
+                "pan_deg": np.degrees(self.pan),
+                "tilt_deg": np.degrees(self.tilt),
+                "in_for": self.in_for.astype(np.float64),
+                "in_fov": self.in_fov.astype(np.float64),
+                "airspeed": self.airspeed,
+                "wind_x": self.wind[:, 0],
+                "wind_y": self.wind[:, 1],
             }
+            | (
+                {}
+                if self.pitch is None or self.sideslip is None or self.altitude is None
+                else {
+                    "pitch_deg": np.degrees(self.pitch),
+                    "sideslip_deg": np.degrees(self.sideslip),
+                    "altitude": self.altitude,
+                }
+            )
+            | (self._track_columns() if self.tracked else {})
         )
+
+    def _track_columns(self) -> dict[str, Array]:
+        assert self.estimate is not None
+        n = self.t.size
+        zeros = np.zeros(n)
+        return {
+            "est_x": self.estimate[:, 0],
+            "est_y": self.estimate[:, 1],
+            "est_psi": wrap_angle(self.estimate[:, 2]),
+            "est_v": self.estimate[:, 3],
+            "est_sd": self.estimate_sd if self.estimate_sd is not None else zeros + np.nan,
+            "geo_error": self.geo_error(),
+            "nees": self.nees if self.nees is not None else zeros + np.nan,
+            "track_status": (self.track_status if self.track_status is not None else zeros).astype(
+                np.float64
+            ),
+            "detections": (self.detections if self.detections is not None else zeros).astype(
+                np.float64
+            ),
+            "false_detections": (
+                self.false_detections if self.false_detections is not None else zeros
+            ).astype(np.float64),
+        }
 
     def to_csv(self, path: str | os.PathLike[str]) -> Path:
         """Writes the run as CSV (header :attr:`csv_columns`), atomically."""
         cols = self.columns()
         names = [c for c, _ in self.csv_columns]
         data = np.column_stack([cols[c] for c in names])
-        ints = {"in_for", "in_fov"}
+        ints = {"in_for", "in_fov", "track_status", "detections", "false_detections"}
         fmts = ["%d" if c in ints else "%.10g" for c in names]
         lines = [",".join(names)]
         fmt = ",".join(fmts)
