@@ -37,6 +37,7 @@ from uavtrack._utils.progress import Progress
 from uavtrack.policy import Policy
 from uavtrack.sim import (
     STATISTICS,
+    TRACK_STATISTICS,
     BinaryPolicyController,
     Controller,
     Metrics,
@@ -61,6 +62,7 @@ __all__ = [
     "PAPER_TABLE8",
     "PAPER_TABLE9",
     "SPREADS",
+    "TRACK_PAIRED",
     "Evaluation",
     "PairedDifference",
     "RunRecord",
@@ -157,6 +159,9 @@ PAPER_TABLE9: dict[float, dict[str, float]] = {
 PAIRED_STATISTIC = "g_mean"
 """The statistic paired comparisons difference by default: the mean cost g, what the policies
 minimize."""
+TRACK_PAIRED: tuple[str, ...] = ("geo_rms_m", "geo_p95_m", "track_share", "track_losses")
+"""The track-quality statistics an evaluation flown on a camera also compares paired (its
+:meth:`Evaluation.paired_statistics`)."""
 
 _WINDS = numbers(ge=0, min_length=1, unit="m/s")
 _SPREAD = choice(SPREADS)
@@ -303,9 +308,23 @@ class Evaluation:
         )
 
     @property
+    def tracked(self) -> bool:
+        """Whether the runs flew on a camera and a tracker (issue 22): the track statistics
+        are then in the tables, the JSON and the paired comparisons."""
+        return any(r.metrics.tracked for r in self.records)
+
+    @property
     def statistics(self) -> tuple[Statistic, ...]:
-        """The table rows: :data:`uavtrack.sim.metrics.STATISTICS` and the roll-command shares."""
-        return STATISTICS + _roll_stats(self.commands_deg)
+        """The table rows: :data:`uavtrack.sim.metrics.STATISTICS`, the roll-command shares
+        and, flown on a camera, :data:`uavtrack.sim.metrics.TRACK_STATISTICS`."""
+        rows = STATISTICS + _roll_stats(self.commands_deg)
+        return rows + TRACK_STATISTICS if self.tracked else rows
+
+    @property
+    def paired_statistics(self) -> tuple[str, ...]:
+        """What :meth:`to_dict` and the CLI compare paired: the mean cost g, and flown on a
+        camera the track statistics of :data:`TRACK_PAIRED` too."""
+        return (PAIRED_STATISTIC, *TRACK_PAIRED) if self.tracked else (PAIRED_STATISTIC,)
 
     def runs_of(self, controller: str, wind: float) -> list[Metrics]:
         """The per-run statistics of a controller at a wind speed."""
@@ -552,15 +571,18 @@ class Evaluation:
         path: str | Path,
         pairs: Sequence[tuple[str, str]] | None = None,
         *,
-        statistic: str = PAIRED_STATISTIC,
+        statistic: str | Sequence[str] = PAIRED_STATISTIC,
         level: float = 0.95,
     ) -> Path:
-        """The paired comparisons as CSV (one row per pair and wind), atomically."""
+        """The paired comparisons as CSV (one row per statistic, pair and wind; ``statistic``:
+        one key or several), atomically."""
         lines = [
             "a,b,wind_mps,statistic,unit,runs,mean_a,mean_b,mean_difference,se,ci_low,"
             "ci_high,level,relative_pct,lost_a,lost_b,lost_per_run_a,lost_per_run_b"
         ]
-        for pd in self.paired_list(pairs, statistic=statistic, level=level):
+        keys = [statistic] if isinstance(statistic, str) else list(statistic)
+        got = [pd for k in keys for pd in self.paired_list(pairs, statistic=k, level=level)]
+        for pd in got:
             a, b = (x.replace('"', '""') for x in (pd.a, pd.b))
             nums = (pd.mean_a, pd.mean_b, pd.mean, pd.se, *pd.ci, pd.level, pd.relative)
             lines.append(
@@ -599,7 +621,13 @@ class Evaluation:
             "settings": self.settings,
             "summary": self.summary(),
             **(
-                {"paired": [pd.as_dict() for pd in self.paired_list()]}
+                {
+                    "paired": [
+                        pd.as_dict()
+                        for st in self.paired_statistics
+                        for pd in self.paired_list(statistic=st)
+                    ]
+                }
                 if self.default_pairs()
                 else {}
             ),
@@ -746,6 +774,7 @@ def _settings(
     sc: Scenario, direction: float, ctrls: list[Controller], labels: list[str]
 ) -> dict[str, Any]:
     ob, tr = sc.observation, sc.truth
+    sensor = sc.sensor_of(world_config(ctrls, sc))
     policies = []
     for c in ctrls:
         if c.config is None:
@@ -778,4 +807,5 @@ def _settings(
         "world_config": None if sc.config is None else sc.config.name,
         "policies": policies,
         "decision_period_s": {label: c.period for label, c in zip(labels, ctrls, strict=True)},
+        **({"sensor": dataclasses.asdict(sensor)} if sensor.camera else {}),
     }

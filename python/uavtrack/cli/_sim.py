@@ -15,6 +15,7 @@ from uavtrack.cli._args import add_seed_argument, float_in, float_list, int_in, 
 from uavtrack.config import PRESETS
 
 if TYPE_CHECKING:
+    from uavtrack.config import SensorConfig
     from uavtrack.policy import Policy
     from uavtrack.sim import Controller, JSBSimTruth, Scenario, TargetModel, TruthModel
 
@@ -222,6 +223,15 @@ def add_sim_arguments(parser: argparse.ArgumentParser, *, evaluate: bool) -> Non
         "from the observed track (default: truth)",
     )
     parser.add_argument(
+        "--sensor",
+        metavar="SPEC",
+        default=None,
+        help="what the controllers see of the target: 'truth' (perfect knowledge), "
+        "'camera' (the documented camera and tracker; also camera-noisy, "
+        "camera-short) or a TOML file with a [sensor] table (default: the "
+        "policy config's [sensor], which is the truth unless it says otherwise)",
+    )
+    parser.add_argument(
         "--truth-model",
         choices=TRUTH_CHOICES,
         default="default",
@@ -304,6 +314,12 @@ def scenario(args: argparse.Namespace, wind: tuple[float, float]) -> Scenario:
     if len(args.wind_error) != 2:
         raise ValueError(f"--wind-error {args.wind_error}: expected two numbers E1,E2 (m/s)")
     truth = truth_model(args)
+    sensor = None if args.sensor is None else load_sensor_arg(args.sensor)
+    if sensor is not None and sensor.camera and (args.obs_noise or args.velocity != "truth"):
+        raise ValueError(
+            f"--sensor {args.sensor}: a camera sensor is the observation; --obs-noise and "
+            "--velocity track are for --sensor truth"
+        )
     return sim.Scenario.flight(
         args.minutes,
         warmup=args.warmup,
@@ -312,7 +328,28 @@ def scenario(args: argparse.Namespace, wind: tuple[float, float]) -> Scenario:
         wind_error_std=args.wind_error_std,
         observation=sim.Observation(noise_std=args.obs_noise, velocity=args.velocity),
         truth=truth,
+        **({} if sensor is None else {"sensor": sensor}),
     )
+
+
+def load_sensor_arg(spec: str) -> SensorConfig:
+    """``--sensor``: ``truth``, a sensor preset or a TOML file with a ``[sensor]`` table; a
+    Stone Soup tracker is refused here, before anything flies, when Stone Soup is missing."""
+    from uavtrack.config import load_sensor
+    from uavtrack.exceptions import ConfigError
+
+    try:
+        sensor = load_sensor(spec)
+    except ConfigError as e:
+        raise ValueError(f"--sensor: {e}") from None
+    if sensor.camera and sensor.tracker == "stonesoup":
+        from uavtrack.sim._stonesoup import require_stonesoup
+
+        try:
+            require_stonesoup(f"--sensor {spec} (tracker = 'stonesoup')")
+        except ImportError as e:
+            raise ValueError(str(e)) from None
+    return sensor
 
 
 def truth_model(args: argparse.Namespace) -> TruthModel | JSBSimTruth:

@@ -1,7 +1,9 @@
 """``uavtrack evaluate``: fly policies and baselines over many runs and winds; print and write
 Table 7- and Tables 8/9-style statistics, and with a baseline the paired differences of every
 policy against every baseline on common random numbers (and, with ``--report``, an HTML
-report)."""
+report). With ``--sensor camera`` every controller flies on the tracker's estimate, and the
+tables and the paired comparisons add the track's quality (geolocation error, time with a
+track, losses, NEES, detections)."""
 
 from __future__ import annotations
 
@@ -107,11 +109,14 @@ def run(args: argparse.Namespace) -> int:
     print(ev.tables(spread=args.spread))
     paired = bool(ev.default_pairs())
     if paired:
-        print("\n" + ev.paired_table().text())
+        for st in ev.paired_statistics:
+            print("\n" + ev.paired_table(statistic=st).text())
     csv_path = ev.to_csv(prefix.with_name(prefix.name + ".csv"))
     json_path = ev.to_json(prefix.with_name(prefix.name + ".json"))
     if paired:
-        pcsv = ev.paired_to_csv(prefix.with_name(prefix.name + "-paired.csv"))
+        pcsv = ev.paired_to_csv(
+            prefix.with_name(prefix.name + "-paired.csv"), statistic=ev.paired_statistics
+        )
         print(f"\nwrote {csv_path}, {pcsv} and {json_path}")
     else:
         print(f"\nwrote {csv_path} and {json_path}")

@@ -65,4 +65,11 @@ def run(args: argparse.Namespace) -> int:
         f"{100 * m.fov_share:.1f} %; roll commands: "
         + ", ".join(f"{k}: {100 * v:.1f} %" for k, v in m.roll_shares.items())
     )
+    if m.tracked:
+        print(
+            f"  track: geolocation RMS {m.geo_rms_m:.2f} m, 95th pct {m.geo_p95_m:.2f} m; "
+            f"tracked {100 * (m.track_share or 0):.2f} % of the time, {m.track_losses} "
+            f"losses, {m.reacquire_s:.1f} s to reacquire (mean gap); NEES {m.nees:.2f}; "
+            f"{m.detections_per_min:.0f} detections and {m.false_per_min:.1f} false per min"
+        )
     return 0
