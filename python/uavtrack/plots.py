@@ -68,6 +68,7 @@ __all__ = [
     "target_fit",
     "target_samples",
     "to_png_bytes",
+    "track",
     "trajectory",
     "turn_rate_window",
 ]
@@ -434,6 +435,71 @@ def roll(run: Any, *, title: str | None = None) -> Figure:
     ax.grid(True, alpha=0.3)
     ax.legend(loc="upper right", fontsize=9)
     ax.set_title(title or f"Roll commands of {c['_name']}")
+    return fig
+
+
+_TRACK_NEEDS = ("est_x", "est_y", "geo_error", "track_status", "detections", "false_detections")
+
+
+def track(run: Any, *, title: str | None = None) -> Figure:
+    """A run flown on a camera (``uavtrack simulate --sensor camera``, issue 22): the
+    estimated target path against the true one (m; the UAV's in grey), then against time the
+    geolocation error |x̂ − x| (m) with the track's position sd, the track status, and the
+    detections and false detections per second (1-s bins)."""
+    c = load_run(run)
+    missing = [k for k in _TRACK_NEEDS if k not in c]
+    if missing:
+        raise ValueError(
+            f"{c['_name']}: missing column(s) {', '.join(repr(m) for m in missing)}: not a "
+            "run flown on a camera (uavtrack simulate --sensor camera)"
+        )
+    t = c["t"]
+    fig, axes = _figure(3, 1, gridspec_kw={"height_ratios": [2.2, 1, 1]})
+    fig.set_size_inches(DEFAULT_SIZE[0], DEFAULT_SIZE[1] * 1.8)
+    a0, a1, a2 = axes
+    a0.plot(c["uav_x"], c["uav_y"], color="0.75", lw=0.7, label="UAV")
+    a0.plot(c["target_x"], c["target_y"], color=TARGET_COLOR, lw=1.8, label="target (truth)")
+    tracked = c["track_status"] == 2
+    ex = np.where(tracked, c["est_x"], np.nan)
+    ey = np.where(tracked, c["est_y"], np.nan)
+    a0.plot(ex, ey, color=UAV_COLOR, lw=1.0, label="estimate (confirmed track)")
+    a0.set_aspect("equal", adjustable="datalim")
+    a0.set_xlabel("x (m)")
+    a0.set_ylabel("y (m)")
+    a0.grid(True, alpha=0.3)
+    a0.legend(loc="best", fontsize=9)
+    a1.plot(t, c["geo_error"], color=UAV_COLOR, lw=0.9, label="geolocation error")
+    if "est_sd" in c:
+        a1.plot(t, c["est_sd"], color="0.4", lw=0.8, linestyle="--", label="track sd")
+    lost = ~tracked
+    if lost.any():
+        a1.fill_between(
+            t,
+            0,
+            1,
+            where=lost,
+            transform=a1.get_xaxis_transform(),
+            color="0.85",
+            label="no confirmed track",
+        )
+    a1.set_ylabel("error (m)")
+    a1.set_ylim(bottom=0)
+    a1.grid(True, alpha=0.3)
+    a1.legend(loc="upper right", fontsize=9)
+    dt = float(t[1] - t[0]) if t.size > 1 else 1.0
+    per = max(1, round(1.0 / dt))
+    k = t.size // per
+    tb = t[: k * per : per]
+    det = c["detections"][: k * per].reshape(k, per).sum(axis=1) * (1.0 / (per * dt))
+    fal = c["false_detections"][: k * per].reshape(k, per).sum(axis=1) * (1.0 / (per * dt))
+    a2.step(tb, det, where="post", color=TARGET_COLOR, lw=1.0, label="detections")
+    a2.step(tb, fal, where="post", color="black", lw=0.8, label="false detections")
+    a2.set_ylabel("per second")
+    a2.set_xlabel("time t (s)")
+    a2.set_ylim(bottom=0)
+    a2.grid(True, alpha=0.3)
+    a2.legend(loc="upper right", fontsize=9)
+    a0.set_title(title or f"Estimate against the truth, {c['_name']}")
     return fig
 
 

@@ -55,6 +55,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_config_arguments(p)
     p = add("roll", "the roll-command sequence of a run (Figures 15, 18)")
     p.add_argument("run", metavar="RUN.csv", help="a run written by uavtrack simulate")
+    p = add(
+        "track",
+        "the target's estimate against the truth, the geolocation error and the detections "
+        "over time, of a run flown on a camera (simulate --sensor camera)",
+    )
+    p.add_argument("run", metavar="RUN.csv", help="a run written by uavtrack simulate --sensor")
     p = add("target-samples", "target positions after one hold from two speeds (Figure 9)")
     add_config_arguments(p)
     p.add_argument(
@@ -129,6 +135,8 @@ def run(args: argparse.Namespace) -> int:
         fig = plots.geometry(args.run, load_from_args(args))
     elif args.figure == "roll":
         fig = plots.roll(args.run)
+    elif args.figure == "track":
+        fig = plots.track(args.run)
     elif args.figure == "target-samples":
         fig = plots.target_samples(
             load_from_args(args), speeds=args.speeds, n=args.samples, seed=args.seed
