@@ -84,7 +84,7 @@ class StoneSoupTracker:
         self.associator = NearestNeighbour(self.hypothesiser)
         self.time_deleter = UpdateTimeDeleter(_dt.timedelta(seconds=sensor.coast_s))
         self.covar_deleter = CovarianceBasedDeleter(
-            covar_trace_thresh=2.0 * sensor.max_position_sd_m**2, mapping=(0, 2)
+            covar_trace_thresh=2.0 * sensor.max_position_sd_m**2, mapping=[0, 2]
         )
         self.initiator = MOfNInitiator(
             sensor.confirm_hits, sensor.confirm_window, sensor.init_speed_sd
@@ -107,11 +107,11 @@ class StoneSoupTracker:
         hyp = SingleHypothesis(None, det)
         return Track([GaussianStateUpdate(x.reshape(4, 1), p, hyp, timestamp=_stamp(t))])
 
-    def cue(self, t: float, xy: Array, sd: float, speed_sd: float) -> None:
+    def cue(self, t: float, xy: Array, vel: Array, sd: float, speed_sd: float) -> None:
         """As :meth:`uavtrack.sim.tracker.Tracker.cue`."""
         p = np.diag([sd * sd, speed_sd * speed_sd, sd * sd, speed_sd * speed_sd])
         for r in range(xy.shape[0]):
-            x = np.array([xy[r, 0], 0.0, xy[r, 1], 0.0])
+            x = np.array([xy[r, 0], vel[r, 0], xy[r, 1], vel[r, 1]])
             self.tracks[r] = self._track(x, p, t, xy[r])
             self.status[r] = CONFIRMED
 

@@ -196,7 +196,8 @@ class FrameErrors:
     stream, so a run is the same alone or in a batch): ``detect`` uniforms (N, F), ``pixel``
     (N, F, 2) px, ``attitude`` (N, F, 3) rad, ``gimbal`` (N, F, 2) rad, ``position``
     (N, F, 3) m (x, y, height), ``false_count`` (N, F) and ``false_pixel`` (N, F, MAX_FALSE, 2)
-    uniforms on [0, 1), and ``cue`` (N, 2) standard normals (the start's cue); ``turn``
+    uniforms on [0, 1), and ``cue`` (N, 4) standard normals (the start's cue: position,
+    velocity); ``turn``
     (N, F, 3, 3) the attitude errors as rotations (:func:`_rotation`)."""
 
     detect: Array
@@ -231,7 +232,7 @@ def draw_errors(sensor: SensorConfig, rngs: list[np.random.Generator], frames: i
     sxy, sh = sensor.position_noise_m
     parts: dict[str, list[Array]] = {k: [] for k in FrameErrors.__dataclass_fields__ if k != "turn"}
     for rng in rngs:
-        parts["cue"].append(rng.standard_normal(2))
+        parts["cue"].append(rng.standard_normal(4))
         parts["detect"].append(rng.random(frames))
         parts["pixel"].append(rng.standard_normal((frames, 2)) * sensor.pixel_noise_px)
         parts["attitude"].append(_gauss_markov(rng.standard_normal((frames, 3)), att, a))

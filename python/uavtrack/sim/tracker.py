@@ -80,7 +80,7 @@ class NCVPredictor:
 
     def __init__(self, accel_psd: float) -> None:
         self.q = float(accel_psd)
-        self._cache: dict[float, tuple[Array, Array]] = {}
+        self._cache: dict[tuple[float, ...], tuple[Array, Array]] = {}
 
     def matrices(self, dt: Array) -> tuple[Array, Array]:
         """F and Q (N, 4, 4) for steps ``dt`` (N,), s."""
@@ -96,17 +96,19 @@ class NCVPredictor:
         return f, q
 
     def predict(self, x: Array, p: Array, dt: Array) -> tuple[Array, Array]:
-        """The states (N, 4) and covariances (N, 4, 4) ``dt`` (N,) seconds later."""
-        d0 = float(dt[0])
-        if np.all(dt == d0):  # one step for every run (the usual case): F and Q once
-            got = self._cache.get(d0)
-            if got is None:
-                f1, q1 = self.matrices(np.array([d0]))
-                got = self._cache[d0] = (f1[0], q1[0])
-            f, q = got
-            return x @ f.T, f @ p @ f.T + q
-        fs, qs = self.matrices(dt)
-        return np.einsum("nij,nj->ni", fs, x), fs @ p @ np.swapaxes(fs, 1, 2) + qs
+        """The states (N, 4) and covariances (N, 4, 4) ``dt`` (N,) seconds later. Each run's
+        result is computed the same way whatever the other runs of the batch (F and Q are
+        made once per distinct step, then gathered), so a run alone and in a batch agree to
+        the bit."""
+        steps, which = np.unique(dt, return_inverse=True)
+        key = tuple(steps.tolist())
+        got = self._cache.get(key)
+        if got is None:
+            got = self.matrices(steps)
+            if len(self._cache) < 64:
+                self._cache[key] = got
+        f, q = got[0][which], got[1][which]
+        return np.einsum("nij,nj->ni", f, x), f @ p @ np.swapaxes(f, 1, 2) + q
 
 
 class PositionUpdater:
@@ -243,11 +245,12 @@ class Tracker:
         self.frames = np.zeros(n, dtype=np.int64)
         self.used = np.full(n, -1, dtype=np.intp)
 
-    def cue(self, t: float, xy: Array, sd: float, speed_sd: float) -> None:
-        """A confirmed track in every run at the cue positions ``xy`` (N, 2) ± ``sd`` (m) at
-        rest ± ``speed_sd`` (m/s), as of time ``t`` (s; it counts as an update)."""
-        self.x[:] = 0.0
+    def cue(self, t: float, xy: Array, vel: Array, sd: float, speed_sd: float) -> None:
+        """A confirmed track in every run at the cue positions ``xy`` (N, 2) ± ``sd`` (m) and
+        velocities ``vel`` (N, 2) ± ``speed_sd`` (m/s), as of time ``t`` (s; it counts as an
+        update)."""
         self.x[:, 0], self.x[:, 2] = xy[:, 0], xy[:, 1]
+        self.x[:, 1], self.x[:, 3] = vel[:, 0], vel[:, 1]
         self.p[:] = np.diag([sd * sd, speed_sd * speed_sd, sd * sd, speed_sd * speed_sd])
         self.t[:] = t
         self.last_update[:] = t

@@ -9,7 +9,7 @@ seconds), for N runs at once:
 
 1. the gimbal (:class:`~uavtrack.sim.sensor.GimbalServo`) turns towards the track's position
    predicted to now (a tentative or a confirmed track), or, with no track, towards a search
-   point: the last estimate plus a spiral of radius min(``search_speed``·τ,
+   point: the last confirmed estimate plus a spiral of radius min(``search_speed``·τ,
    ``search_radius_m``) turning once every ``search_period_s`` (τ: time since the track was
    lost);
 2. the camera (:class:`~uavtrack.sim.sensor.Camera`) takes its detections of the true target
@@ -19,14 +19,16 @@ seconds), for N runs at once:
    with ``tracker = "stonesoup"``) ``latency_s`` later, stamped with the image's time;
 4. the track is predicted to now: that is the estimate.
 
-At the start the tracker holds a *cue*, the target's true start position plus N(0,
-``cue_sd_m``²) per axis, as a confirmed track at rest (the hand-over that starts a tracking
-mission); if the camera does not confirm it, it is deleted like any track.
+At the start the tracker holds a *cue*, the target's true start position and velocity plus
+N(0, ``cue_sd_m``²) and N(0, ``cue_speed_sd``²) per axis, as a confirmed track (the
+hand-over from whoever found the target, which starts a tracking mission); if the camera does
+not see the target there, the cue is deleted like any track.
 
 **What the controller sees** (:meth:`observe`): with a confirmed track, its position and the
 heading and speed of :func:`uavtrack.sim.tracker.kinematics` (the heading held while the target
 is slow or stopped). **Without one** (tentative or none) every controller gets the *fallback*:
-a target at rest at the last estimate, the last heading held; μ* and γ* then fly their
+a target at rest at the last confirmed estimate, its heading held (a tentative track, which
+may be a false detection, moves neither); μ* and γ* then fly their
 stopped-target policy around that point and LGVF orbits it at its standoff radius (the orbit
 baseline flies its bank as always), while the gimbal searches around it (step 1). The true
 target is used for nothing but the camera's image and the statistics.
@@ -84,8 +86,11 @@ class CameraObserver:
             else Tracker(sensor, runs)
         )
         self.errors = draw_errors(sensor, list(rngs), (n - 1) // self.every + 1)
-        cue = target0[:, :2] + sensor.cue_sd_m * self.errors.cue
-        self.tracker.cue(0.0, cue, sensor.cue_sd_m, sensor.init_speed_sd)
+        e = self.errors.cue
+        cue = target0[:, :2] + sensor.cue_sd_m * e[:, :2]
+        v0 = target0[:, 3:4] * np.column_stack([np.cos(target0[:, 2]), np.sin(target0[:, 2])])
+        vel = v0 + sensor.cue_speed_sd * e[:, 2:]
+        self.tracker.cue(0.0, cue, vel, sensor.cue_sd_m, sensor.cue_speed_sd)
         self.queue: deque[Detections] = deque()
         self.last_xy = cue.copy()
         self.last_heading = uav0[:, 2].copy()
@@ -150,10 +155,10 @@ class CameraObserver:
     def _estimate(self, s: int, t: float, track: Array) -> None:
         x, p = self.tracker.predicted(t)
         status = self.tracker.status
-        live = status > NONE
-        self.last_xy = np.where(live[:, None], x[:, [0, 2]], self.last_xy)
-        self.last_heading, speed = kinematics(x, p, self.last_heading)
         conf = status == CONFIRMED
+        self.last_xy = np.where(conf[:, None], x[:, [0, 2]], self.last_xy)
+        heading, speed = kinematics(x, p, self.last_heading)
+        self.last_heading = np.where(conf, heading, self.last_heading)
         est = self.estimate[:, s]
         est[:, 0:2] = np.where(conf[:, None], x[:, [0, 2]], self.last_xy)
         est[:, 2] = self.last_heading
