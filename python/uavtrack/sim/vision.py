@@ -95,6 +95,7 @@ class CameraObserver:
         self.last_xy = cue.copy()
         self.last_heading = uav0[:, 2].copy()
         self.lost_at = np.zeros(runs)
+        self._x, self._t_x = self.tracker.predicted(0.0)[0], 0.0
         self.omega = 2.0 * math.pi / sensor.search_period_s
         shape = (runs, n)
         self.estimate = np.zeros((*shape, 4))
@@ -108,15 +109,18 @@ class CameraObserver:
         self.in_image = np.zeros(shape, dtype=bool)
 
     def _aim(self, t: float) -> Array:
-        """Where the gimbal looks at time ``t``: the predicted track, else the search point."""
-        x, _ = self.tracker.predicted(t)
+        """Where the gimbal looks at time ``t``: the track predicted to ``t`` (from its state
+        at the last sample, ``t_x``, on its velocity: what :meth:`Tracker.predicted
+        <uavtrack.sim.tracker.Tracker.predicted>` gives, without its covariance), else the
+        search point."""
+        x = self._x[:, [0, 2]] + (t - self._t_x) * self._x[:, [1, 3]]
         tau = t - self.lost_at
         r = np.minimum(self.sensor.search_speed * tau, self.sensor.search_radius_m)
         search = self.last_xy + r[:, None] * np.column_stack(
             [np.cos(self.omega * tau), np.sin(self.omega * tau)]
         )
         live = (self.tracker.status > NONE)[:, None]
-        return np.where(live, x[:, [0, 2]], search)
+        return np.where(live, x, search)
 
     def frames(self, i0: int, fields: Mapping[str, Array], track: Array) -> None:
         """The samples ``i0``, ``i0`` + 1, … of the recorded ``fields`` (N, m, ...) of the
@@ -154,6 +158,7 @@ class CameraObserver:
 
     def _estimate(self, s: int, t: float, track: Array) -> None:
         x, p = self.tracker.predicted(t)
+        self._x, self._t_x = x, t
         status = self.tracker.status
         conf = status == CONFIRMED
         self.last_xy = np.where(conf[:, None], x[:, [0, 2]], self.last_xy)

@@ -1,0 +1,65 @@
+"""Wall time of a 15-minute closed-loop run with the camera and the tracker (issue 22: aim ≤ 3 s
+on one core), the same run on the true target state measured beside it.
+
+μ* of the ``quick-stochastic`` preset (solved here, in seconds) and LGVF (which decides every
+0.2 s, ten times as often as μ*) fly 60 s warm-up + 15 min after the stochastic target with
+the kinematic truth model, ``--sensor camera`` (:mod:`uavtrack.sim.vision`: a frame, a
+geolocation and a tracker step every 0.1 s) and ``--sensor truth`` (the baseline): one run
+alone, and per run of a batch of ``--batch`` runs flown together as ``uavtrack evaluate``
+flies them (vectorized across runs). Pinned to one core (``os.sched_setaffinity``), BLAS
+single-threaded; best of ``--repeat``. Run: ``.venv/bin/python benches/vision_run.py`` (a few
+minutes).
+"""
+
+from __future__ import annotations
+
+import os
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
+
+import argparse  # noqa: E402
+import time  # noqa: E402
+
+from uavtrack import sim  # noqa: E402
+from uavtrack.config import load_preset, load_sensor  # noqa: E402
+from uavtrack.solver import solve  # noqa: E402
+
+
+def _best(ctrl: object, sc: sim.Scenario, runs: list[int], repeat: int) -> float:
+    best = float("inf")
+    for _ in range(repeat):
+        t0 = time.perf_counter()
+        sim.simulate_batch(ctrl, sim.StochasticTarget(), scenario=sc, seed=1, runs=runs)
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--repeat", type=int, default=2, help="timings per case (best counts)")
+    ap.add_argument("--minutes", type=float, default=15.0, help="metrics window (min)")
+    ap.add_argument("--batch", type=int, default=20, help="runs per batch")
+    args = ap.parse_args()
+    if hasattr(os, "sched_setaffinity"):
+        os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})
+    mu = sim.PolicyController(solve(load_preset("quick-stochastic"), progress=False))
+    lgvf = sim.LGVF(sim.DEFAULT_STANDOFF)
+    camera = sim.Scenario.flight(args.minutes, sensor=load_sensor("camera"))
+    truth = camera.with_(sensor=None)
+    flown = camera.duration / 60.0
+    print(
+        f"a closed-loop run of {flown:g} simulated minutes (60-s warm-up + {args.minutes:g} "
+        f"min), stochastic target, kinematic truth model, one core, best of {args.repeat}:"
+    )
+    print(f"  {'':10s} {'':6s} {'alone':>10s} {f'per run of {args.batch}':>16s}")
+    for label, ctrl in (("mu*", mu), ("LGVF", lgvf)):
+        for name, sc in (("truth", truth), ("camera", camera)):
+            one = _best(ctrl, sc, [0], args.repeat)
+            many = _best(ctrl, sc, list(range(args.batch)), args.repeat) / args.batch
+            print(f"  {label:10s} {name:6s} {one:8.2f} s {many:14.2f} s")
+    print("target: at most 3 s per 15-minute run with the camera and the tracker")
+
+
+if __name__ == "__main__":
+    main()
