@@ -18,12 +18,12 @@ import os
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
 
-import argparse  # noqa: E402
-import time  # noqa: E402
+import argparse
+import time
 
-from uavtrack import sim  # noqa: E402
-from uavtrack.config import load_preset, load_sensor  # noqa: E402
-from uavtrack.solver import solve  # noqa: E402
+from uavtrack import sim
+from uavtrack.config import load_preset, load_sensor
+from uavtrack.solver import solve
 
 
 def _best(ctrl: object, sc: sim.Scenario, runs: list[int], repeat: int) -> float:

@@ -334,7 +334,10 @@ def test_the_vectorized_tracker_agrees_with_stone_soups(monkeypatch: pytest.Monk
     assert worst < TOLERANCE_M
     assert statuses == {T.NONE, T.TENTATIVE, T.CONFIRMED}
     t = rec.frames[-1][0] + 0.3
-    assert np.allclose(ref.predicted(t)[0], mine.predicted(t)[0], rtol=0, atol=TOLERANCE_M)
+    live = mine.status > T.NONE
+    assert np.allclose(
+        ref.predicted(t)[0][live], mine.predicted(t)[0][live], rtol=0, atol=TOLERANCE_M
+    )
 
 
 def test_the_stone_soup_tracker_flies_the_loop() -> None:

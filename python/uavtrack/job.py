@@ -6,8 +6,9 @@ configured aircraft and target behave as intended (:func:`summarize_cost`,
 the paper's slice (:func:`summarize_policy`), then, given a folder, saves and exports it,
 verifies it, flies it in closed loop beside the LGVF baseline (enough runs, :data:`JOB_RUNS` ×
 :data:`JOB_MINUTES`, that the paired difference of the mean cost is resolved when it is as
-large as on the default preset), flies the exported binary once against the policy file, and
-plots it (:func:`ship_and_check`). (Paper presets take minutes to solve; the quick presets
+large as on the default preset), flies both again on the estimate of the documented camera and
+tracker (:func:`camera_line`: one line of geolocation RMS with its paired interval), flies the
+exported binary once against the policy file, and plots it (:func:`ship_and_check`). (Paper presets take minutes to solve; the quick presets
 seconds.)
 
 The summaries are text; :func:`run_job` writes each part to its ``stream`` as soon as it is
@@ -41,10 +42,13 @@ if TYPE_CHECKING:
 
 __all__ = [
     "DEFAULT_MODEL_DRAWS",
+    "JOB_CAMERA_MINUTES",
+    "JOB_CAMERA_RUNS",
     "JOB_MINUTES",
     "JOB_RUNS",
     "JobResult",
     "Shipped",
+    "camera_line",
     "run_job",
     "ship_and_check",
     "summarize_cost",
@@ -64,6 +68,12 @@ JOB_MINUTES = 5.0
 1) μ* − LGVF in mean cost g is −1.33 ± 0.31 (se) over 40 paired runs × 5 min, the 95 %
 interval [−1.95, −0.71] (seeds 2, 3, 7: t = −5.1, −3.9, −5.5), where 3 runs × 3 min gave
 +0.71 ± 1.96: within noise. About 2 s on 2 cores."""
+JOB_CAMERA_RUNS = 20
+"""Runs of the main job's camera-in-the-loop line (issue 22): the policy and LGVF flown on the
+tracker's estimate of the documented camera (``--sensor camera``), paired on the geolocation
+RMS."""
+JOB_CAMERA_MINUTES = 3.0
+"""Minutes per run (after the warm-up) of that line."""
 CHECK_MINUTES = 3.0
 """Minutes (after the warm-up) of the run flown from the policy file and from its binary."""
 
@@ -314,6 +324,7 @@ def ship_and_check(
         f"{verdict} ({pd.n} paired runs × {minutes:g} min); lost sight {pd.lost_a} vs "
         f"{pd.lost_b} times\n"
     )
+    out.write(camera_line(policy, seed) + "\n")
     traj = simulate(policy, target, minutes=CHECK_MINUTES, seed=seed)
     flown = simulate(
         BinaryPolicyController(rep.path, policy.config), target, minutes=CHECK_MINUTES, seed=seed
@@ -352,6 +363,37 @@ def ship_and_check(
         binary_same=same,
         binary_differences=cmds,
     )
+
+
+def camera_line(
+    policy: Policy, seed: int, *, runs: int = JOB_CAMERA_RUNS, minutes: float = JOB_CAMERA_MINUTES
+) -> str:
+    """One line: ``policy`` and LGVF flown on the estimate of the documented camera and tracker
+    (``--sensor camera``, :mod:`uavtrack.sim.vision`) after the stochastic target, ``runs``
+    runs × ``minutes``: the geolocation RMS of each and their paired difference with its 95 %
+    interval, and the time each had a track."""
+    from uavtrack.config import load_sensor
+    from uavtrack.evaluate import evaluate
+    from uavtrack.sim import LGVF, Scenario, StochasticTarget
+
+    sc = Scenario.flight(minutes, sensor=load_sensor("camera"))
+    ev = evaluate(
+        [policy, LGVF()], StochasticTarget(), minutes=minutes, runs=runs, seed=seed, scenario=sc
+    )
+    a, b = ev.controllers
+    pd = ev.paired(a, b, statistic="geo_rms_m")
+    share = ev.paired(a, b, statistic="track_share")
+    lo, hi = pd.ci
+    return (
+        f"Camera in the loop (--sensor camera, {pd.n} paired runs × {minutes:g} min): "
+        f"geolocation RMS {a} {pd.mean_a:.2f} m vs {b} {pd.mean_b:.2f} m, difference "
+        f"{pd.mean:+.2f} m, 95 % interval [{lo:.2f}, {hi:.2f}] ({_pct(pd.relative)}); "
+        f"tracked {share.mean_a:.1f} % vs {share.mean_b:.1f} % of the time"
+    )
+
+
+def _pct(x: float) -> str:
+    return "nan" if x != x else f"{x:+.1f} %"
 
 
 @dataclass(frozen=True)

@@ -353,31 +353,58 @@ class Camera:
         """The first-order covariances R (N, K, 2, 2), m², of the ground points of rays d
         (N, K, 3) (|n| ``norm``, :meth:`rays`) from ``height`` (N,) m above the ground, with
         the body-to-world rotations ``b`` and the camera-to-world rotations ``c`` (N, 3, 3)
-        (the module notes, step 6)."""
-        a_p = b[:, :, 2]  # the pan axis: body z, in the world frame
-        a_t = c[:, :, 1]  # the tilt axis: the camera's right axis
-        sig_th = self.att_var * np.eye(3) + self.gim_var * (
-            a_p[:, :, None] * a_p[:, None, :] + a_t[:, :, None] * a_t[:, None, :]
-        )  # (N, 3, 3)
-        dx = np.zeros((*d.shape, 3))  # [d]ₓ
-        dx[..., 0, 1], dx[..., 0, 2] = -d[..., 2], d[..., 1]
-        dx[..., 1, 0], dx[..., 1, 2] = d[..., 2], -d[..., 0]
-        dx[..., 2, 0], dx[..., 2, 1] = -d[..., 1], d[..., 0]
-        sig_d = np.einsum("nkij,njl,nkml->nkim", dx, sig_th, dx)
-        proj = np.eye(3) - d[..., :, None] * d[..., None, :]
-        ju = np.einsum("nkij,nj->nki", proj, c[:, :, 1]) / (self.fx * norm[..., None])
-        jv = np.einsum("nkij,nj->nki", proj, c[:, :, 2]) / (self.fy * norm[..., None])
-        sig_d = sig_d + self.pix_var * (
-            ju[..., :, None] * ju[..., None, :] + jv[..., :, None] * jv[..., None, :]
-        )
-        down = np.maximum(-d[..., 2], self.min_down)
+        (the module notes, step 6).
+
+        Computed as R = σ_att²·M Mᵀ + σ_g²·(m_p m_pᵀ + m_t m_tᵀ) + σ_px²·(g_u g_uᵀ + g_v g_vᵀ)
+        + σ_xy²·I + σ_h²·g gᵀ with M = −A[d]ₓ (2 × 3), m_p = M a_p, m_t = M a_t and
+        g_u = A ∂d/∂u, g_v = A ∂d/∂v: the same R as A·Σ_d·Aᵀ, in 2-vectors."""
+        dx_, dy_, dz_ = d[..., 0], d[..., 1], d[..., 2]
+        down = np.maximum(-dz_, self.min_down)
         h = height[:, None]
-        a = np.zeros((*d.shape[:-1], 2, 3))
-        a[..., 0, 0] = a[..., 1, 1] = h / down
-        a[..., :, 2] = (h / down**2)[..., None] * d[..., :2]
-        g = d[..., :2] / down[..., None]
-        r = np.einsum("nkij,nkjl,nkml->nkim", a, sig_d, a)
-        r = r + self.xy_var * np.eye(2) + self.h_var * g[..., :, None] * g[..., None, :]
+        a0 = h / down  # A = [[a0, 0, a0·dx/down], [0, a0, a0·dy/down]]
+        ax2, ay2 = a0 * dx_ / down, a0 * dy_ / down
+
+        def apply_a(v: Array) -> tuple[Array, Array]:
+            """A v for vectors v (..., 3) → its two components."""
+            return a0 * v[..., 0] + ax2 * v[..., 2], a0 * v[..., 1] + ay2 * v[..., 2]
+
+        # Rows of M = −A[d]ₓ: −A applied to the columns of [d]ₓ (e_k × d = −d × e_k).
+        # [d]ₓ columns: (0, dz, −dy), (−dz, 0, dx), (dy, −dx, 0).
+        zero = np.zeros_like(dx_)
+        cols = [
+            np.stack([zero, dz_, -dy_], axis=-1),
+            np.stack([-dz_, zero, dx_], axis=-1),
+            np.stack([dy_, -dx_, zero], axis=-1),
+        ]
+        m = [apply_a(col) for col in cols]  # M's columns (negated: the sign squares away)
+        mx = np.stack([m[0][0], m[1][0], m[2][0]], axis=-1)  # M row x (N, K, 3)
+        my = np.stack([m[0][1], m[1][1], m[2][1]], axis=-1)
+        a_p = b[:, None, :, 2]  # the pan axis: body z, in the world frame (N, 1, 3)
+        a_t = c[:, None, :, 1]  # the tilt axis: the camera's right axis
+        rxx = self.att_var * (mx * mx).sum(-1)
+        rxy = self.att_var * (mx * my).sum(-1)
+        ryy = self.att_var * (my * my).sum(-1)
+        for axis in (a_p, a_t):
+            px, py = (mx * axis).sum(-1), (my * axis).sum(-1)
+            rxx, rxy, ryy = (
+                rxx + self.gim_var * px * px,
+                rxy + self.gim_var * px * py,
+                ryy + self.gim_var * py * py,
+            )
+        for k, f in ((1, self.fx), (2, self.fy)):
+            e = c[:, None, :, k]  # camera right (u) or down (v) axis, world frame
+            j = (e - (e * d).sum(-1, keepdims=True) * d) / (f * norm[..., None])  # ∂d/∂u, ∂d/∂v
+            gx, gy = apply_a(j)
+            rxx, rxy, ryy = (
+                rxx + self.pix_var * gx * gx,
+                rxy + self.pix_var * gx * gy,
+                ryy + self.pix_var * gy * gy,
+            )
+        gx, gy = dx_ / down, dy_ / down
+        r = np.empty((*d.shape[:-1], 2, 2))
+        r[..., 0, 0] = rxx + self.xy_var + self.h_var * gx * gx
+        r[..., 1, 1] = ryy + self.xy_var + self.h_var * gy * gy
+        r[..., 0, 1] = r[..., 1, 0] = rxy + self.h_var * gx * gy
         return r
 
     # -- one frame ----------------------------------------------------------------------------

@@ -80,7 +80,7 @@ class NCVPredictor:
 
     def __init__(self, accel_psd: float) -> None:
         self.q = float(accel_psd)
-        self._cache: dict[tuple[float, ...], tuple[Array, Array]] = {}
+        self._cache: dict[float, tuple[Array, Array]] = {}
 
     def matrices(self, dt: Array) -> tuple[Array, Array]:
         """F and Q (N, 4, 4) for steps ``dt`` (N,), s."""
@@ -97,17 +97,19 @@ class NCVPredictor:
 
     def predict(self, x: Array, p: Array, dt: Array) -> tuple[Array, Array]:
         """The states (N, 4) and covariances (N, 4, 4) ``dt`` (N,) seconds later. Each run's
-        result is computed the same way whatever the other runs of the batch (F and Q are
-        made once per distinct step, then gathered), so a run alone and in a batch agree to
-        the bit."""
-        steps, which = np.unique(dt, return_inverse=True)
-        key = tuple(steps.tolist())
-        got = self._cache.get(key)
-        if got is None:
-            got = self.matrices(steps)
-            if len(self._cache) < 64:
-                self._cache[key] = got
-        f, q = got[0][which], got[1][which]
+        result is computed the same way whatever the other runs of the batch (one step for
+        all, or one per run, through the same arithmetic), so a run alone and in a batch agree
+        to the bit."""
+        d0 = float(dt[0])
+        if np.all(dt == d0):
+            got = self._cache.get(d0)
+            if got is None:
+                f1, q1 = self.matrices(np.array([d0]))
+                got = self._cache[d0] = (f1, q1)
+            f = np.repeat(got[0], dt.shape[0], axis=0)  # contiguous, as on the other path
+            q = np.repeat(got[1], dt.shape[0], axis=0)
+        else:
+            f, q = self.matrices(dt)
         return np.einsum("nij,nj->ni", f, x), f @ p @ np.swapaxes(f, 1, 2) + q
 
 
@@ -118,19 +120,24 @@ class PositionUpdater:
     def innovation(x: Array, p: Array, z: Array, r: Array) -> tuple[Array, Array]:
         """Innovations ν (N, K, 2) and their covariances S = H P Hᵀ + R (N, K, 2, 2) of the
         measurements ``z`` (N, K, 2) with covariances ``r`` (N, K, 2, 2)."""
-        hx = x[:, [0, 2]]
-        hph = p[:, [0, 2]][:, :, [0, 2]]
+        hx = x[:, ::2]
+        hph = p[:, ::2, ::2]
         return z - hx[:, None, :], hph[:, None] + r
 
     @staticmethod
     def update(x: Array, p: Array, z: Array, r: Array) -> tuple[Array, Array]:
         """The posterior states (N, 4) and covariances (N, 4, 4) after measurements ``z``
         (N, 2) with covariances ``r`` (N, 2, 2)."""
-        ph = p[:, :, [0, 2]]  # P Hᵀ (N, 4, 2)
-        s = ph[:, [0, 2]] + r
-        k = ph @ np.linalg.inv(s)
-        nu = z - x[:, [0, 2]]
-        x1 = x + np.einsum("nij,nj->ni", k, nu)
+        ph = p[:, :, ::2]  # P Hᵀ (N, 4, 2)
+        s = ph[:, ::2] + r
+        a, b, c, d = s[:, 0, 0], s[:, 0, 1], s[:, 1, 0], s[:, 1, 1]
+        det = a * d - b * c
+        inv = np.empty_like(s)
+        inv[:, 0, 0], inv[:, 0, 1] = d / det, -b / det
+        inv[:, 1, 0], inv[:, 1, 1] = -c / det, a / det
+        k = ph @ inv
+        nu = z - x[:, ::2]
+        x1 = x + (k @ nu[:, :, None])[:, :, 0]
         p1 = p - k @ s @ np.swapaxes(k, 1, 2)
         return x1, 0.5 * (p1 + np.swapaxes(p1, 1, 2))
 
@@ -270,10 +277,11 @@ class Tracker:
         self.used = np.full(n, -1, dtype=np.intp)
         live = self.status > NONE
         if live.any():
-            x, p = self.predictor.predict(self.x, self.p, np.where(live, t - self.t, 0.0))
+            # Every run's state is predicted (one step for all: the fast path), the runs
+            # without a track keep theirs.
+            x, p = self.predictor.predict(self.x, self.p, t - self.t)
             self.x = np.where(live[:, None], x, self.x)
             self.p = np.where(live[:, None, None], p, self.p)
-            self.t = np.where(live, t, self.t)
             if xy.shape[1]:
                 nu, s = self.updater.innovation(self.x, self.p, xy, cov)
                 k = nearest_neighbour(self.gate.distances(nu, s), valid, self.gate.threshold)
@@ -297,6 +305,7 @@ class Tracker:
             gone = conf & self.deleter.delete(t, self.last_update, self.p)
             self.status = np.where(confirm, CONFIRMED, self.status)
             self.status = np.where(drop | gone, NONE, self.status)
+        self.t = np.full(n, t)
         # Runs without a track before this frame: the detection nearest the image centre.
         free = ~live & valid.any(axis=1)
         if free.any():
@@ -304,7 +313,6 @@ class Tracker:
             x0, p0 = self.initiator.initiate(xy[rows, k], cov[rows, k])
             self.x = np.where(free[:, None], x0, self.x)
             self.p = np.where(free[:, None, None], p0, self.p)
-            self.t = np.where(free, t, self.t)
             self.last_update = np.where(free, t, self.last_update)
             self.hits = np.where(free, 1, self.hits)
             self.frames = np.where(free, 1, self.frames)
@@ -314,9 +322,8 @@ class Tracker:
 
     def predicted(self, t: float) -> tuple[Array, Array]:
         """The tracks' states (N, 4) and covariances (N, 4, 4) predicted to time ``t`` (s),
-        without changing them (runs without a track: their last state)."""
-        live = self.status > NONE
-        dt = np.where(live, np.maximum(t - self.t, 0.0), 0.0)
+        without changing them (in runs without a track: their last state, predicted too)."""
+        dt = np.maximum(t - self.t, 0.0)
         if not np.any(dt > 0):
             return self.x.copy(), self.p.copy()
         return self.predictor.predict(self.x, self.p, dt)
