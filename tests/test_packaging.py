@@ -31,10 +31,26 @@ def _declared() -> set[str]:
     return names
 
 
+OPTIONAL: dict[str, tuple[str, str]] = {
+    "stonesoup": ("vision", "sim/_stonesoup.py"),
+}
+"""Modules of an optional extra: (the extra, the one file that may import them, lazily, and
+that refuses with ``pip install 'uavtrack[EXTRA]'`` when they are missing)."""
+
+
 def test_modules_import_only_declared_dependencies() -> None:
     allowed = _declared() | set(sys.stdlib_module_names) | {"uavtrack"}
+    extras = tomllib.loads((REPO / "pyproject.toml").read_text())["project"][
+        "optional-dependencies"
+    ]
+    for module, (extra, file) in OPTIONAL.items():
+        assert any(d.lower().startswith(module) for d in extras[extra]), (module, extra)
+        text = (ROOT / file).read_text(encoding="utf-8")
+        assert f"pip install 'uavtrack[{extra}]'" in text, file
     bad = []
     for path in sorted(ROOT.rglob("*.py")):
+        rel = path.relative_to(ROOT).as_posix()
+        ok = allowed | {m for m, (_, f) in OPTIONAL.items() if f == rel}
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, ast.Import):
                 names = [a.name for a in node.names]
@@ -45,7 +61,7 @@ def test_modules_import_only_declared_dependencies() -> None:
             bad += [
                 f"{path.relative_to(ROOT)}:{node.lineno}: {n}"
                 for n in names
-                if n.split(".")[0] not in allowed
+                if n.split(".")[0] not in ok
             ]
     assert not bad, "undeclared runtime dependencies: " + "; ".join(bad)
     assert {"numpy", "matplotlib", "scipy", "jsbsim"} <= _declared()
@@ -75,7 +91,7 @@ def test_plain_install_runs_the_cli(tmp_path: Path) -> None:
         text=True,
         env=env,
     ).stdout.lower()
-    for extra in ("pytest", "hypothesis"):
+    for extra in ("pytest", "hypothesis", "stonesoup"):
         assert f"\n{extra}==" not in "\n" + listed, f"{extra} installed by a plain install"
 
     def cli(*args: str) -> str:
@@ -104,6 +120,31 @@ def test_plain_install_runs_the_cli(tmp_path: Path) -> None:
         "ev",
         "--no-progress",
     )
+    # The camera loop (issue 22) runs on numpy alone; Stone Soup's tracker is refused, naming
+    # the extra.
+    cli(
+        "simulate",
+        "--policy",
+        "quick-stochastic/policy.npz",
+        "--sensor",
+        "camera",
+        "--minutes",
+        "0.5",
+        "-o",
+        "cam.csv",
+        "--no-progress",
+    )
+    cli("plot", "track", "cam.csv", "-o", "track.png")
+    (tmp_path / "stone.toml").write_text('[sensor]\nmodel = "camera"\ntracker = "stonesoup"\n')
+    r = subprocess.run(
+        [str(exe), "simulate", "--baseline", "orbit", "--sensor", "stone.toml", "-o", "x.csv"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+    assert r.returncode == 2 and "pip install 'uavtrack[vision]'" in r.stderr, r.stderr
     cli("plot", "surface", "quick-game/policy.npz", "-o", "surface.png")
     assert (tmp_path / "mu.bin").stat().st_size > 0
     # JSBSim in the loop (issue 13): identify the roll response, solve with it, evaluate in

@@ -8,8 +8,8 @@ verifies it, flies it in closed loop beside the LGVF baseline (enough runs, :dat
 :data:`JOB_MINUTES`, that the paired difference of the mean cost is resolved when it is as
 large as on the default preset), flies both again on the estimate of the documented camera and
 tracker (:func:`camera_line`: one line of geolocation RMS with its paired interval), flies the
-exported binary once against the policy file, and plots it (:func:`ship_and_check`). (Paper presets take minutes to solve; the quick presets
-seconds.)
+exported binary once against the policy file, and plots it (:func:`ship_and_check`). (Paper
+presets take minutes to solve; the quick presets seconds.)
 
 The summaries are text; :func:`run_job` writes each part to its ``stream`` as soon as it is
 done (a solve can take minutes) and returns what it made (:class:`JobResult`). The simulator,
@@ -68,12 +68,15 @@ JOB_MINUTES = 5.0
 1) μ* − LGVF in mean cost g is −1.33 ± 0.31 (se) over 40 paired runs × 5 min, the 95 %
 interval [−1.95, −0.71] (seeds 2, 3, 7: t = −5.1, −3.9, −5.5), where 3 runs × 3 min gave
 +0.71 ± 1.96: within noise. About 2 s on 2 cores."""
-JOB_CAMERA_RUNS = 20
+JOB_CAMERA_RUNS = 40
 """Runs of the main job's camera-in-the-loop line (issue 22): the policy and LGVF flown on the
 tracker's estimate of the documented camera (``--sensor camera``), paired on the geolocation
-RMS."""
-JOB_CAMERA_MINUTES = 3.0
-"""Minutes per run (after the warm-up) of that line."""
+RMS. The camera's cost is per frame and nearly the same for 1 or 40 runs flown together, so
+the line flies many short runs."""
+JOB_CAMERA_MINUTES = 2.0
+"""Minutes per run (after a 30-s warm-up) of that line."""
+JOB_CAMERA_WARMUP = 30.0
+"""Seconds of warm-up of that line."""
 CHECK_MINUTES = 3.0
 """Minutes (after the warm-up) of the run flown from the policy file and from its binary."""
 
@@ -376,7 +379,7 @@ def camera_line(
     from uavtrack.evaluate import evaluate
     from uavtrack.sim import LGVF, Scenario, StochasticTarget
 
-    sc = Scenario.flight(minutes, sensor=load_sensor("camera"))
+    sc = Scenario.flight(minutes, warmup=JOB_CAMERA_WARMUP, sensor=load_sensor("camera"))
     ev = evaluate(
         [policy, LGVF()], StochasticTarget(), minutes=minutes, runs=runs, seed=seed, scenario=sc
     )
