@@ -98,6 +98,7 @@ nav:
       - The models: models.md
       - Your own vehicle: own-vehicle.md
       - Closed-loop evaluation: evaluation.md
+      - Vision in the loop: vision.md
       - JSBSim in the loop: jsbsim.md
       - Figures: figures.md
   - On the aircraft:
