@@ -229,6 +229,9 @@ class PairedDifference:
     lost_b: int
     lost_per_run_a: float
     lost_per_run_b: float
+    dropped: tuple[int, ...] = ()
+    """Runs left out because the statistic is NaN in A or B (a geolocation error of a run that
+    never had a track in its window); empty for every statistic but the track's."""
 
     @property
     def n(self) -> int:
@@ -251,14 +254,17 @@ class PairedDifference:
             f"({_percent(self.relative)} of {self.b}'s {fmt_stat(self.mean_b)}); lost "
             f"sight {self.lost_a} vs {self.lost_b} times "
             f"({fmt_stat(self.lost_per_run_a)} vs {fmt_stat(self.lost_per_run_b)} per run)"
+            + (f"; {len(self.dropped)} run(s) without a track left out" if self.dropped else "")
         )
 
     def as_dict(self) -> dict[str, Any]:
         """A JSON-ready dict of every field (and ``n``, ``resolved``)."""
         out = {k: getattr(self, k) for k in self.__dataclass_fields__}
         out["wind_mps"] = out.pop("wind")
-        for k in ("runs", "values_a", "values_b", "differences", "ci"):
+        for k in ("runs", "values_a", "values_b", "differences", "ci", "dropped"):
             out[k] = list(out[k])
+        if not self.dropped:
+            del out["dropped"]
         return out | {"n": self.n, "resolved": self.resolved}
 
 
@@ -461,6 +467,13 @@ class Evaluation:
             raise ValueError(f"{a} and {b} flew no common runs at {w:g} m/s")
         va = np.array([ra[r].value(st.key) for r in runs], dtype=np.float64) * st.scale
         vb = np.array([rb[r].value(st.key) for r in runs], dtype=np.float64) * st.scale
+        bad = np.isnan(va) | np.isnan(vb)
+        dropped = tuple(r for r, b in zip(runs, bad, strict=True) if b)
+        if dropped:
+            runs = tuple(r for r, b in zip(runs, bad, strict=True) if not b)
+            va, vb = va[~bad], vb[~bad]
+            if not runs:
+                raise ValueError(f"{a} and {b}: {st.key} is NaN in every run at {w:g} m/s")
         d = va - vb
         n = d.size
         mean = float(d.mean())
@@ -495,6 +508,7 @@ class Evaluation:
             lost_b=int(sum(lost_b)),
             lost_per_run_a=float(np.mean(lost_a)),
             lost_per_run_b=float(np.mean(lost_b)),
+            dropped=dropped,
         )
 
     def default_pairs(self) -> list[tuple[str, str]]:

@@ -304,9 +304,15 @@ def track_metrics(
 
 def aggregate(runs: list[Metrics], key: str) -> tuple[float, float]:
     """Mean and sample standard deviation (divisor n − 1; 0 for one run) of a statistic over
-    runs (``key``: a :class:`Metrics` field or ``roll_share_<cmd>``)."""
+    runs (``key``: a :class:`Metrics` field or ``roll_share_<cmd>``). Runs where it is NaN (a
+    geolocation error of a run that never had a track in its window) are left out; NaN when
+    every run is."""
     if not runs:
         raise ValueError("aggregate: no runs")
     v = np.array([r.value(key) for r in runs], dtype=np.float64)
+    if np.isnan(v).any():
+        v = v[~np.isnan(v)]
+        if not v.size:
+            return float("nan"), float("nan")
     sd = float(v.std(ddof=1)) if v.size > 1 else 0.0
     return float(v.mean()), sd
