@@ -26,13 +26,16 @@ from uavtrack.config import load_preset, load_sensor
 from uavtrack.solver import solve
 
 
-def _best(ctrl: object, sc: sim.Scenario, runs: list[int], repeat: int) -> float:
-    best = float("inf")
+def _best(ctrl: object, sc: sim.Scenario, runs: list[int], repeat: int) -> tuple[float, float]:
+    """Best wall time and best CPU time of this process (s): on a shared machine the CPU time
+    is what one free core would take."""
+    wall = cpu = float("inf")
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         sim.simulate_batch(ctrl, sim.StochasticTarget(), scenario=sc, seed=1, runs=runs)
-        best = min(best, time.perf_counter() - t0)
-    return best
+        wall = min(wall, time.perf_counter() - t0)
+        cpu = min(cpu, time.process_time() - c0)
+    return wall, cpu
 
 
 def main() -> None:
@@ -52,12 +55,16 @@ def main() -> None:
         f"a closed-loop run of {flown:g} simulated minutes (60-s warm-up + {args.minutes:g} "
         f"min), stochastic target, kinematic truth model, one core, best of {args.repeat}:"
     )
-    print(f"  {'':10s} {'':6s} {'alone':>10s} {f'per run of {args.batch}':>16s}")
+    head = f"per run of {args.batch}"
+    print(f"  {'':5s} {'':6s} {'alone: CPU':>11s} {'wall':>8s} {head + ': CPU':>20s} {'wall':>8s}")
     for label, ctrl in (("mu*", mu), ("LGVF", lgvf)):
         for name, sc in (("truth", truth), ("camera", camera)):
-            one = _best(ctrl, sc, [0], args.repeat)
-            many = _best(ctrl, sc, list(range(args.batch)), args.repeat) / args.batch
-            print(f"  {label:10s} {name:6s} {one:8.2f} s {many:14.2f} s")
+            w1, c1 = _best(ctrl, sc, [0], args.repeat)
+            wn, cn = _best(ctrl, sc, list(range(args.batch)), args.repeat)
+            n = args.batch
+            print(
+                f"  {label:5s} {name:6s} {c1:9.2f} s {w1:6.2f} s {cn / n:18.2f} s {wn / n:6.2f} s"
+            )
     print("target: at most 3 s per 15-minute run with the camera and the tracker")
 
 
