@@ -37,6 +37,7 @@ from uavtrack._utils.progress import Progress
 from uavtrack.policy import Policy
 from uavtrack.sim import (
     STATISTICS,
+    TRACK_STATISTICS,
     BinaryPolicyController,
     Controller,
     Metrics,
@@ -61,6 +62,7 @@ __all__ = [
     "PAPER_TABLE8",
     "PAPER_TABLE9",
     "SPREADS",
+    "TRACK_PAIRED",
     "Evaluation",
     "PairedDifference",
     "RunRecord",
@@ -157,6 +159,9 @@ PAPER_TABLE9: dict[float, dict[str, float]] = {
 PAIRED_STATISTIC = "g_mean"
 """The statistic paired comparisons difference by default: the mean cost g, what the policies
 minimize."""
+TRACK_PAIRED: tuple[str, ...] = ("geo_rms_m", "geo_p95_m", "track_share", "track_losses")
+"""The track-quality statistics an evaluation flown on a camera also compares paired (its
+:meth:`Evaluation.paired_statistics`)."""
 
 _WINDS = numbers(ge=0, min_length=1, unit="m/s")
 _SPREAD = choice(SPREADS)
@@ -224,6 +229,9 @@ class PairedDifference:
     lost_b: int
     lost_per_run_a: float
     lost_per_run_b: float
+    dropped: tuple[int, ...] = ()
+    """Runs left out because the statistic is NaN in A or B (a geolocation error of a run that
+    never had a track in its window); empty for every statistic but the track's."""
 
     @property
     def n(self) -> int:
@@ -246,14 +254,17 @@ class PairedDifference:
             f"({_percent(self.relative)} of {self.b}'s {fmt_stat(self.mean_b)}); lost "
             f"sight {self.lost_a} vs {self.lost_b} times "
             f"({fmt_stat(self.lost_per_run_a)} vs {fmt_stat(self.lost_per_run_b)} per run)"
+            + (f"; {len(self.dropped)} run(s) without a track left out" if self.dropped else "")
         )
 
     def as_dict(self) -> dict[str, Any]:
         """A JSON-ready dict of every field (and ``n``, ``resolved``)."""
         out = {k: getattr(self, k) for k in self.__dataclass_fields__}
         out["wind_mps"] = out.pop("wind")
-        for k in ("runs", "values_a", "values_b", "differences", "ci"):
+        for k in ("runs", "values_a", "values_b", "differences", "ci", "dropped"):
             out[k] = list(out[k])
+        if not self.dropped:
+            del out["dropped"]
         return out | {"n": self.n, "resolved": self.resolved}
 
 
@@ -303,9 +314,23 @@ class Evaluation:
         )
 
     @property
+    def tracked(self) -> bool:
+        """Whether the runs flew on a camera and a tracker (issue 22): the track statistics
+        are then in the tables, the JSON and the paired comparisons."""
+        return any(r.metrics.tracked for r in self.records)
+
+    @property
     def statistics(self) -> tuple[Statistic, ...]:
-        """The table rows: :data:`uavtrack.sim.metrics.STATISTICS` and the roll-command shares."""
-        return STATISTICS + _roll_stats(self.commands_deg)
+        """The table rows: :data:`uavtrack.sim.metrics.STATISTICS`, the roll-command shares
+        and, flown on a camera, :data:`uavtrack.sim.metrics.TRACK_STATISTICS`."""
+        rows = STATISTICS + _roll_stats(self.commands_deg)
+        return rows + TRACK_STATISTICS if self.tracked else rows
+
+    @property
+    def paired_statistics(self) -> tuple[str, ...]:
+        """What :meth:`to_dict` and the CLI compare paired: the mean cost g, and flown on a
+        camera the track statistics of :data:`TRACK_PAIRED` too."""
+        return (PAIRED_STATISTIC, *TRACK_PAIRED) if self.tracked else (PAIRED_STATISTIC,)
 
     def runs_of(self, controller: str, wind: float) -> list[Metrics]:
         """The per-run statistics of a controller at a wind speed."""
@@ -442,6 +467,13 @@ class Evaluation:
             raise ValueError(f"{a} and {b} flew no common runs at {w:g} m/s")
         va = np.array([ra[r].value(st.key) for r in runs], dtype=np.float64) * st.scale
         vb = np.array([rb[r].value(st.key) for r in runs], dtype=np.float64) * st.scale
+        bad = np.isnan(va) | np.isnan(vb)
+        dropped = tuple(r for r, b in zip(runs, bad, strict=True) if b)
+        if dropped:
+            runs = tuple(r for r, b in zip(runs, bad, strict=True) if not b)
+            va, vb = va[~bad], vb[~bad]
+            if not runs:
+                raise ValueError(f"{a} and {b}: {st.key} is NaN in every run at {w:g} m/s")
         d = va - vb
         n = d.size
         mean = float(d.mean())
@@ -476,6 +508,7 @@ class Evaluation:
             lost_b=int(sum(lost_b)),
             lost_per_run_a=float(np.mean(lost_a)),
             lost_per_run_b=float(np.mean(lost_b)),
+            dropped=dropped,
         )
 
     def default_pairs(self) -> list[tuple[str, str]]:
@@ -552,15 +585,18 @@ class Evaluation:
         path: str | Path,
         pairs: Sequence[tuple[str, str]] | None = None,
         *,
-        statistic: str = PAIRED_STATISTIC,
+        statistic: str | Sequence[str] = PAIRED_STATISTIC,
         level: float = 0.95,
     ) -> Path:
-        """The paired comparisons as CSV (one row per pair and wind), atomically."""
+        """The paired comparisons as CSV (one row per statistic, pair and wind; ``statistic``:
+        one key or several), atomically."""
         lines = [
             "a,b,wind_mps,statistic,unit,runs,mean_a,mean_b,mean_difference,se,ci_low,"
             "ci_high,level,relative_pct,lost_a,lost_b,lost_per_run_a,lost_per_run_b"
         ]
-        for pd in self.paired_list(pairs, statistic=statistic, level=level):
+        keys = [statistic] if isinstance(statistic, str) else list(statistic)
+        got = [pd for k in keys for pd in self.paired_list(pairs, statistic=k, level=level)]
+        for pd in got:
             a, b = (x.replace('"', '""') for x in (pd.a, pd.b))
             nums = (pd.mean_a, pd.mean_b, pd.mean, pd.se, *pd.ci, pd.level, pd.relative)
             lines.append(
@@ -599,7 +635,13 @@ class Evaluation:
             "settings": self.settings,
             "summary": self.summary(),
             **(
-                {"paired": [pd.as_dict() for pd in self.paired_list()]}
+                {
+                    "paired": [
+                        pd.as_dict()
+                        for st in self.paired_statistics
+                        for pd in self.paired_list(statistic=st)
+                    ]
+                }
                 if self.default_pairs()
                 else {}
             ),
@@ -746,6 +788,7 @@ def _settings(
     sc: Scenario, direction: float, ctrls: list[Controller], labels: list[str]
 ) -> dict[str, Any]:
     ob, tr = sc.observation, sc.truth
+    sensor = sc.sensor_of(world_config(ctrls, sc))
     policies = []
     for c in ctrls:
         if c.config is None:
@@ -778,4 +821,5 @@ def _settings(
         "world_config": None if sc.config is None else sc.config.name,
         "policies": policies,
         "decision_period_s": {label: c.period for label, c in zip(labels, ctrls, strict=True)},
+        **({"sensor": dataclasses.asdict(sensor)} if sensor.camera else {}),
     }
