@@ -11,10 +11,11 @@ SPREADS: tuple[str, ...] = ("sd", "se")
 """What the ± of the evaluation's tables shows: the standard deviation over runs (``sd``,
 n − 1) or the standard error of the mean (``se`` = sd/√n)."""
 
-DEFAULT_AIRCRAFT = "J3Cub"
-"""The default aircraft of the JSBSim truth model: the Piper J-3 Cub of the jsbsim package. It
-is the slowest powered fixed-wing aircraft the wheel ships (no small UAV is shipped): it trims
-in level flight from 18 m/s at our altitude, close to the paper's 18 m/s UAV, where a c172p
-needs 25 m/s. Its preset (``j3cub-stochastic``) flies it at 22 m/s: at 20 m/s its elevator
-saturates in a sustained 30° bank (the turn's pitch rate and load factor need more than the
-tail gives at low power) and it sinks, at 22 m/s the autopilot holds such a turn within 1 m."""
+DEFAULT_AIRCRAFT = "zagi"
+"""The default aircraft of the JSBSim truth model: the Zagi flying wing shipped with uavtrack
+(``python/uavtrack/aircraft/zagi``, issue 23), the airframe class of the paper's flight tests
+(a Unicorn/Zagi wing at 18 m/s): Beard & McLain's (2012) Zagi figures with elevons, an
+electric motor and a pusher propeller. Its presets (``wing-stochastic``, ``wing-road``) fly
+it at the paper's 18 m/s and 170 m. JSBSim's Piper J-3 Cub (``J3Cub``, the slowest powered
+airplane the jsbsim wheel ships, flown at 22 m/s by the ``j3cub-*`` presets) was the default
+before."""
