@@ -14,7 +14,7 @@ HELP = (
     "fly roll-command steps for every (phi0, r), r in U(phi0), in JSBSim with turbulence "
     "and write the roll responses as a roll-library CSV"
 )
-DEFAULT_CONFIG = "j3cub-stochastic"
+DEFAULT_CONFIG = "wing-stochastic"
 """The preset whose airspeed, altitude, roll set C, roll step and hold T are used by default
 (the default aircraft's)."""
 
@@ -33,8 +33,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--aircraft",
         metavar="NAME",
         default=DEFAULT_AIRCRAFT,
-        help="an aircraft shipped with jsbsim, or an aircraft folder DIR "
-        f"holding DIR/<DIR's name>.xml (default: {DEFAULT_AIRCRAFT})",
+        help="an aircraft shipped with uavtrack or jsbsim, or an aircraft folder DIR "
+        "holding DIR/<DIR's name>.xml, e.g. an autopilot's SITL model "
+        f"(default: {DEFAULT_AIRCRAFT}, the Zagi flying wing shipped with uavtrack)",
     )
     parser.add_argument(
         "--turbulence",

@@ -22,6 +22,8 @@ PRESETS: tuple[str, ...] = (
     "quick-road",
     "j3cub-stochastic",
     "j3cub-paper",
+    "wing-stochastic",
+    "wing-road",
 )
 """Names of the bundled presets (files ``presets/NAME.toml``)."""
 

@@ -70,7 +70,7 @@ FT = 0.3048
 FDM_RATE_HZ = 120
 """JSBSim's integration rate, Hz (its default, 1/120 s steps)."""
 
-# DEFAULT_AIRCRAFT (the J3Cub; uavtrack._utils.choices says why) is defined below every
+# DEFAULT_AIRCRAFT (the Zagi wing; uavtrack._utils.choices says why) is defined below every
 # layer, so that the CLI's --help shows it without loading the simulator.
 
 

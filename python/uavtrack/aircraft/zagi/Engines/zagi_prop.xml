@@ -21,7 +21,7 @@
   divides the power by max(omega, 1 rad/s), would spin up by some 3,000 rev/s in one 1/120-s
   step; uavtrack.sim.jsbsim therefore spins it up itself before it trims (docs/jsbsim.md).
 -->
-<propeller name="zagi_prop">
+<propeller name="zagi_prop" version="1.1">
   <ixx unit="KG*M2"> 4.0e-5 </ixx>
   <diameter unit="M"> 0.19995 </diameter>
   <numblades> 2 </numblades>
