@@ -1,5 +1,7 @@
-"""The JSBSim truth model (issue 13): the autopilot, trim, frames, the roll identification and
-its CSV, the closed loop, determinism and the errors."""
+"""The JSBSim truth model (issue 13) on JSBSim's J3Cub: the autopilot, trim, frames, the roll
+identification and its CSV, the closed loop, determinism and the errors. The Zagi flying wing
+(the default aircraft since issue 23), the flown trim and the light-propeller aircraft:
+tests/test_wing.py."""
 
 from __future__ import annotations
 
@@ -16,12 +18,14 @@ from uavtrack.identify.roll import identify_roll, roll_pairs, write_roll_csv
 from uavtrack.sim.jsbsim import FDM_RATE_HZ
 
 CFG = load_preset("j3cub-stochastic")
-CALM = sim.JSBSimTruth(turbulence_w20=0.0)
+CUB = sim.JSBSimTruth(aircraft="J3Cub")
+CALM = sim.JSBSimTruth(aircraft="J3Cub", turbulence_w20=0.0)
 
 
-def test_default_aircraft_is_shipped() -> None:
-    assert sim.DEFAULT_AIRCRAFT in sim.shipped_aircraft()
-    assert "c172p" in sim.shipped_aircraft()
+def test_shipped_aircraft() -> None:
+    assert sim.DEFAULT_AIRCRAFT == "zagi" and "zagi" in sim.packaged_aircraft()
+    assert "J3Cub" in sim.shipped_aircraft() and "c172p" in sim.shipped_aircraft()
+    assert CUB.autopilot == sim.Autopilot()
 
 
 @pytest.mark.parametrize("command", CFG.uav.roll_commands_deg)
@@ -40,7 +44,7 @@ def test_autopilot_holds_a_sustained_bank_in_turbulence() -> None:
     """Two minutes at the steepest bank of C, in the default turbulence, both ways: the roll
     stays near the command and the height and airspeed near the trim."""
     for c in (-30.0, 30.0):
-        r = sim.fly_commands([c], 120.0, config=CFG, seed=4)
+        r = sim.fly_commands([c], 120.0, config=CFG, truth=CUB, seed=4)
         phi = np.degrees(r["phi"][10 * FDM_RATE_HZ :])
         assert abs(phi.mean() - c) < 1.0 and np.percentile(np.abs(phi - c), 95) < 3.0
         assert np.abs(r["height"] - CFG.uav.altitude).max() < 10.0
@@ -110,7 +114,7 @@ def test_attitude_line_of_sight_is_the_flat_model_at_zero_pitch() -> None:
 
 
 def test_identified_csv_loads_into_a_library(tmp_path: Path) -> None:
-    trials = identify_roll(CFG, trials=2, seed=5)
+    trials = identify_roll(CFG, truth=CUB, trials=2, seed=5)
     assert len(trials) == 2 * len(roll_pairs(CFG)) == 26
     path = write_roll_csv(tmp_path / "roll.csv", trials, header="test")
     cfg = CFG.with_overrides({"uav": {"roll_response": {"csv_path": str(path)}}})
@@ -128,7 +132,16 @@ def test_identified_csv_loads_into_a_library(tmp_path: Path) -> None:
 
 def test_identify_roll_cli(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "roll.csv"
-    assert main(["identify-roll", "--trials", "1", "--seed", "2", "-o", str(out)]) == 0
+    assert (
+        main(
+            [
+                "identify-roll",
+                *("--preset", "j3cub-stochastic", "--aircraft", "J3Cub"),
+                *("--trials", "1", "--seed", "2", "-o", str(out)),
+            ]
+        )
+        == 0
+    )
     text = out.read_text()
     assert text.startswith("# roll responses of JSBSim J3Cub")
     assert "trial,phi0_deg,r_deg,t_s,roll_deg" in text
@@ -147,7 +160,10 @@ def mu() -> sim.PolicyController:
 
 def _scenario(minutes: float = 2.0, **kw: object) -> sim.Scenario:
     return sim.Scenario(
-        duration=30.0 + 60.0 * minutes, warmup=30.0, truth=sim.JSBSimTruth(**kw), config=CFG
+        duration=30.0 + 60.0 * minutes,
+        warmup=30.0,
+        truth=sim.JSBSimTruth(aircraft="J3Cub", **kw),
+        config=CFG,
     )  # type: ignore[arg-type]
 
 
@@ -177,9 +193,13 @@ def test_runs_are_deterministic_given_the_seed(mu: sim.PolicyController) -> None
     c = sim.simulate_batch(mu, sim.StochasticTarget(), scenario=sc, seed=4, runs=1)
     assert not np.array_equal(a[0].uav, c[0].uav)
     # The turbulence is seeded too: the same start with another turbulence seed differs.
-    w = sim.fly_commands([0.0], 5.0, config=CFG, seed=1)["airspeed"]
-    assert np.array_equal(w, sim.fly_commands([0.0], 5.0, config=CFG, seed=1)["airspeed"])
-    assert not np.array_equal(w, sim.fly_commands([0.0], 5.0, config=CFG, seed=2)["airspeed"])
+    w = sim.fly_commands([0.0], 5.0, config=CFG, truth=CUB, seed=1)["airspeed"]
+    assert np.array_equal(
+        w, sim.fly_commands([0.0], 5.0, config=CFG, truth=CUB, seed=1)["airspeed"]
+    )
+    assert not np.array_equal(
+        w, sim.fly_commands([0.0], 5.0, config=CFG, truth=CUB, seed=2)["airspeed"]
+    )
 
 
 def test_wind_drifts_the_aircraft_downwind() -> None:
@@ -197,7 +217,7 @@ def test_unknown_aircraft_is_refused(tmp_path: Path) -> None:
     with pytest.raises(
         ValueError,
         match=r"aircraft = 'Cessna': unknown aircraft; expected "
-        r"one shipped with jsbsim \(.*J3Cub.*\)",
+        r"one shipped with uavtrack or jsbsim \(zagi, .*J3Cub.*\)",
     ):
         sim.JSBSimTruth(aircraft="Cessna")
     (tmp_path / "plane").mkdir()
@@ -206,14 +226,18 @@ def test_unknown_aircraft_is_refused(tmp_path: Path) -> None:
 
 
 def test_an_airspeed_the_aircraft_cannot_fly_is_refused() -> None:
+    """At 16 m/s JSBSim's trim fails and so does ours: the error says what fails (the
+    elevator's authority), names the aircraft's file and the config, and lists the airspeeds
+    it holds among those tried."""
     slow = CFG.with_overrides({"uav": {"airspeed": 16.0}})
     with pytest.raises(
         ValueError,
-        match=r"uav.airspeed = 16 m/s \(config j3cub-stochastic\): "
-        r"aircraft 'J3Cub' cannot fly it .* expected an "
-        r"airspeed the aircraft can fly: it trims from 18 to",
+        match=r"uav.airspeed = 16 m/s \(<j3cub-stochastic \+ overrides>\): "
+        r"aircraft 'J3Cub' \(.*J3Cub\.xml\) cannot hold it in level flight at "
+        r"uav.altitude = 170 m: elevator authority: .* expected an airspeed the aircraft can "
+        r"hold: of .* it holds 20",
     ):
-        sim.fly_commands([0.0], 1.0, config=slow)
+        sim.fly_commands([0.0], 1.0, config=slow, truth=CUB)
 
 
 def test_cli_truth_model_jsbsim(
@@ -230,6 +254,8 @@ def test_cli_truth_model_jsbsim(
                 str(pol),
                 "--truth-model",
                 "jsbsim",
+                "--aircraft",
+                "J3Cub",
                 "--minutes",
                 "0.5",
                 "--warmup",
@@ -278,7 +304,7 @@ def test_cli_truth_model_jsbsim(
         == 2
     )
     err = capsys.readouterr().err
-    assert "uav.airspeed = 22 m/s" in err and "'c172p' cannot fly it" in err
+    assert "uav.airspeed = 22 m/s" in err and "'c172p' (" in err and ": stall: " in err
     assert (
         main(
             [
@@ -289,6 +315,8 @@ def test_cli_truth_model_jsbsim(
                 "lgvf",
                 "--truth-model",
                 "jsbsim",
+                "--aircraft",
+                "J3Cub",
                 "--runs",
                 "2",
                 "--minutes",

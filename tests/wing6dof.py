@@ -362,7 +362,9 @@ def jsbsim_turn(airspeed: float, bank_deg: float, seconds: float = 60.0) -> tupl
     from uavtrack.config import load_preset
     from uavtrack.sim import jsbsim
 
-    cfg = load_preset("paper-stochastic").with_overrides({"uav": {"airspeed": airspeed}})
+    cfg = load_preset("quick-stochastic").with_overrides(
+        {"uav": {"airspeed": airspeed}, "grid": {"speed": {"start": 0, "stop": 12, "step": 3}}}
+    )
     truth = sim.JSBSimTruth(aircraft="zagi", turbulence_w20=0.0)
     fl = jsbsim._trimmed_flight(truth, cfg, x=0.0, y=0.0, psi=math.pi / 2, wind=(0.0, 0.0), seed=1)
     fl.command = math.radians(bank_deg)
@@ -419,7 +421,9 @@ def jsbsim_steps(airspeed: float = 18.0, rate_hz: int = 120) -> dict[str, Array]
     from uavtrack.config import load_preset
     from uavtrack.sim import jsbsim
 
-    cfg = load_preset("paper-stochastic").with_overrides({"uav": {"airspeed": airspeed}})
+    cfg = load_preset("quick-stochastic").with_overrides(
+        {"uav": {"airspeed": airspeed}, "grid": {"speed": {"start": 0, "stop": 12, "step": 3}}}
+    )
     truth = sim.JSBSimTruth(aircraft="zagi", turbulence_w20=0.0)
     fl = jsbsim._trimmed_flight(truth, cfg, x=0.0, y=0.0, psi=math.pi / 2, wind=(0.0, 0.0), seed=1)
     f = fl.fdm

@@ -53,12 +53,19 @@ __all__ = [
     "DEFAULT_AIRCRAFT",
     "FDM_RATE_HZ",
     "FT",
+    "PACKAGED_AIRCRAFT_DIR",
+    "WING_AUTOPILOT",
     "Autopilot",
+    "FlownTrim",
     "JSBSimAircraft",
     "JSBSimTruth",
+    "aircraft_file",
     "attitude_cost",
     "attitude_line_of_sight",
+    "default_autopilot",
+    "flown_trim",
     "fly_commands",
+    "packaged_aircraft",
     "shipped_aircraft",
 ]
 
@@ -672,6 +679,8 @@ _TRIM_WINDOW_S = 5.0
 """The flight is trimmed when the last this many seconds are steady (_settled)."""
 _TRIM_WALL_S = 5.0
 """Wall-clock budget of a trim search, refusal included (s)."""
+_TRIM_SATURATED_S = 20.0
+"""From this flight time on, a limit held through the window ends the search (_check_saturated)."""
 _ALPHA_STALL = math.radians(15.0)
 
 
@@ -719,6 +728,8 @@ def _fly_trim(
         _check_diverging(row, airspeed, altitude, t)
         if len(rows) >= win and k % 10 == 9:
             w = np.array(rows[-win:])
+            if t >= _TRIM_SATURATED_S:
+                _check_saturated(w, airspeed)
             if _settled(w, airspeed, altitude):
                 m = w.mean(axis=0)
                 rc = gravity * math.sin(m[2]) * math.cos(m[3]) / airspeed
@@ -769,6 +780,19 @@ def _check_diverging(row: tuple[float, ...], airspeed: float, altitude: float, t
     if thr >= 0.999 and v < airspeed:
         raise _NoTrim("thrust", f"{at} at full throttle")
     raise _NoTrim("a diverging state", f"{at} (the autopilot could not hold it level)")
+
+
+def _check_saturated(w: Array, airspeed: float) -> None:
+    """Fails early when the window ``w`` shows a limit that more flight will not lift: the
+    throttle at full all through, the airspeed steady below the command (thrust), or the
+    elevator at a stop all through (its authority)."""
+    v, elev, thr = w[:, 0], w[:, 6], w[:, 9]
+    if thr.min() >= 0.999 and np.ptp(v) < 0.1 and v.mean() < airspeed - 0.2:
+        raise _NoTrim("thrust", f"at full throttle the airspeed settles at {v.mean():.1f} m/s")
+    if np.abs(elev).min() >= 0.999:
+        raise _NoTrim(
+            "elevator authority", f"the elevator stays at its stop ({elev.mean():+.0f})"
+        )
 
 
 def _settled(w: Array, airspeed: float, altitude: float) -> bool:

@@ -269,8 +269,8 @@
     <property value="0.020366"> zagi/C-n-beta-winglets </property>
     <property value="0.040732"> zagi/C-Y-r-winglets </property>
     <property value="-0.007159"> zagi/C-n-r-winglets </property>
-    <!-- AR = b^2/S = 1.4224^2/0.2589 = 7.8146 -->
-    <property value="7.814582"> zagi/AR </property>
+    <!-- AR = b^2/S = 1.4224^2/0.2589 = 7.814684 -->
+    <property value="7.814684"> zagi/AR </property>
     <!-- The book's Zagi has no epsilon term in the model used here; it lists epsilon =
          0.1592, unused by eqs (4.9)-(4.11) and not used here. -->
 
