@@ -28,6 +28,9 @@ PRESET_DIGESTS = {
     "quick-road": "151f8a24c8499dac004784159f2a0b9b02df23c1ea0ccc03a8e0376c90bcd916",
     "j3cub-stochastic": "24410213f058a733c59d9f9fa355fc8f94a7bdeaeed07c03545c5b339f2f58b3",
     "j3cub-paper": "317157aa3bc6476d10850f4a930c59e75bd45d2a4ffa51de7ed2bfec4c2a8c09",
+    # Added with issue 23 (computed when they were added):
+    "wing-stochastic": "d61dbc2a7a5c5f5ab59c4dd353ee2a382cbe39950f9859334b9fd03d9839c9fd",
+    "wing-road": "9eae48d1f5b1a2b217208fd04950bd4ca62b16bf0a6c26fd738d6413c64c3fc7",
 }
 
 OVERRIDE_DIGESTS = [  # quick-stochastic with these overrides

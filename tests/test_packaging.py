@@ -56,8 +56,8 @@ def test_modules_import_only_declared_dependencies() -> None:
 )
 def test_plain_install_runs_the_cli(tmp_path: Path) -> None:
     """``pip install .`` without extras, then the main job on both quick presets and verify,
-    export, evaluate and plot, and identify-roll → solve → evaluate in JSBSim, in a virtualenv
-    that has nothing else."""
+    export, evaluate and plot, and identify-roll → solve → evaluate in JSBSim with the wing
+    shipped in the package, in a virtualenv that has nothing else."""
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", str(venv)], check=True)
     py, exe = venv / "bin" / "python", venv / "bin" / "uavtrack"
@@ -106,17 +106,20 @@ def test_plain_install_runs_the_cli(tmp_path: Path) -> None:
     )
     cli("plot", "surface", "quick-game/policy.npz", "-o", "surface.png")
     assert (tmp_path / "mu.bin").stat().st_size > 0
-    # JSBSim in the loop (issue 13): identify the roll response, solve with it, evaluate in
-    # JSBSim; the J3Cub preset and its committed library come with the package.
-    cli("identify-roll", "--trials", "2", "-o", "roll.csv")
-    (tmp_path / "j3.toml").write_text(
-        'preset = "j3cub-stochastic"\n[uav.roll_response]\ncsv_path = "roll.csv"\n'
+    # JSBSim in the loop (issues 13, 23): identify the roll response of the Zagi wing shipped
+    # in the package (its XML files come with the wheel), solve with it on a quick grid at the
+    # wing's 18 m/s, evaluate in JSBSim with the wing; the wing's and the J3Cub's presets and
+    # their committed libraries come with the package too.
+    cli("identify-roll", "--preset", "quick-stochastic", "--trials", "2", "-o", "roll.csv")
+    (tmp_path / "wing.toml").write_text(
+        'preset = "quick-stochastic"\n[uav.roll_response]\nsource = "csv"\n'
+        'csv_path = "roll.csv"\nlibrary_size = 2\n'
     )
-    cli("solve", "--config", "j3.toml", "-o", "j3.npz", "--no-progress")
+    cli("solve", "--config", "wing.toml", "-o", "wing.npz", "--no-progress")
     out = cli(
         "evaluate",
         "--policy",
-        "j3.npz",
+        "wing.npz",
         "--baseline",
         "lgvf",
         "--truth-model",
@@ -130,5 +133,7 @@ def test_plain_install_runs_the_cli(tmp_path: Path) -> None:
         "--no-progress",
     )
     assert (tmp_path / "evj-paired.csv").is_file(), out
+    info = cli("info", "--preset", "wing-stochastic")
+    assert "34,838,640" in info, info
     cli("solve", "--preset", "j3cub-stochastic", "-o", "j3p.npz", "--no-progress")
     assert (tmp_path / "surface.png").stat().st_size > 0

@@ -235,9 +235,9 @@ def add_sim_arguments(parser: argparse.ArgumentParser, *, evaluate: bool) -> Non
         "--aircraft",
         metavar="NAME",
         default=None,
-        help="the --truth-model jsbsim aircraft: one shipped with jsbsim "
-        f"(default {DEFAULT_AIRCRAFT}, the slowest powered one), or an "
-        "aircraft folder DIR holding DIR/<DIR's name>.xml",
+        help="the --truth-model jsbsim aircraft: one shipped with uavtrack "
+        f"(default {DEFAULT_AIRCRAFT}, the Zagi flying wing) or jsbsim, or an "
+        "aircraft folder DIR holding DIR/<DIR's name>.xml (an autopilot's SITL model)",
     )
     parser.add_argument(
         "--turbulence",

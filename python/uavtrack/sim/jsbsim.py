@@ -790,9 +790,7 @@ def _check_saturated(w: Array, airspeed: float) -> None:
     if thr.min() >= 0.999 and np.ptp(v) < 0.1 and v.mean() < airspeed - 0.2:
         raise _NoTrim("thrust", f"at full throttle the airspeed settles at {v.mean():.1f} m/s")
     if np.abs(elev).min() >= 0.999:
-        raise _NoTrim(
-            "elevator authority", f"the elevator stays at its stop ({elev.mean():+.0f})"
-        )
+        raise _NoTrim("elevator authority", f"the elevator stays at its stop ({elev.mean():+.0f})")
 
 
 def _settled(w: Array, airspeed: float, altitude: float) -> bool:
