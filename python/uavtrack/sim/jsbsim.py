@@ -847,7 +847,7 @@ def _say(msg: str) -> None:
     print(f"uavtrack jsbsim: {msg}", file=sys.stderr, flush=True)
 
 
-def _trim_or_refuse(truth: JSBSimTruth, config: Config) -> FlownTrim:
+def _trim_or_refuse(truth: JSBSimTruth, config: Config, *, jsbsim_tried: bool) -> FlownTrim:
     """The flown trim at the config's airspeed and altitude, or a ValueError that says what
     fails there, where (the aircraft file, the config's source) and at which other airspeeds,
     tried within the search's budget (:data:`_TRIM_WALL_S`), the aircraft holds level flight.
@@ -877,6 +877,7 @@ def _trim_or_refuse(truth: JSBSimTruth, config: Config) -> FlownTrim:
             continue
         flies.append(v)
         _say(f"  {v:g} m/s: holds level flight (throttle {tr.throttle:.2f})")
+    how = ", after JSBSim's own trim failed" if jsbsim_tried else ""
     if flies:
         accepted = (
             f"of {', '.join(f'{v:g}' for v in sorted(tried))} m/s (tried in "
@@ -891,8 +892,8 @@ def _trim_or_refuse(truth: JSBSimTruth, config: Config) -> FlownTrim:
     raise ValueError(
         f"uav.airspeed = {u.airspeed:g} m/s ({_where(config)}): aircraft {label} cannot hold "
         f"it in level flight at uav.altitude = {u.altitude:g} m: {why.kind}: {why.detail} "
-        f"(flown with our autopilot, after JSBSim's own trim failed); expected an airspeed "
-        f"the aircraft can hold: {accepted}"
+        f"(flown with our autopilot{how}); expected an airspeed the aircraft can hold: "
+        f"{accepted}"
     ) from None
 
 
@@ -942,7 +943,7 @@ def _trimmed_flight(
         )
         beta_max = 0.5
     else:
-        tr = _trim_or_refuse(truth, config)
+        tr = _trim_or_refuse(truth, config, jsbsim_tried=truth.aircraft not in _FLOWN_TRIM)
         fdm = _load(truth.aircraft)
         _set_ic(
             fdm,
