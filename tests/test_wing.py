@@ -237,3 +237,23 @@ def test_a_user_folder_is_named_in_the_refusal() -> None:
     fast = WING.with_overrides({"uav": {"airspeed": 40.0}})
     with pytest.raises(ValueError, match=r"aircraft '.*lightprop' \(.*lightprop\.xml\)"):
         sim.fly_commands([0.0], 1.0, config=fast, truth=sim.JSBSimTruth(aircraft=LIGHTPROP))
+
+
+def test_the_wing_autopilot_settles_roll_steps_within_the_hold() -> None:
+    """Calm air, 18 m/s: roll steps of 15° come within 2° of the command in 0.7 s and within
+    1° at the policies' hold T = 2 s; steps of 30° within 2° in 1.2 s; the height stays within
+    0.5 m (measured: 0.55 s, 0.8°, 1.0 s, 0.3 m)."""
+    seq = [0.0, 15.0, 30.0, 15.0, 0.0, -15.0, -30.0, -15.0, 0.0, 30.0, 0.0]
+    r = sim.fly_commands(seq, 6.0, config=WING, truth=CALM)
+    assert np.abs(r["height"] - 170.0).max() < 0.5
+    phi = np.degrees(r["phi"])
+    n = 6 * FDM_RATE_HZ
+    for k in range(1, len(seq)):
+        seg = phi[1 + k * n : 1 + (k + 1) * n] - seq[k]
+        within = np.flatnonzero(np.abs(seg) < 2.0)
+        reach = within[0] / FDM_RATE_HZ
+        if abs(seq[k] - seq[k - 1]) <= 15.0:
+            assert reach < 0.7, (seq[k - 1], seq[k], reach)
+            assert abs(seg[2 * FDM_RATE_HZ - 1]) < 1.0, (seq[k - 1], seq[k])
+        else:
+            assert reach < 1.2, (seq[k - 1], seq[k], reach)
