@@ -178,7 +178,7 @@ def test_a_run_does_not_depend_on_the_trim_cache() -> None:
     """The flown trim is computed once per process: a run flown with it cached or freshly
     computed is the same run."""
     a = sim.fly_commands([0.0, 15.0], 2.0, config=WING, seed=2)
-    jsbsim.flown_trim.cache_clear()
+    jsbsim._FLOWN.clear()
     b = sim.fly_commands([0.0, 15.0], 2.0, config=WING, seed=2)
     for k in ("x", "y", "phi", "height", "airspeed"):
         assert np.array_equal(a[k], b[k]), k

@@ -29,7 +29,6 @@ can push the target out of the field of regard.
 
 from __future__ import annotations
 
-import functools
 import math
 import os
 import sys
@@ -827,16 +826,22 @@ def _diagnose(w: Array, airspeed: float) -> _NoTrim:
     return _NoTrim("did not settle", f"after {_TRIM_MAX_S:g} s of flight, {_unsteady(w)}")
 
 
-@functools.lru_cache(maxsize=64)
+_FLOWN: dict[tuple[str, Autopilot, float, float, float], FlownTrim] = {}
+"""The flown trims found in this process (:func:`flown_trim`)."""
+
+
 def flown_trim(
     aircraft: str, autopilot: Autopilot, airspeed: float, altitude: float, gravity: float = 9.81
 ) -> FlownTrim:
     """Level flight of ``aircraft`` at ``airspeed`` (m/s) and ``altitude`` (m) found by flying
     it with ``autopilot`` (:func:`_fly_trim`; remembered per process). Raises a
     :class:`_NoTrim` (a ValueError's cause in :func:`_trimmed_flight`) saying what fails."""
-    return _fly_trim(
-        aircraft, autopilot, airspeed, altitude, gravity, time.monotonic() + _TRIM_WALL_S
-    )
+    key = (aircraft, autopilot, float(airspeed), float(altitude), float(gravity))
+    if key not in _FLOWN:
+        _FLOWN[key] = _fly_trim(
+            aircraft, autopilot, airspeed, altitude, gravity, time.monotonic() + _TRIM_WALL_S
+        )
+    return _FLOWN[key]
 
 
 def _where(config: Config) -> str:
@@ -851,9 +856,16 @@ def _trim_or_refuse(truth: JSBSimTruth, config: Config, *, jsbsim_tried: bool) -
     """The flown trim at the config's airspeed and altitude, or a ValueError that says what
     fails there, where (the aircraft file, the config's source) and at which other airspeeds,
     tried within the search's budget (:data:`_TRIM_WALL_S`), the aircraft holds level flight.
-    Prints its progress on stderr when the search takes more than half a second."""
+    Prints its progress on stderr: when it starts to fly a trim after JSBSim's failed
+    (``jsbsim_tried``), and airspeed by airspeed once the config's has failed."""
     u = config.uav
     t0 = time.monotonic()
+    key = (truth.aircraft, truth.autopilot, float(u.airspeed), float(u.altitude), float(u.gravity))
+    if jsbsim_tried and key not in _FLOWN:
+        _say(
+            f"JSBSim's own trim failed for aircraft {truth.aircraft!r} at {u.airspeed:g} m/s, "
+            f"{u.altitude:g} m; trimming it by flying it with our autopilot"
+        )
     try:
         return flown_trim(truth.aircraft, truth.autopilot, u.airspeed, u.altitude, u.gravity)
     except _NoTrim as exc:
