@@ -32,6 +32,8 @@ STATE_COUNTS = {
     "quick-road": 262_500,
     "j3cub-stochastic": 225_000,
     "j3cub-paper": 34_838_640,
+    "wing-stochastic": 34_838_640,
+    "wing-road": 37_935_408,
 }
 
 
@@ -117,6 +119,15 @@ def test_preset_files_are_complete_and_commented(
             .read_text()
             .startswith("# roll responses of JSBSim J3Cub (uavtrack identify-roll)")
         )
+    if name.startswith("wing-"):
+        # The wing's identified roll libraries say how they were made (issue 23).
+        assert (
+            f"uavtrack identify-roll --preset {name} --aircraft zagi --trials 20 --seed 1" in text
+        )
+        csv = tomllib.loads(text)["uav"]["roll_response"]["csv_path"]
+        head = (path.parent / csv).read_text().splitlines()[:2]
+        assert head[0] == "# roll responses of JSBSim zagi (uavtrack identify-roll)"
+        assert head[1].startswith(f"# config {name}: airspeed 18 m/s, altitude 170 m")
     data = tomllib.loads(text)
     assert "preset" not in data
     assert Config.from_dict(data) == load_preset(name)
