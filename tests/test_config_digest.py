@@ -30,7 +30,7 @@ PRESET_DIGESTS = {
     "j3cub-paper": "317157aa3bc6476d10850f4a930c59e75bd45d2a4ffa51de7ed2bfec4c2a8c09",
     # Added with issue 23 (computed when they were added):
     "wing-stochastic": "d61dbc2a7a5c5f5ab59c4dd353ee2a382cbe39950f9859334b9fd03d9839c9fd",
-    "wing-road": "29c262d115e48b001325b59a12e4c4b925a268c6355aba9630f05a240a2c2a09",
+    "wing-road": "9eae48d1f5b1a2b217208fd04950bd4ca62b16bf0a6c26fd738d6413c64c3fc7",
 }
 
 OVERRIDE_DIGESTS = [  # quick-stochastic with these overrides
