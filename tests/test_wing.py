@@ -257,3 +257,25 @@ def test_the_wing_autopilot_settles_roll_steps_within_the_hold() -> None:
             assert abs(seg[2 * FDM_RATE_HZ - 1]) < 1.0, (seq[k - 1], seq[k])
         else:
             assert reach < 1.2, (seq[k - 1], seq[k], reach)
+
+
+def test_an_aircraft_xml_file_is_flown(tmp_path: Path) -> None:
+    """An autopilot's SITL folder is often named otherwise than its XML file (ArduPilot's
+    Rascal/ holds Rascal110-JSBSim.xml): the folder is refused with the files to pass, and the
+    XML file itself flies, its engines found in the Engines/ beside it."""
+    import shutil
+
+    sitl = tmp_path / "Trainer"
+    shutil.copytree(LIGHTPROP, sitl)
+    (sitl / "lightprop.xml").rename(sitl / "trainer-jsbsim.xml")
+    with pytest.raises(
+        ValueError,
+        match=r"the folder has no Trainer\.xml; its JSBSim aircraft files: trainer-jsbsim\.xml "
+        r"\(pass the file itself",
+    ):
+        sim.JSBSimTruth(aircraft=str(sitl))
+    truth = sim.JSBSimTruth(aircraft=str(sitl / "trainer-jsbsim.xml"))
+    assert sim.aircraft_file(truth.aircraft) == str(sitl / "trainer-jsbsim.xml")
+    r = sim.fly_commands([0.0, 30.0], 8.0, config=WING, truth=truth)
+    assert np.abs(r["height"] - 170.0).max() < 5.0
+    assert abs(np.degrees(r["phi"][-1]) - 30.0) < 3.0

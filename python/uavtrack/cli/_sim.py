@@ -237,7 +237,7 @@ def add_sim_arguments(parser: argparse.ArgumentParser, *, evaluate: bool) -> Non
         default=None,
         help="the --truth-model jsbsim aircraft: one shipped with uavtrack "
         f"(default {DEFAULT_AIRCRAFT}, the Zagi flying wing) or jsbsim, or an "
-        "aircraft folder DIR holding DIR/<DIR's name>.xml (an autopilot's SITL model)",
+        "aircraft folder DIR holding DIR/<DIR's name>.xml, or its XML file (a SITL model)",
     )
     parser.add_argument(
         "--turbulence",

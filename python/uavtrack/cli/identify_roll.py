@@ -33,8 +33,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--aircraft",
         metavar="NAME",
         default=DEFAULT_AIRCRAFT,
-        help="an aircraft shipped with uavtrack or jsbsim, or an aircraft folder DIR "
-        "holding DIR/<DIR's name>.xml, e.g. an autopilot's SITL model "
+        help="an aircraft shipped with uavtrack or jsbsim, an aircraft folder DIR "
+        "holding DIR/<DIR's name>.xml, or an aircraft's XML file (an autopilot's SITL model) "
         f"(default: {DEFAULT_AIRCRAFT}, the Zagi flying wing shipped with uavtrack)",
     )
     parser.add_argument(

@@ -114,14 +114,15 @@ def _known() -> str:
 
 
 def resolve_aircraft(name: str) -> tuple[str | None, str, str]:
-    """(root folder or None for the jsbsim package's, aircraft folder, model name) of
-    ``name``: an aircraft shipped with uavtrack (:func:`packaged_aircraft`), one the jsbsim
-    package ships, or a folder DIR holding DIR/<basename>.xml. A ValueError names the value and
-    what is accepted."""
+    """(root folder or None for the jsbsim package's, aircraft path, model name) of ``name``:
+    an aircraft shipped with uavtrack (:func:`packaged_aircraft`), one the jsbsim package ships,
+    a folder DIR holding DIR/<DIR's name>.xml, or an aircraft's XML file itself (DIR/NAME.xml
+    with its ``Engines/`` beside it, as an autopilot's SITL folders have them; then the aircraft
+    path is its folder). A ValueError names the value and what is accepted."""
     if not isinstance(name, str) or not name.strip():
         raise ValueError(
             f"aircraft = {name!r}: expected the name of an aircraft shipped with "
-            "uavtrack or jsbsim, or an aircraft folder"
+            "uavtrack or jsbsim, an aircraft folder or an aircraft's XML file"
         )
     if name in packaged_aircraft():
         return str(PACKAGED_AIRCRAFT_DIR), str(PACKAGED_AIRCRAFT_DIR), name
@@ -129,24 +130,50 @@ def resolve_aircraft(name: str) -> tuple[str | None, str, str]:
     if name in shipped:
         return None, "aircraft", name
     p = Path(name).expanduser()
+    if p.is_file() and p.suffix.lower() == ".xml":
+        p = p.resolve()
+        return str(p.parent), str(p.parent), p.stem
     if p.is_dir():
         p = p.resolve()
         if (p / f"{p.name}.xml").is_file():
             return str(p.parent), str(p.parent), p.name
+        models = sorted(x.name for x in p.glob("*.xml") if _is_fdm_config(x))
+        found = (
+            f"; its JSBSim aircraft files: {', '.join(models)} (pass the file itself, e.g. "
+            f"{p / models[0]})"
+            if models
+            else ""
+        )
         raise ValueError(
-            f"aircraft = {name!r}: the folder has no {p.name}.xml; expected an "
-            "aircraft folder DIR holding DIR/<DIR's name>.xml, or one of the "
-            f"aircraft shipped with uavtrack or jsbsim: {_known()}"
+            f"aircraft = {name!r}: the folder has no {p.name}.xml{found}; expected an "
+            "aircraft folder DIR holding DIR/<DIR's name>.xml, an aircraft's XML file, or one "
+            f"of the aircraft shipped with uavtrack or jsbsim: {_known()}"
         )
     raise ValueError(
         f"aircraft = {name!r}: unknown aircraft; expected one shipped with uavtrack or jsbsim "
-        f"({_known()}) or an aircraft folder DIR holding DIR/<DIR's name>.xml"
+        f"({_known()}), an aircraft folder DIR holding DIR/<DIR's name>.xml or an aircraft's "
+        "XML file"
     )
+
+
+def _is_fdm_config(path: Path) -> bool:
+    try:
+        with open(path, encoding="utf-8", errors="replace") as f:
+            return "<fdm_config" in f.read(4096)
+    except OSError:
+        return False
+
+
+def _is_xml_file(name: str) -> bool:
+    p = Path(name).expanduser()
+    return p.suffix.lower() == ".xml" and p.is_file()
 
 
 def aircraft_file(name: str) -> str:
     """The XML file of aircraft ``name`` (:func:`resolve_aircraft`), for messages."""
     root, path, model = resolve_aircraft(name)
+    if _is_xml_file(name):
+        return str(Path(path) / f"{model}.xml")
     base = Path(_jsbsim().get_default_root_dir()) / "aircraft" if root is None else Path(path)
     return str(base / model / f"{model}.xml")
 
@@ -494,9 +521,15 @@ def _load(aircraft: str) -> Any:
     fdm.set_debug_level(0)
     if root is not None:
         fdm.set_aircraft_path(path)
+    folder = Path(path)
     with _quiet():
         try:
-            ok = fdm.load_model(name)
+            if _is_xml_file(aircraft):  # the file itself: its folder is the aircraft's
+                ok = fdm.load_model_with_paths(
+                    name, str(folder), str(folder / "Engines"), str(folder / "Systems"), False
+                )
+            else:
+                ok = fdm.load_model(name)
         except Exception as exc:  # jsbsim raises its own error types for a bad XML
             raise ValueError(
                 f"aircraft = {aircraft!r}: JSBSim could not load {aircraft_file(aircraft)}: "
