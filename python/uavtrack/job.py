@@ -73,8 +73,9 @@ JOB_CAMERA_RUNS = 40
 tracker's estimate of the documented camera (``--sensor camera``), paired on the geolocation
 RMS. The camera's cost is per frame and nearly the same for 1 or 40 runs flown together, so
 the line flies many short runs."""
-JOB_CAMERA_MINUTES = 2.0
-"""Minutes per run (after a 30-s warm-up) of that line."""
+JOB_CAMERA_MINUTES = 1.0
+"""Minutes per run (after a 30-s warm-up) of that line (the line costs about 2 × 900 frames
+of the camera loop, a few seconds of CPU)."""
 JOB_CAMERA_WARMUP = 30.0
 """Seconds of warm-up of that line."""
 CHECK_MINUTES = 3.0
