@@ -34,6 +34,7 @@ STATE_COUNTS = {
     "j3cub-paper": 34_838_640,
     "wing-stochastic": 34_838_640,
     "wing-road": 37_935_408,
+    "paper-multilinear": 11_510_640,
 }
 
 

@@ -24,6 +24,7 @@ PRESETS: tuple[str, ...] = (
     "j3cub-paper",
     "wing-stochastic",
     "wing-road",
+    "paper-multilinear",
 )
 """Names of the bundled presets (files ``presets/NAME.toml``)."""
 
