@@ -59,6 +59,7 @@ LAYERS: Layers = {
         ("sim",),
         ("evaluate", "identify", "plots"),
         ("identify_roll", "job", "report"),
+        ("design",),
         ("cli",),
         ("__main__",),
     ),
@@ -99,10 +100,17 @@ LAYERS: Layers = {
         ("base",),
         ("evasive", "replay", "road", "stochastic"),
     ),
+    "uavtrack.design": (
+        ("space",),
+        ("store", "unit"),
+        ("search",),
+        ("output",),
+    ),
     "uavtrack.cli": (
         ("_args",),
         ("_sim",),
         (
+            "design",
             "evaluate",
             "export",
             "fit_target",

@@ -1,5 +1,6 @@
 """Command-line interface: ``uavtrack info``, ``run``, ``solve``, ``verify``, ``export``,
-``simulate``, ``evaluate``, ``target-track``, ``fit-target``, ``identify-roll`` and ``plot``.
+``simulate``, ``evaluate``, ``target-track``, ``fit-target``, ``identify-roll``, ``plot`` and
+``design``.
 
 Each subcommand is a module of this package with ``HELP``, ``add_arguments(parser)`` and
 ``run(args) -> exit status``, named in :data:`COMMANDS` (a hyphen in the command is an
@@ -34,6 +35,7 @@ COMMANDS: tuple[str, ...] = (
     "fit-target",
     "identify-roll",
     "plot",
+    "design",
 )
 """The subcommands (modules ``uavtrack.cli.NAME``, hyphens as underscores), in the order
 ``--help`` lists them."""

@@ -1,0 +1,335 @@
+"""The design search: the successive-halving screen over the candidates of a
+:class:`~uavtrack.design.space.Space`, its units of work spread over Ray, and the winner.
+
+**Why Ray tasks, not Ray Tune.** Tune's schedulers (ASHA, HyperBand) stop trials that report
+an iterative metric; a candidate here is not a training loop that reports as it goes but a
+solve whose cost is set by its grid, and the screen's cheap level is a *different solve* (a
+coarser grid), not an early stop of the full one. Tune's asynchronous schedulers also decide
+on the order in which results arrive, which would make the finalists depend on the number of
+workers. So each unit is one Ray task (``max_retries``: a task whose worker or node dies is
+run again, and as its seeds come from its inputs it returns the same result), the levels of
+the screen are synchronous (every unit of a level finishes before the next is chosen, by the
+measured figures, ties broken by the candidate's key), and finished units are kept on disk by
+the driver (:mod:`uavtrack.design.store`), which resumes an interrupted design without Tune's
+experiment folders.
+
+**The screen.** With ``[screen] rungs = L``, level 0 solves every candidate with its position
+step × ``coarsen``^(L−1) and flies it on the screen's runs; the best ⌈n/eta⌉ by the winner's
+rule go up a level, and so on; the top level is each finalist's own grid and ``[evaluate]``.
+Candidates whose estimated peak memory at full scale exceeds a node are never solved.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from uavtrack._utils.memory import available_memory, format_bytes
+from uavtrack._utils.progress import Progress
+from uavtrack.config import Config
+from uavtrack.design.space import Candidate, EvalSpec, Space
+from uavtrack.design.store import UnitStore
+from uavtrack.design.unit import (
+    baseline_key,
+    baseline_unit,
+    candidate_key,
+    candidate_unit,
+    coarsened,
+)
+from uavtrack.solver import estimate_memory
+
+__all__ = [
+    "LOCAL_OBJECT_STORE",
+    "CandidateResult",
+    "DesignResult",
+    "require_ray",
+    "run_search",
+    "start_ray",
+]
+
+LOCAL_OBJECT_STORE = 200 * (1 << 20)
+"""Object store of the local Ray (bytes): units return a binary and a stage-0 policy file,
+small beside it at the quick scale (Ray spills larger ones to disk)."""
+
+
+def require_ray(what: str = "uavtrack design") -> Any:
+    """The ``ray`` package, or an ImportError naming the extra that installs it."""
+    try:
+        import ray
+    except ImportError:
+        raise ImportError(
+            f"{what} needs Ray, which is not installed: pip install 'uavtrack[design]'"
+        ) from None
+    return ray
+
+
+def start_ray(address: str | None = None, workers: int | None = None) -> bool:
+    """Connects to Ray: the cluster at ``address``, else a local Ray of ``workers`` CPUs
+    (default: every core) that listens on the loopback address only, with no dashboard and a
+    small object store. Returns whether it started one (the caller then shuts it down); a Ray
+    already initialized in this process is used as it is."""
+    ray = require_ray()
+    if ray.is_initialized():
+        return False
+    if address is not None:
+        ray.init(address=address, log_to_driver=False)
+        return True
+    if workers is not None and (isinstance(workers, bool) or workers < 1):
+        raise ValueError(f"workers = {workers!r}: expected an integer >= 1")
+    ray.init(
+        num_cpus=workers or os.cpu_count() or 1,
+        include_dashboard=False,
+        _node_ip_address="127.0.0.1",
+        object_store_memory=LOCAL_OBJECT_STORE,
+        log_to_driver=False,
+    )
+    return True
+
+
+@dataclass
+class CandidateResult:
+    """One candidate at one level of the screen: its settings, where it stands and, once
+    its unit ran, its figures (``result``: what :func:`candidate_unit` measured)."""
+
+    candidate: Candidate
+    level: int
+    config: Config
+    key: str
+    result: dict[str, Any] | None = None
+    est_full_peak: int = 0
+    """Estimated peak memory of the full-scale solve, bytes (checked against a node)."""
+    infeasible: list[str] = field(default_factory=list)
+    """Why it cannot win (empty: it can)."""
+    promoted: bool = False
+    chosen: bool = False
+
+    @property
+    def objective(self) -> float:
+        """The mean over targets and winds of the candidate's mean cost g (NaN if not flown)."""
+        if self.result is None:
+            return math.nan
+        gs = [p["g"] for t in self.result["targets"] for p in t["paired"]]
+        return sum(gs) / len(gs)
+
+    def rank_key(self) -> tuple[int, float, str]:
+        """Feasible first, then the lower objective, then the key (deterministic)."""
+        obj = self.objective
+        return (1 if self.infeasible else 0, obj if math.isfinite(obj) else math.inf, self.key)
+
+
+@dataclass
+class DesignResult:
+    """What :func:`~uavtrack.design.design` did: every candidate at every level it reached,
+    the baselines, the winner (None when no candidate meets the constraints), the output
+    folder and how many units were computed now rather than found on disk."""
+
+    out: Path
+    space: Space
+    rows: list[CandidateResult]
+    baselines: dict[str, dict[str, Any]]
+    best: CandidateResult | None
+    levels: int
+    computed: list[str] = field(default_factory=list)
+    reused: list[str] = field(default_factory=list)
+    node_memory: int | None = None
+
+    @property
+    def solves(self) -> int:
+        """Candidate units solved by this call (the rest were on disk)."""
+        return sum(1 for k in self.computed if k.startswith("c-"))
+
+
+def _plans(space: Space) -> list[EvalSpec]:
+    top = space.evaluate
+    scr = space.screen
+    low = dataclasses.replace(
+        top,
+        runs=scr.runs if scr.runs is not None else max(2, top.runs // 2),
+        minutes=scr.minutes if scr.minutes is not None else top.minutes,
+    )
+    return [low] * (scr.rungs - 1) + [top]
+
+
+def _feasibility(row: CandidateResult, space: Space, node: int | None, top: bool) -> list[str]:
+    why = []
+    if node is not None and row.est_full_peak > node:
+        why.append(
+            f"estimated peak memory {format_bytes(row.est_full_peak)} exceeds a node's "
+            f"{format_bytes(node)}"
+        )
+    if row.result is None:
+        return why
+    if space.constraints.lost_sight == "baseline":
+        for t in row.result["targets"]:
+            for p in t["paired"]:
+                if p["lost"] > p["lost_lgvf"]:
+                    why.append(
+                        f"lost sight {p['lost']} vs LGVF's {p['lost_lgvf']} times "
+                        f"({t['target']}, {p['wind']:g} m/s)"
+                    )
+    budget = space.constraints.flash_budget
+    if top and row.result["bin_bytes"] > budget:
+        why.append(f"binary {row.result['bin_bytes']:,} bytes over the flash budget {budget:,}")
+    return why
+
+
+class _Runner:
+    """Runs units on Ray (or, with ``ray`` None, in this process) and keeps them on disk."""
+
+    def __init__(
+        self,
+        store: UnitStore,
+        space: Space,
+        ray: Any,
+        progress: bool,
+        on_unit: Callable[[str, str], None] | None,
+    ) -> None:
+        self.store, self.space, self.ray, self.progress = store, space, ray, progress
+        self.bar = Progress("design", False)
+        self.on_unit = on_unit
+        self.computed: list[str] = []
+        self.reused: list[str] = []
+        if ray is not None:
+            opts = {"max_retries": space.ray.max_retries, "retry_exceptions": False}
+            # A fresh worker per unit (max_calls=1): the measured peak is the unit's own.
+            self.remote_baseline = ray.remote(max_calls=1, num_cpus=1, **opts)(baseline_unit)
+            self.remote_candidate = ray.remote(
+                max_calls=1, num_cpus=space.ray.cpus_per_candidate, **opts
+            )(candidate_unit)
+
+    def run(
+        self, jobs: Sequence[tuple[str, str, tuple[Any, ...], dict[str, Any]]], label: str
+    ) -> None:
+        """Runs every job (key, kind, args, kwargs) not yet on disk; each is saved as it
+        finishes."""
+        self.bar = Progress(label, self.progress, total=max(len(jobs), 1))
+        self.done = 0
+        todo = []
+        for key, kind, args, kw in jobs:
+            if self.store.load(key) is not None:
+                self.reused.append(key)
+                self._event("reused", key)
+            else:
+                todo.append((key, kind, args, kw))
+        if not todo:
+            return
+        if self.ray is None:
+            for key, kind, args, kw in todo:
+                fn = baseline_unit if kind == "baseline" else candidate_unit
+                self._save(key, kind, fn(*args, **kw))
+            self.bar.finish()
+            return
+        pending = {}
+        for key, kind, args, kw in todo:
+            fn = self.remote_baseline if kind == "baseline" else self.remote_candidate
+            pending[fn.remote(*args, **kw)] = (key, kind)
+        while pending:
+            done, _ = self.ray.wait(list(pending), num_returns=1)
+            for ref in done:
+                key, kind = pending.pop(ref)
+                self._save(key, kind, self.ray.get(ref))
+        self.bar.finish()
+
+    def _save(self, key: str, kind: str, out: dict[str, Any]) -> None:
+        if kind == "baseline":
+            self.store.save(key, out)
+        else:
+            self.store.save(
+                key, out["result"], {"policy.bin": out["bin"], "policy.npz": out["npz"]}
+            )
+        self.computed.append(key)
+        self._event("computed", key)
+
+    def _event(self, what: str, key: str) -> None:
+        self.done += 1
+        self.bar.update(self.done, f"{what} {key}")
+        if self.on_unit is not None:
+            self.on_unit(what, key)
+
+
+def run_search(
+    space: Space,
+    out: Path,
+    *,
+    ray: Any,
+    progress: bool = False,
+    on_unit: Callable[[str, str], None] | None = None,
+) -> DesignResult:
+    """Runs the screen of ``space`` into ``out`` (``ray``: the initialized ``ray`` module, or
+    None to run every unit in this process) and picks the winner."""
+    store = UnitStore(out / "units")
+    runner = _Runner(store, space, ray, progress, on_unit)
+    world = space.base
+    node = space.constraints.node_memory
+    if node is None:
+        node = available_memory()
+    plans = _plans(space)
+    levels = len(plans)
+    cands = space.candidates()
+    rows: list[CandidateResult] = []
+    baselines: dict[str, dict[str, Any]] = {}
+    alive = []
+    for c in cands:
+        est = estimate_memory(c.config).peak_bytes
+        row = CandidateResult(c, 0, c.config, "", est_full_peak=est)
+        row.infeasible = _feasibility(row, space, node, False)
+        alive.append(row)
+    for level, plan in enumerate(plans):
+        top = level == levels - 1
+        factor = space.screen.coarsen ** (levels - 1 - level)
+        bkeys = {t.label: baseline_key(world, t, plan) for t in plan.targets}
+        runner.run(
+            [(bkeys[t.label], "baseline", (world, t, plan), {}) for t in plan.targets],
+            f"level {level}: LGVF",
+        )
+        base = {label: store.load(k) for label, k in bkeys.items()}
+        assert all(v is not None for v in base.values())
+        for t in plan.targets:
+            baselines[f"{level}:{t.label}"] = base[t.label] | {"key": bkeys[t.label]}
+        level_rows = []
+        for prev in alive:
+            cfg = coarsened(prev.candidate.config, factor)
+            key = candidate_key(cfg, prev.candidate.replan, plan)
+            row = CandidateResult(prev.candidate, level, cfg, key, est_full_peak=prev.est_full_peak)
+            level_rows.append(row)
+        jobs = [
+            (
+                r.key,
+                "candidate",
+                (r.config, r.candidate.replan, world, plan, base),
+                {"threads": space.ray.cpus_per_candidate},
+            )
+            for r in level_rows
+            if not (r.est_full_peak > (node or math.inf))
+        ]
+        runner.run(jobs, f"level {level}: candidates")
+        for r in level_rows:
+            r.result = store.load(r.key)
+            r.infeasible = _feasibility(r, space, node, top)
+        rows.extend(level_rows)
+        if not top:
+            ranked = sorted(level_rows, key=CandidateResult.rank_key)
+            keep = ranked[: max(1, math.ceil(len(ranked) / space.screen.eta))]
+            for r in keep:
+                r.promoted = True
+            alive = sorted(keep, key=lambda r: cands.index(r.candidate))
+    finals = [r for r in rows if r.level == levels - 1 and not r.infeasible and r.result]
+    best = min(finals, key=CandidateResult.rank_key) if finals else None
+    if best is not None:
+        best.chosen = True
+    return DesignResult(
+        out=out,
+        space=space,
+        rows=rows,
+        baselines=baselines,
+        best=best,
+        levels=levels,
+        computed=runner.computed,
+        reused=runner.reused,
+        node_memory=node,
+    )

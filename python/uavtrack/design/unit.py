@@ -1,0 +1,284 @@
+"""The units of work of a design, each a pure function of its inputs, run on a Ray worker or in
+this process: :func:`baseline_unit` (LGVF on one target: the standoff sweep, then every wind on
+common random numbers) and :func:`candidate_unit` (solve, export to the binary, fly from the
+binary on every target and wind, paired against the baseline's runs).
+
+A unit returns plain data (numbers, strings, the binary's and the policy file's bytes) and
+touches no file of the design, so a worker on another machine needs no shared folder: the
+driver writes what a unit returns (:mod:`uavtrack.design.store`). Its seeds come from its
+inputs (the config's seed for the solve, the design's ``[evaluate] seed`` for the runs), never
+from where or when it runs, so a unit rerun after a worker died returns the same result.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import resource
+import tempfile
+import time
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+from uavtrack import _core
+from uavtrack.config import Config
+from uavtrack.design.space import EvalSpec, TargetSpec
+from uavtrack.evaluate import Evaluation, RunRecord, evaluate
+from uavtrack.policy.binary import encode, export_policy
+from uavtrack.sim import (
+    LGVF,
+    SWEEP_SEED,
+    BinaryPolicyController,
+    JSBSimTruth,
+    Metrics,
+    Scenario,
+    TargetModel,
+    TruthModel,
+    standoff_sweep,
+)
+from uavtrack.sim.targets import ReplayTarget, RoadTarget, StochasticTarget
+from uavtrack.solver import estimate_memory, solve
+
+__all__ = ["baseline_key", "baseline_unit", "candidate_key", "candidate_unit", "coarsened"]
+
+BASELINE = "LGVF"
+"""The baseline's label in a candidate's paired evaluation."""
+
+
+def _plan_dict(plan: EvalSpec) -> dict[str, Any]:
+    d = dataclasses.asdict(plan)
+    d["targets"] = [_target_id(t) for t in plan.targets]
+    return d
+
+
+def _target_id(t: TargetSpec) -> str:
+    if t.kind != "replay":
+        return t.kind
+    return f"replay:{hashlib.sha256(t.text.encode()).hexdigest()[:16]}"
+
+
+def _digest(obj: Any) -> str:
+    text = json.dumps(obj, sort_keys=True, default=str, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
+def baseline_key(base: Config, target: TargetSpec, plan: EvalSpec) -> str:
+    """The name on disk of a baseline unit: a digest of everything it depends on."""
+    return "b-" + _digest(
+        {
+            "kind": "baseline",
+            "world": base.digest(),
+            "target": _target_id(target),
+            "plan": _plan_dict(dataclasses.replace(plan, targets=(target,))),
+            "version": _core.__version__,
+        }
+    )
+
+
+def candidate_key(config: Config, replan: float | None, plan: EvalSpec) -> str:
+    """The name on disk of a candidate unit (at one level of the screen): a digest of its
+    config, its re-planning period and how it is flown."""
+    return "c-" + _digest(
+        {
+            "kind": "candidate",
+            "config": config.digest(),
+            "replan": replan,
+            "plan": _plan_dict(plan),
+            "version": _core.__version__,
+        }
+    )
+
+
+def coarsened(config: Config, factor: float) -> Config:
+    """``config`` with its position step multiplied by ``factor`` (about factor² fewer
+    states), the position axis kept centred on the same span (the cheap grid of the screen);
+    ``config`` itself for a factor of 1."""
+    if factor == 1:
+        return config
+    pos = config.grid.position
+    step = pos.step * factor
+    centre = (pos.start + pos.stop) / 2
+    half = math.floor((pos.stop - pos.start) / step / 2 + 1e-9) * step
+    if half <= 0:
+        half = step
+    axis = {"start": centre - half, "stop": centre + half, "step": step}
+    return config.with_overrides({"grid": {"position": axis}})
+
+
+def _target(spec: TargetSpec, world: Config, folder: Path) -> TargetModel:
+    if spec.kind == "stochastic":
+        return StochasticTarget(world)
+    if spec.kind == "road":
+        return RoadTarget()
+    path = folder / Path(spec.path).name
+    path.write_text(spec.text, encoding="utf-8")
+    return ReplayTarget(path)
+
+
+def _scenario(plan: EvalSpec, world: Config) -> Scenario:
+    truth: TruthModel | JSBSimTruth
+    if plan.truth_model == "jsbsim":
+        kw: dict[str, Any] = {}
+        if plan.aircraft is not None:
+            kw["aircraft"] = plan.aircraft
+        if plan.turbulence is not None:
+            kw["turbulence_w20"] = plan.turbulence
+        truth = JSBSimTruth(workers=1, **kw)
+    elif plan.truth_model == "planning":
+        truth = TruthModel.planning()
+    else:
+        truth = TruthModel()
+    return Scenario.flight(plan.minutes, warmup=plan.warmup, truth=truth, config=world)
+
+
+def _records(ev: Evaluation) -> list[dict[str, Any]]:
+    return [
+        {"wind": r.wind, "run": r.run, "metrics": dataclasses.asdict(r.metrics)} for r in ev.records
+    ]
+
+
+def baseline_unit(world: Config, target: TargetSpec, plan: EvalSpec) -> dict[str, Any]:
+    """LGVF on ``target``: its standoff swept (seed ``plan.seed`` + SWEEP_SEED, not the
+    evaluation's runs) unless ``plan.standoff`` gives it, then flown on ``plan.runs`` runs at
+    every wind; returns the radius, the sweep and every run's statistics."""
+    t0 = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="uavtrack-design-") as tmp:
+        tgt = _target(target, world, Path(tmp))
+        sc = _scenario(plan, world)
+        sweep = None
+        radius = plan.standoff
+        if radius is None:
+            sw = standoff_sweep(
+                tgt, runs=plan.runs, minutes=plan.minutes, seed=plan.seed + SWEEP_SEED, scenario=sc
+            )
+            radius = sw.best
+            sweep = {"radii": list(sw.radii), "g_mean": list(sw.g_mean), "g_sd": list(sw.g_sd)}
+        ev = evaluate(
+            [LGVF(radius)],
+            tgt,
+            minutes=plan.minutes,
+            runs=plan.runs,
+            winds=plan.winds,
+            wind_direction_deg=plan.wind_direction,
+            seed=plan.seed,
+            scenario=sc,
+        )
+    return {
+        "kind": "baseline",
+        "target": target.label,
+        "standoff_m": radius,
+        "sweep": sweep,
+        "records": _records(ev),
+        "wall_s": time.perf_counter() - t0,
+    }
+
+
+def _paired(
+    ev: Evaluation, baseline: Mapping[str, Any], winds: Sequence[float]
+) -> list[dict[str, Any]]:
+    """The candidate's runs of ``ev`` paired with the baseline's stored runs, per wind."""
+    label = f"{BASELINE} {baseline['standoff_m']:g} m"
+    base_records = [
+        RunRecord(label, float(r["wind"]), int(r["run"]), Metrics(**r["metrics"]))
+        for r in baseline["records"]
+    ]
+    both = dataclasses.replace(
+        ev,
+        controllers=[ev.controllers[0], label],
+        descriptions=[ev.descriptions[0], f"LGVF standoff {baseline['standoff_m']:g} m"],
+        records=[*ev.records, *base_records],
+        roles=["policy", "baseline"],
+    )
+    out = []
+    for w in winds:
+        pd = both.paired(ev.controllers[0], label, wind=w)
+        lo, hi = pd.ci
+        scale = 100.0 / pd.mean_b if pd.mean_b else float("nan")
+        out.append(
+            {
+                "wind": w,
+                "n": pd.n,
+                "g": pd.mean_a,
+                "g_lgvf": pd.mean_b,
+                "diff": pd.mean,
+                "diff_lo": lo,
+                "diff_hi": hi,
+                "rel_pct": pd.relative,
+                "rel_lo_pct": lo * scale,
+                "rel_hi_pct": hi * scale,
+                "lost": pd.lost_a,
+                "lost_lgvf": pd.lost_b,
+            }
+        )
+    return out
+
+
+def _peak_rss_bytes() -> int:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
+def candidate_unit(
+    config: Config,
+    replan: float | None,
+    world: Config,
+    plan: EvalSpec,
+    baselines: Mapping[str, Mapping[str, Any]],
+    *,
+    threads: int = 1,
+) -> dict[str, Any]:
+    """Solves ``config``, exports its binary, flies the binary (re-planning every ``replan``
+    s, None: every T) on every target and wind of ``plan`` in ``world`` and pairs each with
+    the baseline's runs (``baselines``: target label → :func:`baseline_unit`'s result).
+    Returns the figures, and the binary's and the stage-0 policy file's bytes (``bin``,
+    ``npz``). The measured peak is this process's peak resident memory (a fresh worker per
+    unit on Ray, so it is the unit's)."""
+    est = estimate_memory(config)
+    t0 = time.perf_counter()
+    policy = solve(config, threads=threads)
+    solve_s = time.perf_counter() - t0
+    measured = _peak_rss_bytes()
+    data, report = encode(policy)
+    t1 = time.perf_counter()
+    ctrl = BinaryPolicyController(data, config, replan=replan)
+    targets = []
+    with tempfile.TemporaryDirectory(prefix="uavtrack-design-") as tmp:
+        for spec in plan.targets:
+            tgt = _target(spec, world, Path(tmp))
+            ev = evaluate(
+                [ctrl],
+                tgt,
+                minutes=plan.minutes,
+                runs=plan.runs,
+                winds=plan.winds,
+                wind_direction_deg=plan.wind_direction,
+                seed=plan.seed,
+                scenario=_scenario(plan, world),
+            )
+            targets.append(
+                {
+                    "target": spec.label,
+                    "standoff_m": baselines[spec.label]["standoff_m"],
+                    "paired": _paired(ev, baselines[spec.label], plan.winds),
+                }
+            )
+        npz_path = Path(tmp) / "policy.npz"
+        export_policy(policy, npz_path, format="npz")
+        npz = npz_path.read_bytes()
+    return {
+        "result": {
+            "kind": "candidate",
+            "n_states": config.n_states,
+            "solve_s": solve_s,
+            "eval_s": time.perf_counter() - t1,
+            "est_peak_bytes": est.peak_bytes,
+            "est_arrays_bytes": est.arrays_bytes,
+            "measured_peak_bytes": measured,
+            "bin_bytes": int(report["bytes"]),
+            "targets": targets,
+        },
+        "bin": data,
+        "npz": npz,
+    }
