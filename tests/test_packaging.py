@@ -33,6 +33,7 @@ def _declared() -> set[str]:
 
 OPTIONAL: dict[str, tuple[str, str]] = {
     "stonesoup": ("vision", "sim/_stonesoup.py"),
+    "ray": ("design", "design/search.py"),
 }
 """Modules of an optional extra: (the extra, the one file that may import them, lazily, and
 that refuses with ``pip install 'uavtrack[EXTRA]'`` when they are missing)."""
@@ -145,6 +146,15 @@ def test_plain_install_runs_the_cli(tmp_path: Path) -> None:
         timeout=300,
     )
     assert r.returncode == 2 and "pip install 'uavtrack[vision]'" in r.stderr, r.stderr
+    r = subprocess.run(
+        [str(exe), "design", "--space", "space.toml", "-o", "design"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+    assert r.returncode == 2 and "pip install 'uavtrack[design]'" in r.stderr, r.stderr
     cli("plot", "surface", "quick-game/policy.npz", "-o", "surface.png")
     assert (tmp_path / "mu.bin").stat().st_size > 0
     # JSBSim in the loop (issues 13, 23): identify the roll response of the Zagi wing shipped

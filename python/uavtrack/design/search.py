@@ -178,6 +178,26 @@ def _feasibility(row: CandidateResult, space: Space, node: int | None, top: bool
     return why
 
 
+def _on_node(fn: Callable[..., dict[str, Any]]) -> Callable[..., dict[str, Any]]:
+    """``fn`` as a Ray task body that also returns the id of the node it ran on (kept in the
+    unit's result.json for people; no figure depends on it)."""
+
+    def body(*args: Any, **kw: Any) -> dict[str, Any]:
+        import ray
+
+        out = fn(*args, **kw)
+        node = ray.get_runtime_context().get_node_id()
+        if "result" in out:
+            out["result"]["node"] = node
+        else:
+            out["node"] = node
+        return out
+
+    body.__name__ = fn.__name__
+    body.__qualname__ = fn.__qualname__
+    return body
+
+
 class _Runner:
     """Runs units on Ray (or, with ``ray`` None, in this process) and keeps them on disk."""
 
@@ -197,10 +217,12 @@ class _Runner:
         if ray is not None:
             opts = {"max_retries": space.ray.max_retries, "retry_exceptions": False}
             # A fresh worker per unit (max_calls=1): the measured peak is the unit's own.
-            self.remote_baseline = ray.remote(max_calls=1, num_cpus=1, **opts)(baseline_unit)
+            self.remote_baseline = ray.remote(max_calls=1, num_cpus=1, **opts)(
+                _on_node(baseline_unit)
+            )
             self.remote_candidate = ray.remote(
                 max_calls=1, num_cpus=space.ray.cpus_per_candidate, **opts
-            )(candidate_unit)
+            )(_on_node(candidate_unit))
 
     def run(
         self, jobs: Sequence[tuple[str, str, tuple[Any, ...], dict[str, Any]]], label: str
@@ -228,11 +250,15 @@ class _Runner:
         for key, kind, args, kw in todo:
             fn = self.remote_baseline if kind == "baseline" else self.remote_candidate
             pending[fn.remote(*args, **kw)] = (key, kind)
-        while pending:
-            done, _ = self.ray.wait(list(pending), num_returns=1)
-            for ref in done:
-                key, kind = pending.pop(ref)
-                self._save(key, kind, self.ray.get(ref))
+        try:
+            while pending:
+                done, _ = self.ray.wait(list(pending), num_returns=1)
+                for ref in done:
+                    key, kind = pending.pop(ref)
+                    self._save(key, kind, self.ray.get(ref))
+        finally:
+            for ref in pending:  # interrupted: the units still running are not wanted now
+                self.ray.cancel(ref, force=True)
         self.bar.finish()
 
     def _save(self, key: str, kind: str, out: dict[str, Any]) -> None:

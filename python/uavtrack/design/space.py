@@ -280,11 +280,17 @@ def _candidate(source: str, base: Config, settings: list[tuple[str, Any]]) -> Ca
     try:
         config = base.with_overrides(over) if over else base
     except ConfigError as e:
-        shown = ", ".join(f"{k} = {_show(v)}" for k, v in settings)
+        # Name the searched setting the config refused (its key, or the axis it is part of).
+        culprit = [
+            (k, v)
+            for k, v in settings
+            if e.key and (k == e.key or k.startswith(e.key + ".") or e.key.startswith(k))
+        ] or settings
+        shown = ", ".join(f"search.{k} = {_show(v)}" for k, v in culprit)
         raise ConfigError(
-            f"{source}: the candidate {shown} is not a valid config: {e}",
+            f"{source}: {shown}: not a valid config: {e}",
             source=source,
-            key=e.key,
+            key=f"search.{culprit[0][0]}",
         ) from None
     return Candidate(tuple((k, v) for k, v in settings), config, replan)
 

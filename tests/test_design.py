@@ -1,0 +1,261 @@
+"""``uavtrack design`` (issue 25): space.toml refused key by key, and a design over a tiny space
+on quick grids that picks the known best, resumes after an interrupt without re-solving, gives
+the same results on 1 or 2 workers, and survives a killed Ray node with identical results.
+
+The tiny space: the base is a 13 × 13-position, 60°-heading quick grid (30,420 states, K = 6,
+N_p = 20; a unit costs about a second of CPU); its candidates cross the command set C (the
+paper's five commands, or only level and right rolls, which cannot hold the target in the
+camera's band on the left: known bad) with the horizon K (3 or 6). The screen solves them on a
+coarser grid first and keeps the better half for full scale.
+"""
+
+from __future__ import annotations
+
+import csv
+import textwrap
+from pathlib import Path
+
+import pytest
+
+from uavtrack import load_config
+from uavtrack.cli import main
+from uavtrack.design import design, load_space
+from uavtrack.exceptions import ConfigError
+
+ray = pytest.importorskip("ray", reason="the design extra (Ray) is not installed")
+
+BASE = """\
+preset = "quick-stochastic"
+[grid]
+position = { start = -240.0, stop = 240.0, step = 40.0 }
+heading = { start = 0.0, stop = 300.0, step = 60.0 }
+[solver]
+horizon = 6
+samples = 20
+"""
+
+GOOD_C = [-30.0, -15.0, 0.0, 15.0, 30.0]
+BAD_C = [0.0, 15.0, 30.0]
+
+SPACE = f"""\
+[search]
+"uav.roll_commands_deg" = [{GOOD_C}, {BAD_C}]
+"solver.horizon" = [3, 6]
+
+[evaluate]
+targets = ["stochastic"]
+runs = 4
+minutes = 2
+standoff = 100
+
+[constraints]
+lost_sight = "any"
+flash_budget = "64K"
+
+[screen]
+rungs = 2
+eta = 2
+runs = 3
+minutes = 1
+"""
+
+DECISIVE = ("level", "key", "candidate", "states", "bin_bytes", "mean_g", "promoted", "chosen")
+"""design.csv columns that must not depend on workers, failures or resuming (the rest are
+timings and memory)."""
+
+
+def _write(folder: Path, space: str = SPACE) -> tuple[Path, Path]:
+    base, sp = folder / "base.toml", folder / "space.toml"
+    base.write_text(BASE)
+    sp.write_text(space)
+    return base, sp
+
+
+def _table(out: Path) -> list[dict[str, str]]:
+    with (out / "design.csv").open() as f:
+        rows = list(csv.DictReader(f))
+    keep = [k for k in rows[0] if k in DECISIVE or "@" in k]
+    return [{k: r[k] for k in keep} for r in rows]
+
+
+def _check_known_best(out: Path) -> None:
+    rows = _table(out)
+    top = [r for r in rows if r["level"] == "1"]
+    assert len(top) == 2 and len(rows) == 6
+    # The screen kept the two cheapest of level 0 by the measured table.
+    low = sorted((r for r in rows if r["level"] == "0"), key=lambda r: float(r["mean_g"]))
+    assert {r["key"] for r in low[:2] if r["promoted"]} == {r["key"] for r in low[:2]}
+    chosen = [r for r in rows if r["chosen"]]
+    assert len(chosen) == 1 and chosen[0]["level"] == "1"
+    assert float(chosen[0]["mean_g"]) == min(float(r["mean_g"]) for r in top)
+    # The known-bad command set (no left roll) lost at level 0, by a wide margin.
+    bad = [r for r in rows if "roll_commands_deg=[0,15,30]" in r["candidate"]]
+    assert bad and all(r["level"] == "0" and not r["promoted"] for r in bad)
+    assert min(float(r["mean_g"]) for r in bad) > 2 * float(chosen[0]["mean_g"])
+    best = out / "best"
+    cfg = load_config(best / "config.toml")
+    assert list(cfg.uav.roll_commands_deg) == GOOD_C
+    assert (best / "policy.bin").stat().st_size == int(chosen[0]["bin_bytes"])
+    assert (best / "policy.npz").stat().st_size > 0
+    html = (out / "report.html").read_text()
+    assert "Pareto" in html and chosen[0]["key"] in html
+
+
+# -- space.toml is validated strictly -------------------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("body", "named"),
+    [
+        ('[search]\n"solver.perid" = [1.0]\n', ["search.solver.perid", "solver.period"]),
+        ('[search]\n"solver.period" = [2.0, -1.0]\n', ["search.solver.period", "-1.0", "> 0"]),
+        ('[search]\n"solver.horizon" = 5\n', ["search.solver.horizon", "5", "list of values"]),
+        (
+            '[search]\n"solver.sampling" = ["mc", "halton"]\n',
+            ["solver.sampling", "'halton'", "'lhs'"],
+        ),
+        ("[search]\nreplan = [0.25]\n", ["search.replan", "0.25", "multiple of 0.1"]),
+        ('[search]\n"grid.position.step" = [35.0]\n', ["grid.position", "35"]),
+        ('[serach]\n"solver.period" = [1.0]\n', ["serach", "[search]"]),
+        ('[search]\n"solver.period" = [1.0]\n[evaluate]\nruns = 1\n', ["evaluate.runs", ">= 2"]),
+        (
+            '[search]\n"solver.period" = [1.0]\n[evaluate]\ntargets = ["sumo"]\n',
+            ["evaluate.targets", "'sumo'", "replay:FILE"],
+        ),
+        (
+            '[search]\n"solver.period" = [1.0]\n[evaluate]\ntargets = ["replay:none.csv"]\n',
+            ["evaluate.targets", "none.csv"],
+        ),
+        (
+            '[search]\n"solver.period" = [1.0]\n[constraints]\nflash_budget = "lots"\n',
+            ["constraints.flash_budget", "'lots'", "64K"],
+        ),
+        ('[search]\n"solver.period" = [1.0]\n[screen]\nkeep = 2\n', ["screen.keep", "eta"]),
+        ("[evaluate]\nruns = 4\n", ["search", "at least one setting"]),
+    ],
+)
+def test_bad_space_is_refused_naming_the_key(tmp_path: Path, body: str, named: list[str]) -> None:
+    base, sp = _write(tmp_path, body)
+    with pytest.raises(ConfigError) as err:
+        load_space(sp, load_config(base))
+    for text in [str(sp), *named]:
+        assert text in str(err.value), str(err.value)
+
+
+def test_bad_space_on_the_command_line(tmp_path: Path, capsys: pytest.CaptureFixture) -> None:
+    base, sp = _write(tmp_path, '[search]\n"uav.airspeed" = [18.0, 20.0]\n')
+    assert main(["design", "--config", str(base), "--space", str(sp), "-o", "x"]) == 2
+    err = capsys.readouterr().err
+    assert "search.uav.airspeed: unknown setting" in err and "solver.period" in err
+
+
+def test_space_ranges_and_candidates(tmp_path: Path) -> None:
+    text = textwrap.dedent(
+        """\
+        [search]
+        solver.horizon = { start = 3, stop = 9, step = 3 }
+        replan = ["hold", 0.5]
+        """
+    )
+    base, sp = _write(tmp_path, text)
+    space = load_space(sp, load_config(base))
+    cands = space.candidates()
+    assert [c.config.solver.horizon for c in cands] == [3, 3, 6, 6, 9, 9]
+    assert [c.replan for c in cands] == [None, 0.5] * 3
+    assert len({c.key for c in cands}) == 6
+
+
+# -- designs on Ray -------------------------------------------------------------------------
+
+
+@pytest.fixture(scope="module")
+def local_ray():  # type: ignore[no-untyped-def]
+    """A local Ray of 2 workers, loopback only, shared by the tests that use it."""
+    from uavtrack.design import search
+
+    if ray.is_initialized():
+        ray.shutdown()
+    search.start_ray(workers=2)
+    yield ray
+    ray.shutdown()
+
+
+def test_design_resumes_after_an_interrupt_and_picks_the_known_best(
+    tmp_path: Path, local_ray: object
+) -> None:
+    base, sp = _write(tmp_path)
+    out = tmp_path / "design"
+    seen: list[str] = []
+
+    def interrupt(event: str, key: str) -> None:
+        if event == "computed" and key.startswith("c-"):
+            seen.append(key)
+            if len(seen) == 2:
+                raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        design(base, sp, out, on_unit=interrupt)
+    assert not (out / "design.csv").exists()
+    finished = {p.parent.name for p in (out / "units").glob("c-*/result.json")}
+    assert finished == set(seen)
+    r = design(base, sp, out)
+    assert set(r.reused) >= finished
+    # 4 candidates at level 0 and 2 at level 1, of which 2 were finished before.
+    assert r.solves == 6 - len(finished)
+    _check_known_best(out)
+    first = _table(out)
+    again = design(base, sp, out)
+    assert again.solves == 0 and again.computed == []
+    assert _table(out) == first
+    # The same design on 1 worker (in this process) gives the same table.
+    one = tmp_path / "one"
+    local = design(base, sp, one, use_ray=False)
+    assert local.solves == 6
+    assert _table(one) == first
+
+
+def test_design_survives_a_killed_node(tmp_path: Path) -> None:
+    """A multi-node Ray on this machine (``ray.cluster_utils.Cluster``): a head without CPUs
+    and two 1-CPU worker nodes; the node that did not finish the first candidate (so is
+    running one) is killed. Ray reruns its unit elsewhere and the table is the one of a run
+    in this process."""
+    from ray.cluster_utils import Cluster
+
+    if ray.is_initialized():
+        ray.shutdown()
+    base, sp = _write(tmp_path)
+    node_args = {"node_ip_address": "127.0.0.1", "object_store_memory": 80 << 20}
+    cluster = Cluster(
+        initialize_head=True,
+        head_node_args={"num_cpus": 0, "include_dashboard": False, **node_args},
+    )
+    try:
+        workers = [cluster.add_node(num_cpus=1, **node_args) for _ in range(2)]
+        cluster.wait_for_nodes()
+        out = tmp_path / "cluster"
+        killed: list[str] = []
+
+        def kill(event: str, key: str) -> None:
+            if killed or event != "computed" or not key.startswith("c-"):
+                return
+            import json
+
+            ran = json.loads((out / "units" / key / "result.json").read_text())["node"]
+            other = next(w for w in workers if w.node_id != ran)
+            killed.append(other.node_id)
+            cluster.remove_node(other, allow_graceful=False)
+
+        r = design(base, sp, out, address=cluster.address, on_unit=kill)
+        assert killed and r.solves == 6
+        nodes = {
+            __import__("json").loads(p.read_text())["node"]
+            for p in (out / "units").glob("c-*/result.json")
+        }
+        assert killed[0] not in nodes or len(nodes) == 2
+    finally:
+        ray.shutdown()
+        cluster.shutdown()
+    reference = tmp_path / "reference"
+    design(base, sp, reference, use_ray=False)
+    assert _table(out) == _table(reference)
+    _check_known_best(out)
