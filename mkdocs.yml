@@ -100,6 +100,7 @@ nav:
       - Closed-loop evaluation: evaluation.md
       - Vision in the loop: vision.md
       - JSBSim in the loop: jsbsim.md
+      - Design search: design.md
       - Figures: figures.md
   - On the aircraft:
       - Exporting and the C ABI: export.md
@@ -118,5 +119,6 @@ nav:
       - uavtrack.evaluate: reference/evaluate.md
       - uavtrack.identify: reference/identify.md
       - uavtrack.plots: reference/plots.md
+      - uavtrack.design: reference/design.md
       - uavtrack.exceptions: reference/exceptions.md
       - uavtrack._core: reference/core.md

@@ -5,7 +5,7 @@ the same results on 1 or 2 workers, and survives a killed Ray node with identica
 The tiny space: the base is a 13 × 13-position, 60°-heading quick grid (30,420 states, K = 6,
 N_p = 20; a unit costs about a second of CPU); its candidates cross the command set C (the
 paper's five commands, or only level and right rolls, which cannot hold the target in the
-camera's band on the left: known bad) with the horizon K (3 or 6). The screen solves them on a
+camera's band on the left: known bad) with N_p (10 or 20). The screen solves them on a
 coarser grid first and keeps the better half for full scale.
 """
 
@@ -40,7 +40,7 @@ BAD_C = [0.0, 15.0, 30.0]
 SPACE = f"""\
 [search]
 "uav.roll_commands_deg" = [{GOOD_C}, {BAD_C}]
-"solver.horizon" = [3, 6]
+"solver.samples" = [10, 20]
 
 [evaluate]
 targets = ["stochastic"]

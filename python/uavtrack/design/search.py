@@ -320,7 +320,7 @@ def run_search(
         level_rows = []
         for prev in alive:
             cfg = coarsened(prev.candidate.config, factor)
-            key = candidate_key(cfg, prev.candidate.replan, plan)
+            key = candidate_key(cfg, prev.candidate.replan, world, plan)
             row = CandidateResult(prev.candidate, level, cfg, key, est_full_peak=prev.est_full_peak)
             level_rows.append(row)
         jobs = [

@@ -78,13 +78,14 @@ def baseline_key(base: Config, target: TargetSpec, plan: EvalSpec) -> str:
     )
 
 
-def candidate_key(config: Config, replan: float | None, plan: EvalSpec) -> str:
+def candidate_key(config: Config, replan: float | None, world: Config, plan: EvalSpec) -> str:
     """The name on disk of a candidate unit (at one level of the screen): a digest of its
-    config, its re-planning period and how it is flown."""
+    config, its re-planning period, the world it is flown in and how it is flown."""
     return "c-" + _digest(
         {
             "kind": "candidate",
             "config": config.digest(),
+            "world": world.digest(),
             "replan": replan,
             "plan": _plan_dict(plan),
             "version": _core.__version__,
@@ -236,12 +237,12 @@ def candidate_unit(
     ``npz``). The measured peak is this process's peak resident memory (a fresh worker per
     unit on Ray, so it is the unit's)."""
     est = estimate_memory(config)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     policy = solve(config, threads=threads)
-    solve_s = time.perf_counter() - t0
+    solve_s, solve_cpu = time.perf_counter() - t0, time.process_time() - c0
     measured = _peak_rss_bytes()
     data, report = encode(policy)
-    t1 = time.perf_counter()
+    t1, c1 = time.perf_counter(), time.process_time()
     ctrl = BinaryPolicyController(data, config, replan=replan)
     targets = []
     with tempfile.TemporaryDirectory(prefix="uavtrack-design-") as tmp:
@@ -273,6 +274,8 @@ def candidate_unit(
             "n_states": config.n_states,
             "solve_s": solve_s,
             "eval_s": time.perf_counter() - t1,
+            "solve_cpu_s": solve_cpu,
+            "eval_cpu_s": time.process_time() - c1,
             "est_peak_bytes": est.peak_bytes,
             "est_arrays_bytes": est.arrays_bytes,
             "measured_peak_bytes": measured,
