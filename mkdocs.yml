@@ -119,6 +119,6 @@ nav:
       - uavtrack.evaluate: reference/evaluate.md
       - uavtrack.identify: reference/identify.md
       - uavtrack.plots: reference/plots.md
-      - uavtrack.design: reference/design.md
+      - uavtrack.design_search: reference/design.md
       - uavtrack.exceptions: reference/exceptions.md
       - uavtrack._core: reference/core.md

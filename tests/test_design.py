@@ -12,6 +12,7 @@ coarser grid first and keeps the better half for full scale.
 from __future__ import annotations
 
 import csv
+import json
 import textwrap
 from pathlib import Path
 
@@ -19,7 +20,7 @@ import pytest
 
 from uavtrack import load_config
 from uavtrack.cli import main
-from uavtrack.design import design, load_space
+from uavtrack.design_search import design, load_space
 from uavtrack.exceptions import ConfigError
 
 ray = pytest.importorskip("ray", reason="the design extra (Ray) is not installed")
@@ -165,13 +166,28 @@ def test_space_ranges_and_candidates(tmp_path: Path) -> None:
     assert len({c.key for c in cands}) == 6
 
 
+def test_a_replay_too_short_for_the_runs_is_refused(tmp_path: Path) -> None:
+    rows = "\n".join(f"{t},{2.0 * t},0.0" for t in range(101))
+    (tmp_path / "held-out.csv").write_text("t,x,y\n" + rows + "\n")
+    body = '[search]\n"solver.period" = [1.0]\n[evaluate]\ntargets = ["replay:held-out.csv"]\n'
+    base, sp = _write(tmp_path, body)
+    with pytest.raises(ConfigError) as err:
+        load_space(sp, load_config(base))
+    msg = str(err.value)
+    assert "evaluate.targets" in msg and "360 s" in msg and "covers 100 s" in msg, msg
+    ok = body + "minutes = 0.5\nwarmup = 60\n"
+    sp.write_text(ok)
+    space = load_space(sp, load_config(base))
+    assert [t.label for t in space.evaluate.targets] == ["replay:held-out.csv"]
+
+
 # -- designs on Ray -------------------------------------------------------------------------
 
 
 @pytest.fixture(scope="module")
 def local_ray():  # type: ignore[no-untyped-def]
     """A local Ray of 2 workers, loopback only, shared by the tests that use it."""
-    from uavtrack.design import search
+    from uavtrack.design_search import search
 
     if ray.is_initialized():
         ray.shutdown()
@@ -235,23 +251,25 @@ def test_design_survives_a_killed_node(tmp_path: Path) -> None:
         out = tmp_path / "cluster"
         killed: list[str] = []
 
-        def kill(event: str, key: str) -> None:
-            if killed or event != "computed" or not key.startswith("c-"):
-                return
-            import json
+        after: list[str] = []
 
-            ran = json.loads((out / "units" / key / "result.json").read_text())["node"]
-            other = next(w for w in workers if w.node_id != ran)
+        def node_of(key: str) -> str:
+            return json.loads((out / "units" / key / "result.json").read_text())["node"]
+
+        def kill(event: str, key: str) -> None:
+            if event != "computed" or not key.startswith("c-"):
+                return
+            if killed:
+                after.append(key)
+                return
+            other = next(w for w in workers if w.node_id != node_of(key))
             killed.append(other.node_id)
             cluster.remove_node(other, allow_graceful=False)
 
         r = design(base, sp, out, address=cluster.address, on_unit=kill)
-        assert killed and r.solves == 6
-        nodes = {
-            __import__("json").loads(p.read_text())["node"]
-            for p in (out / "units").glob("c-*/result.json")
-        }
-        assert killed[0] not in nodes or len(nodes) == 2
+        assert killed and r.solves == 6 and len(after) == 5
+        # Everything finished after the kill ran on the node that lived.
+        assert killed[0] not in {node_of(k) for k in after}
     finally:
         ray.shutdown()
         cluster.shutdown()

@@ -59,7 +59,7 @@ LAYERS: Layers = {
         ("sim",),
         ("evaluate", "identify", "plots"),
         ("identify_roll", "job", "report"),
-        ("design",),
+        ("design_search",),
         ("cli",),
         ("__main__",),
     ),
@@ -100,7 +100,7 @@ LAYERS: Layers = {
         ("base",),
         ("evasive", "replay", "road", "stochastic"),
     ),
-    "uavtrack.design": (
+    "uavtrack.design_search": (
         ("space",),
         ("store", "unit"),
         ("search",),

@@ -33,7 +33,7 @@ def _declared() -> set[str]:
 
 OPTIONAL: dict[str, tuple[str, str]] = {
     "stonesoup": ("vision", "sim/_stonesoup.py"),
-    "ray": ("design", "design/search.py"),
+    "ray": ("design", "design_search/search.py"),
 }
 """Modules of an optional extra: (the extra, the one file that may import them, lazily, and
 that refuses with ``pip install 'uavtrack[EXTRA]'`` when they are missing)."""

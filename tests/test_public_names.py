@@ -25,6 +25,7 @@ NAMES: dict[str, tuple[str, ...]] = {
         "PolicyFormatError",
         "TargetFit",
         "__version__",
+        "design",  # added by issue #25 (the design search), after the split
         "fit_target",
         "load_config",
         "load_policy",
@@ -259,5 +260,8 @@ def test_facade_names_are_the_objects_of_their_new_homes() -> None:
     assert uavtrack.Config is schema.Config
     assert uavtrack.config.UavConfig is tables.UavConfig
     assert uavtrack.TargetFit is fit.TargetFit and uavtrack.fit_target is fit.fit_target
+    from uavtrack import design_search
+
+    assert uavtrack.design is design_search.design
     identify_roll = importlib.import_module("uavtrack.identify_roll")
     assert identify_roll.identify_roll is roll.identify_roll

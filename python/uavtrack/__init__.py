@@ -20,6 +20,7 @@ from uavtrack.policy import Policy, load_policy
 from uavtrack.solver import solve
 
 if TYPE_CHECKING:
+    from uavtrack.design_search import design
     from uavtrack.identify import TargetFit, fit_target
 
 __version__: str = _core.__version__
@@ -33,6 +34,7 @@ __all__ = [
     "PolicyFormatError",
     "TargetFit",
     "__version__",
+    "design",
     "fit_target",
     "load_config",
     "load_policy",
@@ -41,7 +43,11 @@ __all__ = [
 ]
 
 
-_LAZY = {"TargetFit": "uavtrack.identify", "fit_target": "uavtrack.identify"}
+_LAZY = {
+    "TargetFit": "uavtrack.identify",
+    "fit_target": "uavtrack.identify",
+    "design": "uavtrack.design_search",
+}
 """Names exported from modules that load the simulator: imported when first used, so that
 ``import uavtrack`` (and the CLI's ``--help``) stays light."""
 

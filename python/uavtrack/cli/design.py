@@ -67,7 +67,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from uavtrack.design import design, load_space, require_ray
+    from uavtrack.design_search import design, load_space, require_ray
 
     if args.address is not None and args.workers is not None:
         raise ValueError("--workers: only for the local Ray (the cluster has its own CPUs)")

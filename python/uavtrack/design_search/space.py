@@ -562,6 +562,26 @@ def _table(source: str, data: Mapping[str, Any], name: str) -> Mapping[str, Any]
     return t
 
 
+def _check_replays(space: Space) -> None:
+    """A replayed track must last the warm-up plus the longest run of the design."""
+    from uavtrack.sim.trajectory import read_track_csv
+
+    ev, scr = space.evaluate, space.screen
+    minutes = max(ev.minutes, scr.minutes or 0.0) if scr.rungs > 1 else ev.minutes
+    need = ev.warmup + 60.0 * minutes
+    for t in ev.targets:
+        if t.kind == "replay":
+            have = read_track_csv(t.path).duration
+            if have + 1e-9 < need:
+                raise _fail(
+                    space.source,
+                    "evaluate.targets",
+                    f"replay:{t.path}",
+                    f"a track of at least warmup + minutes = {need:g} s",
+                    f"it covers {have:g} s",
+                )
+
+
 def load_space(path: str | Path, base: Config) -> Space:
     """Reads and validates ``path`` (a space.toml) against the ``base`` config: every key,
     every value and every candidate's config, before anything is solved."""
@@ -615,6 +635,7 @@ def space_from_dict(
         ray=_parse_ray(source, _table(source, data, "ray")),
         text=text,
     )
+    _check_replays(space)
     cands = space.candidates()  # validates every candidate's config now
     if len({c.key for c in cands}) != len(cands):
         raise ConfigError(f"{source}: two candidates are the same config", source=source)

@@ -5,7 +5,7 @@ binary on every target and wind, paired against the baseline's runs).
 
 A unit returns plain data (numbers, strings, the binary's and the policy file's bytes) and
 touches no file of the design, so a worker on another machine needs no shared folder: the
-driver writes what a unit returns (:mod:`uavtrack.design.store`). Its seeds come from its
+driver writes what a unit returns (:mod:`uavtrack.design_search.store`). Its seeds come from its
 inputs (the config's seed for the solve, the design's ``[evaluate] seed`` for the runs), never
 from where or when it runs, so a unit rerun after a worker died returns the same result.
 """
@@ -25,7 +25,7 @@ from typing import Any
 
 from uavtrack import _core
 from uavtrack.config import Config
-from uavtrack.design.space import EvalSpec, TargetSpec
+from uavtrack.design_search.space import EvalSpec, TargetSpec
 from uavtrack.evaluate import Evaluation, RunRecord, evaluate
 from uavtrack.policy.binary import encode, export_policy
 from uavtrack.sim import (

@@ -17,15 +17,15 @@ from pathlib import Path
 
 from uavtrack._utils.io import write_atomic
 from uavtrack.config import Config, load_config
-from uavtrack.design.output import write_outputs
-from uavtrack.design.search import (
+from uavtrack.design_search.output import write_outputs
+from uavtrack.design_search.search import (
     CandidateResult,
     DesignResult,
     require_ray,
     run_search,
     start_ray,
 )
-from uavtrack.design.space import SEARCH_KEYS, Candidate, Space, load_space
+from uavtrack.design_search.space import SEARCH_KEYS, Candidate, Space, load_space
 
 __all__ = [
     "SEARCH_KEYS",

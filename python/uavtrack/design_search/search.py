@@ -1,5 +1,5 @@
 """The design search: the successive-halving screen over the candidates of a
-:class:`~uavtrack.design.space.Space`, its units of work spread over Ray, and the winner.
+:class:`~uavtrack.design_search.space.Space`, its units of work spread over Ray, and the winner.
 
 **Why Ray tasks, not Ray Tune.** Tune's schedulers (ASHA, HyperBand) stop trials that report
 an iterative metric; a candidate here is not a training loop that reports as it goes but a
@@ -10,7 +10,7 @@ workers. So each unit is one Ray task (``max_retries``: a task whose worker or n
 run again, and as its seeds come from its inputs it returns the same result), the levels of
 the screen are synchronous (every unit of a level finishes before the next is chosen, by the
 measured figures, ties broken by the candidate's key), and finished units are kept on disk by
-the driver (:mod:`uavtrack.design.store`), which resumes an interrupted design without Tune's
+the driver (:mod:`uavtrack.design_search.store`), which resumes an interrupted design without Tune's
 experiment folders.
 
 **The screen.** With ``[screen] rungs = L``, level 0 solves every candidate with its position
@@ -32,9 +32,9 @@ from typing import Any
 from uavtrack._utils.memory import available_memory, format_bytes
 from uavtrack._utils.progress import Progress
 from uavtrack.config import Config
-from uavtrack.design.space import Candidate, EvalSpec, Space
-from uavtrack.design.store import UnitStore
-from uavtrack.design.unit import (
+from uavtrack.design_search.space import Candidate, EvalSpec, Space
+from uavtrack.design_search.store import UnitStore
+from uavtrack.design_search.unit import (
     baseline_key,
     baseline_unit,
     candidate_key,
@@ -124,7 +124,7 @@ class CandidateResult:
 
 @dataclass
 class DesignResult:
-    """What :func:`~uavtrack.design.design` did: every candidate at every level it reached,
+    """What :func:`~uavtrack.design_search.design` did: every candidate at every level it reached,
     the baselines, the winner (None when no candidate meets the constraints), the output
     folder and how many units were computed now rather than found on disk."""
 

@@ -19,7 +19,7 @@ from uavtrack import plots
 from uavtrack._utils.format import fmt_g
 from uavtrack._utils.io import write_atomic
 from uavtrack._utils.memory import format_bytes
-from uavtrack.design.search import CandidateResult, DesignResult
+from uavtrack.design_search.search import CandidateResult, DesignResult
 
 __all__ = ["csv_rows", "write_best", "write_csv", "write_outputs", "write_report"]
 
@@ -155,9 +155,10 @@ def _img(fig: Any, alt: str) -> str:
 
 def _pareto(result: DesignResult) -> Any:
     """avg g against binary bytes and against solve time, for the top level's candidates."""
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
 
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), constrained_layout=True)
+    fig = Figure(figsize=(10, 4), layout="constrained")
+    axes = fig.subplots(1, 2)
     top = [r for r in result.rows if r.level == result.levels - 1 and r.result]
     for ax, (field, label, log) in zip(
         axes,
@@ -225,23 +226,29 @@ def _best_summary(best: CandidateResult) -> list[list[str]]:
     return rows
 
 
+def _work(config: Any) -> int:
+    """A solve's work: states × N_p × K (what its time grows with)."""
+    return config.n_states * config.solver.samples * config.solver.horizon
+
+
 def _savings(result: DesignResult) -> str:
-    """What the screen saved, in states solved (the solve's cost grows with them)."""
+    """What the screen saved, in solver work (states × N_p × K) against solving every
+    candidate at full scale."""
     if result.levels == 1:
         return "<p>No screen (<code>[screen] rungs = 1</code>): every candidate at full scale.</p>"
-    top = result.levels - 1
-    n_all = len({r.candidate.key for r in result.rows if r.level == 0})
-    full = sum(r.est_full_peak and r.candidate.config.n_states for r in result.rows if r.level == 0)
-    spent = sum(r.config.n_states for r in result.rows if r.result)
+    level0 = [r for r in result.rows if r.level == 0]
+    full = sum(_work(r.candidate.config) for r in level0)
+    spent = sum(_work(r.config) for r in result.rows if r.result)
     secs = sum(r.result["solve_s"] + r.result["eval_s"] for r in result.rows if r.result)
-    finals = sum(1 for r in result.rows if r.level == top)
+    finals = sum(1 for r in result.rows if r.level == result.levels - 1)
+    if not full:
+        return ""
     return (
-        f"<p>{n_all} candidates screened on {result.levels - 1} cheap level(s) "
+        f"<p>{len(level0)} candidates screened on {result.levels - 1} cheap level(s) "
         f"(position step × {fmt_g(result.space.screen.coarsen)} per level), {finals} at full "
-        f"scale. States solved: {spent:,} against {full:,} for every candidate at full scale "
-        f"({100 * spent / full:.0f} %); units' solve + evaluation time {secs:.1f} s.</p>"
-        if full
-        else ""
+        f"scale. Solver work (states × N_p × K): {spent:,} against {full:,} for every "
+        f"candidate at full scale ({100 * spent / full:.0f} %); the units' solve + "
+        f"evaluation time {secs:.1f} s.</p>"
     )
 
 
