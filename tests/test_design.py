@@ -133,6 +133,10 @@ def _check_known_best(out: Path) -> None:
         ),
         ('[search]\n"solver.period" = [1.0]\n[screen]\nkeep = 2\n', ["screen.keep", "eta"]),
         ("[evaluate]\nruns = 4\n", ["search", "at least one setting"]),
+        (
+            '[search]\n"solver.period" = [1.0]\n[evaluate]\naircraft = "zagi"\n',
+            ["evaluate.aircraft", "'zagi'", "truth_model = 'jsbsim'"],
+        ),
     ],
 )
 def test_bad_space_is_refused_naming_the_key(tmp_path: Path, body: str, named: list[str]) -> None:
@@ -191,7 +195,10 @@ def local_ray():  # type: ignore[no-untyped-def]
 
     if ray.is_initialized():
         ray.shutdown()
-    search.start_ray(workers=2)
+    assert search.start_ray(workers=2)
+    # The local Ray listens on the loopback address only.
+    assert [n["NodeManagerAddress"] for n in ray.nodes()] == ["127.0.0.1"]
+    assert ray.cluster_resources()["CPU"] == 2
     yield ray
     ray.shutdown()
 

@@ -82,6 +82,7 @@ def start_ray(address: str | None = None, workers: int | None = None) -> bool:
     if workers is not None and (isinstance(workers, bool) or workers < 1):
         raise ValueError(f"workers = {workers!r}: expected an integer >= 1")
     ray.init(
+        address="local",  # always a new local Ray, never one found on this machine
         num_cpus=workers or os.cpu_count() or 1,
         include_dashboard=False,
         _node_ip_address="127.0.0.1",
