@@ -195,12 +195,13 @@ def local_ray():  # type: ignore[no-untyped-def]
 
     if ray.is_initialized():
         ray.shutdown()
-    assert search.start_ray(workers=2)
+    stop = search.start_ray(workers=2)
+    assert stop is not None
     # The local Ray listens on the loopback address only.
     assert [n["NodeManagerAddress"] for n in ray.nodes()] == ["127.0.0.1"]
     assert ray.cluster_resources()["CPU"] == 2
     yield ray
-    ray.shutdown()
+    stop()
 
 
 def test_design_resumes_after_an_interrupt_and_picks_the_known_best(

@@ -72,11 +72,11 @@ def design(
     if sp.text:
         write_atomic(folder / "space.toml", sp.text)
     ray = require_ray() if use_ray else None
-    started = start_ray(address, workers) if use_ray else False
+    stop = start_ray(address, workers) if use_ray else None
     try:
         result = run_search(sp, folder, ray=ray, progress=progress, on_unit=on_unit)
     finally:
-        if started and ray is not None:
-            ray.shutdown()
+        if stop is not None:
+            stop()
     write_outputs(result, argv)
     return result

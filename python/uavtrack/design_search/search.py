@@ -68,28 +68,40 @@ def require_ray(what: str = "uavtrack design") -> Any:
     return ray
 
 
-def start_ray(address: str | None = None, workers: int | None = None) -> bool:
-    """Connects to Ray: the cluster at ``address``, else a local Ray of ``workers`` CPUs
+def start_ray(address: str | None = None, workers: int | None = None) -> Callable[[], None] | None:
+    """Connects to Ray: the cluster at ``address``, else a new local Ray of ``workers`` CPUs
     (default: every core) that listens on the loopback address only, with no dashboard and a
-    small object store. Returns whether it started one (the caller then shuts it down); a Ray
-    already initialized in this process is used as it is."""
+    small object store. Returns the function that disconnects (and stops the local Ray), or
+    None when a Ray already initialized in this process is used as it is."""
     ray = require_ray()
     if ray.is_initialized():
-        return False
+        return None
     if address is not None:
         ray.init(address=address, log_to_driver=False)
-        return True
+        return ray.shutdown
     if workers is not None and (isinstance(workers, bool) or workers < 1):
         raise ValueError(f"workers = {workers!r}: expected an integer >= 1")
-    ray.init(
-        address="local",  # always a new local Ray, never one found on this machine
-        num_cpus=workers or os.cpu_count() or 1,
-        include_dashboard=False,
-        _node_ip_address="127.0.0.1",
-        object_store_memory=LOCAL_OBJECT_STORE,
-        log_to_driver=False,
+    # ray.init() resolves a node address of 127.0.0.1 to the machine's routable address (so
+    # that other machines could join); a head node started as ray.cluster_utils does keeps
+    # the loopback address, so the local Ray is reachable from this machine only.
+    from ray.cluster_utils import Cluster
+
+    cluster = Cluster(
+        initialize_head=True,
+        head_node_args={
+            "num_cpus": workers or os.cpu_count() or 1,
+            "include_dashboard": False,
+            "node_ip_address": "127.0.0.1",
+            "object_store_memory": LOCAL_OBJECT_STORE,
+        },
     )
-    return True
+    ray.init(address=cluster.address, log_to_driver=False)
+
+    def stop() -> None:
+        ray.shutdown()
+        cluster.shutdown()
+
+    return stop
 
 
 @dataclass
