@@ -185,7 +185,49 @@ def test_a_replay_too_short_for_the_runs_is_refused(tmp_path: Path) -> None:
     assert [t.label for t in space.evaluate.targets] == ["replay:held-out.csv"]
 
 
-# -- designs on Ray -------------------------------------------------------------------------
+# -- designs -------------------------------------------------------------------------------
+
+
+def _interrupted_then_resumed(folder: Path, **kw: object) -> list[dict[str, str]]:
+    """A design interrupted after its second candidate unit, then run again: only the
+    unfinished units are solved, it picks the known best, and a third run solves nothing."""
+    base, sp = _write(folder)
+    out = folder / "design"
+    seen: list[str] = []
+
+    def interrupt(event: str, key: str) -> None:
+        if event == "computed" and key.startswith("c-"):
+            seen.append(key)
+            if len(seen) == 2:
+                raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        design(base, sp, out, on_unit=interrupt, **kw)  # type: ignore[arg-type]
+    assert not (out / "design.csv").exists()
+    finished = {p.parent.name for p in (out / "units").glob("c-*/result.json")}
+    assert finished == set(seen)
+    r = design(base, sp, out, **kw)  # type: ignore[arg-type]
+    assert set(r.reused) >= finished
+    # 4 candidates at level 0 and 2 at level 1, of which 2 were finished before.
+    assert r.solves == 6 - len(finished) == 4
+    _check_known_best(out)
+    table = _table(out)
+    again = design(base, sp, out, **kw)  # type: ignore[arg-type]
+    assert again.solves == 0 and again.computed == []
+    assert _table(out) == table
+    return table
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory: pytest.TempPathFactory) -> list[dict[str, str]]:
+    """The tiny design run in this process (one worker), interrupted and resumed."""
+    return _interrupted_then_resumed(tmp_path_factory.mktemp("in-process"), use_ray=False)
+
+
+def test_design_in_process_resumes_and_picks_the_known_best(
+    reference: list[dict[str, str]],
+) -> None:
+    assert len(reference) == 6
 
 
 @pytest.fixture(scope="module")
@@ -204,41 +246,15 @@ def local_ray():  # type: ignore[no-untyped-def]
     stop()
 
 
-def test_design_resumes_after_an_interrupt_and_picks_the_known_best(
-    tmp_path: Path, local_ray: object
+def test_design_on_ray_resumes_picks_the_known_best_and_matches_one_worker(
+    tmp_path: Path, reference: list[dict[str, str]], local_ray: object
 ) -> None:
-    base, sp = _write(tmp_path)
-    out = tmp_path / "design"
-    seen: list[str] = []
-
-    def interrupt(event: str, key: str) -> None:
-        if event == "computed" and key.startswith("c-"):
-            seen.append(key)
-            if len(seen) == 2:
-                raise KeyboardInterrupt
-
-    with pytest.raises(KeyboardInterrupt):
-        design(base, sp, out, on_unit=interrupt)
-    assert not (out / "design.csv").exists()
-    finished = {p.parent.name for p in (out / "units").glob("c-*/result.json")}
-    assert finished == set(seen)
-    r = design(base, sp, out)
-    assert set(r.reused) >= finished
-    # 4 candidates at level 0 and 2 at level 1, of which 2 were finished before.
-    assert r.solves == 6 - len(finished)
-    _check_known_best(out)
-    first = _table(out)
-    again = design(base, sp, out)
-    assert again.solves == 0 and again.computed == []
-    assert _table(out) == first
-    # The same design on 1 worker (in this process) gives the same table.
-    one = tmp_path / "one"
-    local = design(base, sp, one, use_ray=False)
-    assert local.solves == 6
-    assert _table(one) == first
+    """The same design on a local Ray of 2 workers: interrupted and resumed, and the table
+    is the one-worker table (results do not depend on the number of workers)."""
+    assert _interrupted_then_resumed(tmp_path) == reference
 
 
-def test_design_survives_a_killed_node(tmp_path: Path) -> None:
+def test_design_survives_a_killed_node(tmp_path: Path, reference: list[dict[str, str]]) -> None:
     """A multi-node Ray on this machine (``ray.cluster_utils.Cluster``): a head without CPUs
     and two 1-CPU worker nodes; the node that did not finish the first candidate (so is
     running one) is killed. Ray reruns its unit elsewhere and the table is the one of a run
@@ -281,7 +297,5 @@ def test_design_survives_a_killed_node(tmp_path: Path) -> None:
     finally:
         ray.shutdown()
         cluster.shutdown()
-    reference = tmp_path / "reference"
-    design(base, sp, reference, use_ray=False)
-    assert _table(out) == _table(reference)
+    assert _table(out) == reference
     _check_known_best(out)
