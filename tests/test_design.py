@@ -230,9 +230,10 @@ def test_design_in_process_resumes_and_picks_the_known_best(
     assert len(reference) == 6
 
 
-@pytest.fixture(scope="module")
+@pytest.fixture
 def local_ray():  # type: ignore[no-untyped-def]
-    """A local Ray of 2 workers, loopback only, shared by the tests that use it."""
+    """A local Ray of 2 workers, loopback only (stopped before the multi-node test starts
+    its own)."""
     from uavtrack.design_search import search
 
     if ray.is_initialized():
