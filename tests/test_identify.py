@@ -257,11 +257,18 @@ def test_bad_tracks_are_refused_with_file_line_and_reason(tmp_path: Path) -> Non
     good = _csv(tmp_path / "good.csv", t, x, y)
     with pytest.raises(
         TrackFileError,
-        match=r"good.csv: the period T = 0.25 s is not a whole "
-        r"multiple, at least 2, of the track's sample "
-        r"interval dt = 0.1 s",
+        match=r"good.csv: the period T = 0.25 s is not a whole multiple of the track's "
+        r"sample interval dt = 0.1 s \(T/dt = 2.5\); choose a period that is \(e.g. "
+        r"T = 0.2 s or 0.3 s\)$",
     ):
         identify.fit_target([good], period=0.25)
+    with pytest.raises(
+        TrackFileError,
+        match=r"good.csv: the period T = 0.05 s is shorter than the track's sample interval "
+        r"dt = 0.1 s; choose a period that is a whole multiple of dt \(e.g. T = 0.1 s or "
+        r"0.2 s\)$",
+    ):
+        identify.fit_target([good], period=0.05)
     # The first bad file stops the fit, whichever its position.
     with pytest.raises(TrackFileError, match=r"still\.csv"):
         identify.fit_target([good, still])

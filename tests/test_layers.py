@@ -69,8 +69,10 @@ LAYERS: Layers = {
         ("schema",),
     ),
     "uavtrack.identify": (
-        ("configs", "holds", "roll", "window"),
+        ("configs", "roll", "smooth", "window"),
+        ("holds",),
         ("estimate", "heldout", "output"),
+        ("debias",),
         ("fit",),
     ),
     "uavtrack._utils": (
@@ -97,7 +99,7 @@ LAYERS: Layers = {
     ),
     "uavtrack.sim.targets": (
         ("base",),
-        ("evasive", "replay", "road", "stochastic"),
+        ("evasive", "replay", "road", "stochastic", "sumo"),
     ),
     "uavtrack.cli": (
         ("_args",),

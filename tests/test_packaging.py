@@ -31,11 +31,13 @@ def _declared() -> set[str]:
     return names
 
 
-OPTIONAL: dict[str, tuple[str, str]] = {
-    "stonesoup": ("vision", "sim/_stonesoup.py"),
+OPTIONAL: dict[str, tuple[str, str, str]] = {
+    "stonesoup": ("vision", "sim/_stonesoup.py", "stonesoup"),
+    "sumo": ("sumo", "sim/targets/sumo.py", "eclipse-sumo"),
 }
 """Modules of an optional extra: (the extra, the one file that may import them, lazily, and
-that refuses with ``pip install 'uavtrack[EXTRA]'`` when they are missing)."""
+that refuses with ``pip install 'uavtrack[EXTRA]'`` when they are missing, the distribution
+that brings them)."""
 
 
 def test_modules_import_only_declared_dependencies() -> None:
@@ -43,14 +45,14 @@ def test_modules_import_only_declared_dependencies() -> None:
     extras = tomllib.loads((REPO / "pyproject.toml").read_text())["project"][
         "optional-dependencies"
     ]
-    for module, (extra, file) in OPTIONAL.items():
-        assert any(d.lower().startswith(module) for d in extras[extra]), (module, extra)
+    for module, (extra, file, dist) in OPTIONAL.items():
+        assert any(d.lower().startswith(dist) for d in extras[extra]), (module, extra)
         text = (ROOT / file).read_text(encoding="utf-8")
         assert f"pip install 'uavtrack[{extra}]'" in text, file
     bad = []
     for path in sorted(ROOT.rglob("*.py")):
         rel = path.relative_to(ROOT).as_posix()
-        ok = allowed | {m for m, (_, f) in OPTIONAL.items() if f == rel}
+        ok = allowed | {m for m, (_, f, _) in OPTIONAL.items() if f == rel}
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             if isinstance(node, ast.Import):
                 names = [a.name for a in node.names]
@@ -91,7 +93,7 @@ def test_plain_install_runs_the_cli(tmp_path: Path) -> None:
         text=True,
         env=env,
     ).stdout.lower()
-    for extra in ("pytest", "hypothesis", "stonesoup"):
+    for extra in ("pytest", "hypothesis", "stonesoup", "eclipse-sumo"):
         assert f"\n{extra}==" not in "\n" + listed, f"{extra} installed by a plain install"
 
     def cli(*args: str) -> str:
@@ -145,6 +147,17 @@ def test_plain_install_runs_the_cli(tmp_path: Path) -> None:
         timeout=300,
     )
     assert r.returncode == 2 and "pip install 'uavtrack[vision]'" in r.stderr, r.stderr
+    # SUMO's traffic (issue 24) is the sumo extra: refused, naming it, before any work.
+    r = subprocess.run(
+        [str(exe), "target-track", "--target", "sumo", "-o", "sumo.csv"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=300,
+    )
+    assert r.returncode == 2 and "pip install 'uavtrack[sumo]'" in r.stderr, r.stderr
+    assert not (tmp_path / "sumo.csv").exists()
     cli("plot", "surface", "quick-game/policy.npz", "-o", "surface.png")
     assert (tmp_path / "mu.bin").stat().st_size > 0
     # JSBSim in the loop (issues 13, 23): identify the roll response of the Zagi wing shipped

@@ -21,7 +21,7 @@ if TYPE_CHECKING:
 
 TRUTH_CHOICES = ("default", "planning", "jsbsim")
 """The ``--truth-model`` choices."""
-TARGET_CHOICES = ("stochastic", "evasive", "road", "replay")
+TARGET_CHOICES = ("stochastic", "evasive", "road", "sumo", "replay")
 """The ``--target`` models of ``simulate`` and ``evaluate``."""
 BASELINE_CHOICES = ("lgvf", "orbit")
 """The ``--baseline`` controllers."""
@@ -113,14 +113,66 @@ def load_controllers(
     return policies, ctrls
 
 
+def add_sumo_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``--target sumo`` (:class:`uavtrack.sim.targets.SumoOptions`)."""
+    parser.add_argument(
+        "--sumo-network",
+        metavar="NET",
+        default=None,
+        help="--target sumo: the road network, generated per seed by SUMO's netgenerate "
+        "(grid, spider or random; traffic lights at every junction) or a SUMO .net.xml "
+        "or OpenStreetMap .osm file (through netconvert) (default: grid, 6x6 junctions "
+        "200 m apart, 13.89 m/s)",
+    )
+    parser.add_argument(
+        "--sumo-traffic",
+        metavar="VEH_PER_H",
+        type=float_in(0, ">= 0 (vehicles per hour)"),
+        default=None,
+        help="--target sumo: background vehicles inserted per hour between random edges "
+        "(default: 600)",
+    )
+
+
+def sumo_options(args: argparse.Namespace) -> dict[str, object]:
+    """The :class:`~uavtrack.sim.targets.SumoOptions` keywords of the ``--sumo-*`` options
+    (ValueError naming an option given without ``--target sumo``)."""
+    given = {"network": args.sumo_network, "traffic": args.sumo_traffic}
+    if args.target != "sumo":
+        for key, value in given.items():
+            if value is not None:
+                raise ValueError(f"--sumo-{key} {value}: only used with --target sumo")
+    return {k: v for k, v in given.items() if v is not None}
+
+
+def sumo_target(args: argparse.Namespace) -> TargetModel:
+    """The SUMO target of the ``--sumo-*`` options; a missing extra or a bad option is a
+    ValueError naming it."""
+    from uavtrack.sim import targets
+
+    try:
+        targets.require_sumo("--target sumo")
+    except ImportError as e:
+        raise ValueError(str(e)) from None
+    opts = sumo_options(args)
+    try:
+        return targets.SumoTarget(**opts)  # type: ignore[arg-type]
+    except ValueError as e:
+        key = next((k for k in opts if str(e).startswith(k)), "network")
+        raise ValueError(f"--sumo-{key}: {e}") from None
+
+
 def add_sim_arguments(parser: argparse.ArgumentParser, *, evaluate: bool) -> None:
     """The options ``simulate`` and ``evaluate`` share."""
     parser.add_argument(
         "--target",
         choices=TARGET_CHOICES,
         default="stochastic",
-        help="target model (default: stochastic, Section 3.3 with Table 4)",
+        help="target model (default: stochastic, Section 3.3 with Table 4; road: our fast "
+        "generated road traffic; sumo: road traffic from the SUMO traffic simulator, "
+        "the uavtrack[sumo] extra)",
     )
+    add_sumo_arguments(parser)
     parser.add_argument(
         "--track",
         metavar="CSV",
@@ -285,6 +337,9 @@ def load_target(args: argparse.Namespace, policies: list[Policy]) -> TargetModel
         raise ValueError(f"--track {args.track}: only used with --target replay")
     if args.target_policy is not None and args.target != "evasive":
         raise ValueError(f"--target-policy {args.target_policy}: only used with --target evasive")
+    sumo_options(args)
+    if args.target == "sumo":
+        return sumo_target(args)
     if args.target == "stochastic":
         return targets.StochasticTarget()
     if args.target == "road":

@@ -25,9 +25,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="T",
         type=float_in(0, "> 0 (s)", strict=True),
         default=2.0,
-        help="hold period T, s: a whole multiple of the tracks' "
+        help="hold period T, s: a whole multiple (1, 2, ...) of the tracks' "
         "sample interval; solve with the same [solver] "
         "period (default: 2)",
+    )
+    parser.add_argument(
+        "--position-noise",
+        metavar="M",
+        type=_noise,
+        default=None,
+        help="standard deviation of the white noise on each recorded coordinate, m "
+        "(GPS-like), or 'auto' to estimate it from the tracks; unless negligible, the "
+        "holds come from an RTS smoother and the estimates are corrected by simulation "
+        "(0: the positions are exact) (default: auto)",
     )
     parser.add_argument(
         "--bootstrap",
@@ -60,11 +70,23 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _noise(text: str) -> float | None:
+    if text == "auto":
+        return None
+    return float_in(0, ">= 0 (m) or 'auto'")(text)
+
+
 def run(args: argparse.Namespace) -> int:
     from uavtrack.identify import fit_target
 
     out = None if args.output is None else output_file(args.output)
-    fit = fit_target(args.tracks, period=args.period, bootstrap=args.bootstrap, seed=args.seed)
+    fit = fit_target(
+        args.tracks,
+        period=args.period,
+        bootstrap=args.bootstrap,
+        seed=args.seed,
+        position_noise=args.position_noise,
+    )
     print(fit.table())
     if out is not None:
         fit.write(out, args.parts)

@@ -12,10 +12,14 @@ from uavtrack.cli._args import (
     int_in,
     output_file,
 )
+from uavtrack.cli._sim import add_sumo_arguments, sumo_options, sumo_target
 
-HELP = "write a simulated target's track (road drive or stochastic target) as a CSV t,x,y"
+HELP = (
+    "write a simulated target's track (road drive, SUMO traffic or stochastic target) as a "
+    "CSV t,x,y"
+)
 
-TARGETS = ("road", "stochastic")
+TARGETS = ("road", "sumo", "stochastic")
 """The ``--target`` models a track can be written of (the open-loop ones)."""
 
 
@@ -24,9 +28,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--target",
         choices=TARGETS,
         default="road",
-        help="road: a casual driver on a generated road network; stochastic: "
-        "Section 3.3 (default: road)",
+        help="road: a casual driver on a generated road network (fast); sumo: a car in "
+        "SUMO traffic (the uavtrack[sumo] extra); stochastic: Section 3.3 (default: road)",
     )
+    add_sumo_arguments(parser)
     add_seed_argument(parser, 1, "random seed (default: 1, as uavtrack simulate)")
     parser.add_argument(
         "--run",
@@ -68,13 +73,17 @@ def run(args: argparse.Namespace) -> int:
     from uavtrack.sim import targets
 
     out = output_file(args.output)
-    if args.target == "road":
+    sumo_options(args)
+    if args.target in ("road", "sumo"):
         if args.preset is not None or args.config is not None:
             raise ValueError(
                 "--preset/--config: only used with --target stochastic (its "
                 "[target] table and period)"
             )
+    if args.target == "road":
         target: sim.TargetModel = targets.RoadTarget()
+    elif args.target == "sumo":
+        target = sumo_target(args)
     elif args.preset is None and args.config is None:
         target = targets.StochasticTarget()  # what uavtrack simulate flies against
     else:
@@ -94,12 +103,22 @@ def run(args: argparse.Namespace) -> int:
         "of the time"
     )
     print(
-        f"the track a run of uavtrack simulate --target {args.target} --seed {args.seed} "
+        f"the track a run of uavtrack simulate --target {args.target}{_sumo_args(args)} "
+        f"--seed {args.seed} "
         f"--run {args.run} --minutes {args.minutes:g} --warmup {args.warmup:g} meets"
         + (
             ""
-            if args.target == "road" or (args.preset is None and args.config is None)
+            if args.target in ("road", "sumo") or (args.preset is None and args.config is None)
             else " (with the default preset's target; here the config's)"
         )
     )
     return 0
+
+
+def _sumo_args(args: argparse.Namespace) -> str:
+    """The ``--sumo-*`` options given, as a command line would repeat them."""
+    return "".join(
+        f" --sumo-{k} {v}"
+        for k, v in (("network", args.sumo_network), ("traffic", args.sumo_traffic))
+        if v is not None
+    )

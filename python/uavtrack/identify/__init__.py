@@ -125,15 +125,18 @@ Example::
 
 from uavtrack.identify.configs import PARTS
 from uavtrack.identify.estimate import PARAMETERS, Estimate
-from uavtrack.identify.fit import TargetFit, fit_target
+from uavtrack.identify.fit import KS_LEVEL, NEGLIGIBLE_NOISE, TURN_FLOOR, TargetFit, fit_target
 from uavtrack.identify.holds import GAP_FACTOR, Holds, track_holds
 from uavtrack.identify.holds import Array as Array
 from uavtrack.identify.window import window
 
 __all__ = [
     "GAP_FACTOR",
+    "KS_LEVEL",
+    "NEGLIGIBLE_NOISE",
     "PARAMETERS",
     "PARTS",
+    "TURN_FLOOR",
     "Estimate",
     "Holds",
     "TargetFit",

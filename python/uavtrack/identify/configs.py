@@ -51,9 +51,12 @@ def _parts(parts: str) -> tuple[str, ...]:
 
 def config_overrides(fit: TargetFit, parts: str = "all") -> dict[str, Any]:
     """:meth:`TargetFit.config_overrides`."""
+    return _overrides(fit.values, parts)
+
+
+def _overrides(exact: dict[str, float], parts: str = "all") -> dict[str, Any]:
     keys = _parts(parts)
-    vals = {k: _round(v) for k, v in fit.values.items()}
-    exact = fit.values
+    vals = {k: _round(v) for k, v in exact.items()}
     # Rounding must not break the constraints between keys.
     if not vals["turn_rate_final_std"] <= vals["turn_rate_peak_std"]:
         vals["turn_rate_final_std"] = exact["turn_rate_final_std"]
@@ -70,8 +73,14 @@ def speed_axis(
     fit: TargetFit, step: float = 1.0, *, start: float = 0.0, below: float | None = None
 ) -> dict[str, float]:
     """:meth:`TargetFit.speed_axis`."""
+    return _speed_axis(fit.values, step, start=start, below=below)
+
+
+def _speed_axis(
+    values: dict[str, float], step: float = 1.0, *, start: float = 0.0, below: float | None = None
+) -> dict[str, float]:
     step = check_arg("step", step, number(gt=0, unit="m/s"))
-    vbar = config_overrides(fit)["target"]["max_speed"]
+    vbar = _overrides(values)["target"]["max_speed"]
     k = math.floor((vbar - start) / step + 1e-9)
     if below is not None:
         while k > 0 and start + k * step >= below:
@@ -100,18 +109,23 @@ def apply(fit: TargetFit, config: Config, parts: str = "all") -> Config:
 
 def model_config(fit: TargetFit, base: Config | None = None) -> Config:
     """:meth:`TargetFit.model_config`."""
+    return _model_config(fit.values, fit.period, base)
+
+
+def _model_config(values: dict[str, float], period: float, base: Config | None = None) -> Config:
+    """A config of the model with the target parameters ``values`` at hold ``period`` (s)."""
     base = load_preset(DEFAULT_PRESET) if base is None else base
-    over: dict[str, Any] = config_overrides(fit)
-    over["solver"] = {"period": fit.period}
+    over: dict[str, Any] = _overrides(values)
+    over["solver"] = {"period": period}
     ax = base.grid.speed
-    over["grid"] = {"speed": speed_axis(fit, ax.step, start=ax.start, below=base.uav.airspeed)}
+    over["grid"] = {"speed": _speed_axis(values, ax.step, start=ax.start, below=base.uav.airspeed)}
     rr = base.roll_response
     fix: dict[str, Any] = {}
-    if rr.dead_time[1] >= fit.period:
-        fix["dead_time"] = [0.0, fit.period / 2]
-    steps = fit.period / rr.dt
+    if rr.dead_time[1] >= period:
+        fix["dead_time"] = [0.0, period / 2]
+    steps = period / rr.dt
     if abs(steps - round(steps)) > 1e-9 * steps:
-        fix["dt"] = fit.period / math.ceil(steps)
+        fix["dt"] = period / math.ceil(steps)
     if fix:
         over["uav"] = {"roll_response": fix}
     return base.with_overrides(over)

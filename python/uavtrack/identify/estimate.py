@@ -122,6 +122,7 @@ class _Settings:
     speed_quantile: float
     radius_quantile: float
     stopped: float
+    turn_floor: float = 0.0  # m/s: ϱ and the window use holds with min(v, v') at least this
 
 
 def _estimate(
@@ -150,6 +151,14 @@ def _estimate(
         raise ValueError(
             "no hold moves from start to end; ϱ and the turn-rate window cannot be identified"
         )
+    turning = moving & (slow >= st.turn_floor)
+    if not turning.any():
+        raise ValueError(
+            f"no hold moves at {fmt_g(st.turn_floor, 3)} m/s or faster from start to end (the "
+            "speed below which the position noise hides the heading); ϱ and the turn-rate "
+            "window cannot be identified"
+        )
+    moving = turning
     with np.errstate(divide="ignore"):
         radii = np.where(omega[moving] > 0, slow[moving] / omega[moving], np.inf)
     rho = float(np.quantile(radii, st.radius_quantile, method="inverted_cdf"))

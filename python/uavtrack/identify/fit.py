@@ -5,9 +5,10 @@ configs (:mod:`.configs`), check it on the held-out holds (:mod:`.heldout`) and 
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -18,14 +19,41 @@ from uavtrack._utils.checks import check_seed
 from uavtrack._utils.fields import check_arg, integer, number
 from uavtrack._utils.format import fmt_g
 from uavtrack.config import Config
-from uavtrack.identify import configs, heldout, output
+from uavtrack.identify import configs, debias, heldout, output
 from uavtrack.identify.estimate import _METHODS, PARAMETERS, Estimate, _estimate, _Settings
 from uavtrack.identify.heldout import _PREDICTIONS, _ks
-from uavtrack.identify.holds import _PERIOD, _STOPPED, Holds, _holds, _load
+from uavtrack.identify.holds import (
+    _NOISE,
+    _PERIOD,
+    _STOPPED,
+    Holds,
+    _chord_holds,
+    _load,
+    _prepare,
+    _smoothed_holds,
+)
+from uavtrack.identify.smooth import accel_density, noise_std, velocity_error_std
 from uavtrack.identify.window import _PEAK_BOUNDS, _U_BOUND
 from uavtrack.sim.trajectory import STOPPED_SPEED, Track
 
-__all__ = ["TargetFit", "fit_target"]
+__all__ = ["KS_LEVEL", "NEGLIGIBLE_NOISE", "TURN_FLOOR", "TargetFit", "fit_target"]
+
+KS_LEVEL = 0.1
+"""A held-out Kolmogorov–Smirnov distance above this (or above the 1 % critical value of the
+two-sample test, 1.63·√(1/n + 1/m), where that is larger) says the model does not fit."""
+
+NEGLIGIBLE_NOISE = 0.01
+"""m/s: position noise σ_n whose error on a chord's speed, √2·σ_n/dt, is below this is
+negligible; the tracks are then taken as exact (the chords' holds, no correction)."""
+
+TURN_FLOOR = 3.0
+"""Under position noise, ϱ and the turn-rate window are fitted to the holds whose start and
+end speeds are at least this many times the smoother's velocity error (m/s)."""
+
+_CORRECTED = {"accel_std": "speed increments over 5 s"}  # what σ_a is matched on under noise
+
+_SIM_COPIES = 4  # the noise correction simulates at least this many copies of the data
+_SIM_HOLDS = 8000  # and at least this many holds
 
 Array = NDArray[np.float64]
 
@@ -56,6 +84,10 @@ class TargetFit:
     failed: int
     gof: dict[str, float]
     settings: dict[str, float]
+    noise: dict[str, Any] = field(default_factory=dict)
+    raw: dict[str, float] = field(default_factory=dict)
+    gof_level: float = math.nan
+    warnings: tuple[str, ...] = ()
 
     def __repr__(self) -> str:
         vals = ", ".join(f"{k}={fmt_g(e.value, 4)}" for k, e in self.estimates.items())
@@ -147,6 +179,7 @@ def fit_target(
     radius_quantile: float = 0.01,
     stopped: float = STOPPED_SPEED,
     predictions: int = 20,
+    position_noise: float | None = None,
 ) -> TargetFit:
     """Fits the Section 3.3 target model to ``tracks`` (paths of track CSVs ``t,x,y`` or
     :class:`~uavtrack.sim.Track` objects) over holds of ``period`` seconds, as the module's
@@ -155,7 +188,12 @@ def fit_target(
     ``bootstrap`` replicates of a moving-block bootstrap (blocks of ``block`` seconds, seeded
     by ``seed``; 0 replicates: no intervals), every ``heldout_every``-th hold of each track
     held out for the goodness of fit (``predictions`` model samples per held-out hold). Speeds
-    below ``stopped`` (m/s) count as a standstill. The result is the same on every run.
+    below ``stopped`` (m/s) count as a standstill. ``position_noise`` (m) is the standard
+    deviation of white noise on each coordinate (None: estimated from the tracks); unless it
+    is negligible (:data:`NEGLIGIBLE_NOISE`), the holds come from the RTS smoother and the
+    estimates are corrected by simulation (the module docstring, "Noisy and sparse tracks"),
+    and holds of one sample interval (T = dt) always come from the smoother. The result is
+    the same on every run.
 
     Raises :class:`~uavtrack.exceptions.TrackFileError` for a track that cannot be used (the
     file, the line and the reason) and ValueError for bad options or data that identify
@@ -169,14 +207,37 @@ def fit_target(
     radius_quantile = check_arg("radius_quantile", radius_quantile, _QUANTILE)
     stopped = check_arg("stopped", stopped, _STOPPED)
     predictions = check_arg("predictions", predictions, _PREDICTIONS)
+    if position_noise is not None:
+        position_noise = check_arg("position_noise", position_noise, _NOISE)
     items = [tracks] if isinstance(tracks, Track | str | os.PathLike) else list(tracks)
     if not items:
         raise ValueError("tracks: empty; expected at least one track")
-    parts, sources = [], []
-    for k, item in enumerate(items):
-        tr, lines = _load(item)
-        parts.append(_holds(tr, lines, period, stopped, k))
-        sources.append(tr.source)
+    uniform = [_prepare(*_load(item), period) for item in items]
+    sources = [u.source for u in uniform]
+    coords = [c for u in uniform for c in (u.x, u.y)]
+    estimated = position_noise is None
+    sigma_n = noise_std(coords) if position_noise is None else position_noise
+    dt_min = min(u.dt for u in uniform)
+    noisy = sigma_n * math.sqrt(2.0) / dt_min >= NEGLIGIBLE_NOISE
+    smoothed = noisy or any(u.m == 1 for u in uniform)
+    if smoothed:
+        dts = sorted({round(u.dt, 9) for u in uniform})
+        if len(dts) > 1:
+            a = next(u for u in uniform if round(u.dt, 9) == dts[0])
+            b = next(u for u in uniform if round(u.dt, 9) == dts[-1])
+            raise ValueError(
+                f"{a.source} is sampled every {fmt_g(a.dt, 6)} s, {b.source} every "
+                f"{fmt_g(b.dt, 6)} s: the smoothed fit of noisy or sparse tracks (position "
+                f"noise {fmt_g(sigma_n, 3)} m) needs one sample interval; fit them apart"
+            )
+        q_accel = accel_density(coords, uniform[0].dt, sigma_n)
+        parts = [
+            _smoothed_holds(u, period, stopped, k, sigma_n=sigma_n, q=q_accel)
+            for k, u in enumerate(uniform)
+        ]
+    else:
+        q_accel = math.nan
+        parts = [_chord_holds(u, period, stopped, k) for k, u in enumerate(uniform)]
 
     def cat(name: str) -> Any:
         return np.concatenate([getattr(p, name) for p in parts])
@@ -199,8 +260,29 @@ def fit_target(
             f"{fit.n} holds to fit (after holding out every {heldout_every}th); "
             f"at least 10 are needed: give longer tracks or a shorter period"
         )
-    st = _Settings(period, speed_quantile, radius_quantile, stopped)
-    values, counts, u_hat = _estimate(fit.v0, fit.v1, fit.dpsi, st)
+    # Under noise the heading of a slow hold is mostly noise: ϱ and the window use the holds
+    # faster than TURN_FLOOR smoothed velocity errors.
+    sigma_v = velocity_error_std(uniform[0].dt, sigma_n=sigma_n, q=q_accel) if noisy else math.nan
+    turn_floor = max(stopped, TURN_FLOOR * sigma_v) if noisy else 0.0
+    st = _Settings(period, speed_quantile, radius_quantile, stopped, turn_floor)
+    raw, counts, u_hat = _estimate(fit.v0, fit.v1, fit.dpsi, st)
+    values = dict(raw)
+    correction = None
+    if noisy:
+        reps = max(_SIM_COPIES, math.ceil(_SIM_HOLDS / allh.n))
+        design = debias.Design(
+            period,
+            uniform[0].dt,
+            tuple(u.t.size for u in uniform) * reps,
+            tuple(float(p.v0[0]) for p in parts) * reps,
+            sigma_n,
+            q_accel,
+            seed,
+            st,
+            (turn_floor, 0.9 * raw["max_speed"]),
+        )
+        correction = debias.correct(raw, fit, design)
+        values = correction.values
 
     # Moving-block bootstrap over the fitted holds of each track.
     per_block = max(1, round(block / period))
@@ -209,10 +291,10 @@ def fit_target(
         idx = np.flatnonzero(fit.track == k)
         blocks += [idx[i : i + per_block] for i in range(0, idx.size, per_block)]
     keys = [k for k, _, _ in PARAMETERS]
-    reps = np.full((bootstrap, len(keys)), np.nan)
+    boot = np.full((bootstrap, len(keys)), np.nan)
     rng = np.random.default_rng(np.random.SeedSequence(seed))
     failed = 0
-    for r in range(bootstrap):
+    for r in range(bootstrap if correction is None else 0):
         pick = rng.integers(0, len(blocks), len(blocks))
         idx = np.concatenate([blocks[int(i)] for i in pick])
         try:
@@ -220,9 +302,9 @@ def fit_target(
         except ValueError:
             failed += 1
             continue
-        reps[r] = [vals_r[k] for k in keys]
-    if bootstrap and failed < bootstrap:
-        lo, hi = np.nanquantile(reps, [0.025, 0.975], axis=0)
+        boot[r] = [vals_r[k] for k in keys]
+    if bootstrap and failed < bootstrap and correction is None:
+        lo, hi = np.nanquantile(boot, [0.025, 0.975], axis=0)
     else:
         lo = hi = np.full(len(keys), np.nan)
     # Window parameters the search left at a bound of its coordinates (say so in the table).
@@ -236,6 +318,8 @@ def fit_target(
         how = _METHODS[key].format(q=fmt_g(q))
         if at_bound.get(key):
             how += ", at the search's bound"
+        if correction is not None:
+            how = _CORRECTED.get(key, how) + ", matched by simulation"
         estimates[key] = Estimate(
             key, symbol, unit, values[key], float(lo[j]), float(hi[j]), counts[key], how
         )
@@ -246,6 +330,17 @@ def fit_target(
         "heldout_every": heldout_every,
         "predictions": predictions,
         "block_seconds": block,
+    }
+    noise = {
+        "position_noise": sigma_n,
+        "estimated": estimated,
+        "smoothed": smoothed,
+        "accel_density": q_accel,
+        "corrected": correction is not None,
+        "iterations": 0 if correction is None else correction.iterations,
+        "residual": math.nan if correction is None else correction.residual,
+        "velocity_error": sigma_v,
+        "turn_floor": turn_floor,
     }
     result = TargetFit(
         period,
@@ -260,8 +355,46 @@ def fit_target(
         failed,
         {},
         settings,
+        noise,
+        {k: float(v) for k, v in raw.items()},
     )
     if result.n_heldout:
-        obs, pred = result.observed(), result.predicted()
+        obs = result.observed()
+        if correction is None:
+            pred = result.predicted()
+        else:  # the model's holds through the same noise and smoother
+            sim_h = correction.holds
+            pred = {"dx": sim_h.dx, "dy": sim_h.dy, "dpsi": sim_h.dpsi}
         result.gof.update({k: _ks(pred[k], obs[k]) for k in ("dx", "dy", "dpsi")})
-    return result
+        level = max(KS_LEVEL, 1.63 * math.sqrt(1 / pred["dx"].size + 1 / result.n_heldout))
+        result = replace(result, gof_level=level)
+    return replace(result, warnings=tuple(_warnings(result, correction, at_bound)))
+
+
+def _warnings(
+    fit: TargetFit, correction: debias.Correction | None, at_bound: dict[str, bool]
+) -> list[str]:
+    """What says the fit is not usable as it stands (printed and written with it)."""
+    out = []
+    bad = {k: v for k, v in fit.gof.items() if v > fit.gof_level}
+    if bad:
+        dist = ", ".join(f"{k} {v:.3f}" for k, v in bad.items())
+        out.append(
+            f"the model does not fit these tracks: the held-out Kolmogorov-Smirnov distance "
+            f"of {dist} is above {fit.gof_level:.3f} (the larger of {KS_LEVEL:g} and the 1 % "
+            "critical value); the model's holds differ from the recorded ones"
+        )
+    edge = [fit.estimates[k].symbol for k, v in at_bound.items() if v]
+    if edge:
+        out.append(
+            f"{', '.join(edge)} at the search's bound: the turn-rate window's shape is "
+            "not identified by these tracks (its intervals are degenerate)"
+        )
+    if correction is not None and not correction.converged:
+        out.append(
+            f"the correction for the position noise did not converge in "
+            f"{correction.iterations} iterations (largest gap {correction.residual:.3f} in "
+            "the estimates' coordinates): the simulated model cannot reproduce the "
+            "estimates of these tracks"
+        )
+    return out

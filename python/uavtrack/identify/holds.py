@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from uavtrack._utils.fields import check_arg, number
 from uavtrack._utils.format import fmt_g
 from uavtrack.exceptions import TrackFileError
+from uavtrack.identify.smooth import Smoothed, accel_density, smooth
 from uavtrack.sim.trajectory import STOPPED_SPEED, Track, read_track_csv
 
 __all__ = ["GAP_FACTOR", "Holds", "track_holds"]
@@ -30,6 +31,7 @@ GAP_FACTOR = 2.5
 
 _PERIOD = number(gt=0, unit="s")
 _STOPPED = number(gt=0, unit="m/s")
+_NOISE = number(ge=0, unit="m")
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -157,11 +159,17 @@ def _uniform(
     steps = period / dt
     m = round(steps)
     irregular = bool(np.max(np.abs(dts - dt)) > 1e-6 * dt)
-    if m < 2 or (abs(steps - m) > 1e-6 * steps and not irregular):
+    if m < 1 or steps < 1 - 1e-6:
         raise TrackFileError(
-            f"{track.source}: the period T = {fmt_g(period)} s is not a whole multiple, at "
-            f"least 2, of the track's sample interval dt = {fmt_g(dt, 6)} s (T/dt = "
-            f"{fmt_g(steps, 6)}); choose a period that is"
+            f"{track.source}: the period T = {fmt_g(period)} s is shorter than the track's "
+            f"sample interval dt = {fmt_g(dt, 6)} s; choose a period that is a whole multiple "
+            f"of dt ({_multiples(dt)})"
+        )
+    if abs(steps - m) > 1e-6 * steps and not irregular:
+        raise TrackFileError(
+            f"{track.source}: the period T = {fmt_g(period)} s is not a whole multiple of the "
+            f"track's sample interval dt = {fmt_g(dt, 6)} s (T/dt = {fmt_g(steps, 6)}); "
+            f"choose a period that is ({_multiples(dt, steps)})"
         )
     if irregular:  # resample onto a uniform grid of T/m, m = T/(median interval) rounded
         dt = period / m
@@ -171,43 +179,165 @@ def _uniform(
     return t, x, y, dt, m, where
 
 
+def _multiples(dt: float, near: float | None = None) -> str:
+    """Whole multiples of ``dt`` to suggest: the two around ``near`` (T/dt), or the first two."""
+    k = 1 if near is None else max(1, math.floor(near))
+    return f"e.g. T = {fmt_g(k * dt, 6)} s or {fmt_g((k + 1) * dt, 6)} s"
+
+
+@dataclass(frozen=True, eq=False)
+class _Uniform:
+    """A track checked and on its uniform grid: times ``t`` (s), positions ``x``, ``y`` (m),
+    the interval ``dt`` (s), ``m`` samples per hold of T, and how messages name its samples."""
+
+    t: Array
+    x: Array
+    y: Array
+    dt: float
+    m: int
+    where: _Where
+    source: str
+
+
+def _prepare(track: Track, lines: NDArray[np.int64] | None, period: float) -> _Uniform:
+    t, x, y, dt, m, where = _uniform(track, lines, period)
+    return _Uniform(t, x, y, dt, m, where, track.source)
+
+
 def track_holds(
-    track: Track | str | os.PathLike[str], period: float = 2.0, *, stopped: float = STOPPED_SPEED
+    track: Track | str | os.PathLike[str],
+    period: float = 2.0,
+    *,
+    stopped: float = STOPPED_SPEED,
+    position_noise: float | None = None,
 ) -> Holds:
     """The holds of T = ``period`` seconds of one track (a :class:`Track` or the path of a
     track CSV), consecutive from its first sample, with the per-hold quantities of the module's
-    docstring (none held out). :class:`~uavtrack.exceptions.TrackFileError` names the file,
-    the line and the reason for a track that cannot be used."""
+    docstring (none held out): from the chords of the samples (``position_noise`` None, T at
+    least two sample intervals), or from the RTS smoother's states (:mod:`.smooth`) with white
+    position noise of ``position_noise`` m (0: exact positions; the smoother then interpolates).
+    :class:`~uavtrack.exceptions.TrackFileError` names the file, the line and the reason for a
+    track that cannot be used."""
     period = check_arg("period", period, _PERIOD)
     stopped = check_arg("stopped", stopped, _STOPPED)
     tr, lines = _load(track)
-    return _holds(tr, lines, period, stopped, 0)
+    u = _prepare(tr, lines, period)
+    if position_noise is None:
+        return _chord_holds(u, period, stopped, 0)
+    sigma = check_arg("position_noise", position_noise, _NOISE)
+    q = accel_density([u.x, u.y], u.dt, sigma)
+    return _smoothed_holds(u, period, stopped, 0, sigma_n=sigma, q=q)
 
 
-def _holds(
-    track: Track, lines: NDArray[np.int64] | None, period: float, stopped: float, number_: int
+def _check_length(u: _Uniform, period: float) -> int:
+    n_holds = (u.t.size - 1) // u.m
+    if n_holds < 2:
+        t = u.t
+        raise TrackFileError(
+            f"{u.where(t.size - 1)}: the track ends at t = {fmt_g(t[-1])} s after "
+            f"{fmt_g(t[-1] - t[0])} s: {n_holds} hold(s) of T = {fmt_g(period)} s; at least "
+            f"two holds ({fmt_g(2 * period)} s) are needed"
+        )
+    return n_holds
+
+
+def _never_moves(u: _Uniform, stopped: float, how: str) -> TrackFileError:
+    return TrackFileError(
+        f"{u.where.span()}: the target never moves (every {how}speed below "
+        f"{fmt_g(stopped)} m/s); nothing to fit"
+    )
+
+
+def _held_headings(vx: Array, vy: Array, moving: NDArray[np.bool_]) -> Array:
+    """Unwrapped headings of the velocities, held from the last moving one (the first moving
+    one before it) where not ``moving``."""
+    idx = np.where(moving, np.arange(vx.size), -1)
+    idx = np.maximum.accumulate(idx)
+    idx[idx < 0] = int(np.flatnonzero(moving)[0])
+    return np.unwrap(np.arctan2(vy, vx)[idx])
+
+
+def _make_holds(
+    period: float,
+    number_: int,
+    t0: Array,
+    v0: Array,
+    v1: Array,
+    psi0: Array,
+    psi1: Array,
+    ex: Array,
+    ey: Array,
 ) -> Holds:
-    t, x, y, dt, m, where = _uniform(track, lines, period)
+    c, sn = np.cos(psi0), np.sin(psi0)
+    n_holds = t0.size
+    return Holds(
+        period,
+        np.full(n_holds, number_, dtype=np.int64),
+        np.arange(n_holds, dtype=np.int64),
+        t0,
+        v0,
+        v1,
+        psi1 - psi0,
+        c * ex + sn * ey,
+        -sn * ex + c * ey,
+        np.zeros(n_holds, dtype=bool),
+    )
+
+
+def _smoothed_holds(
+    u: _Uniform,
+    period: float,
+    stopped: float,
+    number_: int,
+    *,
+    sigma_n: float,
+    q: float,
+    smoothed: Smoothed | None = None,
+) -> Holds:
+    """Holds from the RTS smoother's positions and velocities at the holds' first and last
+    samples (any m >= 1; ``smoothed``: the smoother's output if already run); a smoothed speed
+    below ``stopped`` counts as 0."""
+    sm = smooth(u.x, u.y, u.dt, sigma_n=sigma_n, q=q) if smoothed is None else smoothed
+    speed = np.hypot(sm.vx, sm.vy)
+    moving = speed >= stopped
+    if not moving.any():
+        raise _never_moves(u, stopped, "smoothed ")
+    n_holds = _check_length(u, period)
+    heading = _held_headings(sm.vx, sm.vy, moving)
+    start = np.arange(n_holds) * u.m
+    end = start + u.m
+    v = np.where(moving, speed, 0.0)
+    return _make_holds(
+        period,
+        number_,
+        u.t[start],
+        v[start],
+        v[end],
+        heading[start],
+        heading[end],
+        sm.x[end] - sm.x[start],
+        sm.y[end] - sm.y[start],
+    )
+
+
+def _chord_holds(u: _Uniform, period: float, stopped: float, number_: int) -> Holds:
+    """Holds from the chords between samples (the module docstring, "Holds from a track"):
+    exact positions, m >= 2."""
+    if u.m < 2:
+        raise TrackFileError(
+            f"{u.source}: holds of T = {fmt_g(period)} s are one sample interval "
+            f"dt = {fmt_g(u.dt, 6)} s long; the chords' extraction needs at least two per hold: "
+            "take the smoothed extraction (a position noise) or T = "
+            f"{fmt_g(2 * u.dt, 6)} s"
+        )
+    t, x, y, dt, m = u.t, u.x, u.y, u.dt, u.m
     dxc, dyc = np.diff(x), np.diff(y)
     speed = np.hypot(dxc, dyc) / dt
     moving = speed >= stopped
     if not moving.any():
-        raise TrackFileError(
-            f"{where.span()}: the target never moves (every speed below "
-            f"{fmt_g(stopped)} m/s); nothing to fit"
-        )
-    n_holds = (t.size - 1) // m
-    if n_holds < 2:
-        raise TrackFileError(
-            f"{where(t.size - 1)}: the track ends at t = {fmt_g(t[-1])} s after "
-            f"{fmt_g(t[-1] - t[0])} s: {n_holds} hold(s) of T = {fmt_g(period)} s; at least "
-            f"two holds ({fmt_g(2 * period)} s) are needed"
-        )
-    # Chord headings: held from the last moving chord (the first moving one before it).
-    idx = np.where(moving, np.arange(speed.size), -1)
-    idx = np.maximum.accumulate(idx)
-    idx[idx < 0] = int(np.flatnonzero(moving)[0])
-    heading = np.unwrap(np.arctan2(dyc, dxc)[idx])
+        raise _never_moves(u, stopped, "")
+    n_holds = _check_length(u, period)
+    heading = _held_headings(dxc, dyc, moving)
     k = n_holds * m
     s = speed[:k].reshape(n_holds, m)
     h = heading[:k].reshape(n_holds, m)
@@ -223,17 +353,4 @@ def _holds(
     psi1 = np.where(mv[:, -1] & mv[:, -2], 1.5 * h[:, -1] - 0.5 * h[:, -2], h[:, -1])
     start = np.arange(n_holds) * m
     ex, ey = x[start + m] - x[start], y[start + m] - y[start]
-    c, sn = np.cos(psi0), np.sin(psi0)
-    index = np.arange(n_holds, dtype=np.int64)
-    return Holds(
-        period,
-        np.full(n_holds, number_, dtype=np.int64),
-        index,
-        t[start],
-        v0,
-        v1,
-        psi1 - psi0,
-        c * ex + sn * ey,
-        -sn * ex + c * ey,
-        np.zeros(n_holds, dtype=bool),
-    )
+    return _make_holds(period, number_, t[start], v0, v1, psi0, psi1, ex, ey)

@@ -29,6 +29,11 @@ def _interval(e: Estimate, digits: int = 4) -> str:
 
 
 def _describe_ci(fit: TargetFit) -> str:
+    if fit.noise.get("corrected"):
+        return (
+            "no intervals: the bootstrap does not repeat the correction for the position "
+            "noise (one simulation search per replicate)"
+        )
     if fit.bootstrap == 0:
         return "no intervals (bootstrap = 0)"
     failed = f", {fit.failed} failed" if fit.failed else ""
@@ -54,7 +59,34 @@ def table(fit: TargetFit) -> str:
         rows,
         left={0, 1, 4, 6},
     )
-    return "\n".join([head, _describe_ci(fit), body, _speeds_line(fit), _gof_line(fit)])
+    lines = [head, _noise_line(fit), _describe_ci(fit), body, _speeds_line(fit), _gof_line(fit)]
+    lines += [f"WARNING: {w}" for w in fit.warnings]
+    return "\n".join(lines)
+
+
+def _noise_line(fit: TargetFit) -> str:
+    n = fit.noise
+    if not n:
+        return "position noise: not considered"
+    sigma = n["position_noise"]
+    how = "estimated from the second differences" if n["estimated"] else "given"
+    head = f"position noise: white, σ_n = {fmt_g(sigma, 3)} m per coordinate ({how}); "
+    if not n["smoothed"]:
+        return head + "negligible: the holds come from the samples' chords"
+    text = (
+        f"holds from the RTS smoother (q = {fmt_g(n['accel_density'], 3)} m²/s³)"
+        if n["corrected"]
+        else "holds from the RTS smoother through the samples (T = dt)"
+    )
+    if n["corrected"]:
+        text += (
+            f"; estimates corrected by simulation (indirect inference, {n['iterations']} "
+            f"iterations, gap {n['residual']:.3f}); ϱ and the window from the holds faster "
+            f"than {fmt_g(n['turn_floor'], 3)} m/s (slower headings are noise), so ϱ (the "
+            "tight turns of slow holds) and the window's rise ν1 are poorly identified: take "
+            "them from cleaner tracks or a preset"
+        )
+    return head + text
 
 
 def _speeds_line(fit: TargetFit) -> str:
@@ -75,7 +107,8 @@ def _gof_line(fit: TargetFit) -> str:
     return (
         f"goodness of fit on the {fit.n_heldout} held-out holds (Kolmogorov-Smirnov "
         f"distance, fitted model vs observed; 0 = same distribution): dx {g['dx']:.3f}, "
-        f"dy {g['dy']:.3f}, dpsi {g['dpsi']:.3f}"
+        f"dy {g['dy']:.3f}, dpsi {g['dpsi']:.3f} (above {fit.gof_level:.3f}: the model "
+        "does not fit)"
     )
 
 
@@ -93,8 +126,10 @@ def to_toml(fit: TargetFit, parts: str = "all") -> str:
         f"out (every {int(fit.settings['heldout_every'])}th hold of each track) for the "
         "goodness of fit. The parameters are per hold: solve with [solver] period = "
         f"{fmt_g(fit.period)}.",
+        f"{_noise_line(fit)}.",
         f"{_describe_ci(fit)}.",
         _gof_line(fit) + ".",
+        *[f"WARNING: {w}." for w in fit.warnings],
         _speeds_line(fit) + ".",
         f"The fitted v̄ is {fmt_g(vals['max_speed'], 6)} m/s: a stochastic config's speed "
         "axis W must stop at or below it (and below the airspeed, 18 m/s in the presets), "

@@ -1,6 +1,6 @@
 """Ground targets for the closed-loop simulator, and what the controller sees of them.
 
-Four target models, each producing target states (x m, y m, ψ_g rad, v m/s) on the simulator's
+Five target models, each producing target states (x m, y m, ψ_g rad, v m/s) on the simulator's
 sampling grid (every ``log_dt`` seconds), one row per run, every run from its own seeded stream,
 one module each:
 
@@ -12,6 +12,9 @@ one module each:
 - :class:`RoadTarget` (:mod:`.road`): a casual driver on a seeded, generated road network
   (straight roads on a jittered lattice, intersections, filleted turns, stop signs, speed
   limits).
+- :class:`SumoTarget` (:mod:`.sumo`): road traffic from the Eclipse SUMO traffic simulator
+  (car following, traffic lights, background traffic; networks generated per seed or the
+  user's, OpenStreetMap included), the ``sumo`` extra.
 - :class:`ReplayTarget` (:mod:`.replay`): a recorded track from a CSV file with the header
   ``t,x,y`` (:func:`read_track_csv`; the :class:`Track` and its file live in
   :mod:`uavtrack.sim.trajectory`).
@@ -36,6 +39,7 @@ from uavtrack.sim.targets.evasive import EvasiveTarget
 from uavtrack.sim.targets.replay import ReplayTarget
 from uavtrack.sim.targets.road import RoadNetwork, RoadTarget, drive_route, generate_road_network
 from uavtrack.sim.targets.stochastic import StochasticTarget
+from uavtrack.sim.targets.sumo import SumoDrive, SumoOptions, SumoTarget, require_sumo, sumo_drive
 from uavtrack.sim.trajectory import STOPPED_SPEED, Track, read_track_csv, write_track_csv
 
 __all__ = [
@@ -47,6 +51,9 @@ __all__ = [
     "RoadNetwork",
     "RoadTarget",
     "StochasticTarget",
+    "SumoDrive",
+    "SumoOptions",
+    "SumoTarget",
     "TargetBatch",
     "TargetModel",
     "TargetObserver",
@@ -55,6 +62,8 @@ __all__ = [
     "drive_route",
     "generate_road_network",
     "read_track_csv",
+    "require_sumo",
+    "sumo_drive",
     "write_track_csv",
     "zoh_states",
 ]
