@@ -28,9 +28,10 @@ Because the model is Markov in the speed, the holds' likelihoods multiply given 
 speeds: this is a conditional likelihood, and it needs no model of where the tracks start.
 
 **Holds from a track.** Each track is cut into consecutive, non-overlapping holds of T seconds
-from its first sample (T must be a whole multiple, at least 2, of the track's sample interval
-dt; a track whose times are not uniform, within the gap limit below, is first resampled
-linearly onto a uniform grid of interval T/m, m the number of median intervals in T, rounded).
+from its first sample (T must be a whole multiple of the track's sample interval dt, at least
+2 for these chords; "Noisy and sparse tracks" below takes T = dt; a track whose times are not
+uniform, within the gap limit below, is first resampled linearly onto a uniform grid of
+interval T/m, m the number of median intervals in T, rounded).
 The chords between consecutive samples give the speed |Δp|/dt and the heading of the motion at
 the chord's midpoint; within a hold the model's speed and heading are linear in time, so the
 speeds and headings at the hold's start and end are extrapolated from the two chords next to
@@ -90,25 +91,71 @@ S = 101…106; ``uavtrack fit-target --period 2``) 87 % of the held-out holds ke
 within 0.5° against 17 % of the model's samples, and the Kolmogorov–Smirnov distances are 0.07
 (dx), 0.44 (dy) and 0.44 (Δψ), against at most 0.04 on tracks of the model itself.
 
+**Noisy and sparse tracks** (issue 24). A GPS log is not exact: fixes every second, a few
+metres of noise. Taken as exact, its noise is fitted as motion (on four 20-minute 1-Hz
+tracks of a known model with 3 m of noise: v̄ 1.8×, σ_a 5.9× the truth, ϱ 1/20 of it).
+:func:`fit_target` therefore
+
+1. *states the noise model*: independent white Gaussian errors N(0, σ_n²) on x and on y
+   at every sample (m);
+2. *estimates σ_n* from the second differences of the positions (:func:`.smooth.noise_std`:
+   exact for motion whose acceleration is held over whole sample intervals, as the model's
+   is), or takes it (``position_noise``, ``--position-noise M``); where its error on a
+   chord's speed, √2·σ_n/dt, is below :data:`NEGLIGIBLE_NOISE` (0.1 m/s) the tracks are
+   taken as exact, as before;
+3. *smooths*: a Rauch–Tung–Striebel smoother over a constant-velocity model with white
+   acceleration (:mod:`.smooth`; its density q from the second differences over 5 s) gives
+   positions and velocities at every sample, and each hold's start and end speeds and
+   headings are the smoothed velocities at its first and last samples, so a hold may be one
+   sample interval long (1-Hz logs at T = dt; exact tracks at T = dt are smoothed too, the
+   smoother then interpolating them with a cubic spline);
+4. *corrects by simulation* (:mod:`.debias`, indirect inference): the smoother leaves some
+   noise in the speeds and headings and smooths some motion away, so the estimator above,
+   applied to smoothed holds, is biased. The fit searches the parameters whose simulated
+   tracks — the Section 3.3 model sampled like the data, from the tracks' start speeds, with
+   the same noise, smoothed and estimated by the same code — give the statistics the data
+   gave: the estimates, with σ_a's replaced by the mean square of the speed increments over
+   5 s (under metres of noise a 1-s hold's speed change is below the smoother's error; over
+   5 s it is not). ϱ and the window are estimated on the holds faster than
+   :data:`TURN_FLOOR` (3) times the smoother's velocity error: slower headings are noise,
+   which leaves ϱ (the tight turns of slow holds) and the window's rise ν1 poorly
+   identified, as the table says.
+
+On the four tracks above (T = 1 s, 3600 fitted holds) the corrected estimates are within
+3 % of the truth for v̄, σ̄, σ_f and ν2 and 12 % for σ_a, at 2 m and at 3 m of noise
+(``tests/test_identify_noise.py`` states the tolerances). A noise-corrected fit has no
+bootstrap intervals (each replicate would repeat the simulated search), and its goodness of
+fit compares the held-out holds with the simulated holds at the fitted values (noise and
+smoother included).
+
+**When the model does not fit**, :attr:`TargetFit.warnings` (printed with the table and
+written into the TOML) says so: a held-out Kolmogorov–Smirnov distance above
+:data:`KS_LEVEL` (0.1) or the two-sample test's 1 % critical value 1.63·√(1/n + 1/m), if
+larger (on tracks of the model itself: at most 0.06; on the generated road traffic 0.44);
+window parameters at the search's bound; a correction for the noise that did not converge.
+
 **Limits.** The parameters are per hold of T seconds: use the fit with ``[solver] period = T``
-(the written TOML says which). Tracks must be precise compared with the motion in one sample
-interval (the simulator's tracks are exact; GPS tracks should be smoothed first, or the noise
-inflates σ_a and σ̄). Tracks are refused (:class:`~uavtrack.exceptions.TrackFileError`, naming
-the file, the line and the reason) when a value is not finite, the times do not increase, a
-sample interval exceeds 2.5 times the median (a gap: split the track there), the track covers
-fewer than two holds, or the target never moves.
+(the written TOML says which). The noise must be white: a receiver's own filter makes it
+correlated in time, and correlated noise looks like motion here. Tracks are refused
+(:class:`~uavtrack.exceptions.TrackFileError`, naming the file, the line and the reason) when
+a value is not finite, the times do not increase, a sample interval exceeds 2.5 times the
+median (a gap: split the track there), the period is not a whole multiple of the sample
+interval, the track covers fewer than two holds, or the target never moves; noisy tracks
+fitted together must share their sample interval.
 
 **The package**, bottom up (each module imports only those listed before it;
 ``tests/test_layers.py`` checks it):
 
-- :mod:`.holds`: holds from a track (:class:`Holds`, :func:`track_holds`); :mod:`.window`: the
+- :mod:`.smooth`: the noise estimate and the RTS smoother; :mod:`.holds`: holds from a
+  track (:class:`Holds`, :func:`track_holds`); :mod:`.window`: the
   turn-rate window h(ν) (:func:`window`) and the coordinates the search runs in;
   :mod:`.configs`: a fit in configs (:data:`PARTS`, the overrides, the speed axis); and, apart,
   :mod:`.roll`: roll-command steps in JSBSim into a roll-library CSV (:func:`identify_roll
   <uavtrack.identify.roll.identify_roll>`, also importable as :mod:`uavtrack.identify_roll`);
 - :mod:`.estimate`: the seven estimates (:data:`PARAMETERS`, :class:`Estimate`);
   :mod:`.heldout`: the model's predictions of the held-out holds and their Kolmogorov–Smirnov
-  distances; :mod:`.output`: the text table and the ``[target]`` section;
+  distances; :mod:`.output`: the text table and the ``[target]`` section; :mod:`.debias`: the
+  correction by simulation of the estimates of noisy tracks;
 - :mod:`.fit`: :func:`fit_target` and its result :class:`TargetFit`, whose methods are those of
   :mod:`.configs`, :mod:`.heldout` and :mod:`.output`.
 

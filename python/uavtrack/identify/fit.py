@@ -42,9 +42,13 @@ KS_LEVEL = 0.1
 """A held-out Kolmogorov–Smirnov distance above this (or above the 1 % critical value of the
 two-sample test, 1.63·√(1/n + 1/m), where that is larger) says the model does not fit."""
 
-NEGLIGIBLE_NOISE = 0.01
-"""m/s: position noise σ_n whose error on a chord's speed, √2·σ_n/dt, is below this is
-negligible; the tracks are then taken as exact (the chords' holds, no correction)."""
+NEGLIGIBLE_NOISE = 0.1
+"""m/s: position noise σ_n whose error on the speed of one sample interval's chord, √2·σ_n/dt,
+is below this is negligible (against a vehicle's speed changes of about 1 m/s per second);
+the tracks are then taken as exact (no correction). Exact tracks estimate a little noise
+where the acceleration changes within a sample interval: simulated 10-Hz tracks about 0.001 m
+(``--target road``) and 0.002 m (``--target sumo``), 1-Hz tracks of the Section 3.3 model
+turning at 0.4 rad/s about 0.05 m (0.07 m/s)."""
 
 TURN_FLOOR = 3.0
 """Under position noise, ϱ and the turn-rate window are fitted to the holds whose start and
@@ -217,8 +221,7 @@ def fit_target(
     coords = [c for u in uniform for c in (u.x, u.y)]
     estimated = position_noise is None
     sigma_n = noise_std(coords) if position_noise is None else position_noise
-    dt_min = min(u.dt for u in uniform)
-    noisy = sigma_n * math.sqrt(2.0) / dt_min >= NEGLIGIBLE_NOISE
+    noisy = math.sqrt(2.0) * sigma_n / min(u.dt for u in uniform) >= NEGLIGIBLE_NOISE
     smoothed = noisy or any(u.m == 1 for u in uniform)
     if smoothed:
         dts = sorted({round(u.dt, 9) for u in uniform})
@@ -268,7 +271,7 @@ def fit_target(
     raw, counts, u_hat = _estimate(fit.v0, fit.v1, fit.dpsi, st)
     values = dict(raw)
     correction = None
-    if noisy:
+    if smoothed and (noisy or any(u.m == 1 for u in uniform)):
         reps = max(_SIM_COPIES, math.ceil(_SIM_HOLDS / allh.n))
         design = debias.Design(
             period,

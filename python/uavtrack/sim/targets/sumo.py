@@ -160,7 +160,8 @@ def _run(binaries: Path, program: str, args: Sequence[str], what: str, cwd: Path
     if r.returncode != 0:
         errors = [ln.strip() for ln in (r.stderr + r.stdout).splitlines() if "rror" in ln]
         reason = "; ".join(errors[:3]) or (r.stderr.strip().splitlines() or ["no message"])[-1]
-        raise ValueError(f"{what}: SUMO's {program} failed (exit {r.returncode}): {reason}")
+        how = f"crashed (signal {-r.returncode})" if r.returncode < 0 else "failed"
+        raise ValueError(f"{what}: SUMO's {program} {how} (exit {r.returncode}): {reason}")
     return r.stdout
 
 
@@ -203,6 +204,7 @@ def _network(o: SumoOptions, seed: int, binaries: Path, work: Path) -> Path:
         )
         return net
     src = Path(o.network).resolve()
+    _check_xml(src, "osm" if src.suffix == ".osm" else "net")
     if src.suffix == ".osm":
         inputs = ["--osm-files", str(src), "--tls.guess-signals", "true", "--tls.guess", "true"]
         inputs += ["--keep-edges.by-vclass", "passenger", "--remove-edges.isolated", "true"]
@@ -211,6 +213,23 @@ def _network(o: SumoOptions, seed: int, binaries: Path, work: Path) -> Path:
         inputs = ["--sumo-net-file", str(src)]
     _run(binaries, "netconvert", [*inputs, *common], str(src), work)
     return net
+
+
+def _check_xml(path: Path, root: str) -> None:
+    """A network file must be well-formed XML with the root element ``root`` (SUMO's programs
+    may crash on less)."""
+    what = "an OpenStreetMap file" if root == "osm" else "a SUMO network"
+    try:
+        for _, el in ET.iterparse(path, events=("start",)):
+            if el.tag != root:
+                raise ValueError(
+                    f"{path}: the root element is <{el.tag}>; expected <{root}> ({what})"
+                )
+            break
+        for _ in ET.iterparse(path):
+            pass
+    except ET.ParseError as e:
+        raise ValueError(f"{path}: not well-formed XML ({e}); expected {what}") from None
 
 
 def _edges(net: Path, source: str) -> tuple[list[str], Array]:
