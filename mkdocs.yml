@@ -97,6 +97,7 @@ nav:
       - Solving and querying: solving.md
       - The models: models.md
       - Your own vehicle: own-vehicle.md
+      - SUMO traffic: sumo.md
       - Closed-loop evaluation: evaluation.md
       - Vision in the loop: vision.md
       - JSBSim in the loop: jsbsim.md

@@ -221,8 +221,6 @@ def correct(observed: dict[str, float], holds: Holds, d: Design) -> Correction:
         h = simulated_holds(from_coords(c), d)
         gap = target - statistics(h, d, [c[2:6]])
         residual = float(np.max(np.abs(gap)))
-        if __import__("os").environ.get("DBG"):
-            print(it, np.round(gap, 3))
         if residual < _TOL or it == _ITERATIONS:
             break
         c = c + np.clip(gap, -_STEP, _STEP)
