@@ -121,8 +121,11 @@ ALL: dict[str, tuple[str, ...]] = {
     ),
     "uavtrack.identify": (
         "GAP_FACTOR",
+        "KS_LEVEL",  # added by issue #24 (noisy logs), after the split
+        "NEGLIGIBLE_NOISE",  # issue #24
         "PARAMETERS",
         "PARTS",
+        "TURN_FLOOR",  # issue #24
         "Estimate",
         "Holds",
         "TargetFit",
@@ -173,7 +176,9 @@ MEMBERS: dict[str, dict[str, str]] = {
         "n_heldout: 'int', sources: 'tuple[str, ...]', "
         "bootstrap: 'int', seed: 'int', block: 'int', "
         "failed: 'int', gof: 'dict[str, float]', "
-        "settings: 'dict[str, float]') -> None",
+        "settings: 'dict[str, float]', noise: 'dict[str, Any]' = <factory>, "
+        "raw: 'dict[str, float]' = <factory>, gof_level: 'float' = nan, "
+        "warnings: 'tuple[str, ...]' = ()) -> None",  # noise … warnings: issue 24, defaulted
         "apply": "(self, config: 'Config', parts: 'str' = 'all') -> 'Config'",
         "config_overrides": "(self, parts: 'str' = 'all') -> 'dict[str, Any]'",
         "model_config": "(self, base: 'Config | None' = None) -> 'Config'",
