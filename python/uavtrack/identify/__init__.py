@@ -93,7 +93,8 @@ within 0.5° against 17 % of the model's samples, and the Kolmogorov–Smirnov d
 
 **Noisy and sparse tracks** (issue 24). A GPS log is not exact: fixes every second, a few
 metres of noise. Taken as exact, its noise is fitted as motion (on four 20-minute 1-Hz
-tracks of a known model with 3 m of noise: v̄ 1.8×, σ_a 5.9× the truth, ϱ 1/20 of it).
+tracks of a known model with 3 m of noise, at T = 2 s: v̄ 3.0×, σ_a 7.8× the truth, ϱ 1/40 of
+it).
 :func:`fit_target` therefore
 
 1. *states the noise model*: independent white Gaussian errors N(0, σ_n²) on x and on y

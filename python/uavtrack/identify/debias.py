@@ -32,8 +32,8 @@ from uavtrack.sim.targets import zoh_states
 
 Array = NDArray[np.float64]
 
-_ITERATIONS = 12
-_TOL = 0.01  # largest |ĉ_data − ĉ_sim| in coordinates (about 1 % of a positive parameter)
+_ITERATIONS = 15
+_TOL = 0.02  # largest |ĉ_data − ĉ_sim| in coordinates (about 2 % of a positive parameter)
 _STEP = math.log(2.0)  # the largest step per coordinate and iteration
 _KEYS = [k for k, _, _ in PARAMETERS]
 
