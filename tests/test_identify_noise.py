@@ -164,14 +164,14 @@ def test_exact_1hz_logs_fit_at_t_equal_dt(
 ) -> None:
     # Exact 1-Hz tracks: the noise estimate is negligible (0.05 m); holds of one sample come
     # from the smoother through the samples (a cubic spline), which smooths a hold's speed
-    # change and turn (σ_a and σ̄ about −30 % as they come), so a fit at T = dt is corrected
-    # by simulation too. Measured: v̄ −0.5 %, σ_a +16 %, σ̄ +5 %.
+    # change and turn: measured v̄ +0.8 %, σ_a -33 %, σ̄ -37 %, and the fit says so. (The
+    # correction by simulation is for noisy tracks; on exact ones its search is unstable.)
     fit = identify.fit_target(logs[1], period=1.0, bootstrap=0)
-    assert fit.noise["smoothed"] and fit.noise["corrected"]
+    assert fit.noise["smoothed"] and not fit.noise["corrected"]
     assert fit.noise["position_noise"] < 0.06
     assert fit["max_speed"] == pytest.approx(TRUE["max_speed"], rel=0.05)
-    assert fit["accel_std"] == pytest.approx(TRUE["accel_std"], rel=0.25)
-    assert fit["turn_rate_peak_std"] == pytest.approx(TRUE["turn_rate_peak_std"], rel=0.15)
+    assert 0.5 < fit["accel_std"] / TRUE["accel_std"] < 0.8
+    assert any("fit with T = 2·dt where you can" in w for w in fit.warnings), fit.warnings
 
 
 # ------------------------------------------------------------------------------------------------

@@ -109,7 +109,9 @@ it).
    positions and velocities at every sample, and each hold's start and end speeds and
    headings are the smoothed velocities at its first and last samples, so a hold may be one
    sample interval long (1-Hz logs at T = dt; exact tracks at T = dt are smoothed too, the
-   smoother then interpolating them with a cubic spline);
+   smoother then interpolating them with a cubic spline, which smooths a hold's speed change
+   and turn: σ_a and σ̄ about 35 % low on 1-Hz tracks of the model, and the fit warns; they
+   are not corrected by simulation, whose search is unstable without noise);
 4. *corrects by simulation* (:mod:`.debias`, indirect inference): the smoother leaves some
    noise in the speeds and headings and smooths some motion away, so the estimator above,
    applied to smoothed holds, is biased. The fit searches the parameters whose simulated

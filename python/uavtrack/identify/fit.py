@@ -271,7 +271,7 @@ def fit_target(
     raw, counts, u_hat = _estimate(fit.v0, fit.v1, fit.dpsi, st)
     values = dict(raw)
     correction = None
-    if smoothed and (noisy or any(u.m == 1 for u in uniform)):
+    if noisy:
         reps = max(_SIM_COPIES, math.ceil(_SIM_HOLDS / allh.n))
         design = debias.Design(
             period,
@@ -392,6 +392,12 @@ def _warnings(
         out.append(
             f"{', '.join(edge)} at the search's bound: the turn-rate window's shape is "
             "not identified by these tracks (its intervals are degenerate)"
+        )
+    if fit.noise.get("smoothed") and not fit.noise.get("corrected"):
+        out.append(
+            f"holds of one sample interval (T = {fmt_g(fit.period)} s) of exact tracks come from "
+            "the smoother's interpolation, which smooths a hold's speed change and turn (σ_a "
+            "and σ̄ about 35 % low on tracks of the model): fit with T = 2·dt where you can"
         )
     if correction is not None and not correction.converged:
         out.append(
