@@ -70,8 +70,10 @@ LAYERS: Layers = {
         ("schema",),
     ),
     "uavtrack.identify": (
-        ("configs", "holds", "roll", "window"),
+        ("configs", "roll", "smooth", "window"),
+        ("holds",),
         ("estimate", "heldout", "output"),
+        ("debias",),
         ("fit",),
     ),
     "uavtrack._utils": (
@@ -98,7 +100,7 @@ LAYERS: Layers = {
     ),
     "uavtrack.sim.targets": (
         ("base",),
-        ("evasive", "replay", "road", "stochastic"),
+        ("evasive", "replay", "road", "stochastic", "sumo"),
     ),
     "uavtrack.design_search": (
         ("space",),
