@@ -77,6 +77,8 @@ def start_ray(address: str | None = None, workers: int | None = None) -> Callabl
     if ray.is_initialized():
         return None
     if address is not None:
+        if address.rsplit(":", 1)[0] in ("127.0.0.1", "localhost"):
+            _keep_loopback(ray)
         ray.init(address=address, log_to_driver=False)
         return ray.shutdown
     if workers is not None and (isinstance(workers, bool) or workers < 1):
@@ -86,6 +88,7 @@ def start_ray(address: str | None = None, workers: int | None = None) -> Callabl
     # the loopback address, so the local Ray is reachable from this machine only.
     from ray.cluster_utils import Cluster
 
+    _keep_loopback(ray)
     cluster = Cluster(
         initialize_head=True,
         head_node_args={
@@ -102,6 +105,19 @@ def start_ray(address: str | None = None, workers: int | None = None) -> Callabl
         cluster.shutdown()
 
     return stop
+
+
+def _keep_loopback(ray: Any) -> None:
+    """Makes this process's Ray keep a loopback address as it is. On Linux, Ray replaces
+    127.0.0.1 in a bootstrap address (and in its own node address) by the machine's routable
+    address, so that other machines could join (``ray._private.services.resolve_ip_for_localhost``),
+    and a driver then looks for a loopback-only head on an address it does not listen on and
+    waits for it for ever. Ray's switch for that replacement is
+    ``RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER`` (read at import into ``ray_constants``); set it off
+    for this process and for the processes Ray starts from it (they inherit the
+    environment)."""
+    os.environ["RAY_ENABLE_WINDOWS_OR_OSX_CLUSTER"] = "0"
+    ray._private.ray_constants.ENABLE_RAY_CLUSTER = False
 
 
 @dataclass
