@@ -81,6 +81,7 @@ LAYERS: Layers = {
         ("_npz", "binary"),
         ("tables",),
         ("file",),
+        ("library",),
     ),
     "uavtrack.verify": (
         ("grid", "report"),

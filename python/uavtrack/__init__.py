@@ -16,8 +16,8 @@ from uavtrack.config import (
     load_preset,
 )
 from uavtrack.exceptions import PolicyFileError, PolicyFormatError
-from uavtrack.policy import Policy, load_policy
-from uavtrack.solver import solve
+from uavtrack.policy import Policy, PolicyLibrary, load_library, load_policy
+from uavtrack.solver import solve, solve_library
 
 if TYPE_CHECKING:
     from uavtrack.identify import TargetFit, fit_target
@@ -31,13 +31,16 @@ __all__ = [
     "Policy",
     "PolicyFileError",
     "PolicyFormatError",
+    "PolicyLibrary",
     "TargetFit",
     "__version__",
     "fit_target",
     "load_config",
+    "load_library",
     "load_policy",
     "load_preset",
     "solve",
+    "solve_library",
 ]
 
 

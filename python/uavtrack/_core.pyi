@@ -249,6 +249,7 @@ class StochasticSolver:
         seed: int,
         sampling: str = "mc",
         successor: str = "nearest",
+        wind: tuple[float, int] = (0.0, 1),
     ) -> StochasticSolver: ...
     @property
     def n_states(self) -> int: ...
@@ -263,7 +264,9 @@ class StochasticSolver:
         simd: str = "auto",
         threads: int | None = None,
     ) -> StageResult: ...
-    def item_samples(self, stage: int, i3: int, i4: int, i5: int, command: int) -> _ItemSamples: ...
+    def item_samples(
+        self, stage: int, i3: int, i4: int, i5: int, command: int, i6: int = 0
+    ) -> _ItemSamples: ...
 
 @final
 class GameSolver:

@@ -40,6 +40,7 @@ from uavtrack.sim import (
     TRACK_STATISTICS,
     BinaryPolicyController,
     Controller,
+    LibraryController,
     Metrics,
     PolicyController,
     Scenario,
@@ -757,7 +758,9 @@ def evaluate(
         settings=_settings(sc, wind_direction_deg, ctrls, labels),
         commands_deg=tuple(float(c) for c in commands),
         roles=[
-            "policy" if isinstance(c, PolicyController | BinaryPolicyController) else "baseline"
+            "policy"
+            if isinstance(c, PolicyController | BinaryPolicyController | LibraryController)
+            else "baseline"
             for c in ctrls
         ],
     )
@@ -798,7 +801,7 @@ def _settings(
             "config": c.config.name,
             "digest": c.config.digest(),
         }
-        if isinstance(c, PolicyController | BinaryPolicyController):
+        if isinstance(c, PolicyController | BinaryPolicyController | LibraryController):
             entry |= {"hold_s": c.hold, "replan_s": c.period}
         if isinstance(c, BinaryPolicyController):
             entry["binary"] = c.source

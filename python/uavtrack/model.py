@@ -7,6 +7,7 @@ UAV (x m, y m, ψ_a rad, φ rad); target (x m, y m, ψ_g rad, v m/s);
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -26,6 +27,7 @@ __all__ = [
     "cost_terms",
     "line_of_sight",
     "relative_state",
+    "relative_wind_direction",
     "roll_library",
     "sample_target",
     "sample_uav",
@@ -82,6 +84,15 @@ def apparent_target(
     p = as_vector(psi_g, "psi_g")
     w = as_vector(wind, "wind", 2)
     return _core.apparent_target(p, as_vector(v, "v", p.shape[0]), (float(w[0]), float(w[1])))
+
+
+def relative_wind_direction(psi_g: ArrayLike, wind: tuple[float, float]) -> Array:
+    """ζ6 (rad, [0, 2π)): the direction wind (w1, w2) m/s blows to, ψ_w = atan2(w2, w1),
+    relative to the target's heading ψ_g (rad), the frame of eqs (9)–(10) (issue 27). A calm
+    estimate (w = 0) has no direction: ζ6 = −ψ_g wrapped, as atan2(0, 0) = 0 gives."""
+    p = as_vector(psi_g, "psi_g")
+    w = as_vector(wind, "wind", 2)
+    return np.mod(math.atan2(float(w[1]), float(w[0])) - p, 2.0 * math.pi)
 
 
 def line_of_sight(zeta: ArrayLike, altitude: float) -> tuple[Array, Array, Array]:

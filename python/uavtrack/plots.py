@@ -204,7 +204,8 @@ def snap_slice(config: Config, slice_: Sequence[float]) -> tuple[float, float, f
 
 def surface(policy: Policy, slice_: Sequence[float] = (0.0, 0.0, 8.0), *, stage: int = 0) -> Figure:
     """The control surface of ``policy`` at stage ``stage`` on the (ζ1, ζ2) plane at the slice
-    (ζ3 deg, ζ4 deg, ζ5 m/s), snapped by :func:`snap_slice`: one colour per roll command
+    (ζ3 deg, ζ4 deg, ζ5 m/s; ζ6 = 0 for a policy planned in wind), snapped by
+    :func:`snap_slice`: one colour per roll command
     (:func:`command_colors`); a game policy's mixed states in :data:`MIXED_COLOR`, hatched."""
     cfg = policy.config
     z3, z4, z5 = snap_slice(cfg, slice_)
@@ -221,6 +222,9 @@ def surface(policy: Policy, slice_: Sequence[float] = (0.0, 0.0, 8.0), *, stage:
             np.full(n, z5),
         ]
     )
+    if policy.n_zeta == 6:
+        # Planned in wind: the slice at ζ6 = 0, the wind blowing along the target's heading.
+        zeta = np.column_stack([zeta, np.zeros(n)])
     commands_deg = [float(c) for c in np.degrees(policy.commands)]
     nc = len(commands_deg)
     if policy.is_game:

@@ -24,7 +24,7 @@ from uavtrack._utils.memory import (
 from uavtrack._utils.progress import Progress
 from uavtrack.config import Config
 from uavtrack.exceptions import MemoryLimitError
-from uavtrack.policy import GameTables, Policy, SolveReport
+from uavtrack.policy import GameTables, Policy, PolicyLibrary, SolveReport
 
 __all__ = [
     "SIMD_ENV",
@@ -33,6 +33,7 @@ __all__ = [
     "estimate_memory",
     "game_solver",
     "solve",
+    "solve_library",
     "stochastic_solver",
 ]
 
@@ -44,8 +45,13 @@ def stochastic_solver(config: Config, seed: int | None = None) -> _core.Stochast
     """The Rust solver of eqs (25)–(27) for ``config`` (a stochastic-model config)."""
     s = config.seed if seed is None else seed
     u = config.uav
+    if config.wind.is_library:
+        raise ValueError(
+            f"{config.name}: [wind] speeds = {list(config.wind.speeds)} names a policy library; "
+            "solve it with uavtrack.solve_library (or one member: config.with_wind_speed(W))"
+        )
     return _core.StochasticSolver(
-        config.axes_si(),
+        config.axes_si()[:5],
         cost=model.cost_params(config),
         uav={"airspeed_mean": u.airspeed, "airspeed_std": u.airspeed_std, "gravity": u.gravity},
         target=model.target_params(config),
@@ -56,6 +62,7 @@ def stochastic_solver(config: Config, seed: int | None = None) -> _core.Stochast
         seed=s,
         sampling=config.solver.sampling,
         successor=config.solver.successor,
+        wind=(config.wind.speed, config.wind.n_directions),
     )
 
 
@@ -240,3 +247,42 @@ def solve(
 
 
 """The figures of a stage passed to ``on_stage`` (the stage dict without its tables)."""
+
+
+def solve_library(
+    config: Config,
+    *,
+    seed: int | None = None,
+    progress: bool = False,
+    threads: int | None = None,
+    simd: str | None = None,
+    keep_v1: bool = True,
+    max_memory: int | None = None,
+    on_member: Callable[[float, Policy], None] | None = None,
+) -> PolicyLibrary:
+    """Solves a wind library (``[wind] speeds``, issue 27): one μ* per speed W, each with
+    :func:`solve` on ``config.with_wind_speed(W)`` (the library's ζ6 axis; one point at
+    W = 0), the same ``seed`` for every member. ``on_member(W, policy)`` is called after each
+    member. Each member's memory is checked before it is solved (they are solved one after
+    the other; the library holds them all)."""
+    if config.model != "stochastic" or not config.wind.is_library:
+        raise ValueError(
+            f"{config.name}: solve_library needs a stochastic config with [wind] speeds "
+            "(e.g. speeds = [0, 2, 4, 6, 8])"
+        )
+    members = []
+    for w in config.wind.speeds:
+        member = config.with_wind_speed(w)
+        p = solve(
+            member,
+            seed=seed,
+            progress=progress,
+            threads=threads,
+            simd=simd,
+            keep_v1=keep_v1,
+            max_memory=max_memory,
+        )
+        if on_member is not None:
+            on_member(w, p)
+        members.append(p)
+    return PolicyLibrary(tuple(config.wind.speeds), tuple(members))

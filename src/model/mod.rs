@@ -7,11 +7,13 @@ pub mod geometry;
 pub mod roll;
 pub mod target;
 pub mod uav;
+pub mod wind;
 
 pub use geometry::{CostParams, LineOfSight};
 pub use roll::{RollLibrary, RollModel};
 pub use target::{GameTargetParams, StochasticTargetParams, TargetSample};
 pub use uav::{StochasticUavParams, UavParams, UavSample};
+pub use wind::Wind;
 
 /// Wraps an angle to [0, 2π) (rad).
 pub fn wrap_two_pi(a: f64) -> f64 {

@@ -10,7 +10,7 @@ use super::convert::{
     Arr2, AxisTuple,
 };
 use super::model::PyRollLibrary;
-use crate::model::{target, uav};
+use crate::model::{target, uav, Wind};
 use crate::parallel::with_threads;
 use crate::solve::kernel::Successor;
 use crate::solve::matrix_game::{self, MAX_COLS};
@@ -121,9 +121,10 @@ struct PyStochasticSolver {
 #[pymethods]
 impl PyStochasticSolver {
     /// A solver for grid `axes` (five (start, step, count, periodic) tuples in SI units), the cost
-    /// parameters `cost`, the stochastic UAV `uav` and target `target` parameters, and `library`.
+    /// parameters `cost`, the stochastic UAV `uav` and target `target` parameters, and `library`;
+    /// `wind` = (W m/s, points of the wind-direction axis ζ6), (0, 1) without wind.
     #[new]
-    #[pyo3(signature = (axes, *, cost, uav, target, library, roll_step, period, samples, seed, sampling = "mc", successor = "nearest"))]
+    #[pyo3(signature = (axes, *, cost, uav, target, library, roll_step, period, samples, seed, sampling = "mc", successor = "nearest", wind = (0.0, 1)))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         axes: Vec<AxisTuple>,
@@ -137,6 +138,7 @@ impl PyStochasticSolver {
         seed: u64,
         sampling: &str,
         successor: &str,
+        wind: (f64, usize),
     ) -> PyResult<Self> {
         let inner = StochasticProblem {
             grid: grid_of(axes)?,
@@ -158,15 +160,16 @@ impl PyStochasticSolver {
             sampling: Sampling::parse(sampling)?,
             successor: Successor::parse(successor)?,
             seed,
+            wind: Wind::new(wind.0, wind.1)?,
         };
         inner.check()?;
         Ok(PyStochasticSolver { inner })
     }
 
-    /// Number of states N_s.
+    /// Number of states N_s (with the wind-direction axis ζ6, if any).
     #[getter]
     fn n_states(&self) -> usize {
-        self.inner.grid.len()
+        self.inner.n_states()
     }
 
     /// g at every grid point (f32, flat order with ζ1 fastest): V_K.
@@ -198,10 +201,12 @@ impl PyStochasticSolver {
         solver_stage(py, &self.inner, stage, costs, v_next, simd, threads)
     }
 
-    /// The ordered samples of one item, exactly as the stage uses them. Returns a dict of
+    /// The ordered samples of one item (slice (i3, i4, i5) at wind direction i6), exactly as the
+    /// stage uses them. Returns a dict of
     /// (n,) arrays: `next_slice` (u32), `warp` ((n, 6) i32: a11, a12, b1, a21, a22, b2 in
     /// fixed point), and the raw transitions behind each warp: `uav_dx`, `uav_dy`, `uav_dpsi`,
     /// `uav_roll_end`, `target_dx`, `target_dy`, `target_dpsi`, `target_v_next`.
+    #[pyo3(signature = (stage, i3, i4, i5, command, i6 = 0))]
     fn item_samples<'py>(
         &self,
         py: Python<'py>,
@@ -210,9 +215,10 @@ impl PyStochasticSolver {
         i4: usize,
         i5: usize,
         command: usize,
+        i6: usize,
     ) -> PyResult<Bound<'py, PyDict>> {
         let p = &self.inner;
-        let item = py.detach(|| p.item_detail(stage, [i3, i4, i5], command))?;
+        let item = py.detach(|| p.item_detail(stage, [i3, i4, i5, i6], command))?;
         let d = PyDict::new(py);
         let next: Vec<u32> = item.samples.iter().map(|s| s.next_slice).collect();
         d.set_item("next_slice", next.into_pyarray(py))?;

@@ -25,6 +25,7 @@ use crate::grid::Grid;
 use crate::model::roll::RollLibrary;
 use crate::model::target::{self, StochasticTargetParams, TargetSample};
 use crate::model::uav::{self, StochasticUavParams, UavSample};
+use crate::model::wind::Wind;
 use crate::model::CostParams;
 use crate::parallel::map_indices;
 use crate::rng::{inverse_normal, rng_for};
@@ -34,7 +35,9 @@ use crate::solve::sampling::{
     bits_to_unit, korobov_generator, lattice_point, open_unit, owen_scramble, permutation,
     sobol_bits, strata, stratified, Sampling, SOBOL_DIMS,
 };
-use crate::solve::transition::{check_grid, grid_costs, rigid_successor, Motion};
+use crate::solve::transition::{
+    check_grid, grid_costs, rigid_successor, rigid_successor_in_wind, Motion, WindHold,
+};
 use crate::{Error, Result};
 use rand::Rng;
 use rayon::prelude::*;
@@ -85,6 +88,9 @@ pub struct StochasticProblem {
     pub successor: Successor,
     /// The seed of every random stream.
     pub seed: u64,
+    /// The steady wind of the planning model (issue 27, `model::wind`): its speed W and the
+    /// points of the wind-direction axis ζ6; [`Wind::NONE`] is the paper's windless problem.
+    pub wind: Wind,
 }
 
 /// The stream (stream id `id`, then the pool's path, then `extra`) of a pool's scheme.
@@ -175,6 +181,14 @@ impl StochasticProblem {
                 "the roll set C of the grid's ζ4 axis",
             ));
         }
+        Wind::new(self.wind.speed, self.wind.directions)?;
+        if self.n_states() > u32::MAX as usize {
+            return Err(Error::invalid(
+                "grid",
+                self.n_states(),
+                "fewer than 2^32 states with the wind-direction axis ζ6",
+            ));
+        }
         if self.samples == 0 || self.samples > u32::MAX as usize {
             return Err(Error::invalid(
                 "samples",
@@ -190,9 +204,28 @@ impl StochasticProblem {
         self.grid.slice_len()
     }
 
-    /// Number of (ζ3, ζ4, ζ5) slices.
+    /// Number of (ζ3, ζ4, ζ5, ζ6) slices: the grid's (ζ3, ζ4, ζ5) slices times the points
+    /// of the wind-direction axis.
     pub fn n_slices(&self) -> usize {
-        self.grid.n_slices()
+        self.grid.n_slices() * self.wind.directions
+    }
+
+    /// Number of states N_s: the grid's times the points of the wind-direction axis ζ6 (flat
+    /// order ζ1 fastest, ζ6 slowest, so a windless problem's order is the grid's).
+    pub fn n_states(&self) -> usize {
+        self.grid.len() * self.wind.directions
+    }
+
+    /// Whether the problem is the windless one of the paper (W = 0, a one-point ζ6 axis).
+    pub fn is_windless(&self) -> bool {
+        self.wind.is_calm() && self.wind.directions == 1
+    }
+
+    /// The (i3, i4, i5, i6) indices of flat slice `s` (ζ6 slowest).
+    pub fn unslice(&self, s: usize) -> [usize; 4] {
+        let n = self.grid.n_slices();
+        let (i3, i4, i5) = self.grid.unslice(s % n);
+        [i3, i4, i5, s / n]
     }
 
     /// [`StochasticProblem::actions`] for a roll index that may lie outside C.
@@ -219,9 +252,19 @@ impl StochasticProblem {
         a
     }
 
-    /// g(ζ) at every grid point, as f32 (V_K, eq. 25).
+    /// g(ζ) at every grid point, as f32 (V_K, eq. 25). g does not involve the wind (eqs
+    /// 11–12 see the UAV's heading and roll, not its track), so it repeats over ζ6.
     pub fn costs(&self) -> Result<Vec<f32>> {
-        grid_costs(&self.grid, &self.cost)
+        let g = grid_costs(&self.grid, &self.cost)?;
+        if self.wind.directions == 1 {
+            return Ok(g);
+        }
+        let mut all = Vec::new();
+        crate::error::try_grow(&mut all, self.n_states(), "g at every grid point")?;
+        for _ in 0..self.wind.directions {
+            all.extend_from_slice(&g);
+        }
+        Ok(all)
     }
 
     /// The sample pools of stage `stage`, drawn by [`StochasticProblem::sampling`].
@@ -314,15 +357,17 @@ impl StochasticProblem {
         }
     }
 
-    /// The ordered samples of item (stage, ζ3 index, ζ4 index, ζ5 index, command index).
+    /// The ordered samples of item (stage, ζ3, ζ4, ζ5 and ζ6 indices, command index). The
+    /// pairing π does not depend on ζ6: the wind directions of one (ζ3, ζ4, ζ5) slice share
+    /// their samples (common random numbers), so a windless problem draws what it always has.
     pub fn item_samples(
         &self,
         pools: &StagePools,
         stage: usize,
-        idx: [usize; 3],
+        idx: [usize; 4],
         command: usize,
     ) -> Vec<ItemSample> {
-        let [i3, i4, i5] = idx;
+        let [i3, i4, i5, i6] = idx;
         let n = self.library.commands().len();
         let uav = &pools.uav[i4 * n + command];
         let tgt = &pools.target[i5];
@@ -348,25 +393,43 @@ impl StochasticProblem {
             };
             permutation(&mut rng_for(self.seed, path), np)
         };
-        self.order_samples(uav, tgt, i3, &perm)
+        self.order_samples(uav, tgt, [i3, i6], &perm)
+    }
+
+    /// The wind's part of a hold at ζ6 index `i6`; `None` for the windless problem.
+    fn wind_hold(&self, i6: usize) -> Option<WindHold> {
+        if self.is_windless() {
+            return None;
+        }
+        let axis = self.wind.axis();
+        let zeta6 = axis.value(i6);
+        Some(WindHold {
+            drift: self.wind.drift(zeta6, self.period),
+            zeta6,
+            axis,
+        })
     }
 
     /// The item samples pairing UAV sample i with target sample `perm[i]` at heading index
-    /// `i3`, ordered (stably) by next slice.
+    /// `i3` and wind-direction index `i6`, ordered (stably) by next slice.
     fn order_samples(
         &self,
         uav: &[UavSample],
         tgt: &[TargetSample],
-        i3: usize,
+        [i3, i6]: [usize; 2],
         perm: &[u32],
     ) -> Vec<ItemSample> {
+        let hold = self.wind_hold(i6);
         let mut out: Vec<ItemSample> = perm
             .iter()
             .enumerate()
             .map(|(i, &it)| {
                 let (iu, u, g) = (i as u32, &uav[i], &tgt[it as usize]);
-                let (next, warp) =
-                    rigid_successor(&self.grid, i3, &uav_motion(u), &target_motion(g));
+                let (um, tm) = (uav_motion(u), target_motion(g));
+                let (next, warp) = match &hold {
+                    None => rigid_successor(&self.grid, i3, &um, &tm),
+                    Some(w) => rigid_successor_in_wind(&self.grid, i3, &um, &tm, w),
+                };
                 ItemSample {
                     next_slice: next as u32,
                     warp,
@@ -379,16 +442,27 @@ impl StochasticProblem {
         out
     }
 
-    /// The samples of item (stage, slice (i3, i4, i5), command) with their raw transitions,
-    /// after checking that the slice lies in the grid and the command in U(C\[i4\]).
-    pub fn item_detail(&self, stage: usize, idx: [usize; 3], command: usize) -> Result<ItemDetail> {
-        let [i3, i4, i5] = idx;
+    /// The samples of item (stage, slice (i3, i4, i5, i6), command) with their raw
+    /// transitions, after checking that the slice lies in the grid and the command in
+    /// U(C\[i4\]).
+    pub fn item_detail(&self, stage: usize, idx: [usize; 4], command: usize) -> Result<ItemDetail> {
+        let [i3, i4, i5, i6] = idx;
         let ax = &self.grid.axes;
         if i3 >= ax[2].count || i4 >= ax[3].count || i5 >= ax[4].count {
             return Err(Error::SliceOutOfRange {
                 slice: (i3, i4, i5),
                 counts: (ax[2].count, ax[3].count, ax[4].count),
             });
+        }
+        if i6 >= self.wind.directions {
+            return Err(Error::invalid(
+                "i6",
+                i6,
+                &format!(
+                    "a wind-direction index below {} (the ζ6 axis)",
+                    self.wind.directions
+                ),
+            ));
         }
         let actions = self.actions(i4);
         if !actions.contains(&command) {
@@ -419,7 +493,7 @@ impl StochasticProblem {
         v_next: &[f32],
         path: SimdPath,
     ) -> Result<StageOutput> {
-        let n = self.grid.len();
+        let n = self.n_states();
         let mut values = try_filled(n, 0.0f32, "V_k of the stage")?;
         let mut actions = try_filled(n, 0u8, "μ_k of the stage")?;
         let stats = self.solve_stage(stage, costs, v_next, &mut values, &mut actions, path)?;
@@ -447,7 +521,7 @@ impl StochasticProblem {
         path: SimdPath,
     ) -> Result<StageStats> {
         self.check()?;
-        let n = self.grid.len();
+        let n = self.n_states();
         for (name, len) in [
             ("costs", costs.len()),
             ("v_next", v_next.len()),
@@ -470,7 +544,7 @@ impl StochasticProblem {
             .zip(mu_out.par_chunks_mut(p))
             .enumerate()
             .map(|(s, (vo, mo))| {
-                let (i3, i4, i5) = self.grid.unslice(s);
+                let [i3, i4, i5, i6] = self.unslice(s);
                 let g = &costs[s * p..(s + 1) * p];
                 let mut best = vec![f64::INFINITY; p];
                 let mut acc32 = vec![0.0f32; shape.stride * n2];
@@ -478,7 +552,7 @@ impl StochasticProblem {
                 let actions = self.actions(i4);
                 for &cmd in &actions {
                     acc64.fill(0.0);
-                    let samples = self.item_samples(&pools, stage, [i3, i4, i5], cmd);
+                    let samples = self.item_samples(&pools, stage, [i3, i4, i5, i6], cmd);
                     for block in samples.chunks(SAMPLE_BLOCK) {
                         for r0 in (0..n2).step_by(ROW_BLOCK) {
                             let rows = r0..(r0 + ROW_BLOCK).min(n2);
@@ -596,6 +670,7 @@ mod tests {
             sampling: Sampling::Mc,
             successor: Successor::Nearest,
             seed: 1,
+            wind: Wind::NONE,
         }
     }
 
@@ -605,6 +680,7 @@ mod tests {
             let mut v = g.clone();
             let mut out = vec![0.0; v.len()];
             let mut mu = vec![0u8; v.len()];
+            assert_eq!(v.len(), p.n_states());
             for k in (0..3).rev() {
                 p.solve_stage(k, &g, &v, &mut out, &mut mu, path).unwrap();
                 std::mem::swap(&mut v, &mut out);
@@ -706,11 +782,115 @@ mod tests {
             ..tiny(16)
         };
         let pools = p.pools(0).unwrap();
-        let items = p.item_samples(&pools, 0, [1, 2, 1], 3);
+        let items = p.item_samples(&pools, 0, [1, 2, 1, 0], 3);
         assert!(items.iter().all(|s| s.uav == s.target));
         let mut idx: Vec<u32> = items.iter().map(|s| s.uav).collect();
         idx.sort();
         assert_eq!(idx, (0..16).collect::<Vec<_>>());
+    }
+
+    fn windy(samples: usize, speed: f64) -> StochasticProblem {
+        StochasticProblem {
+            wind: Wind::new(speed, 4).unwrap(),
+            ..tiny(samples)
+        }
+    }
+
+    #[test]
+    fn windy_solves_agree_bit_for_bit_across_paths_threads_and_samplers() {
+        for successor in Successor::ALL {
+            for sampling in Sampling::ALL {
+                let p = StochasticProblem {
+                    sampling,
+                    successor,
+                    ..windy(40, 6.0)
+                };
+                let (v, mu) = solve(&p, SimdPath::Scalar, 1);
+                for (path, threads) in [
+                    (SimdPath::Scalar, 2),
+                    (SimdPath::Avx2, 2),
+                    (SimdPath::Avx512, 1),
+                ] {
+                    if !path.is_available() {
+                        continue;
+                    }
+                    let (v2, mu2) = solve(&p, path, threads);
+                    let same = v.iter().zip(&v2).all(|(a, b)| a.to_bits() == b.to_bits());
+                    assert!(same, "{sampling:?} {successor:?} {path:?} {threads}");
+                    assert_eq!(mu, mu2, "{sampling:?} {successor:?} {path:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn calm_wind_axis_repeats_the_windless_solve() {
+        // W = 0 on a four-point ζ6 axis: no drift, so every direction's block is the windless
+        // solve up to the order of the f32 sums (a sample's next slice now names its direction,
+        // which reorders the gathers); the configs give W = 0 a one-point axis, which is the
+        // windless problem itself.
+        let (v0, mu0) = solve(&tiny(30), SimdPath::Scalar, 1);
+        let (v, mu) = solve(&windy(30, 0.0), SimdPath::Scalar, 1);
+        let n = v0.len();
+        assert_eq!(v.len(), 4 * n);
+        for i6 in 0..4 {
+            assert_eq!(&mu[i6 * n..(i6 + 1) * n], &mu0[..]);
+            for (a, b) in v[i6 * n..(i6 + 1) * n].iter().zip(&v0) {
+                assert!(
+                    (a - b).abs() <= 1e-5 * b.abs(),
+                    "direction {i6}: {a} against {b}"
+                );
+            }
+        }
+        // With wind the directions differ.
+        let (vw, _) = solve(&windy(30, 6.0), SimdPath::Scalar, 1);
+        assert_ne!(&vw[..n], &vw[2 * n..3 * n]);
+    }
+
+    #[test]
+    fn still_target_drifts_by_the_wind() {
+        // v = 0 and σ_a = 0: the target neither moves nor turns (σ_ω(0) = 0), so every sample's relative
+        // motion is the UAV's air displacement rotated into the target frame plus W·T along ζ6.
+        let mut p = windy(20, 6.0);
+        p.target.accel_std = 0.0;
+        let (i3, i6) = (1, 1);
+        let d = p.item_detail(0, [i3, 2, 0, i6], 2).unwrap();
+        let z3 = p.grid.axes[2].value(i3);
+        let z6 = p.wind.axis().value(i6);
+        let h = p.grid.axes[0].step;
+        let n_slices = p.grid.n_slices();
+        assert_eq!(d.samples.len(), 20);
+        for ((s, u), t) in d.samples.iter().zip(&d.uav).zip(&d.target) {
+            assert_eq!((t.dx, t.dy, t.dpsi), (0.0, 0.0, 0.0));
+            let air = [
+                z3.cos() * u.dx - z3.sin() * u.dy,
+                z3.sin() * u.dx + z3.cos() * u.dy,
+            ];
+            // The warp's offset at lane (0, 0) is the source point of ζ = (x0, x0), in steps.
+            let b1 = (s.warp.b1 as f64) / (1u32 << 14) as f64 - 0.5;
+            let b2 = (s.warp.b2 as f64) / (1u32 << 14) as f64 - 0.5;
+            let rel = [b1 * h - air[0], b2 * h - air[1]];
+            let want = [12.0 * z6.cos(), 12.0 * z6.sin()];
+            for k in 0..2 {
+                assert!((rel[k] - want[k]).abs() < 1e-3 * h, "{rel:?} {want:?}");
+            }
+            // The wind's direction does not turn: the next slice keeps i6.
+            assert_eq!(s.next_slice as usize / n_slices, i6);
+        }
+    }
+
+    #[test]
+    fn bad_wind_is_refused() {
+        let p = StochasticProblem {
+            wind: Wind {
+                speed: -2.0,
+                directions: 4,
+            },
+            ..tiny(5)
+        };
+        assert!(p.check().unwrap_err().to_string().contains("wind.speed"));
+        let e = windy(5, 2.0).item_detail(0, [0, 0, 0, 4], 0).unwrap_err();
+        assert!(e.to_string().contains("i6"), "{e}");
     }
 
     #[test]

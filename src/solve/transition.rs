@@ -3,7 +3,8 @@
 //! (ζ1, ζ2) slice (eqs 9–10 with the quantization q of eq. 19).
 
 use crate::error::try_grow;
-use crate::grid::Grid;
+use crate::grid::{Axis, Grid};
+use crate::model::wind::next_wind_direction;
 use crate::model::CostParams;
 use crate::parallel::map_indices;
 use crate::solve::kernel::{Warp, MAX_AXIS_POINTS, MAX_STEP_RATIO};
@@ -73,17 +74,60 @@ pub struct Motion {
     pub end: f64,
 }
 
+/// The wind's part of one hold for the slices at one wind direction ζ6 (issue 27,
+/// `model::wind`): the drift w·T in the target's frame (m), ζ6 itself (rad) and its axis.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WindHold {
+    /// W·T·(cos ζ6, sin ζ6) (m).
+    pub drift: [f64; 2],
+    /// The wind's direction relative to the target's heading, ζ6 (rad).
+    pub zeta6: f64,
+    /// The ζ6 axis (periodic).
+    pub axis: Axis,
+}
+
 /// The successor slice and the fixed-point warp of slice (ζ3 index `i3`) under the UAV motion
 /// `u` and the target motion `t`: ζ'₁₂ = R(−Δψ_g)(ζ₁₂ + R(ζ3)·d_a − d_g), ζ3' = ζ3 + Δψ_a − Δψ_g,
 /// ζ4' = φ', ζ5' = v', quantized by q.
 pub fn rigid_successor(grid: &Grid, i3: usize, u: &Motion, t: &Motion) -> (usize, Warp) {
+    successor_with_drift(grid, i3, u, t, None)
+}
+
+/// [`rigid_successor`] in a steady wind: the UAV's ground displacement is its air displacement
+/// plus the drift w·T (`model::wind`), so ζ'₁₂ = R(−Δψ_g)(ζ₁₂ + R(ζ3)·d_a + w·T − d_g), and the
+/// wind's direction turns with the target's frame, ζ6' = ζ6 − Δψ_g. The slice index counts
+/// (ζ3, ζ4, ζ5, ζ6) slices, ζ6 slowest: i6'·n_slices + the (ζ3', ζ4', ζ5') slice.
+pub fn rigid_successor_in_wind(
+    grid: &Grid,
+    i3: usize,
+    u: &Motion,
+    t: &Motion,
+    wind: &WindHold,
+) -> (usize, Warp) {
+    let (slice, warp) = successor_with_drift(grid, i3, u, t, Some(wind.drift));
+    let i6 = wind.axis.quantize(next_wind_direction(wind.zeta6, t.dpsi));
+    (i6 * grid.n_slices() + slice, warp)
+}
+
+fn successor_with_drift(
+    grid: &Grid,
+    i3: usize,
+    u: &Motion,
+    t: &Motion,
+    drift: Option<[f64; 2]>,
+) -> (usize, Warp) {
     let ax = &grid.axes;
     let zeta3 = ax[2].value(i3);
     let (s3, c3) = zeta3.sin_cos();
     let (x01, h1, x02, h2) = (ax[0].start, ax[0].step, ax[1].start, ax[1].step);
-    // c = R(ζ3)·d_a − d_g (m), in the target's frame at the start of the hold.
-    let c1 = c3 * u.dx - s3 * u.dy - t.dx;
-    let c2 = s3 * u.dx + c3 * u.dy - t.dy;
+    // c = R(ζ3)·d_a − d_g (m), in the target's frame at the start of the hold; in wind, plus
+    // the drift (added only then, so a windless problem computes what it always has).
+    let mut c1 = c3 * u.dx - s3 * u.dy - t.dx;
+    let mut c2 = s3 * u.dx + c3 * u.dy - t.dy;
+    if let Some([w1, w2]) = drift {
+        c1 += w1;
+        c2 += w2;
+    }
     let (st, ct) = t.dpsi.sin_cos();
     let warp = Warp::from_affine(
         [[ct, st * h2 / h1], [-st * h1 / h2, ct]],
@@ -103,7 +147,6 @@ pub fn rigid_successor(grid: &Grid, i3: usize, u: &Motion, t: &Motion) -> (usize
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::grid::Axis;
 
     #[test]
     fn costs_repeated_over_speed_are_the_costs_at_every_point() {

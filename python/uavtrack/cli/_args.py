@@ -110,7 +110,9 @@ _AXIS_LABELS = (
     ("ζ3", "heading", "Ψ"),
     ("ζ4", "roll", "C"),
     ("ζ5", "target speed", "W"),
+    ("ζ6", "wind direction", "Θ"),
 )
+"""Rows of the axis table: the paper's five, and ζ6 where the planning model has a wind."""
 
 
 def axes_table(config: Config) -> str:
@@ -128,7 +130,7 @@ def axes_table(config: Config) -> str:
             ax.unit,
             "yes" if ax.periodic else "no",
         )
-        for (zeta, name, symbol), ax in zip(_AXIS_LABELS, config.axes(), strict=True)
+        for (zeta, name, symbol), ax in zip(_AXIS_LABELS, config.axes(), strict=False)
     ]
     return text_table(header, rows, left={0, 1, 2, 7, 8})
 

@@ -80,11 +80,12 @@ def load_controllers(
 ) -> tuple[list[Policy], list[Controller]]:
     """The policies of ``files`` (``--policy``): the solved ``.npz`` policies (for the evasive
     target's κ* and the report's surfaces) and a controller per file, in order: a
-    :class:`~uavtrack.sim.PolicyController` for a ``.npz``, a
+    :class:`~uavtrack.sim.PolicyController` for a ``.npz`` (a
+    :class:`~uavtrack.sim.LibraryController` for a wind library's ``.npz``), a
     :class:`~uavtrack.sim.BinaryPolicyController` with the ``--preset``/``--config`` config
     for a ``.bin``; each decides every ``--replan`` seconds (default: its hold T)."""
     from uavtrack import sim
-    from uavtrack.policy import load_policy
+    from uavtrack.policy import is_library, load_library, load_policy
 
     binaries = [f for f in files if is_binary(f)]
     named = args.preset is not None or args.config is not None
@@ -106,6 +107,8 @@ def load_controllers(
         if f in binaries:
             assert config is not None
             ctrls.append(sim.BinaryPolicyController(f, config, replan=args.replan))
+        elif is_library(f):
+            ctrls.append(sim.LibraryController(load_library(f), replan=args.replan))
         else:
             pol = load_policy(f)
             policies.append(pol)

@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+from typing import TYPE_CHECKING
 
 from uavtrack import _core
 from uavtrack.cli._args import (
@@ -13,6 +15,10 @@ from uavtrack.cli._args import (
     load_from_args,
     output_file,
 )
+
+if TYPE_CHECKING:
+    from uavtrack.config import Config
+    from uavtrack.policy import Policy
 
 HELP = "solve the configuration's dynamic program and save the policy"
 
@@ -67,6 +73,8 @@ def run(args: argparse.Namespace) -> int:
     config = load_from_args(args)
     out = output_file(args.output)
     keep = {"all_stages": args.all_stages, "keep_v1": not args.stage0_only}
+    if config.wind.is_library:
+        return _run_library(args, config, out)
     est = check_memory(config, max_memory=args.max_memory, **keep)
     print(
         f"solving {config.name} ({config.model} model, {config.n_states:,} states, "
@@ -102,4 +110,44 @@ def run(args: argparse.Namespace) -> int:
     shares = ", ".join(f"{c}: {100 * f:.1f} %" for c, f in policy.command_shares().items())
     name = "γ_0 (pure) command shares" if policy.is_game else "μ_0 command shares"
     print(f"{name}: {shares}")
+    return 0
+
+
+def _run_library(args: argparse.Namespace, config: Config, out: Path) -> int:
+    """A wind library (``[wind] speeds``): one policy per speed, written as one library file."""
+    from uavtrack.solver import check_memory, solve_library
+
+    if args.all_stages:
+        raise SystemExit("uavtrack solve: --all-stages is not available for a wind library")
+    speeds = list(config.wind.speeds)
+    biggest = config.with_wind_speed(speeds[-1])
+    est = check_memory(biggest, max_memory=args.max_memory, keep_v1=not args.stage0_only)
+    print(
+        f"solving the wind library {config.name}: W = {', '.join(f'{w:g}' for w in speeds)} "
+        f"m/s, up to {biggest.n_states:,} states per member ({biggest.wind.directions} wind "
+        f"directions); memory per member {est.summary()}",
+        flush=True,
+    )
+
+    def done(w: float, p: Policy) -> None:
+        r = p.report
+        assert r is not None
+        print(
+            f"  W = {w:g} m/s: {p.config.n_states:,} states, wall time {r.wall_seconds:.1f} s, "
+            f"{r.lookups_per_second:.3e} state-samples/s",
+            flush=True,
+        )
+
+    lib = solve_library(
+        config,
+        seed=args.seed,
+        progress=not args.no_progress,
+        threads=args.threads,
+        simd=args.simd,
+        keep_v1=not args.stage0_only,
+        max_memory=args.max_memory,
+        on_member=done,
+    )
+    lib.save(out)
+    print(f"wrote {out} ({out.stat().st_size / 1e6:.1f} MB, {len(speeds)} policies)")
     return 0

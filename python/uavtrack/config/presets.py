@@ -24,6 +24,7 @@ PRESETS: tuple[str, ...] = (
     "j3cub-paper",
     "wing-stochastic",
     "wing-road",
+    "quick-wind",
 )
 """Names of the bundled presets (files ``presets/NAME.toml``)."""
 

@@ -37,6 +37,7 @@ from uavtrack.config.tables import (
     SolverConfig,
     TargetConfig,
     UavConfig,
+    WindConfig,
 )
 from uavtrack.config.toml import _parse_toml, toml_dumps
 from uavtrack.config.validate import _build, _build_sensor
@@ -68,6 +69,9 @@ class Config:
     """What the controller sees of the target (issue 22; default: the truth). Added after the
     first release: :meth:`to_dict` (hence :meth:`to_toml` and :meth:`digest`) leaves the
     table out while it holds its defaults, so every earlier config keeps its digest."""
+    wind: WindConfig = field(default_factory=WindConfig)
+    """The steady wind of the planning model (issue 27; default: none). Added after the first
+    release: left out of :meth:`to_dict` (hence :meth:`digest`) while it holds its defaults."""
     source: str = field(default="<dict>", compare=False)
 
     def __repr__(self) -> str:
@@ -79,19 +83,47 @@ class Config:
     # -- grid ------------------------------------------------------------------------------------
 
     def axes(self) -> list[Axis]:
-        """The five state axes in ζ order, in display units (m, m, deg, deg, m/s)."""
+        """The state axes in ζ order, in display units: the five of the paper (m, m, deg, deg,
+        m/s), and in wind (``[wind] speed`` > 0) a sixth, the wind's direction relative to the
+        target's heading ζ6 (deg, periodic: :meth:`wind_axis`)."""
         pos, c = self.grid.position, self.uav.roll_commands_deg
         step = (c[-1] - c[0]) / (len(c) - 1) if len(c) > 1 else self.uav.roll_step_deg
-        return [
+        axes = [
             dataclasses.replace(pos, name="zeta1"),
             dataclasses.replace(pos, name="zeta2"),
             dataclasses.replace(self.grid.heading, name="zeta3"),
             Axis("zeta4", float(c[0]), float(step), len(c), False, "deg"),
             dataclasses.replace(self.grid.speed, name="zeta5"),
         ]
+        return [*axes, self.wind_axis()] if self.has_wind else axes
+
+    @property
+    def has_wind(self) -> bool:
+        """Whether the planning model has a wind (``[wind] speed`` > 0): six state axes."""
+        return self.wind.speed > 0
+
+    def wind_axis(self) -> Axis:
+        """The wind-direction axis ζ6 = ψ_w − ψ_g (deg, periodic, from 0 in steps of
+        360/n; one point at W = 0)."""
+        n = self.wind.n_directions
+        return Axis("zeta6", 0.0, 360.0 / n, n, True, "deg")
+
+    def with_wind_speed(self, speed: float) -> Config:
+        """This config with the single wind speed ``speed`` (m/s): a member of a wind library
+        (``[wind] speeds``), with the library's ζ6 axis. The speed must be one the library's
+        checks accepted (>= 0, below the airspeed)."""
+        if not 0 <= speed < self.uav.airspeed:
+            raise ConfigError(
+                f"wind.speed = {speed!r}: expected a wind speed >= 0 and < uav.airspeed = "
+                f"{self.uav.airspeed:g} m/s",
+                key="wind.speed",
+            )
+        wind = WindConfig(speed=float(speed), directions=self.wind.directions)
+        return dataclasses.replace(self, wind=wind)
 
     def axes_si(self) -> list[tuple[float, float, int, bool]]:
-        """The five axes as ``(start, step, count, periodic)`` in SI units (m, rad, rad, m/s)."""
+        """The axes of :meth:`axes` as ``(start, step, count, periodic)`` in SI units (m, rad,
+        rad, m/s, and rad for ζ6)."""
         out = []
         for ax in self.axes():
             scale = math.pi / 180.0 if ax.unit == "deg" else 1.0
@@ -100,7 +132,7 @@ class Config:
 
     @property
     def n_states(self) -> int:
-        """Number of grid states N_s = |X|²·|Ψ|·|C|·|W|."""
+        """Number of grid states N_s = |X|²·|Ψ|·|C|·|W| (times the ζ6 points in wind)."""
         return math.prod(ax.count for ax in self.axes())
 
     # -- serialisation ---------------------------------------------------------------------------
@@ -122,6 +154,14 @@ class Config:
                     for k, v in dataclasses.asdict(self.sensor).items()
                 }
             }
+        wind = {}
+        if self.wind != WindConfig():
+            wind = {
+                "wind": {
+                    k: list(v) if isinstance(v, tuple) else v
+                    for k, v in dataclasses.asdict(self.wind).items()
+                }
+            }
         return {
             "name": self.name,
             "description": self.description,
@@ -138,6 +178,7 @@ class Config:
             },
             "solver": dataclasses.asdict(self.solver),
             **sensor,
+            **wind,
         }
 
     def to_toml(self) -> str:

@@ -31,6 +31,7 @@ __all__ = [
     "SolverConfig",
     "TargetConfig",
     "UavConfig",
+    "WindConfig",
 ]
 
 MODELS: tuple[str, ...] = ("stochastic", "game")
@@ -252,6 +253,32 @@ class SolverConfig:
     samples: int = field(metadata=integer(ge=1).meta)
     sampling: str = field(default="mc", metadata=choice(SAMPLINGS).meta)
     successor: str = field(default="nearest", metadata=choice(SUCCESSORS).meta)
+
+
+@dataclass(frozen=True)
+class WindConfig:
+    """A steady wind in the planning model (issue 27; stochastic model only): its speed W
+    (``speed``, m/s; 0, the default, is the paper's windless problem) and the points of the
+    periodic wind-direction axis ζ6 (``directions``: ζ6 = ψ_w − ψ_g, the direction the wind
+    blows to relative to the target's heading, from 0 in steps of 360/directions deg; at W = 0
+    the axis has one point, whatever ``directions`` says, so the windless grid is the paper's).
+    ``speeds`` (m/s, strictly increasing) makes the config a policy library: ``uavtrack solve``
+    solves one policy per speed. The table is optional; while it holds its defaults it is left
+    out of :meth:`Config.to_dict` (and so of the digest)."""
+
+    speed: float = field(default=0.0, metadata=number(ge=0, unit="m/s").meta)
+    directions: int = field(default=12, metadata=integer(ge=4, le=360).meta)
+    speeds: tuple[float, ...] = field(default=(), metadata=numbers(ge=0, unit="m/s").meta)
+
+    @property
+    def n_directions(self) -> int:
+        """Points of the ζ6 axis: ``directions`` in wind, 1 at W = 0."""
+        return self.directions if self.speed > 0 else 1
+
+    @property
+    def is_library(self) -> bool:
+        """Whether the config names a library of wind speeds (``speeds``)."""
+        return len(self.speeds) > 0
 
 
 @dataclass(frozen=True)

@@ -32,6 +32,7 @@ from uavtrack.config.tables import (
     SolverConfig,
     TargetConfig,
     UavConfig,
+    WindConfig,
 )
 from uavtrack.exceptions import ConfigError
 
@@ -149,7 +150,7 @@ def _fields(cls: type) -> tuple[str, ...]:
     return tuple(f.name for f in dataclasses.fields(cls))
 
 
-_TABLES = ("uav", "target", "cost", "camera", "grid", "solver", "sensor")
+_TABLES = ("uav", "target", "cost", "camera", "grid", "solver", "sensor", "wind")
 _AXIS_SPECS = {"start": number(), "stop": number(ge="start"), "step": number(gt=0)}
 
 
@@ -302,6 +303,19 @@ def _build(cls: type[Config], data: Mapping[str, Any], source: str, base_dir: Pa
     # [sensor] (optional; every key has a default): the latency is a whole number of frames.
     sensor = _sensor(top.table("sensor", SensorConfig)) if "sensor" in data else SensorConfig()
 
+    # [wind] (optional; every key has a default): issue 27.
+    wind = _wind(top.table("wind", WindConfig), uav.airspeed) if "wind" in data else WindConfig()
+    if head["model"] == "game" and wind != WindConfig():
+        wt = top.table("wind", WindConfig)
+        k = next(k for k in ("speed", "speeds", "directions") if k in wt.data)
+        raise wt.fail(
+            k,
+            wt.data[k],
+            "no [wind] table with model = 'game' (the game solver is windless: it plans with "
+            "eqs 28-29's apparent target; wind in the planning model is for model = "
+            "'stochastic')",
+        )
+
     # Checks across tables.
     period, dt, airspeed = solver.period, roll_response.dt, uav.airspeed
     if not roll_response.dead_time[1] < period:
@@ -383,8 +397,34 @@ def _build(cls: type[Config], data: Mapping[str, Any], source: str, base_dir: Pa
         grid=grid,
         solver=solver,
         sensor=sensor,
+        wind=wind,
         source=source,
     )
+
+
+def _wind(t: _Table, airspeed: float) -> WindConfig:
+    """The ``[wind]`` table ``t``: speeds below the airspeed (the UAV must make headway), a
+    library's speeds strictly increasing."""
+    w = WindConfig(**t.parse())
+    below = f"a wind speed >= 0 and < uav.airspeed = {fmt_g(airspeed)} m/s"
+    if not w.speed < airspeed:
+        raise t.fail("speed", t.data["speed"], below, "the UAV could not make headway")
+    if w.speeds:
+        if "speed" in t.data:
+            raise t.fail(
+                "speed",
+                t.data["speed"],
+                "either speed (one policy) or speeds (a library), not both",
+            )
+        form = (
+            "a strictly increasing list of wind speeds, each >= 0 and < uav.airspeed = "
+            f"{fmt_g(airspeed)} m/s"
+        )
+        if any(b <= a for a, b in zip(w.speeds, w.speeds[1:], strict=False)):
+            raise t.fail("speeds", t.data["speeds"], form, "not strictly increasing")
+        if not w.speeds[-1] < airspeed:
+            raise t.fail("speeds", t.data["speeds"], form, "the UAV could not make headway")
+    return w
 
 
 def _sensor(t: _Table) -> SensorConfig:

@@ -15,12 +15,14 @@ from uavtrack.policy.binary import (
     open_binary,
 )
 from uavtrack.policy.file import FORMAT_NAME, FORMAT_VERSION, load_policy, read_policy, write_policy
+from uavtrack.policy.library import LIBRARY_FORMAT, PolicyLibrary, is_library, load_library
 from uavtrack.policy.tables import MAX_TARGET_ACTIONS, MIXED, GameTables, Policy, SolveReport
 
 __all__ = [
     "FORMATS",
     "FORMAT_NAME",
     "FORMAT_VERSION",
+    "LIBRARY_FORMAT",
     "MAX_TARGET_ACTIONS",
     "MIXED",
     "PROB_UNIT",
@@ -29,9 +31,12 @@ __all__ = [
     "Policy",
     "PolicyFileError",
     "PolicyFormatError",
+    "PolicyLibrary",
     "SolveReport",
     "encode",
     "export_policy",
+    "is_library",
+    "load_library",
     "load_policy",
     "open_binary",
     "read_policy",

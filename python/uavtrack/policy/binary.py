@@ -58,6 +58,12 @@ def encode(
     policy: Policy, *, all_stages: bool = False, values: bool = False
 ) -> tuple[bytes, dict[str, Any]]:
     """The binary encoding of ``policy`` (stage 0, or every stored stage) and its size report."""
+    if policy.config.has_wind:
+        raise ValueError(
+            f"{policy.config.name}: a policy planned in wind ([wind] speed = "
+            f"{policy.config.wind.speed:g} m/s, six state axes) has no compact binary yet: the "
+            "format (embedded_export/FORMAT.md) holds five axes; export it with --format npz"
+        )
     rows = range(len(policy.stages)) if all_stages else [0]
     nc = len(policy.commands)
     stages: list[Any] = []

@@ -19,7 +19,13 @@ from numpy.typing import ArrayLike, NDArray
 from uavtrack import _core
 from uavtrack._utils.sampling import pick_from_cdf
 from uavtrack.config import Config
-from uavtrack.model import apparent_target, as_rows, as_vector, relative_state
+from uavtrack.model import (
+    apparent_target,
+    as_rows,
+    as_vector,
+    relative_state,
+    relative_wind_direction,
+)
 from uavtrack.policy._npz import write_policy
 from uavtrack.policy.binary import ExportReport, export_policy
 
@@ -145,14 +151,27 @@ class Policy:
         """The roll set C (rad), indexed by the entries of ``mu``."""
         return self.config.uav.roll_commands
 
+    @property
+    def n_zeta(self) -> int:
+        """Coordinates of a state ζ: 5, or 6 for a policy planned in wind (ζ6, the wind's
+        direction relative to the target's heading)."""
+        return len(self.config.axes())
+
     def flat_index(self, zeta: ArrayLike) -> tuple[NDArray[np.int64], NDArray[np.bool_]]:
-        """Eq. (19): flat grid indices of ζ (N, 5), and which rows lay outside the grid."""
-        z = as_rows(zeta, 5, "zeta")
-        idx, outside = _core.quantize(z, self.config.axes_si())
-        counts = [a.count for a in self.config.axes()]
+        """Eq. (19): flat grid indices of ζ (N, 5), or (N, 6) for a policy planned in wind, and
+        which rows lay outside the grid (ζ6 is periodic: never outside)."""
+        z = as_rows(zeta, self.n_zeta, "zeta")
+        axes = self.config.axes_si()
+        idx, outside = _core.quantize(np.ascontiguousarray(z[:, :5]), axes[:5])
+        counts = [a[2] for a in axes]
         flat = idx[:, 4]
         for d in (3, 2, 1, 0):
             flat = flat * counts[d] + idx[:, d]
+        if len(axes) == 6:
+            # ζ6 periodic, eq. (19) half up as on every axis: floor(ζ6/step + ½) mod n.
+            _, step6, n6, _ = axes[5]
+            i6 = np.mod(np.floor(z[:, 5] / step6 + 0.5).astype(np.int64), n6)
+            flat = flat + i6 * (self.config.n_states // n6)
         return flat, outside
 
     def _stage_row(self, stage: int) -> int:
@@ -173,7 +192,8 @@ class Policy:
     def query(
         self, zeta: ArrayLike, *, stage: int = 0, return_outside: bool = False
     ) -> NDArray[np.float64] | tuple[NDArray[np.float64], NDArray[np.bool_]]:
-        """The policy at q(ζ) for ζ (N, 5) = (m, m, rad, rad, m/s).
+        """The policy at q(ζ) for ζ (N, 5) = (m, m, rad, rad, m/s); a policy planned in wind
+        takes ζ (N, 6), ζ6 the wind's direction relative to the target's heading (rad).
 
         μ*: roll commands μ_k (rad), shape (N,). γ*: the UAV's distribution γ_k over the roll
         set C (``commands``), shape (N, |C|), zero outside U(φ).
@@ -257,17 +277,24 @@ class Policy:
     ) -> NDArray[np.float64]:
         """Roll commands (rad) from world states: UAV (x, y, ψ_a, φ), target (x, y, ψ_g, v).
 
-        With a wind estimate (w1, w2) m/s (the direction it blows to), the target's heading and
-        speed are replaced by their apparent values (eqs 28–29) before eqs (9)–(10). A game
-        policy draws its command from γ with ``rng``.
+        With a wind estimate (w1, w2) m/s (the direction it blows to): a policy planned in wind
+        (``[wind] speed`` > 0) takes the true ground-frame ζ of eqs (9)–(10) and the wind's
+        direction relative to the target's heading as ζ6 (its speed is the policy's W; a
+        library picks the policy by speed, :class:`PolicyLibrary`); a windless policy replaces
+        the target's heading and speed by their apparent values (eqs 28–29) before eqs
+        (9)–(10), as the paper does. A game policy draws its command from γ with ``rng``.
         """
         u = as_rows(uav_state, 4, "uav_state")
         t = as_rows(target_state, 4, "target_state").copy()
         if u.shape[0] != t.shape[0]:
             raise ValueError(f"uav_state has {u.shape[0]} rows, target_state {t.shape[0]}")
         w = as_vector(wind, "wind", 2)
-        t[:, 2], t[:, 3] = apparent_target(t[:, 2], t[:, 3], (float(w[0]), float(w[1])))
-        zeta = relative_state(u, t)
+        if self.config.has_wind:
+            zeta6 = relative_wind_direction(t[:, 2], (float(w[0]), float(w[1])))
+            zeta = np.column_stack([relative_state(u, t), zeta6])
+        else:
+            t[:, 2], t[:, 3] = apparent_target(t[:, 2], t[:, 3], (float(w[0]), float(w[1])))
+            zeta = relative_state(u, t)
         if self.game is None:
             return self.query(zeta)
         return self.sample(zeta, np.random.default_rng() if rng is None else rng)

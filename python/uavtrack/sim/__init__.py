@@ -60,9 +60,11 @@ from uavtrack.sim.controllers import (
     ConstantBank,
     Controller,
     ControllerInput,
+    LibraryController,
     PolicyController,
     apparent_rows,
     as_controller,
+    wind_zeta,
 )
 from uavtrack.sim.gimbal import CAMERA_HALF_FOV_DEG, TILT_LIMITS_DEG, Gimbal
 from uavtrack.sim.jsbsim import (
@@ -169,6 +171,7 @@ __all__ = [
     "Gimbal",
     "JSBSimTruth",
     "KinematicAircraft",
+    "LibraryController",
     "Metrics",
     "Observation",
     "PolicyController",
@@ -220,6 +223,7 @@ __all__ = [
     "targets",
     "track_metrics",
     "wind_vector",
+    "wind_zeta",
     "world_config",
     "write_track_csv",
     "zoh_states",

@@ -42,7 +42,7 @@ from uavtrack._utils.fields import check_arg, choice, number
 from uavtrack._utils.sampling import pick_from_cdf
 from uavtrack.config import Config
 from uavtrack.exceptions import PolicyFormatError
-from uavtrack.policy import Policy
+from uavtrack.policy import Policy, PolicyLibrary
 from uavtrack.policy.binary import open_binary
 from uavtrack.sim._checks import SECONDS
 
@@ -54,9 +54,11 @@ __all__ = [
     "ConstantBank",
     "Controller",
     "ControllerInput",
+    "LibraryController",
     "PolicyController",
     "apparent_rows",
     "as_controller",
+    "wind_zeta",
 ]
 
 Array = NDArray[np.float64]
@@ -128,9 +130,18 @@ _REPLAN_DOC = """``replan`` (s; default None: the policy's hold T) is how often 
     (``TruthModel.dead_time``, 0.1 s); :func:`uavtrack.sim.simulate_batch` refuses others."""
 
 
+def wind_zeta(uav: Array, target: Array, wind: Array) -> Array:
+    """ζ (N, 6) of a policy planned in wind (issue 27): eqs (9)–(10) on the ground-frame
+    states, and ζ6 = atan2(ŵ2, ŵ1) − ψ_g wrapped to [0, 2π), the direction the wind estimate
+    (N, 2) m/s blows to relative to the target's heading (rad)."""
+    zeta6 = np.mod(np.arctan2(wind[:, 1], wind[:, 0]) - target[:, 2], 2.0 * math.pi)
+    return np.column_stack([model.relative_state(uav, target), zeta6])
+
+
 class _Planned(Controller):
     """A stage-0 policy flown in receding horizon: ζ from eqs (9)–(10) after eqs (28)–(29)
-    with the wind estimate, then :meth:`_decide`."""
+    with the wind estimate (a windless policy), or with the estimate's direction as ζ6 (a
+    policy planned in wind), then :meth:`_decide`."""
 
     game: bool = False
     hold: float = 2.0
@@ -175,7 +186,11 @@ class _Planned(Controller):
         uav = inp.uav.copy()
         if self.roll_state == "command":
             uav[:, 3] = inp.last_command
-        zeta = model.relative_state(uav, apparent_rows(inp.target, inp.wind))
+        assert self.config is not None
+        if self.config.has_wind:
+            zeta = wind_zeta(uav, inp.target, inp.wind)
+        else:
+            zeta = model.relative_state(uav, apparent_rows(inp.target, inp.wind))
         if not self.game:
             return np.asarray(self._decide(zeta), dtype=np.float64)
         dist = np.asarray(self._decide(zeta))
@@ -187,7 +202,9 @@ class _Planned(Controller):
 class PolicyController(_Planned):
     __doc__ = f"""A solved policy flown in receding horizon (Section 4.1): r_k = μ*_0(q(ζ)), or
     r_k ~ γ*_0(q(ζ)) drawn with the run's controller stream, every T seconds (or every
-    ``replan`` seconds), with ζ from eqs (9)–(10) after eqs (28)–(29) with the wind estimate.
+    ``replan`` seconds), with ζ from eqs (9)–(10) after eqs (28)–(29) with the wind estimate;
+    a policy planned in wind (``[wind] speed`` > 0) takes the ground-frame ζ and the
+    estimate's direction as ζ6 instead (:func:`wind_zeta`).
     ``roll_state``: ζ4 is the measured roll (``"measured"``, the paper's φ) or the last command
     (``"command"``).
 
@@ -224,6 +241,52 @@ class PolicyController(_Planned):
 
     def _decide(self, zeta: Array) -> Array:
         return np.asarray(self.policy.query(zeta))
+
+
+class LibraryController(_Planned):
+    __doc__ = f"""A wind library (issue 27, :class:`uavtrack.policy.PolicyLibrary`) flown in
+    receding horizon: at each decision every run flies the member planned for the speed
+    nearest its wind estimate's (:meth:`PolicyLibrary.select`), with the estimate's direction
+    as ζ6 (the W = 0 member, windless, applies eqs 28–29 to the estimate). ``roll_state`` and
+    ``replan`` as for :class:`PolicyController`.
+
+    {_REPLAN_DOC}"""
+
+    def __init__(
+        self,
+        library: PolicyLibrary,
+        *,
+        roll_state: str = "measured",
+        replan: float | None = None,
+        name: str | None = None,
+    ) -> None:
+        if not isinstance(library, PolicyLibrary):
+            raise ValueError(f"library: {type(library).__name__}; expected a PolicyLibrary")
+        self.library = library
+        self._setup(library.config, False, roll_state, replan, name, "μ* (wind library)")
+
+    def describe(self) -> str:
+        c = self.library.config
+        speeds = ", ".join(f"{w:g}" for w in self.library.speeds)
+        return f"{self.name} ({c.name}, W = {speeds} m/s{self._replan_text()})"
+
+    def __call__(self, inp: ControllerInput) -> Array:
+        uav = inp.uav.copy()
+        if self.roll_state == "command":
+            uav[:, 3] = inp.last_command
+        pick = self.library.select(np.hypot(inp.wind[:, 0], inp.wind[:, 1]))
+        out = np.empty(uav.shape[0])
+        for k in np.unique(pick):
+            rows = np.flatnonzero(pick == k)
+            member = self.library.members[k]
+            if member.config.has_wind:
+                zeta = wind_zeta(uav[rows], inp.target[rows], inp.wind[rows])
+            else:
+                zeta = model.relative_state(
+                    uav[rows], apparent_rows(inp.target[rows], inp.wind[rows])
+                )
+            out[rows] = member.query(zeta)
+        return out
 
 
 _GRID_CHECKS = 256
@@ -355,12 +418,15 @@ def _check_binary(b: _core.PolicyBinary, config: Config, game: bool, source: str
         )
 
 
-def as_controller(obj: Controller | Policy) -> Controller:
-    """A :class:`Controller` for a controller or a policy (wrapped in :class:`PolicyController`)."""
+def as_controller(obj: Controller | Policy | PolicyLibrary) -> Controller:
+    """A :class:`Controller` for a controller, a policy (wrapped in :class:`PolicyController`)
+    or a wind library (:class:`LibraryController`)."""
     if isinstance(obj, Controller):
         return obj
     if isinstance(obj, Policy):
         return PolicyController(obj)
+    if isinstance(obj, PolicyLibrary):
+        return LibraryController(obj)
     raise ValueError(f"controller: {type(obj).__name__}; expected a Controller or a Policy")
 
 

@@ -1,6 +1,8 @@
 """Grid arithmetic in numpy, independent of the Rust core's src/grid.rs: flat indices, grid
 points, the quantization q of eq. (19), the multilinear read of V at a successor, U(φ)
-(eq. 3), stratified state draws and the successor ζ' of eqs (9)–(10)."""
+(eq. 3), stratified state draws and the successor ζ' of eqs (9)–(10), in wind with the drift
+of the wind triangle and the wind-direction axis ζ6 (issue 27). Every function takes the
+config's five axes, or six in wind (ζ6 slowest in the flat order)."""
 
 from __future__ import annotations
 
@@ -17,14 +19,14 @@ def _counts(cfg: Config) -> list[int]:
 
 def _flat(cfg: Config, idx: np.ndarray) -> np.ndarray:
     n = _counts(cfg)
-    f = idx[:, 4].astype(np.int64)
-    for d in (3, 2, 1, 0):
+    f = idx[:, len(n) - 1].astype(np.int64)
+    for d in reversed(range(len(n) - 1)):
         f = f * n[d] + idx[:, d]
     return f
 
 
 def _unflat(cfg: Config, flat: np.ndarray) -> np.ndarray:
-    out = np.empty((flat.size, 5), dtype=np.int64)
+    out = np.empty((flat.size, len(_counts(cfg))), dtype=np.int64)
     f = flat.astype(np.int64).copy()
     for d, n in enumerate(_counts(cfg)):
         out[:, d] = f % n
@@ -34,7 +36,7 @@ def _unflat(cfg: Config, flat: np.ndarray) -> np.ndarray:
 
 def _point(cfg: Config, idx: np.ndarray) -> np.ndarray:
     si = cfg.axes_si()
-    return np.column_stack([si[d][0] + idx[:, d] * si[d][1] for d in range(5)])
+    return np.column_stack([si[d][0] + idx[:, d] * si[d][1] for d in range(len(si))])
 
 
 def _q(cfg: Config, zeta: np.ndarray) -> np.ndarray:
@@ -49,7 +51,7 @@ def _q(cfg: Config, zeta: np.ndarray) -> np.ndarray:
 def _read(cfg: Config, v: np.ndarray, zeta: np.ndarray) -> np.ndarray:
     """V (flat, the grid's) at the successors ζ' (M, 5) as the config's ``solver.successor``
     reads it: at q(ζ') (eq. 19), or (``"multilinear"``) interpolated bilinearly in (ζ1, ζ2)
-    with ζ3, ζ4, ζ5 at their nearest points, positions clamped to the grid's edges. In f64,
+    with ζ3, ζ4, ζ5 (and ζ6) at their nearest points, positions clamped to the grid's edges. In f64,
     independent of the solver's fixed-point kernel (which places points within 2⁻¹⁴ of a step
     of these)."""
     idx = _q(cfg, zeta)
@@ -79,34 +81,43 @@ def _actions(cfg: Config, i4: int) -> list[int]:
 
 
 def _stratified_states(cfg: Config, n: int, rng: np.random.Generator) -> np.ndarray:
-    """n grid multi-indices: the (ζ3, ζ4, ζ5) slices in a random order (each once before any
-    repeats), each with a uniformly random position."""
-    n3, n4, n5 = _counts(cfg)[2:]
-    slices = np.concatenate(
-        [rng.permutation(n3 * n4 * n5) for _ in range(math.ceil(n / (n3 * n4 * n5)))]
-    )[:n]
-    idx = np.empty((n, 5), dtype=np.int64)
-    idx[:, 0] = rng.integers(0, cfg.axes()[0].count, n)
-    idx[:, 1] = rng.integers(0, cfg.axes()[1].count, n)
-    idx[:, 2] = slices % n3
-    idx[:, 3] = (slices // n3) % n4
-    idx[:, 4] = slices // (n3 * n4)
+    """n grid multi-indices: the (ζ3, ζ4, ζ5) slices (with ζ6 in wind) in a random order (each
+    once before any repeats), each with a uniformly random position."""
+    counts = _counts(cfg)
+    m = math.prod(counts[2:])
+    slices = np.concatenate([rng.permutation(m) for _ in range(math.ceil(n / m))])[:n]
+    idx = np.empty((n, len(counts)), dtype=np.int64)
+    idx[:, 0] = rng.integers(0, counts[0], n)
+    idx[:, 1] = rng.integers(0, counts[1], n)
+    for d in range(2, len(counts)):
+        idx[:, d] = slices % counts[d]
+        slices = slices // counts[d]
     return idx
 
 
-def _successors(zeta: np.ndarray, u: dict[str, np.ndarray], t: dict[str, np.ndarray]) -> np.ndarray:
-    """ζ' from ζ (5,) and transitions in the agents' own initial frames (eqs 9–10)."""
+def _successors(
+    cfg: Config, zeta: np.ndarray, u: dict[str, np.ndarray], t: dict[str, np.ndarray]
+) -> np.ndarray:
+    """ζ' from ζ (5,), or (6,) in wind, and transitions in the agents' own initial frames
+    (eqs 9–10). In wind the UAV's ground displacement is its air displacement plus w·T (a
+    steady wind over the hold T), which in the target's frame is W·T·(cos ζ6, sin ζ6), and the
+    frame turns with the target: ζ6' = ζ6 − Δψ_g."""
     z3 = zeta[2]
     c1 = np.cos(z3) * u["dx"] - np.sin(z3) * u["dy"] - t["dx"]
     c2 = np.sin(z3) * u["dx"] + np.cos(z3) * u["dy"] - t["dy"]
     th = t["dpsi"]
+    if cfg.has_wind:
+        wt = cfg.wind.speed * cfg.solver.period
+        c1 = c1 + wt * math.cos(zeta[5])
+        c2 = c2 + wt * math.sin(zeta[5])
     x, y = zeta[0] + c1, zeta[1] + c2
-    return np.column_stack(
-        [
-            np.cos(th) * x + np.sin(th) * y,
-            -np.sin(th) * x + np.cos(th) * y,
-            z3 + u["dpsi"] - th,
-            u["roll_end"],
-            t["v_next"],
-        ]
-    )
+    cols = [
+        np.cos(th) * x + np.sin(th) * y,
+        -np.sin(th) * x + np.cos(th) * y,
+        z3 + u["dpsi"] - th,
+        u["roll_end"],
+        t["v_next"],
+    ]
+    if cfg.has_wind:
+        cols.append(zeta[5] - th)
+    return np.column_stack(cols)

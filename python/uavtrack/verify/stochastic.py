@@ -30,7 +30,7 @@ def _check_stochastic(
     z_value = z + 1.0  # V_0 is a minimum of noisy estimates: heavier tails than one mean
     idx = _stratified_states(cfg, states, rng)
     zeta = _point(cfg, idx)
-    g = model.cost(zeta, cfg)
+    g = model.cost(zeta[:, :5], cfg)
     lib = model.roll_library(cfg)
     n_p = cfg.solver.samples
     c_deg = np.degrees(cfg.uav.roll_commands)
@@ -48,7 +48,7 @@ def _check_stochastic(
                 float(c_deg[i4]), float(c_deg[a]), cfg, n=n_p, seed=key, library=lib
             )
             t = model.sample_target(np.full(n_p, v), cfg, seed=key ^ (k + 1))
-            vals = _read(cfg, v1, _successors(zeta[s], u, t))
+            vals = _read(cfg, v1, _successors(cfg, zeta[s], u, t))
             q_by[a] = g[s] + vals.mean()
             se_by[a] = vals.std(ddof=1) / math.sqrt(n_p) if n_p > 1 else 0.0
         best = min(q_by, key=q_by.get)

@@ -28,4 +28,4 @@ def _v1(policy: Policy, resolve_samples: int, seed: int) -> tuple[np.ndarray, st
 
 def _costs(cfg: Config) -> np.ndarray:
     idx = _unflat(cfg, np.arange(cfg.n_states))
-    return model.cost(_point(cfg, idx), cfg).astype(np.float32)
+    return model.cost(_point(cfg, idx)[:, :5], cfg).astype(np.float32)
