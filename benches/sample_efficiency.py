@@ -135,7 +135,7 @@ def reference_q(
                 seed=int(rng.integers(2**62)),
                 library=lib,
             )
-            vals = v1[_flat(cfg, _q(cfg, _successors(zeta[s], u, t)))]
+            vals = v1[_flat(cfg, _q(cfg, _successors(cfg, zeta[s], u, t)))]
             q[s, a] = g[s] + vals.mean()
             se[s, a] = vals.std(ddof=1) / math.sqrt(n_samples)
     return {"flat": _flat(cfg, idx), "q": q, "se": se}

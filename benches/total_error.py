@@ -126,7 +126,7 @@ def reference_q(
                 seed=int(rng.integers(2**62)),
                 library=lib,
             )
-            vals = read(ref, v1, _successors(zeta[s], u, t))
+            vals = read(ref, v1, _successors(ref, zeta[s], u, t))
             q[s, a] = g[s] + vals.mean()
             se[s, a] = vals.std(ddof=1) / math.sqrt(n_samples)
     return {"zeta": zeta, "q": q, "se": se}

@@ -34,6 +34,7 @@ STATE_COUNTS = {
     "j3cub-paper": 34_838_640,
     "wing-stochastic": 34_838_640,
     "wing-road": 37_935_408,
+    "quick-wind": 104_040,  # a wind library (issue 27): its W = 0 member; 832,320 in wind
 }
 
 

@@ -31,6 +31,8 @@ PRESET_DIGESTS = {
     # Added with issue 23 (computed when they were added):
     "wing-stochastic": "d61dbc2a7a5c5f5ab59c4dd353ee2a382cbe39950f9859334b9fd03d9839c9fd",
     "wing-road": "9eae48d1f5b1a2b217208fd04950bd4ca62b16bf0a6c26fd738d6413c64c3fc7",
+    # Added with issue 27 (computed when it was added):
+    "quick-wind": "d890477c1e9e4cb2d1dae5ca5c6c099007682edadbda24529ce9aa9082e7b157",
 }
 
 OVERRIDE_DIGESTS = [  # quick-stochastic with these overrides

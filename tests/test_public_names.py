@@ -140,15 +140,19 @@ MEMBERS: dict[str, dict[str, str]] = {
         "'RollResponseConfig', target: 'TargetConfig', cost: "
         "'CostConfig', camera: 'CameraConfig', grid: "
         "'GridConfig', solver: 'SolverConfig', sensor: 'SensorConfig' = "
-        "<factory>, source: 'str' = '<dict>') -> None",  # sensor: issue 22, defaulted
+        "<factory>, wind: 'WindConfig' = <factory>, source: 'str' = '<dict>') -> None",
+        # sensor: issue 22, wind: issue 27, both defaulted
         "axes": "(self) -> 'list[Axis]'",
         "axes_si": "(self) -> 'list[tuple[float, float, int, bool]]'",
         "digest": "(self) -> 'str'",
         "from_dict": "(cls, data: 'Mapping[str, Any]', source: 'str' = '<dict>') -> 'Config'",
+        "has_wind": "property",  # issue 27
         "n_states": "property",
         "to_dict": "(self) -> 'dict[str, Any]'",
         "to_toml": "(self) -> 'str'",
+        "wind_axis": "(self) -> 'Axis'",  # issue 27
         "with_overrides": "(self, overrides: 'Mapping[str, Any]') -> 'Config'",
+        "with_wind_speed": "(self, speed: 'float') -> 'Config'",  # issue 27
     },
     "uavtrack.identify.Estimate": {
         "__init__": "(self, key: 'str', symbol: 'str', unit: 'str', "
@@ -206,6 +210,7 @@ MEMBERS: dict[str, dict[str, str]] = {
         "False) -> 'ExportReport'",
         "flat_index": "(self, zeta: 'ArrayLike') -> 'tuple[NDArray[np.int64], NDArray[np.bool_]]'",
         "is_game": "property",
+        "n_zeta": "property",  # issue 27
         "pure_share": "(self, stage: 'int' = 0) -> 'float'",
         "query": "(self, zeta: 'ArrayLike', *, stage: 'int' = 0, "
         "return_outside: 'bool' = False) -> 'NDArray[np.float64] "

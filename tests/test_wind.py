@@ -85,7 +85,7 @@ def test_wind_config_round_trips_and_has_a_sixth_axis() -> None:
         ({"speed": -1.0}, "wind.speed", ">= 0"),
         ({"speed": 18.0}, "wind.speed", "< uav.airspeed = 18"),
         ({"speed": "6"}, "wind.speed", "number"),
-        ({"speed": 4.0, "directions": 2}, "wind.directions", ">= 4"),
+        ({"speed": 4.0, "directions": 2}, "wind.directions", "[4, 360]"),
         ({"speed": 4.0, "directions": 6.5}, "wind.directions", "integer"),
         ({"speeds": [0.0, 4.0, 2.0]}, "wind.speeds", "strictly increasing"),
         ({"speeds": [0.0, 19.0]}, "wind.speeds", "< uav.airspeed"),

@@ -56,7 +56,7 @@ impl Wind {
         Ok(Wind { speed, directions })
     }
 
-    /// Whether the wind moves anything (W > 0).
+    /// Whether there is no wind to drift with (W = 0).
     pub fn is_calm(&self) -> bool {
         self.speed == 0.0
     }

@@ -207,6 +207,7 @@ impl PyStochasticSolver {
     /// fixed point), and the raw transitions behind each warp: `uav_dx`, `uav_dy`, `uav_dpsi`,
     /// `uav_roll_end`, `target_dx`, `target_dy`, `target_dpsi`, `target_v_next`.
     #[pyo3(signature = (stage, i3, i4, i5, command, i6 = 0))]
+    #[allow(clippy::too_many_arguments)]
     fn item_samples<'py>(
         &self,
         py: Python<'py>,

@@ -410,7 +410,8 @@ def _wind(t: _Table, airspeed: float) -> WindConfig:
     if not w.speed < airspeed:
         raise t.fail("speed", t.data["speed"], below, "the UAV could not make headway")
     if w.speeds:
-        if "speed" in t.data:
+        # A library's canonical form (to_dict) writes speed = 0 beside its speeds.
+        if w.speed != 0:
             raise t.fail(
                 "speed",
                 t.data["speed"],
