@@ -263,8 +263,12 @@ def test_wind_policy_saves_and_verifies(windy_policy: uavtrack.Policy, tmp_path)
     windy_policy.save(path)
     back = uavtrack.load_policy(path)
     assert back.config == windy_policy.config and np.array_equal(back.mu, windy_policy.mu)
-    report = uavtrack.verify(path, states=60, seed=3)
-    assert report.passed, report
+    from uavtrack.verify import verify
+
+    report = verify(path, states=60, seed=3)
+    assert report.passed, report.to_json()
+    names = {c.name for c in report.checks}
+    assert {"bellman", "value"} <= names
 
 
 @pytest.fixture(scope="module")

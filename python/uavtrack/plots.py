@@ -184,7 +184,7 @@ def snap_slice(config: Config, slice_: Sequence[float]) -> tuple[float, float, f
     axes = config.axes()
     out = []
     for v, ax, name in zip(
-        vals, axes[2:], ("ζ3 (heading)", "ζ4 (roll)", "ζ5 (target speed)"), strict=True
+        vals, axes[2:5], ("ζ3 (heading)", "ζ4 (roll)", "ζ5 (target speed)"), strict=True
     ):
         if ax.periodic:
             period = ax.step * ax.count
