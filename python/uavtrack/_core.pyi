@@ -249,7 +249,7 @@ class StochasticSolver:
         seed: int,
         sampling: str = "mc",
         successor: str = "nearest",
-        wind: tuple[float, int] = (0.0, 1),
+        wind: tuple[float, int] = ...,  # (0.0, 1): no wind
     ) -> StochasticSolver: ...
     @property
     def n_states(self) -> int: ...
