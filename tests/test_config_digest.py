@@ -33,6 +33,8 @@ PRESET_DIGESTS = {
     "wing-road": "9eae48d1f5b1a2b217208fd04950bd4ca62b16bf0a6c26fd738d6413c64c3fc7",
     # Added with issue 26:
     "paper-multilinear": "4ef83803a37819ae505fa22a2bd061b24689ff901c45e7abcb3ee03dd2d1db98",
+    # Added with issue 27 (computed when it was added):
+    "quick-wind": "d890477c1e9e4cb2d1dae5ca5c6c099007682edadbda24529ce9aa9082e7b157",
 }
 
 OVERRIDE_DIGESTS = [  # quick-stochastic with these overrides

@@ -84,6 +84,7 @@ LAYERS: Layers = {
         ("_npz", "binary"),
         ("tables",),
         ("file",),
+        ("library",),
     ),
     "uavtrack.verify": (
         ("grid", "report"),

@@ -25,6 +25,7 @@ PRESETS: tuple[str, ...] = (
     "wing-stochastic",
     "wing-road",
     "paper-multilinear",
+    "quick-wind",
 )
 """Names of the bundled presets (files ``presets/NAME.toml``)."""
 
