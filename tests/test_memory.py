@@ -36,7 +36,8 @@ MEASURE = textwrap.dedent(
     cfg = cfg.with_overrides(over)
     est = estimate_memory(cfg, **keep)
     uavtrack.solve(cfg, **keep)
-    peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    from uavtrack._utils.memory import peak_rss
+    peak = peak_rss()
     print(json.dumps({"estimate": est.peak_bytes, "peak": peak, "states": cfg.n_states}))
     """
 )
@@ -66,13 +67,11 @@ def test_the_estimate_holds_within_20_percent(preset: str, keep: dict) -> None:
     r = json.loads(out.stdout.strip().splitlines()[-1])
     assert 4 * r["states"] > 32 << 20
     ratio = r["estimate"] / r["peak"]
-    # Alone, every case lands within 1 % of the estimate (stage 0 only: 14.2 bytes per state
-    # measured, 14 estimated). Inside a full test session on a loaded machine, a solve has twice
-    # peaked higher (a stage-0-only solve at 24.6 bytes per state, 267 MB against 166 MB), cause
-    # not yet found: the issue's 20 % bound is checked on the high side, and the low side allows
-    # that (issue #25 keeps the item open).
-    assert ratio <= 1.2, (preset, keep, r, ratio)
-    assert ratio >= 0.55, (preset, keep, r, ratio)
+    # The peak is the child's own (VmHWM): getrusage's ru_maxrss survives exec on Linux, so
+    # late in a test session it reported the pytest process's peak (344.7 MB against the
+    # solve's 166 MB), which is what once made this bound look unreliable. Within 20 % of the
+    # estimate both ways, as issue #25 asks.
+    assert 0.8 <= ratio <= 1.2, (preset, keep, r, ratio)
 
 
 def test_bytes_per_state_by_stages() -> None:

@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import math
 import os
-import resource
 import time
 from collections.abc import Callable
 
@@ -18,6 +17,7 @@ from uavtrack._utils.memory import (
     MemoryEstimate,
     available_memory,
     format_bytes,
+    peak_rss,
     process_rss,
     solve_bytes_per_state,
 )
@@ -84,7 +84,7 @@ def game_solver(config: Config) -> _core.GameSolver:
 
 
 def _peak_rss_mb() -> float:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+    return peak_rss() / (1 << 20)
 
 
 def stored_stages(config: Config, *, all_stages: bool = False, keep_v1: bool = True) -> int:

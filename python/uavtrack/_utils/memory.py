@@ -33,6 +33,7 @@ __all__ = [
     "available_memory",
     "format_bytes",
     "parse_bytes",
+    "peak_rss",
     "process_rss",
     "solve_bytes_per_state",
 ]
@@ -53,6 +54,26 @@ def process_rss() -> int:
             return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
     except (OSError, ValueError, IndexError):
         return 0
+
+
+def peak_rss() -> int:
+    """This process's peak resident memory so far, in bytes: ``VmHWM`` of /proc/self/status,
+    which belongs to the process's own address space. Not ``getrusage``'s ``ru_maxrss``: on
+    Linux that survives ``exec``, so a process started from a large parent (a solve run by a
+    long test session, a worker forked from a big driver) reports the parent's peak as its
+    own. Falls back to ``ru_maxrss`` where /proc is not there (kB on Linux, bytes on macOS)."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) * 1024
+    except (OSError, ValueError, IndexError):
+        pass
+    import resource
+    import sys
+
+    r = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return r if sys.platform == "darwin" else r * 1024
 
 
 def _cgroup_room() -> int | None:

@@ -16,7 +16,6 @@ import dataclasses
 import hashlib
 import json
 import math
-import resource
 import tempfile
 import time
 from collections.abc import Mapping, Sequence
@@ -24,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 from uavtrack import _core
+from uavtrack._utils.memory import peak_rss
 from uavtrack.config import Config
 from uavtrack.design_search.space import EvalSpec, TargetSpec
 from uavtrack.evaluate import Evaluation, RunRecord, evaluate
@@ -218,7 +218,7 @@ def _paired(
 
 
 def _peak_rss_bytes() -> int:
-    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    return peak_rss()
 
 
 def candidate_unit(
