@@ -12,7 +12,9 @@ import pytest
 from scipy.integrate import solve_ivp
 
 import uavtrack
+from test_config_digest import PRESET_DIGESTS as PINNED_DIGESTS
 from uavtrack import _core
+from uavtrack.config import load_preset
 from uavtrack.exceptions import ConfigError
 from uavtrack.solver import stochastic_solver
 from uavtrack.verify.grid import _successors
@@ -24,13 +26,12 @@ WINDLESS_TABLES = {
     ("mc", "nearest"): "788852b758c37a35614e32203e6a3d77993bad2b699d2b47831b1940a3b646a0",
     ("lattice", "multilinear"): "124d2db11bcbe0403f1c18ce4f27ae423b1c62121556c1b11d8d0731a43af4b2",
 }
+# The windless presets' pinned digests (test_config_digest.py), less the wind preset and those
+# with a roll CSV.
 PRESET_DIGESTS = {
-    "paper-game": "1eeb80b89a2f44b4e4804ead6e14fb474ab2c731291884d0a43b286ca0441e21",
-    "paper-stochastic": "51b04c8e25bcea35222d24cdab77731f4a59b0f9a0dcaa8ced11b5c916a6fb8c",
-    "quick-game": "d7b2d92437a40419201261b94fa7cd84f52a6ff1b8acd38c1893d9d71a402e3e",
-    "quick-stochastic": "e034d9050ba82be8ebf3b25eb3a5128c04c8003c057f2a4af4fe81fd0960300b",
-    "road-stochastic": "56ef7707618f705f61e1f0be25341b4d37862ab4347af13c441b5ebee7d42710",
-    "quick-road": "151f8a24c8499dac004784159f2a0b9b02df23c1ea0ccc03a8e0376c90bcd916",
+    name: digest
+    for name, digest in PINNED_DIGESTS.items()
+    if name != "quick-wind" and load_preset(name).roll_response.source != "csv"
 }
 
 BASE = uavtrack.load_preset("quick-stochastic").with_overrides(
