@@ -59,12 +59,22 @@ pub enum Error {
     /// A checkpoint spacing R of 0 or above [`crate::format::max_checkpoint_rows`]`(n1)`: it
     /// bounds the rows a lookup decodes.
     BadCheckpointSpacing,
+    /// A wind library's member or slice table that is not accepted (FORMAT.md, "Wind
+    /// libraries"): no member, speeds not finite, negative or not increasing, slice indices
+    /// that do not follow the members, a slice whose own file size is not its length, or a
+    /// reserved field.
+    BadLibrary,
+    /// The slices of a wind library disagree in their axes ζ1 … ζ5, commands, flags or stage
+    /// numbers, or one is a game policy.
+    LibraryMismatch,
+    /// A wind-speed estimate that is negative or not finite.
+    BadWindSpeed,
 }
 
 impl Error {
     /// Every variant, in declaration order (the C interface numbers them 1, 2, … in this
     /// order; a test checks that the list is complete).
-    pub const ALL: [Error; 23] = [
+    pub const ALL: [Error; 26] = [
         Error::Truncated,
         Error::BadMagic,
         Error::UnsupportedVersion,
@@ -88,6 +98,9 @@ impl Error {
         Error::BadFileSize,
         Error::BadLengthCode,
         Error::BadCheckpointSpacing,
+        Error::BadLibrary,
+        Error::LibraryMismatch,
+        Error::BadWindSpeed,
     ];
 
     /// A short, static description.
@@ -121,6 +134,12 @@ impl Error {
             Error::BadCheckpointSpacing => {
                 "checkpoint spacing R outside 1 ... floor(65535 / (9*n1 + 2)) (max 255)"
             }
+            Error::BadLibrary => "bad wind-library member or slice table",
+            Error::LibraryMismatch => {
+                "wind-library slices disagree (axes, commands, flags or stages) or one is a game \
+                 policy"
+            }
+            Error::BadWindSpeed => "wind-speed estimate is negative or not finite",
         }
     }
 
@@ -151,6 +170,9 @@ impl Error {
             Error::BadFileSize => "BadFileSize",
             Error::BadLengthCode => "BadLengthCode",
             Error::BadCheckpointSpacing => "BadCheckpointSpacing",
+            Error::BadLibrary => "BadLibrary",
+            Error::LibraryMismatch => "LibraryMismatch",
+            Error::BadWindSpeed => "BadWindSpeed",
         }
     }
 }
@@ -195,6 +217,9 @@ mod tests {
                 Error::BadFileSize => 20,
                 Error::BadLengthCode => 21,
                 Error::BadCheckpointSpacing => 22,
+                Error::BadLibrary => 23,
+                Error::LibraryMismatch => 24,
+                Error::BadWindSpeed => 25,
             };
             assert_eq!(position, i, "{e:?} out of place in Error::ALL");
             assert_eq!(e.name(), format!("{e:?}"));

@@ -225,6 +225,72 @@ pub const fn align(x: usize) -> usize {
     x.div_ceil(SECTION_ALIGN) * SECTION_ALIGN
 }
 
+// -- wind libraries (FORMAT.md, "Wind libraries", version 3) ------------------------------------
+
+/// The first 8 bytes of a wind library: `89 55 41 56 4C 49 42 1A` ("\x89UAVLIB\x1A").
+pub const LIBRARY_MAGIC: [u8; 8] = *b"\x89UAVLIB\x1a";
+/// The format version of wind libraries. Their slices are policy files of [`VERSION`].
+pub const LIBRARY_VERSION: u16 = 3;
+/// Size of a library's fixed header.
+pub const LIBRARY_HEADER_SIZE: usize = 32;
+/// Size of one member record (the member table follows the header).
+pub const MEMBER_RECORD_SIZE: usize = 40;
+/// Size of one slice record (the slice table follows the member table).
+pub const SLICE_RECORD_SIZE: usize = 8;
+/// Largest number of members (wind speeds) of a library.
+pub const MAX_MEMBERS: u32 = 255;
+/// The smallest possible library: header, one member, one slice record, the smallest policy
+/// file and the trailer.
+pub const MIN_LIBRARY_SIZE: usize = LIBRARY_HEADER_SIZE
+    + MEMBER_RECORD_SIZE
+    + SLICE_RECORD_SIZE
+    + align(MIN_FILE_SIZE)
+    + TRAILER_SIZE;
+
+/// Field offsets inside a library's header.
+pub mod library {
+    /// `[u8; 8]` [`super::LIBRARY_MAGIC`].
+    pub const MAGIC: usize = 0;
+    /// u16 format version ([`super::LIBRARY_VERSION`]).
+    pub const VERSION: usize = 8;
+    /// u16 header size ([`super::LIBRARY_HEADER_SIZE`]).
+    pub const HEADER_SIZE: usize = 10;
+    /// u32 flags (none defined: zero).
+    pub const FLAGS: usize = 12;
+    /// u32 size of the library in bytes, checksum included.
+    pub const FILE_SIZE: usize = 16;
+    /// u16 number of members K.
+    pub const N_MEMBERS: usize = 20;
+    /// u16 number of slices (the sum of the members' direction counts).
+    pub const N_SLICES: usize = 22;
+    /// u32, zero.
+    pub const RESERVED0: usize = 24;
+    /// u32, zero.
+    pub const RESERVED1: usize = 28;
+}
+
+/// Field offsets inside a member record.
+pub mod member {
+    /// f32 wind speed W the member was planned for (m/s).
+    pub const SPEED: usize = 0;
+    /// u32 index of the member's first slice in the slice table.
+    pub const FIRST_SLICE: usize = 4;
+    /// 24 bytes: the ζ6 (wind direction) axis, an axis record ([`super::axis`]), periodic.
+    pub const DIRECTIONS: usize = 8;
+    /// u32, zero.
+    pub const RESERVED0: usize = 32;
+    /// u32, zero.
+    pub const RESERVED1: usize = 36;
+}
+
+/// Field offsets inside a slice record.
+pub mod slice {
+    /// u32 offset of the slice (a policy file) in the library.
+    pub const OFFSET: usize = 0;
+    /// u32 length of the slice in bytes (its own file size).
+    pub const LENGTH: usize = 4;
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

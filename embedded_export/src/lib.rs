@@ -60,13 +60,15 @@ pub mod encode;
 mod error;
 mod file;
 pub mod format;
+mod library;
 mod types;
 
 pub use crc::{crc32, Crc32};
 pub use error::Error;
 pub use file::PolicyFile;
 pub use format::{
-    CHECKSUM_SIZE, FLAG_MIXED, FLAG_VALUES, HEADER_SIZE, MAGIC, MAX_COMMANDS, PROB_BITS, PROB_ONE,
-    VERSION,
+    CHECKSUM_SIZE, FLAG_MIXED, FLAG_VALUES, HEADER_SIZE, LIBRARY_MAGIC, LIBRARY_VERSION, MAGIC,
+    MAX_COMMANDS, PROB_BITS, PROB_ONE, VERSION,
 };
+pub use library::{Member, PolicyLibrary};
 pub use types::{Action, Axis, Distribution, StageInfo, MIXED_ACTION};

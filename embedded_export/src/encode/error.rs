@@ -174,6 +174,45 @@ pub enum EncodeError {
         /// Its size in bytes.
         bytes: usize,
     },
+    /// A wind library of no member, more than [`crate::format::MAX_MEMBERS`], or more than
+    /// 65535 slices in all.
+    LibraryMembers {
+        /// The number of members given.
+        count: usize,
+        /// The number of slices given over all members.
+        slices: usize,
+    },
+    /// A member speed that is not finite, negative, or not above the previous member's.
+    LibrarySpeed {
+        /// The member (position in the input).
+        member: usize,
+        /// Its speed (m/s).
+        speed: f32,
+    },
+    /// A member whose wind-direction axis is not a valid periodic axis, or whose slice count
+    /// is not the axis' count.
+    LibraryDirections {
+        /// The member.
+        member: usize,
+        /// The axis' count.
+        count: u32,
+        /// Its step (rad).
+        step: f64,
+        /// Whether it is periodic.
+        periodic: bool,
+        /// The slices given.
+        slices: usize,
+    },
+    /// A slice that is not a policy file the reader opens, or that disagrees with the first
+    /// slice (axes ζ1 … ζ5, commands, flags, stage numbers) or is a game policy.
+    LibrarySlice {
+        /// The member.
+        member: usize,
+        /// The slice's direction index.
+        direction: usize,
+        /// What the reader says.
+        error: crate::Error,
+    },
 }
 
 impl fmt::Display for EncodeError {
@@ -317,6 +356,38 @@ impl fmt::Display for EncodeError {
                 f,
                 "policy = {bytes} bytes: the format's offsets are u32, so a file is at most 4 \
                  GiB: < 4 GiB"
+            ),
+            E::LibraryMembers { count, slices } => write!(
+                f,
+                "members = {count} members with {slices} slices: 1..={} members and at most \
+                 65535 slices",
+                crate::format::MAX_MEMBERS
+            ),
+            E::LibrarySpeed { member, speed } => write!(
+                f,
+                "members[{member}].speed = {speed} m/s: finite, >= 0 and above the previous \
+                 member's (strictly increasing)"
+            ),
+            E::LibraryDirections {
+                member,
+                count,
+                step,
+                periodic,
+                slices,
+            } => write!(
+                f,
+                "members[{member}].directions = {count} points of step {step} rad (periodic: \
+                 {periodic}) with {slices} slices: a periodic axis of >= 1 points, step > 0, and \
+                 one slice per point"
+            ),
+            E::LibrarySlice {
+                member,
+                direction,
+                error,
+            } => write!(
+                f,
+                "members[{member}].slices[{direction}]: {error}: a version-2 policy file of a \
+                 stochastic policy whose axes, commands, flags and stages equal the first slice's"
             ),
         }
     }

@@ -14,6 +14,7 @@
 
 mod codec;
 mod error;
+mod library;
 
 #[cfg(test)]
 mod tests;
@@ -26,6 +27,7 @@ use crate::{Axis, MIXED_ACTION};
 
 pub use codec::{quantize_distribution, quantize_values, RowModes, Sections};
 pub use error::EncodeError;
+pub use library::{encode_library, LibraryMember};
 
 /// One stored stage of a policy.
 #[derive(Debug, Clone, Copy)]

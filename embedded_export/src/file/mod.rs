@@ -4,7 +4,7 @@
 //! the encoder's `encode/codec.rs`), and the one-time decode of every body in
 //! [`validate`](self::validate).
 
-mod open;
+pub(crate) mod open;
 mod validate;
 
 use crate::bits::BitReader;

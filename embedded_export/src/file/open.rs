@@ -10,12 +10,52 @@ use crate::Error;
 
 /// The byte range [off, off + len) if it lies within [lo, hi] and off is a multiple of
 /// `align`.
-fn section(off: u64, len: u64, lo: usize, hi: usize, align: u64) -> Result<(usize, usize), Error> {
+pub(crate) fn section(
+    off: u64,
+    len: u64,
+    lo: usize,
+    hi: usize,
+    align: u64,
+) -> Result<(usize, usize), Error> {
     let end = off.checked_add(len).ok_or(Error::OffsetOutOfRange)?;
     if off < lo as u64 || end > hi as u64 || (align > 1 && !off.is_multiple_of(align)) {
         return Err(Error::OffsetOutOfRange);
     }
     Ok((off as usize, end as usize))
+}
+
+/// One axis record at `base` (FORMAT.md, "Axis table"): count ≥ 1, no unknown flag, start and
+/// step finite in f32, step > 0 in f32 when count > 1 or periodic [`Error::BadAxis`]. The
+/// library's wind-direction axis uses the same record and rules.
+pub(crate) fn read_axis(data: &[u8], base: usize) -> Result<(Axis, Quantizer), Error> {
+    let count = u32_at(data, base + axis::COUNT)?;
+    let aflags = u32_at(data, base + axis::FLAGS)?;
+    let start = f64_at(data, base + axis::START)?;
+    let step = f64_at(data, base + axis::STEP)?;
+    let periodic = aflags & format::AXIS_PERIODIC != 0;
+    let (s32, h32) = (start as f32, step as f32);
+    let needs_step = count > 1 || periodic;
+    if count == 0
+        || aflags & !format::AXIS_PERIODIC != 0
+        || !s32.is_finite()
+        || !h32.is_finite()
+        || (needs_step && h32 <= 0.0)
+    {
+        return Err(Error::BadAxis);
+    }
+    let a = Axis {
+        count,
+        start,
+        step,
+        periodic,
+    };
+    let q = Quantizer {
+        count,
+        start: s32,
+        step: h32,
+        periodic,
+    };
+    Ok((a, q))
 }
 
 impl<'a> PolicyFile<'a> {
@@ -79,41 +119,15 @@ impl<'a> PolicyFile<'a> {
         let mut counts = [1u32; 5];
         let mut n_states: u64 = 1;
         for d in 0..format::N_AXES {
-            let base = at(format::AXES_AT, d, format::AXIS_RECORD_SIZE)?;
-            let count = u32_at(data, base + axis::COUNT)?;
-            let aflags = u32_at(data, base + axis::FLAGS)?;
-            let start = f64_at(data, base + axis::START)?;
-            let step = f64_at(data, base + axis::STEP)?;
-            let periodic = aflags & format::AXIS_PERIODIC != 0;
-            let (s32, h32) = (start as f32, step as f32);
-            let needs_step = count > 1 || periodic;
-            if count == 0
-                || aflags & !format::AXIS_PERIODIC != 0
-                || !s32.is_finite()
-                || !h32.is_finite()
-                || (needs_step && h32 <= 0.0)
-            {
-                return Err(Error::BadAxis);
-            }
-            let a = Axis {
-                count,
-                start,
-                step,
-                periodic,
-            };
-            if let (Some(slot), Some(q), Some(c)) =
+            let (a, q) = read_axis(data, at(format::AXES_AT, d, format::AXIS_RECORD_SIZE)?)?;
+            if let (Some(slot), Some(qs), Some(c)) =
                 (axes.get_mut(d), quant.get_mut(d), counts.get_mut(d))
             {
                 *slot = a;
-                *q = Quantizer {
-                    count,
-                    start: s32,
-                    step: h32,
-                    periodic,
-                };
-                *c = count;
+                *qs = q;
+                *c = a.count;
             }
-            n_states = n_states.saturating_mul(count as u64);
+            n_states = n_states.saturating_mul(a.count as u64);
         }
         let [n1, n2, ..] = counts;
         if n1 > format::MAX_ROW_LEN
