@@ -5,7 +5,7 @@
 //! collects batch results.
 
 use uavtrack_policy::encode::{self, EncodeError, EncodeInput, EncodeOptions, SizeReport};
-use uavtrack_policy::{PolicyFile, MAX_COMMANDS};
+use uavtrack_policy::{PolicyFile, PolicyLibrary, MAX_COMMANDS};
 
 use crate::grid::Grid;
 use crate::Result;
@@ -190,6 +190,121 @@ impl PolicyBinary {
     /// Decodes every body once (`PolicyFile::validate`).
     pub fn validate(&self) -> Result<()> {
         Ok(self.file().validate()?)
+    }
+}
+
+self_cell::self_cell!(
+    /// A wind library's bytes and the reader parsed over them, kept together.
+    struct OpenedLibrary {
+        owner: Vec<u8>,
+        #[covariant]
+        dependent: PolicyLibrary,
+    }
+    impl {Debug}
+);
+
+/// One member of a wind library to encode: its speed (m/s), its wind-direction axis ζ6 and one
+/// policy binary per direction (FORMAT.md, "Wind libraries").
+#[derive(Debug, Clone)]
+pub struct LibraryMemberInput {
+    /// The wind speed W (m/s).
+    pub speed: f32,
+    /// The ζ6 axis (rad, periodic).
+    pub directions: uavtrack_policy::Axis,
+    /// One encoded policy file per point of `directions`.
+    pub slices: Vec<Vec<u8>>,
+}
+
+/// The wind library of `members` with `digest` in its trailer (the encoder of the
+/// `uavtrack-policy` crate). Deterministic.
+pub fn encode_library(members: &[LibraryMemberInput], digest: [u8; 32]) -> Result<Vec<u8>> {
+    let refs: Vec<Vec<&[u8]>> = members
+        .iter()
+        .map(|m| m.slices.iter().map(Vec::as_slice).collect())
+        .collect();
+    let input: Vec<encode::LibraryMember<'_>> = members
+        .iter()
+        .zip(refs.iter())
+        .map(|(m, r)| encode::LibraryMember {
+            speed: m.speed,
+            directions: m.directions,
+            slices: r,
+        })
+        .collect();
+    Ok(encode::encode_library(&input, digest)?)
+}
+
+/// A wind library held in memory with its reader (`PolicyLibrary::open`: header, CRC-32,
+/// tables, every slice opened with its own CRC-32).
+#[derive(Debug)]
+pub struct LibraryBinary {
+    opened: OpenedLibrary,
+}
+
+impl LibraryBinary {
+    /// Opens and validates `data` (the library's bytes).
+    pub fn open(data: Vec<u8>) -> Result<Self> {
+        let opened = OpenedLibrary::try_new(data, |d| PolicyLibrary::open(d))?;
+        Ok(LibraryBinary { opened })
+    }
+
+    /// The reader over the bytes.
+    pub fn library(&self) -> &PolicyLibrary<'_> {
+        self.opened.borrow_dependent()
+    }
+
+    /// The members: (speed m/s, ζ6 axis).
+    pub fn members(&self) -> Vec<(f32, uavtrack_policy::Axis)> {
+        let l = self.library();
+        (0..l.n_members())
+            .filter_map(|m| l.member(m))
+            .map(|m| (m.speed, m.directions))
+            .collect()
+    }
+
+    /// Per estimate: the member nearest `wind_speed[i]` and its ζ6 index for `zeta6[i]`
+    /// (quantized as the reader does, in f32).
+    pub fn select(&self, wind_speed: &[f64], zeta6: &[f64]) -> Result<Vec<(u32, u32)>> {
+        let l = self.library();
+        Ok(wind_speed
+            .iter()
+            .zip(zeta6.iter())
+            .map(|(&w, &z)| {
+                let m = l.select(w as f32)?;
+                Ok((m as u32, l.direction_index(m, z as f32)?))
+            })
+            .collect::<std::result::Result<_, uavtrack_policy::Error>>()?)
+    }
+
+    /// Slice `direction` of member `member` as its own policy binary (a copy of its bytes,
+    /// opened again with its CRC-32).
+    pub fn slice(&self, member: usize, direction: u32) -> Result<PolicyBinary> {
+        let f = self.library().slice(member, direction)?;
+        PolicyBinary::open(f.bytes().to_vec())
+    }
+
+    /// The actions at stage slot `slot` for the wind estimates `wind_speed` and the states
+    /// `zeta` (N, 6), each looked up in the slice its estimate and ζ6 pick.
+    pub fn lookup(&self, slot: usize, wind_speed: &[f64], zeta: &[[f64; 6]]) -> Result<Decoded> {
+        let l = self.library();
+        let first = l.slice(0, 0)?;
+        decode(
+            &first,
+            wind_speed
+                .iter()
+                .zip(zeta.iter())
+                .map(|(&w, z)| l.lookup(slot, w as f32, z.map(|x| x as f32))),
+        )
+    }
+
+    /// The trailer's digest (all zeros: none recorded).
+    pub fn config_digest(&self) -> [u8; uavtrack_policy::format::DIGEST_SIZE] {
+        self.library().config_digest()
+    }
+
+    /// Decodes every body of every slice once (`PolicyLibrary::validate`).
+    pub fn validate(&self) -> Result<()> {
+        Ok(self.library().validate()?)
     }
 }
 

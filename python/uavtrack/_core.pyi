@@ -27,6 +27,8 @@ class _StageInfo(TypedDict):
 __all__ = [
     "BINARY_FORMAT_VERSION",
     "BINARY_MAGIC",
+    "LIBRARY_FORMAT_VERSION",
+    "LIBRARY_MAGIC",
     "MAX_COMMANDS",
     "MAX_TARGET_ACTIONS",
     "MIXED",
@@ -37,6 +39,7 @@ __all__ = [
     "SUCCESSORS",
     "WARP_FRAC_BITS",
     "GameSolver",
+    "LibraryBinary",
     "PolicyBinary",
     "RollLibrary",
     "StageResult",
@@ -46,6 +49,7 @@ __all__ = [
     "apparent_target",
     "azimuth_penalty",
     "cost_terms",
+    "encode_library",
     "encode_policy",
     "line_of_sight",
     "matrix_games",
@@ -83,6 +87,9 @@ MAX_COMMANDS: Final[int]
 BINARY_FORMAT_VERSION: Final[int]
 BINARY_MAGIC: Final[bytes]
 """The policy-binary format version the reader opens and the encoder writes (2)."""
+LIBRARY_FORMAT_VERSION: Final[int]
+LIBRARY_MAGIC: Final[bytes]
+"""The wind-library format version (3) and magic (FORMAT.md, "Wind libraries")."""
 PROB_BITS: Final[int]
 """Bits of the policy binary's probability unit: mixed probabilities are multiples of
 2**-PROB_BITS (15)."""
@@ -330,6 +337,37 @@ def encode_policy(
     length_k: int | None = None,
     config_digest: str | None = None,
 ) -> tuple[bytes, _SizeReport]: ...
+def encode_library(
+    members: Sequence[tuple[float, tuple[float, float, int, bool], Sequence[bytes]]],
+    *,
+    digest: str | None = None,
+) -> bytes:
+    """A wind library: per member (speed m/s, ζ6 axis, one policy binary per direction)."""
+
+@final
+class LibraryBinary:
+    """A wind library opened with the no_std reader; raises PolicyFormatError for bytes it
+    refuses (and for lookups it cannot answer)."""
+
+    def __new__(cls, data: bytes) -> LibraryBinary: ...
+    @property
+    def speeds(self) -> list[float]: ...
+    @property
+    def directions(self) -> list[tuple[float, float, int, bool]]:
+        """Per member its ζ6 axis: (start, step, count, periodic)."""
+    @property
+    def file_size(self) -> int: ...
+    @property
+    def digest(self) -> str | None:
+        """64 hex digits (the SHA-256 of the members' config digests), or None."""
+    @property
+    def format_version(self) -> int: ...
+    def select(self, wind_speed: _F64, zeta6: _F64) -> tuple[_U32, _U32]:
+        """(member, direction) per estimate, as the reader picks them."""
+    def slice(self, member: int, direction: int) -> PolicyBinary: ...
+    def lookup(self, wind_speed: _F64, zeta: _F64, slot: int = 0) -> tuple[_U8, _F32]: ...
+    def validate(self) -> None:
+        """Decodes every body of every slice once."""
 
 @final
 class PolicyBinary:

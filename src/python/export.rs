@@ -303,10 +303,170 @@ impl PyPolicyBinary {
     }
 }
 
+fn hex(d: &[u8]) -> String {
+    d.iter().map(|b| format!("{b:02x}")).collect()
+}
+
+/// Encodes a wind library (embedded_export/FORMAT.md, "Wind libraries"). `members` is a list of
+/// (speed m/s, ζ6 axis (start, step, count, periodic), [policy binary bytes per direction]);
+/// `digest` (64 hex digits, None: all zeros) goes in the trailer.
+#[pyfunction]
+#[pyo3(signature = (members, *, digest=None))]
+fn encode_library<'py>(
+    py: Python<'py>,
+    members: Vec<(f32, AxisTuple, Vec<Vec<u8>>)>,
+    digest: Option<String>,
+) -> PyResult<Bound<'py, PyBytes>> {
+    let digest = match digest {
+        Some(h) => digest_bytes(&h)?,
+        None => [0u8; 32],
+    };
+    let input: Vec<export::LibraryMemberInput> = members
+        .into_iter()
+        .map(|(speed, (start, step, count, periodic), slices)| {
+            Ok(export::LibraryMemberInput {
+                speed,
+                directions: uavtrack_policy::Axis {
+                    count: u32::try_from(count)
+                        .map_err(|_| value_error(format!("directions count = {count}: < 2^32")))?,
+                    start,
+                    step,
+                    periodic,
+                },
+                slices,
+            })
+        })
+        .collect::<PyResult<_>>()?;
+    let bytes = py.detach(|| export::encode_library(&input, digest))?;
+    Ok(PyBytes::new(py, &bytes))
+}
+
+/// A wind library opened (and validated: header, checksum, tables, every slice opened with its
+/// own checksum) with the no_std reader. A library the reader refuses raises
+/// `uavtrack.exceptions.PolicyFormatError`.
+#[pyclass(name = "LibraryBinary", module = "uavtrack._core", frozen)]
+struct PyLibraryBinary {
+    inner: export::LibraryBinary,
+}
+
+#[pymethods]
+impl PyLibraryBinary {
+    /// Opens and validates `data` (the library's bytes).
+    #[new]
+    fn new(data: Vec<u8>) -> PyResult<Self> {
+        Ok(PyLibraryBinary {
+            inner: export::LibraryBinary::open(data)?,
+        })
+    }
+
+    /// The members' wind speeds (m/s, f32 as stored).
+    #[getter]
+    fn speeds(&self) -> Vec<f32> {
+        self.inner.members().iter().map(|m| m.0).collect()
+    }
+
+    /// The members' ζ6 axes: (start, step, count, periodic) each.
+    #[getter]
+    fn directions(&self) -> Vec<AxisTuple> {
+        self.inner
+            .members()
+            .iter()
+            .map(|(_, a)| (a.start, a.step, a.count as usize, a.periodic))
+            .collect()
+    }
+
+    /// The library's size in bytes.
+    #[getter]
+    fn file_size(&self) -> usize {
+        self.inner.library().file_size()
+    }
+
+    /// The trailer's digest as 64 hex digits, None when all zeros.
+    #[getter]
+    fn digest(&self) -> Option<String> {
+        let d = self.inner.config_digest();
+        (d != [0u8; 32]).then(|| hex(&d))
+    }
+
+    /// The format version of the library.
+    #[getter]
+    fn format_version(&self) -> u16 {
+        self.inner.library().version()
+    }
+
+    /// Per wind estimate (m/s) and ζ6 (rad): (member (N,) u32, direction (N,) u32), as the
+    /// reader picks them.
+    fn select<'py>(
+        &self,
+        py: Python<'py>,
+        wind_speed: PyReadonlyArray1<f64>,
+        zeta6: PyReadonlyArray1<f64>,
+    ) -> PyResult<(Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>)> {
+        let w: Vec<f64> = wind_speed.as_array().iter().copied().collect();
+        let z: Vec<f64> = zeta6.as_array().iter().copied().collect();
+        if w.len() != z.len() {
+            return Err(value_error(format!(
+                "wind_speed has {} entries, zeta6 {}: expected one of each per estimate",
+                w.len(),
+                z.len()
+            )));
+        }
+        let b = &self.inner;
+        let picks = py.detach(|| b.select(&w, &z))?;
+        let (m, j): (Vec<u32>, Vec<u32>) = picks.into_iter().unzip();
+        Ok((m.into_pyarray(py), j.into_pyarray(py)))
+    }
+
+    /// Slice `direction` of member `member` as a PolicyBinary.
+    fn slice(&self, member: usize, direction: u32) -> PyResult<PyPolicyBinary> {
+        Ok(PyPolicyBinary {
+            inner: self.inner.slice(member, direction)?,
+        })
+    }
+
+    /// The actions at stage slot `slot` for wind estimates `wind_speed` (N,) m/s and states
+    /// ζ (N, 6), each in the slice its estimate picks: (command index (N,) u8; distributions
+    /// (N, |C|) f32).
+    #[pyo3(signature = (wind_speed, zeta, slot=0))]
+    fn lookup<'py>(
+        &self,
+        py: Python<'py>,
+        wind_speed: PyReadonlyArray1<f64>,
+        zeta: PyReadonlyArray2<f64>,
+        slot: usize,
+    ) -> PyResult<DecodedPy<'py>> {
+        let w: Vec<f64> = wind_speed.as_array().iter().copied().collect();
+        let z = rows::<6>("zeta", &zeta)?;
+        if w.len() != z.len() {
+            return Err(value_error(format!(
+                "wind_speed has {} entries, zeta {} rows: expected one estimate per state",
+                w.len(),
+                z.len()
+            )));
+        }
+        let b = &self.inner;
+        decoded_to_py(py, py.detach(|| b.lookup(slot, &w, &z))?)
+    }
+
+    /// Decodes every body of every slice once (`PolicyLibrary::validate`).
+    fn validate(&self, py: Python<'_>) -> PyResult<()> {
+        let b = &self.inner;
+        py.detach(|| b.validate())?;
+        Ok(())
+    }
+}
+
 /// Adds this module's functions, classes and constants to `_core`.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(encode_policy, m)?)?;
     m.add_class::<PyPolicyBinary>()?;
+    m.add_function(wrap_pyfunction!(encode_library, m)?)?;
+    m.add_class::<PyLibraryBinary>()?;
+    m.add("LIBRARY_FORMAT_VERSION", uavtrack_policy::LIBRARY_VERSION)?;
+    m.add(
+        "LIBRARY_MAGIC",
+        PyBytes::new(m.py(), &uavtrack_policy::format::LIBRARY_MAGIC),
+    )?;
     m.add("MAX_COMMANDS", uavtrack_policy::MAX_COMMANDS)?;
     m.add("PROB_BITS", uavtrack_policy::PROB_BITS)?;
     m.add("BINARY_FORMAT_VERSION", uavtrack_policy::VERSION)?;

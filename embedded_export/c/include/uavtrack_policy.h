@@ -36,10 +36,14 @@ extern "C" {
 #define UAVTRACK_POLICY_FORMAT_VERSION 2
 /* 64-bit words of the reader's parsed header inside uavtrack_policy_t. */
 #define UAVTRACK_POLICY_READER_WORDS 64
+/* The wind-library format version the library reads (FORMAT.md, "Wind libraries"). */
+#define UAVTRACK_LIBRARY_FORMAT_VERSION 3
+/* 64-bit words of the reader's parsed header inside uavtrack_library_t. */
+#define UAVTRACK_LIBRARY_READER_WORDS 8
 
 typedef enum uavtrack_policy_error {
     UAVTRACK_POLICY_OK = 0,
-    /* 1 ... 23: the reader's errors (uavtrack_policy::Error, in its order). */
+    /* 1 ... 26: the reader's errors (uavtrack_policy::Error, in its order). */
     UAVTRACK_POLICY_E_TRUNCATED = 1,
     UAVTRACK_POLICY_E_BAD_MAGIC = 2,
     UAVTRACK_POLICY_E_UNSUPPORTED_VERSION = 3,
@@ -63,6 +67,9 @@ typedef enum uavtrack_policy_error {
     UAVTRACK_POLICY_E_BAD_FILE_SIZE = 21,
     UAVTRACK_POLICY_E_BAD_LENGTH_CODE = 22,
     UAVTRACK_POLICY_E_BAD_CHECKPOINT_SPACING = 23,
+    UAVTRACK_POLICY_E_BAD_LIBRARY = 24,
+    UAVTRACK_POLICY_E_LIBRARY_MISMATCH = 25,
+    UAVTRACK_POLICY_E_BAD_WIND_SPEED = 26,
     /* The C interface's own. */
     UAVTRACK_POLICY_E_NULL_POINTER = 100,
     UAVTRACK_POLICY_E_NOT_OPEN = 101,
@@ -136,6 +143,69 @@ uint32_t uavtrack_policy_n_commands(const uavtrack_policy_t *p);
 
 /* A static NUL-terminated description of an error code ("success" for 0). */
 const char *uavtrack_policy_strerror(int code);
+
+/*
+ * Wind libraries (FORMAT.md, "Wind libraries"): one policy planned per wind speed W (members,
+ * speeds strictly increasing), each cut into one slice per point of its wind-direction axis
+ * zeta6 (the wind's direction relative to the target's heading, periodic; one point for a
+ * member planned without wind). A slice is a complete policy file, read with the functions
+ * above. The autopilot's wind estimate picks the member (the nearest speed, the lower on a
+ * tie) and the slice (zeta6, eq. 19). The reader holds no physics: for a member planned in
+ * wind, zeta1..zeta5 are the ground-frame relative state; a windless member (W = 0) was planned
+ * on the paper's apparent state (eqs 28-29), which the caller computes when it flies that one
+ * (uavtrack_library_select says which member an estimate picks).
+ *
+ * Use: open once (header, CRC-32, tables, and every slice opened with its own CRC-32), validate
+ * once at boot, then either look up in one call (uavtrack_library_lookup: it re-opens the slice,
+ * O(stages + blocks x segments) reads, then at most R rows of one block) or take the slice once
+ * per change of member or direction (uavtrack_library_slice) and use uavtrack_policy_lookup.
+ */
+
+/* An opened wind library. Allocate it yourself; uavtrack_library_open fills it. */
+typedef struct uavtrack_library {
+    const uint8_t *data; /* the library's first byte */
+    size_t len;          /* the library's size (bytes past it are ignored) */
+    uint32_t state;      /* private: set when opened */
+    uint32_t reserved;
+    uint64_t reader[UAVTRACK_LIBRARY_READER_WORDS]; /* private: the parsed header */
+} uavtrack_library_t;
+
+/* sizeof(uavtrack_library_t) as the library was built. */
+size_t uavtrack_library_struct_size(void);
+
+/* The wind-library format version the library reads (UAVTRACK_LIBRARY_FORMAT_VERSION). */
+uint32_t uavtrack_library_format_version(void);
+
+/* Opens len bytes at data: header, CRC-32, member and slice tables, every slice. */
+int uavtrack_library_open(const uint8_t *data, size_t len, uavtrack_library_t *out);
+
+/* Decodes every body of every slice once (call it at boot). */
+int uavtrack_library_validate(const uavtrack_library_t *lib);
+
+/* Number of members (0 when lib is NULL or not opened). */
+uint32_t uavtrack_library_n_members(const uavtrack_library_t *lib);
+
+/* Member `member`'s wind speed (m/s) and number of wind directions; either output may be NULL. */
+int uavtrack_library_member(const uavtrack_library_t *lib, uint32_t member, float *speed,
+                            uint32_t *directions);
+
+/* The member nearest wind_speed (m/s; UAVTRACK_POLICY_E_BAD_WIND_SPEED if negative or not
+ * finite) and its direction index for zeta6 (rad); either output may be NULL. */
+int uavtrack_library_select(const uavtrack_library_t *lib, float wind_speed, float zeta6,
+                            uint32_t *member, uint32_t *direction);
+
+/* Fills *out with the slice (member, direction): an opened policy for uavtrack_policy_*. */
+int uavtrack_library_slice(const uavtrack_library_t *lib, uint32_t member, uint32_t direction,
+                           uavtrack_policy_t *out);
+
+/* The command at zeta = (x m, y m, heading rad, roll rad, target speed m/s, wind direction rad)
+ * of stage slot `slot` under a wind estimate of speed wind_speed (m/s): *command as for
+ * uavtrack_policy_lookup; *member (may be NULL) the member flown. */
+int uavtrack_library_lookup(const uavtrack_library_t *lib, uint32_t slot, float wind_speed,
+                            const float zeta[6], uint8_t *command, uint32_t *member);
+
+/* Copies the library's digest (32 bytes) to out[0 .. UAVTRACK_POLICY_DIGEST_SIZE). */
+int uavtrack_library_config_digest(const uavtrack_library_t *lib, uint8_t *out);
 
 #ifdef __cplusplus
 }

@@ -9,7 +9,7 @@
 //!   `unwrap`, `expect` and `panic!`, and null pointers or an unopened struct give an error
 //!   code. The `#[panic_handler]` that a `no_std` static library must define is therefore never
 //!   reached; it loops (there is no unwinding without std).
-//! * Error codes: 0 is success, 1 … 23 mirror [`Error`] (in its declaration order), 100 and up
+//! * Error codes: 0 is success, 1 … 26 mirror [`Error`] (in its declaration order), 100 and up
 //!   are the ABI's own (null pointer, not opened, no values, buffer too small).
 //!
 //! Safety contract (stated in the header): every pointer is either null (an error) or valid for
@@ -41,7 +41,7 @@ extern crate std;
 
 use core::ffi::{c_char, c_int, CStr};
 use core::mem::{align_of, size_of};
-use uavtrack_policy::{Action, Error, PolicyFile, MAX_COMMANDS};
+use uavtrack_policy::{Action, Error, PolicyFile, PolicyLibrary, MAX_COMMANDS};
 
 /// 64-bit words of [`uavtrack_policy_t::reader`] (`UAVTRACK_POLICY_READER_WORDS`).
 pub const READER_WORDS: usize = 64;
@@ -52,6 +52,13 @@ pub const DIGEST_SIZE: usize = uavtrack_policy::format::DIGEST_SIZE;
 /// The command code of a mixed state (`UAVTRACK_POLICY_MIXED`).
 pub const MIXED: u8 = uavtrack_policy::MIXED_ACTION;
 
+/// 64-bit words of [`uavtrack_library_t::reader`] (`UAVTRACK_LIBRARY_READER_WORDS`).
+pub const LIBRARY_READER_WORDS: usize = 8;
+/// [`uavtrack_library_t::state`] of an opened struct (private to the library).
+pub const STATE_LIBRARY_OPEN: u32 = 0x5541_564C; // "UAVL"
+
+const _: () = assert!(size_of::<PolicyLibrary<'static>>() <= 8 * LIBRARY_READER_WORDS);
+const _: () = assert!(align_of::<PolicyLibrary<'static>>() <= align_of::<u64>());
 const _: () = assert!(size_of::<PolicyFile<'static>>() <= 8 * READER_WORDS);
 const _: () = assert!(align_of::<PolicyFile<'static>>() <= align_of::<u64>());
 
@@ -71,6 +78,23 @@ pub struct uavtrack_policy_t {
     pub reserved: u32,
     /// The parsed reader (private to the library).
     pub reader: [u64; READER_WORDS],
+}
+
+/// An opened wind library over caller-owned bytes (`uavtrack_library_t` in the header), filled
+/// by `uavtrack_library_open`; like [`uavtrack_policy_t`] it may be copied.
+#[repr(C)]
+#[derive(Clone, Copy)]
+pub struct uavtrack_library_t {
+    /// The library's first byte (as given to `open`).
+    pub data: *const u8,
+    /// The library's size (the header's file size; bytes past it are ignored).
+    pub len: usize,
+    /// Private: [`STATE_LIBRARY_OPEN`] once opened.
+    pub state: u32,
+    /// Private: zero.
+    pub reserved: u32,
+    /// Private: the parsed header.
+    pub reader: [u64; LIBRARY_READER_WORDS],
 }
 
 /// Error codes (`uavtrack_policy_error_t`).
@@ -109,11 +133,14 @@ fn error_code(e: Error) -> i32 {
         Error::BadFileSize => 21,
         Error::BadLengthCode => 22,
         Error::BadCheckpointSpacing => 23,
+        Error::BadLibrary => 24,
+        Error::LibraryMismatch => 25,
+        Error::BadWindSpeed => 26,
         _ => code::UNKNOWN,
     }
 }
 
-/// The message of every code: the reader's [`Error::message`] for 1 … 23 (a test checks that
+/// The message of every code: the reader's [`Error::message`] for 1 … 26 (a test checks that
 /// they agree), NUL-terminated.
 fn message(code: i32) -> &'static CStr {
     match code {
@@ -141,8 +168,11 @@ fn message(code: i32) -> &'static CStr {
         21 => c"header file size below the format's minimum (233 bytes)",
         22 => c"Exp-Golomb order k of the run lengths above 4",
         23 => c"checkpoint spacing R outside 1 ... floor(65535 / (9*n1 + 2)) (max 255)",
+        24 => c"bad wind-library member or slice table",
+        25 => c"wind-library slices disagree (axes, commands, flags or stages) or one is a game policy",
+        26 => c"wind-speed estimate is negative or not finite",
         code::NULL_POINTER => c"null pointer",
-        code::NOT_OPEN => c"policy not opened",
+        code::NOT_OPEN => c"policy or library not opened",
         code::NO_VALUES => c"the stage stores no values",
         code::BUFFER_TOO_SMALL => c"buffer smaller than the number of commands",
         code::UNKNOWN => c"unknown reader error",
@@ -519,6 +549,269 @@ pub extern "C" fn uavtrack_policy_struct_size() -> usize {
     size_of::<uavtrack_policy_t>()
 }
 
+// -- wind libraries (FORMAT.md, "Wind libraries") ----------------------------------------------
+
+/// The reader inside an opened library struct.
+///
+/// # Safety
+/// `p` is null or points to a readable `uavtrack_library_t`; if its state says open, the bytes
+/// it was opened over are still valid.
+unsafe fn library<'a>(p: *const uavtrack_library_t) -> Result<&'a PolicyLibrary<'static>, c_int> {
+    // SAFETY: the caller guarantees that a non-null `p` is readable.
+    let p = unsafe { p.as_ref() }.ok_or(code::NULL_POINTER)?;
+    if p.state != STATE_LIBRARY_OPEN {
+        return Err(code::NOT_OPEN);
+    }
+    // SAFETY: `uavtrack_library_open` wrote a `PolicyLibrary` at the start of `reader` (size
+    // and alignment checked at compile time above) before setting the state.
+    Ok(unsafe { &*(p.reader.as_ptr() as *const PolicyLibrary<'static>) })
+}
+
+/// Fills `*out` with the opened policy `f` (a slice of a library).
+///
+/// # Safety
+/// `out` is null or valid for writing a `uavtrack_policy_t`.
+unsafe fn put_policy(out: *mut uavtrack_policy_t, f: PolicyFile<'static>) -> c_int {
+    // SAFETY: the caller guarantees that a non-null `out` is writable.
+    let Some(out) = (unsafe { out.as_mut() }) else {
+        return code::NULL_POINTER;
+    };
+    out.state = 0;
+    out.reserved = 0;
+    out.data = f.bytes().as_ptr();
+    out.len = f.file_size();
+    // SAFETY: `reader` is large and aligned enough for a `PolicyFile` (checked at compile
+    // time); `PolicyFile` is `Copy`.
+    unsafe { core::ptr::write(out.reader.as_mut_ptr() as *mut PolicyFile<'static>, f) };
+    out.state = STATE_OPEN;
+    code::OK
+}
+
+/// Opens the wind library of `len` bytes at `data` (`PolicyLibrary::open`): its header, CRC-32,
+/// member and slice tables, and every slice as a policy file (its own checks and CRC-32).
+///
+/// # Safety
+/// `data` is null or valid for reading `len` bytes, and stays valid and unchanged while `*out`
+/// (or a slice taken from it) is used; `out` is null or valid for writing a
+/// `uavtrack_library_t`.
+#[no_mangle]
+pub unsafe extern "C" fn uavtrack_library_open(
+    data: *const u8,
+    len: usize,
+    out: *mut uavtrack_library_t,
+) -> c_int {
+    // SAFETY: the caller guarantees that a non-null `out` is writable.
+    let Some(out) = (unsafe { out.as_mut() }) else {
+        return code::NULL_POINTER;
+    };
+    out.state = 0;
+    out.reserved = 0;
+    out.data = data;
+    out.len = 0;
+    if data.is_null() {
+        return code::NULL_POINTER;
+    }
+    // SAFETY: non-null, valid for `len` bytes and unchanged while used (the caller's contract).
+    let bytes: &'static [u8] = unsafe { core::slice::from_raw_parts(data, len) };
+    match PolicyLibrary::open(bytes) {
+        Ok(l) => {
+            out.len = l.file_size();
+            // SAFETY: `reader` is large and aligned enough (compile-time checks above);
+            // `PolicyLibrary` is `Copy`.
+            unsafe { core::ptr::write(out.reader.as_mut_ptr() as *mut PolicyLibrary<'static>, l) };
+            out.state = STATE_LIBRARY_OPEN;
+            code::OK
+        }
+        Err(e) => err(e),
+    }
+}
+
+/// Decodes every body of every slice once (`PolicyLibrary::validate`); call it at boot.
+///
+/// # Safety
+/// `lib` is null or points to a `uavtrack_library_t` (opened or not).
+#[no_mangle]
+pub unsafe extern "C" fn uavtrack_library_validate(lib: *const uavtrack_library_t) -> c_int {
+    // SAFETY: forwarded contract.
+    let l = try_c!(unsafe { library(lib) });
+    result(l.validate())
+}
+
+/// Members (wind speeds) of the library (0 when `lib` is null or not opened).
+///
+/// # Safety
+/// `lib` as for `uavtrack_library_validate`.
+#[no_mangle]
+pub unsafe extern "C" fn uavtrack_library_n_members(lib: *const uavtrack_library_t) -> u32 {
+    // SAFETY: forwarded contract.
+    unsafe { library(lib) }.map_or(0, |l| l.n_members() as u32)
+}
+
+/// The wind speed (m/s) member `member` was planned for, and its number of wind directions
+/// (points of ζ6). Either output pointer may be NULL.
+///
+/// # Safety
+/// `lib` as for `uavtrack_library_validate`; `speed` and `directions` null or writable.
+#[no_mangle]
+pub unsafe extern "C" fn uavtrack_library_member(
+    lib: *const uavtrack_library_t,
+    member: u32,
+    speed: *mut f32,
+    directions: *mut u32,
+) -> c_int {
+    // SAFETY: forwarded contract.
+    let l = try_c!(unsafe { library(lib) });
+    let Some(m) = l.member(member as usize) else {
+        return err(Error::IndexOutOfRange);
+    };
+    if !speed.is_null() {
+        // SAFETY: non-null and writable (the caller's contract).
+        unsafe { *speed = m.speed };
+    }
+    if !directions.is_null() {
+        // SAFETY: non-null and writable (the caller's contract).
+        unsafe { *directions = m.directions.count };
+    }
+    code::OK
+}
+
+/// The member nearest the wind-speed estimate `wind_speed` (m/s; the lower on a tie) and its
+/// ζ6 index for the wind direction `zeta6` (rad, relative to the target's heading; eq. 19 on
+/// the member's periodic axis). Either output pointer may be NULL.
+///
+/// # Safety
+/// `lib` as for `uavtrack_library_validate`; `member` and `direction` null or writable.
+#[no_mangle]
+pub unsafe extern "C" fn uavtrack_library_select(
+    lib: *const uavtrack_library_t,
+    wind_speed: f32,
+    zeta6: f32,
+    member: *mut u32,
+    direction: *mut u32,
+) -> c_int {
+    // SAFETY: forwarded contract.
+    let l = try_c!(unsafe { library(lib) });
+    let m = match l.select(wind_speed) {
+        Ok(m) => m,
+        Err(e) => return err(e),
+    };
+    let j = match l.direction_index(m, zeta6) {
+        Ok(j) => j,
+        Err(e) => return err(e),
+    };
+    if !member.is_null() {
+        // SAFETY: non-null and writable (the caller's contract).
+        unsafe { *member = m as u32 };
+    }
+    if !direction.is_null() {
+        // SAFETY: non-null and writable (the caller's contract).
+        unsafe { *direction = j };
+    }
+    code::OK
+}
+
+/// Fills `*out` with slice `direction` of member `member`, an opened policy for every
+/// `uavtrack_policy_*` function (its bytes are the library's). It repeats only the slice's
+/// structural checks (open checked its CRC-32): O(stages + blocks × segments) reads. Keep it
+/// while the member and direction stay the same.
+///
+/// # Safety
+/// `lib` as for `uavtrack_library_validate`; `out` null or writable.
+#[no_mangle]
+pub unsafe extern "C" fn uavtrack_library_slice(
+    lib: *const uavtrack_library_t,
+    member: u32,
+    direction: u32,
+    out: *mut uavtrack_policy_t,
+) -> c_int {
+    // SAFETY: forwarded contract.
+    let l = try_c!(unsafe { library(lib) });
+    if out.is_null() {
+        return code::NULL_POINTER;
+    }
+    match l.slice(member as usize, direction) {
+        // SAFETY: forwarded contract.
+        Ok(f) => unsafe { put_policy(out, f) },
+        Err(e) => err(e),
+    }
+}
+
+/// The command at ζ = (x m, y m, heading rad, roll rad, target speed m/s, wind direction rad)
+/// of stage slot `slot` under a wind estimate of speed `wind_speed` (m/s): the member nearest
+/// the speed, its slice at ζ6, and that slice's lookup of ζ1 … ζ5 (`*command` as for
+/// `uavtrack_policy_lookup`). `member` may be NULL; else it receives the member flown.
+///
+/// # Safety
+/// `lib` as for `uavtrack_library_validate`; `zeta` null or 6 readable floats; `command` null
+/// or writable; `member` null or writable.
+#[no_mangle]
+pub unsafe extern "C" fn uavtrack_library_lookup(
+    lib: *const uavtrack_library_t,
+    slot: u32,
+    wind_speed: f32,
+    zeta: *const f32,
+    command: *mut u8,
+    member: *mut u32,
+) -> c_int {
+    // SAFETY: forwarded contract.
+    let l = try_c!(unsafe { library(lib) });
+    if zeta.is_null() || command.is_null() {
+        return code::NULL_POINTER;
+    }
+    // SAFETY: non-null and valid for 6 floats by the caller's contract.
+    let s = unsafe { core::slice::from_raw_parts(zeta, 6) };
+    let mut z = [0f32; 6];
+    z.copy_from_slice(s);
+    let m = match l.select(wind_speed) {
+        Ok(m) => m,
+        Err(e) => return err(e),
+    };
+    match l.lookup(slot as usize, wind_speed, z) {
+        Ok(a) => {
+            if !member.is_null() {
+                // SAFETY: non-null and writable (the caller's contract).
+                unsafe { *member = m as u32 };
+            }
+            // SAFETY: forwarded contract.
+            unsafe { put(command, a.code()) }
+        }
+        Err(e) => err(e),
+    }
+}
+
+/// Copies the library's digest (32 bytes; uavtrack writes the SHA-256 of its members' config
+/// digests, all zeros when none was recorded) to `out[0..32]`.
+///
+/// # Safety
+/// `lib` as for `uavtrack_library_validate`; `out` null or valid for writing 32 bytes.
+#[no_mangle]
+pub unsafe extern "C" fn uavtrack_library_config_digest(
+    lib: *const uavtrack_library_t,
+    out: *mut u8,
+) -> c_int {
+    // SAFETY: forwarded contract.
+    let l = try_c!(unsafe { library(lib) });
+    if out.is_null() {
+        return code::NULL_POINTER;
+    }
+    // SAFETY: non-null and valid for DIGEST_SIZE bytes (the caller's contract).
+    let o = unsafe { core::slice::from_raw_parts_mut(out, DIGEST_SIZE) };
+    o.copy_from_slice(&l.config_digest());
+    code::OK
+}
+
+/// The wind-library format version the library reads (`UAVTRACK_LIBRARY_FORMAT_VERSION`).
+#[no_mangle]
+pub extern "C" fn uavtrack_library_format_version() -> u32 {
+    uavtrack_policy::LIBRARY_VERSION as u32
+}
+
+/// `sizeof(uavtrack_library_t)` as the library was built.
+#[no_mangle]
+pub extern "C" fn uavtrack_library_struct_size() -> usize {
+    size_of::<uavtrack_library_t>()
+}
+
 #[cfg(all(not(test), not(panic = "unwind")))]
 #[panic_handler]
 fn panic(_: &core::panic::PanicInfo<'_>) -> ! {
@@ -576,6 +869,13 @@ mod tests {
         assert!(h.contains(&format!(
             "#define UAVTRACK_POLICY_FORMAT_VERSION {}",
             uavtrack_policy::VERSION
+        )));
+        assert!(h.contains(&format!(
+            "#define UAVTRACK_LIBRARY_FORMAT_VERSION {}",
+            uavtrack_policy::LIBRARY_VERSION
+        )));
+        assert!(h.contains(&format!(
+            "#define UAVTRACK_LIBRARY_READER_WORDS {LIBRARY_READER_WORDS}"
         )));
         // Every exported function is declared in the header.
         let src = include_str!("lib.rs");

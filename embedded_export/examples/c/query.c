@@ -13,6 +13,15 @@
  * The first line is "open CODE MESSAGE"; after a successful open the second is
  * "info N_STATES N_STAGES N_COMMANDS C0 ... (rad)".
  *
+ * A wind library (FORMAT.md, "Wind libraries"; its magic is "\x89UAVLIB\x1A") is opened with
+ * uavtrack_library_open instead; the second line is "library N_MEMBERS W0 D0 W1 D1 ..." (speed,
+ * directions) and the queries are
+ *
+ *   v                        validate        -> "ok" | "err ..."
+ *   w SLOT W Z1 ... Z6       lookup in wind  -> "ok CMD MEMBER DIRECTION" | "err ..."
+ *   s MEMBER DIR SLOT FLAT   slice lookup    -> "ok CMD" | "err ..."
+ *   d                        library digest  -> "ok HEX"
+ *
  * Build (from the repository root):
  *   cargo build -p uavtrack-policy-c --release
  *   cc -O2 -I embedded_export/c/include embedded_export/examples/c/query.c \
@@ -28,6 +37,66 @@
 #include "uavtrack_policy.h"
 
 static void print_err(int code) { printf("err %d %s\n", code, uavtrack_policy_strerror(code)); }
+
+static void print_hex(const uint8_t *d) {
+    printf("ok ");
+    for (int i = 0; i < UAVTRACK_POLICY_DIGEST_SIZE; i++) printf("%02x", d[i]);
+    printf("\n");
+}
+
+/* The queries of a wind library (see the top of the file). */
+static int query_library(const uint8_t *data, size_t len) {
+    if (sizeof(uavtrack_library_t) != uavtrack_library_struct_size()) {
+        fprintf(stderr, "header and library disagree on sizeof(uavtrack_library_t)\n");
+        return 2;
+    }
+    uavtrack_library_t lib;
+    int rc = uavtrack_library_open(data, len, &lib);
+    printf("open %d %s\n", rc, uavtrack_policy_strerror(rc));
+    if (rc != UAVTRACK_POLICY_OK) return 1;
+    uint32_t k = uavtrack_library_n_members(&lib);
+    printf("library %u", k);
+    for (uint32_t m = 0; m < k; m++) {
+        float w = 0.0f;
+        uint32_t n = 0;
+        uavtrack_library_member(&lib, m, &w, &n);
+        printf(" %.9g %u", w, n);
+    }
+    printf("\n");
+    char line[512];
+    while (fgets(line, sizeof line, stdin)) {
+        unsigned slot = 0, member = 0, dir = 0, flat = 0;
+        float w = 0.0f, z[6];
+        if (line[0] == 'v') {
+            rc = uavtrack_library_validate(&lib);
+            if (rc) print_err(rc);
+            else printf("ok\n");
+        } else if (line[0] == 'd') {
+            uint8_t digest[UAVTRACK_POLICY_DIGEST_SIZE];
+            rc = uavtrack_library_config_digest(&lib, digest);
+            if (rc) print_err(rc);
+            else print_hex(digest);
+        } else if (sscanf(line, "w %u %f %f %f %f %f %f %f", &slot, &w, &z[0], &z[1], &z[2], &z[3],
+                          &z[4], &z[5]) == 8) {
+            uint8_t cmd = 0;
+            uint32_t m = 0, j = 0;
+            rc = uavtrack_library_lookup(&lib, slot, w, z, &cmd, &m);
+            if (rc == UAVTRACK_POLICY_OK) rc = uavtrack_library_select(&lib, w, z[5], NULL, &j);
+            if (rc) print_err(rc);
+            else printf("ok %u %u %u\n", cmd, m, j);
+        } else if (sscanf(line, "s %u %u %u %u", &member, &dir, &slot, &flat) == 4) {
+            uavtrack_policy_t slice;
+            uint8_t cmd = 0;
+            rc = uavtrack_library_slice(&lib, member, dir, &slice);
+            if (rc == UAVTRACK_POLICY_OK) rc = uavtrack_policy_lookup_flat(&slice, slot, flat, &cmd);
+            if (rc) print_err(rc);
+            else printf("ok %u\n", cmd);
+        } else {
+            printf("err -1 bad query\n");
+        }
+    }
+    return 0;
+}
 
 static double now_ns(void) {
     struct timespec t;
@@ -66,6 +135,13 @@ int main(int argc, char **argv) {
         return 2;
     }
 
+    static const uint8_t library_magic[8] = {0x89, 'U', 'A', 'V', 'L', 'I', 'B', 0x1a};
+    if (len >= 8 && memcmp(data, library_magic, 8) == 0) {
+        int lrc = query_library(data, len);
+        free(data);
+        return lrc;
+    }
+
     uavtrack_policy_t policy;
     int rc = uavtrack_policy_open(data, len, &policy);
     printf("open %d %s\n", rc, uavtrack_policy_strerror(rc));
@@ -94,9 +170,7 @@ int main(int argc, char **argv) {
                 print_err(rc);
                 continue;
             }
-            printf("ok ");
-            for (int i = 0; i < UAVTRACK_POLICY_DIGEST_SIZE; i++) printf("%02x", digest[i]);
-            printf("\n");
+            print_hex(digest);
         } else if (line[0] == 'v') {
             rc = uavtrack_policy_validate(&policy);
             if (rc) print_err(rc);

@@ -124,8 +124,7 @@ pub fn encode_library(
     if size > u32::MAX as usize {
         return Err(EncodeError::FileTooLarge { bytes: size });
     }
-    let mut out = Vec::new();
-    out.resize(size, 0u8);
+    let mut out = alloc::vec![0u8; size];
     if let Some(d) = out.get_mut(..pf::LIBRARY_MAGIC.len()) {
         d.copy_from_slice(&pf::LIBRARY_MAGIC);
     }

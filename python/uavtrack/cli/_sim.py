@@ -9,7 +9,7 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from uavtrack._core import BINARY_MAGIC
+from uavtrack._core import BINARY_MAGIC, LIBRARY_MAGIC
 from uavtrack._utils.choices import DEFAULT_AIRCRAFT
 from uavtrack.cli._args import add_seed_argument, float_in, float_list, int_in, load_from_args
 from uavtrack.config import PRESETS
@@ -70,7 +70,7 @@ def is_binary(path: str) -> bool:
         return True
     try:
         with p.open("rb") as f:
-            return f.read(len(BINARY_MAGIC)) == BINARY_MAGIC
+            return f.read(len(BINARY_MAGIC)) in (BINARY_MAGIC, LIBRARY_MAGIC)
     except OSError:
         return False
 
@@ -83,9 +83,10 @@ def load_controllers(
     :class:`~uavtrack.sim.PolicyController` for a ``.npz`` (a
     :class:`~uavtrack.sim.LibraryController` for a wind library's ``.npz``), a
     :class:`~uavtrack.sim.BinaryPolicyController` with the ``--preset``/``--config`` config
-    for a ``.bin``; each decides every ``--replan`` seconds (default: its hold T)."""
+    for a ``.bin`` (a :class:`~uavtrack.sim.BinaryLibraryController` for a wind library's);
+    each decides every ``--replan`` seconds (default: its hold T)."""
     from uavtrack import sim
-    from uavtrack.policy import is_library, load_library, load_policy
+    from uavtrack.policy import is_library, is_library_binary, load_library, load_policy
 
     binaries = [f for f in files if is_binary(f)]
     named = args.preset is not None or args.config is not None
@@ -106,7 +107,10 @@ def load_controllers(
     for f in files:
         if f in binaries:
             assert config is not None
-            ctrls.append(sim.BinaryPolicyController(f, config, replan=args.replan))
+            if is_library_binary(f):
+                ctrls.append(sim.BinaryLibraryController(f, config, replan=args.replan))
+            else:
+                ctrls.append(sim.BinaryPolicyController(f, config, replan=args.replan))
         elif is_library(f):
             ctrls.append(sim.LibraryController(load_library(f), replan=args.replan))
         else:

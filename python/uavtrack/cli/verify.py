@@ -11,7 +11,9 @@ HELP = "check a solved policy (and its binary) independently of the solver"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("policy", metavar="POLICY", help="a policy file (.npz) to check")
+    parser.add_argument(
+        "policy", metavar="POLICY", help="a policy file or a wind library (.npz) to check"
+    )
     parser.add_argument(
         "--bin",
         metavar="FILE",

@@ -11,8 +11,13 @@ from uavtrack.policy.binary import (
     PROB_UNIT,
     ExportReport,
     encode,
+    encode_library,
+    export_library,
     export_policy,
+    is_library_binary,
+    library_digest,
     open_binary,
+    open_library_binary,
 )
 from uavtrack.policy.file import FORMAT_NAME, FORMAT_VERSION, load_policy, read_policy, write_policy
 from uavtrack.policy.library import LIBRARY_FORMAT, PolicyLibrary, is_library, load_library
@@ -34,11 +39,16 @@ __all__ = [
     "PolicyLibrary",
     "SolveReport",
     "encode",
+    "encode_library",
+    "export_library",
     "export_policy",
     "is_library",
+    "is_library_binary",
+    "library_digest",
     "load_library",
     "load_policy",
     "open_binary",
+    "open_library_binary",
     "read_policy",
     "write_policy",
 ]

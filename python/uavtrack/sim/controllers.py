@@ -26,6 +26,7 @@ standoff_sweep`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 from abc import ABC, abstractmethod
@@ -43,13 +44,14 @@ from uavtrack._utils.sampling import pick_from_cdf
 from uavtrack.config import Config
 from uavtrack.exceptions import PolicyFormatError
 from uavtrack.policy import Policy, PolicyLibrary
-from uavtrack.policy.binary import open_binary
+from uavtrack.policy.binary import open_binary, open_library_binary, slice_axis
 from uavtrack.sim._checks import SECONDS
 
 __all__ = [
     "DEFAULT_STANDOFF",
     "LGVF",
     "ROLL_STATES",
+    "BinaryLibraryController",
     "BinaryPolicyController",
     "ConstantBank",
     "Controller",
@@ -361,6 +363,98 @@ class BinaryPolicyController(_Planned):
             return np.asarray(probs, dtype=np.float64)
         assert self.config is not None
         return self.config.uav.roll_commands[np.asarray(actions, dtype=np.intp)]
+
+
+class BinaryLibraryController(_Planned):
+    __doc__ = f"""A wind library flown from its binary (embedded_export/FORMAT.md, "Wind
+    libraries"; ``uavtrack export LIBRARY.npz --format bin``): at each decision the no_std
+    reader picks, per run, the member nearest the wind estimate's speed and the slice of the
+    estimate's direction (ζ6), and decodes the stage-0 command there, in f32 as the aircraft
+    does. As :class:`LibraryController`, the W = 0 member (windless) takes eqs 28–29's apparent
+    state; a member planned in wind the ground-frame state.
+
+    ``binary``: a file path, the bytes, or an open :class:`uavtrack._core.LibraryBinary`;
+    ``config``: the library's config (``[wind] speeds``) or, for a library of one member, that
+    member's (``[wind] speed``). The binary's speeds, ζ6 axes, and every slice's states, roll
+    set and quantizer must match the config's members, else a ValueError says what differs.
+    ``roll_state`` and ``replan`` as for :class:`PolicyController`.
+
+    {_REPLAN_DOC}"""
+
+    def __init__(
+        self,
+        binary: str | os.PathLike[str] | bytes | _core.LibraryBinary,
+        config: Config,
+        *,
+        roll_state: str = "measured",
+        replan: float | None = None,
+        name: str | None = None,
+    ) -> None:
+        if not isinstance(config, Config):
+            raise ValueError(
+                f"config: {type(config).__name__}; expected a uavtrack Config (the "
+                "library's config)"
+            )
+        if isinstance(binary, _core.LibraryBinary):
+            self.binary, self.source = binary, "library"
+        elif isinstance(binary, bytes | bytearray | memoryview):
+            self.binary, self.source = _core.LibraryBinary(bytes(binary)), "bytes"
+        elif isinstance(binary, str | os.PathLike):
+            self.binary, self.source = open_library_binary(binary), Path(binary).name
+        else:
+            raise ValueError(
+                f"binary: {type(binary).__name__}; expected a file path, bytes or a "
+                "uavtrack._core.LibraryBinary"
+            )
+        speeds = config.wind.speeds if config.wind.is_library else (config.wind.speed,)
+        what = f"wind library {self.source}"
+        got = [float(w) for w in self.binary.speeds]
+        if got != [float(np.float32(w)) for w in speeds]:
+            raise ValueError(
+                f"{what}: members at {got} m/s; the config {config.name} has "
+                f"{list(speeds)} m/s. Give the config the library was solved with"
+            )
+        self.members = [
+            config.with_wind_speed(w) if config.wind.is_library else config for w in speeds
+        ]
+        try:
+            self.binary.validate()
+        except PolicyFormatError as e:
+            raise PolicyFormatError(f"{what}: {e}", e.kind) from None
+        for k, member in enumerate(self.members):
+            want = slice_axis(member)
+            if tuple(self.binary.directions[k]) != want:
+                raise ValueError(
+                    f"{what}: member {k} has the ζ6 axis {self.binary.directions[k]}; the "
+                    f"config's is {want}"
+                )
+            sub = dataclasses.replace(member, wind=dataclasses.replace(member.wind, speed=0.0))
+            for j in range(want[2]):
+                _check_binary(self.binary.slice(k, j), sub, False, f"{what} member {k} slice {j}")
+        self.library_config = config
+        self._setup(self.members[0], False, roll_state, replan, name, "μ* (wind library bin)")
+
+    def describe(self) -> str:
+        speeds = ", ".join(f"{w:g}" for w in self.binary.speeds)
+        c = self.library_config
+        return f"{self.name} from {self.source} ({c.name}, W = {speeds} m/s{self._replan_text()})"
+
+    def __call__(self, inp: ControllerInput) -> Array:
+        uav = inp.uav.copy()
+        if self.roll_state == "command":
+            uav[:, 3] = inp.last_command
+        speed = np.hypot(inp.wind[:, 0], inp.wind[:, 1])
+        ground = wind_zeta(uav, inp.target, inp.wind)
+        pick, _ = self.binary.select(speed, ground[:, 5])
+        zeta = ground.copy()
+        for k in np.unique(pick):
+            if not self.members[int(k)].has_wind:
+                rows = np.flatnonzero(pick == k)
+                zeta[rows, :5] = model.relative_state(
+                    uav[rows], apparent_rows(inp.target[rows], inp.wind[rows])
+                )
+        actions, _ = self.binary.lookup(speed, np.ascontiguousarray(zeta), 0)
+        return self.members[0].uav.roll_commands[np.asarray(actions, dtype=np.intp)]
 
 
 def _check_binary(b: _core.PolicyBinary, config: Config, game: bool, source: str) -> None:

@@ -33,6 +33,11 @@ Checks and their tolerances:
   quantization bound). Each failure names the field, the binary's value and the expected one.
   A ``bin`` file that is missing or unreadable raises :class:`PolicyFileError` (the CLI's exit
   2); one the reader refuses fails ``binary``.
+- a **wind library** (a library ``.npz``, or a :class:`PolicyLibrary`): every check above for
+  each member, named ``W=<speed>: <check>``; with ``bin`` (a wind-library binary; a single
+  policy planned in wind exports to one of one member) ``library_members``, ``library_select``
+  and ``library_digest``, then every binary check over all slices
+  (:func:`~uavtrack.verify.binary.check_library_binary_file`).
 """
 
 from __future__ import annotations
@@ -42,8 +47,20 @@ from pathlib import Path
 from uavtrack import _core
 from uavtrack._utils.checks import check_seed
 from uavtrack.exceptions import PolicyFileError
-from uavtrack.policy import FORMAT_VERSION, Policy, read_policy
-from uavtrack.verify.binary import check_binary, check_binary_digest, check_binary_file
+from uavtrack.policy import (
+    FORMAT_VERSION,
+    Policy,
+    PolicyLibrary,
+    is_library,
+    load_library,
+    read_policy,
+)
+from uavtrack.verify.binary import (
+    check_binary,
+    check_binary_digest,
+    check_binary_file,
+    check_library_binary_file,
+)
 from uavtrack.verify.game import _check_game
 from uavtrack.verify.report import Check, VerifyReport
 from uavtrack.verify.stochastic import _check_stochastic
@@ -55,6 +72,7 @@ __all__ = [
     "check_binary",
     "check_binary_digest",
     "check_binary_file",
+    "check_library_binary_file",
     "verify",
 ]
 
@@ -78,7 +96,14 @@ def verify(
     z: float = 3.0,
     resolve_samples: int = 200,
 ) -> VerifyReport:
-    """Verifies a policy (object or .npz path); see the module docstring for the checks."""
+    """Verifies a policy (object or .npz path) or a wind library (object or .npz path); see the
+    module docstring for the checks."""
+    if isinstance(policy, PolicyLibrary) or (
+        isinstance(policy, (str, Path)) and is_library(policy)
+    ):
+        return _verify_library(
+            policy, bin=bin, states=states, seed=seed, z=z, resolve_samples=resolve_samples
+        )
     if isinstance(policy, (str, Path)):
         source = str(policy)
         pol, meta = read_policy(policy, check_digest=False)
@@ -104,5 +129,36 @@ def verify(
         else:
             checks += _check_stochastic(pol, states, seed, z, resolve_samples)
     if bin is not None:
-        checks += check_binary_file(pol, bin, meta.get("config_digest"))
+        if pol.config.has_wind:
+            # Exported as a wind library of one member (FORMAT.md, "Wind libraries").
+            one = PolicyLibrary((pol.config.wind.speed,), (pol,))
+            checks += check_library_binary_file(one, bin)
+        else:
+            checks += check_binary_file(pol, bin, meta.get("config_digest"))
     return VerifyReport(source, pol.config.model, checks)
+
+
+def _verify_library(
+    library: PolicyLibrary | str | Path,
+    *,
+    bin: str | Path | None,
+    states: int,
+    seed: int,
+    z: float,
+    resolve_samples: int,
+) -> VerifyReport:
+    """Every member's checks (named ``W=<speed>: <check>``), then with ``bin`` the library
+    binary's (:func:`check_library_binary_file`)."""
+    source = "<library>" if isinstance(library, PolicyLibrary) else str(library)
+    lib = library if isinstance(library, PolicyLibrary) else load_library(library)
+    if bin is not None:
+        _check_readable(bin)
+    checks: list[Check] = []
+    for w, member in zip(lib.speeds, lib.members, strict=True):
+        report = verify(member, states=states, seed=seed, z=z, resolve_samples=resolve_samples)
+        for c in report.checks:
+            c.name = f"W={w:g}: {c.name}"
+            checks.append(c)
+    if bin is not None:
+        checks += check_library_binary_file(lib, bin)
+    return VerifyReport(source, f"{lib.config.model} wind library", checks)

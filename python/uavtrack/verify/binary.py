@@ -21,6 +21,17 @@ policy's config and tables say it must be, each as a named check that lists ever
   stage decodes to the policy's action at that stage (γ*: its mixed distribution within one
   quantization unit 2⁻¹⁵).
 
+A wind library (FORMAT.md, "Wind libraries") flies what its member table says too: which
+member an estimate picks and which slice a wind direction lands in. So
+:func:`check_library_binary_file` adds ``library_members`` (the format version, the member
+count, each speed bit for bit as f32, each ζ6 axis exactly as the member's config gives it),
+``library_select`` (the reader's member and ζ6 slice for estimates at, between and beyond the
+speeds and for directions around every grid point equal :meth:`PolicyLibrary.select` and the
+member's own quantization of ζ6) and ``library_digest`` (the trailer holds the SHA-256 of the
+members' config digests), and runs every check above on every slice against the member's
+states at that ζ6 index, each reported once over all slices (a failure names the member and
+the direction).
+
 Fields that do not change an answer are not compared: the checkpoint spacing R and the
 Exp-Golomb order κ (the encoder's choices; the state-by-state check proves the bodies decode to
 the policy whatever they are), and the CRC (the reader checks it at open).
@@ -31,13 +42,23 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Sequence
-from typing import Any
+from dataclasses import dataclass
+from typing import Any, cast
 
 import numpy as np
 
 from uavtrack import _core
 from uavtrack.exceptions import PolicyFormatError
-from uavtrack.policy import MIXED, PROB_UNIT, Policy, open_binary
+from uavtrack.policy import (
+    MIXED,
+    PROB_UNIT,
+    Policy,
+    PolicyLibrary,
+    library_digest,
+    open_binary,
+    open_library_binary,
+)
+from uavtrack.policy.binary import slice_axis
 from uavtrack.verify.report import Check
 
 __all__ = [
@@ -45,6 +66,7 @@ __all__ = [
     "check_binary",
     "check_binary_digest",
     "check_binary_file",
+    "check_library_binary_file",
     "expected_value_quantization",
 ]
 
@@ -390,3 +412,179 @@ def check_binary_digest(
     (or, when None, the policy's config digest)."""
     checks = _checks_by_name(policy, path, npz_digest)
     return checks.get("binary_digest", checks["binary"])
+
+
+# -- wind libraries ---------------------------------------------------------------------------
+
+LIBRARY_CHECKS = ("library_members", "library_select", "library_digest")
+"""The library-level checks, reported before the per-slice ones."""
+
+
+@dataclass(frozen=True)
+class _SliceConfig:
+    """What the per-file checks ask of a config, for one ζ6 slice of a member: its five axes,
+    their states, and the member's digest."""
+
+    member: Any
+
+    def axes_si(self) -> list[tuple[float, float, int, bool]]:
+        return list(self.member.axes_si()[:5])
+
+    @property
+    def n_states(self) -> int:
+        return math.prod(a[2] for a in self.axes_si())
+
+    def digest(self) -> str:
+        return str(self.member.digest())
+
+
+@dataclass(frozen=True)
+class _SliceView:
+    """A member's states at one ζ6 index, as the five-axis policy its slice must hold."""
+
+    config: _SliceConfig
+    mu: np.ndarray
+    values: np.ndarray
+    stages: tuple[int, ...]
+    commands: np.ndarray
+    game: None = None
+
+
+def _slice_view(p: Policy, direction: int) -> Policy:
+    cfg = _SliceConfig(p.config)
+    n5 = cfg.n_states
+    part = slice(None) if not p.config.has_wind else slice(direction * n5, (direction + 1) * n5)
+    view = _SliceView(cfg, p.mu[:, part], p.values[:, part], tuple(p.stages), p.commands)
+    return cast(Policy, view)
+
+
+def _members_check(b: _core.LibraryBinary, library: PolicyLibrary) -> Check:
+    diffs: list[dict[str, Any]] = []
+    if b.format_version != _core.LIBRARY_FORMAT_VERSION:
+        diffs.append(_diff("format version", b.format_version, _core.LIBRARY_FORMAT_VERSION))
+    want_speeds = [float(np.float32(w)) for w in library.speeds]
+    if len(b.speeds) != len(want_speeds):
+        diffs.append(_diff("members", len(b.speeds), len(want_speeds)))
+    for k, (got, want) in enumerate(zip(b.speeds, want_speeds, strict=False)):
+        if _f32_bits(got) != _f32_bits(want):
+            diffs.append(_diff(f"member {k} speed (m/s)", got, want))
+    for k, (got, p) in enumerate(zip(b.directions, library.members, strict=False)):
+        want = slice_axis(p.config)
+        if tuple(got) != tuple(want):
+            diffs.append(_diff(f"member {k} ζ6 axis (start, step, count, periodic)", got, want))
+    return _field_check(
+        "library_members",
+        diffs,
+        f"{len(want_speeds)} members at {', '.join(f'{w:g}' for w in library.speeds)} m/s",
+        "version, member count, speeds (f32 bits) and ζ6 axes exact",
+    )
+
+
+def _select_check(b: _core.LibraryBinary, library: PolicyLibrary) -> Check:
+    s = np.asarray(library.speeds, dtype=np.float64)
+    mids = (s[:-1] + s[1:]) / 2 if len(s) > 1 else np.zeros(0)
+    speeds = np.unique(
+        np.concatenate([s, mids, mids - 0.01, mids + 0.01, [s[-1] + 5.0, 0.0]])
+    ).astype(np.float32)
+    speeds = speeds[speeds >= 0].astype(np.float64)
+    wrong: list[str] = []
+    checked = 0
+    for w in speeds:
+        k = int(library.select(w)[0])
+        start, step, count, _ = slice_axis(library.members[k].config)
+        grid = start + step * np.arange(count)
+        z6 = np.concatenate([grid, grid - 0.3 * step, grid + 0.3 * step, grid + 2 * math.pi])
+        z6 = z6.astype(np.float32).astype(np.float64)
+        want_j = np.mod(np.floor((z6 - start) / step + 0.5), count).astype(np.int64)
+        got_m, got_j = b.select(np.full(z6.size, w), z6)
+        checked += z6.size
+        bad = np.flatnonzero((got_m != k) | (got_j != want_j))
+        wrong += [
+            f"wind {w:g} m/s, ζ6 {z6[i]:.4f} rad: member {got_m[i]} slice {got_j[i]}, "
+            f"expected {k} and {want_j[i]}"
+            for i in bad[:2]
+        ]
+    return Check(
+        "library_select",
+        not wrong,
+        f"{checked} estimates pick the expected member and slice"
+        if not wrong
+        else f"{len(wrong)}+ estimates pick another slice: {'; '.join(wrong[:4])}",
+        "the nearest speed (lower on a tie), then eq. (19) on the member's ζ6 axis",
+        {"estimates": checked, "wrong": wrong[:8]},
+    )
+
+
+def _library_digest_check(b: _core.LibraryBinary, library: PolicyLibrary) -> Check:
+    want = library_digest(library.members)
+    got = b.digest
+    return _field_check(
+        "library_digest",
+        [] if got == want else [_diff("digest", got, want)],
+        f"the SHA-256 of the {len(library.members)} members' config digests",
+        "equal to the library's",
+    )
+
+
+def check_library_binary_file(library: PolicyLibrary, path: str | os.PathLike[str]) -> list[Check]:
+    """Every check of the wind-library binary at ``path`` against ``library`` (see the module
+    docstring): :data:`LIBRARY_CHECKS`, then :data:`BINARY_CHECKS` over every slice."""
+    try:
+        b = open_library_binary(path)
+    except PolicyFormatError as e:
+        return [
+            Check(
+                "binary",
+                False,
+                f"the reader refuses it: {e}",
+                "library opens (magic, version, sizes, tables, CRC, every slice)",
+                {"open_error": e.kind},
+            )
+        ]
+    checks = [
+        _members_check(b, library),
+        _select_check(b, library),
+        _library_digest_check(b, library),
+    ]
+    per_name: dict[str, list[tuple[str, Check]]] = {n: [] for n in BINARY_CHECKS}
+    for k, (w, p) in enumerate(zip(library.speeds, library.members, strict=True)):
+        for j in range(slice_axis(p.config)[2]):
+            where = f"member {k} ({w:g} m/s), direction {j}"
+            try:
+                sb = b.slice(k, j)
+            except (PolicyFormatError, ValueError) as e:
+                per_name["binary"].append(
+                    (where, Check("binary", False, f"no such slice: {e}", "", {}))
+                )
+                continue
+            view = _slice_view(p, j)
+            stages, slots = _stage_slots(sb, view)
+            for c in (
+                _header_check(sb, view, slots),
+                _axes_check(sb, view),
+                _commands_check(sb, view),
+                stages,
+                _values_check(sb, view, slots),
+                _digest_check(sb, view, p.config.digest()),
+                _states_check(sb, view, slots),
+            ):
+                per_name[c.name].append((where, c))
+    for name in BINARY_CHECKS:
+        results = per_name[name]
+        bad = [(where, c) for where, c in results if not c.passed]
+        tolerance = results[0][1].tolerance if results else ""
+        if bad:
+            where, c = bad[0]
+            summary = f"{len(bad)} of {len(results)} slices fail; first, {where}: {c.summary}"
+        else:
+            summary = f"all {len(results)} slices: {results[0][1].summary}" if results else ""
+        checks.append(
+            Check(
+                name,
+                not bad and bool(results),
+                summary,
+                tolerance,
+                {"slices": len(results), "failed": [w for w, _ in bad][:16]},
+            )
+        )
+    return checks
