@@ -298,3 +298,81 @@ def test_no_std_library_needs_neither_std_nor_an_allocator(tmp_path: Path) -> No
     assert no_std <= allowed, sorted(no_std - allowed)
     std = _imports(compile_example(build_library("std"), "std", tmp_path / "q_std"))
     assert std - allowed, "the std build imports nothing more: the check proves nothing"
+
+
+@pytest.fixture(scope="module")
+def wind_library(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A small wind library (3 speeds, 1 + 8 + 8 slices) exported to its binary."""
+    import uavtrack
+    from uavtrack.policy import export_library
+
+    cfg = uavtrack.load_preset("quick-wind").with_overrides(
+        {"solver": {"horizon": 2, "samples": 8}, "wind": {"speeds": [0.0, 3.0, 6.0]}}
+    )
+    lib = uavtrack.solve_library(cfg, seed=2)
+    path = tmp_path_factory.mktemp("c_abi_wind") / "lib.bin"
+    export_library(lib, path)
+    return path
+
+
+def test_c_lookup_with_the_wind_estimate_matches_the_rust_reader(
+    query: Path, wind_library: Path, tmp_path: Path
+) -> None:
+    """The C interface's wind-library lookup (``uavtrack_library_lookup``: the member nearest
+    the estimate's speed, the slice of ζ6, the slice's lookup) answers what the Rust reader
+    does, member and slice included; damaged libraries give the stated codes."""
+    b = _core.LibraryBinary(wind_library.read_bytes())
+    rng = np.random.default_rng(27)
+    n = 400
+    wind = np.concatenate([rng.uniform(0, 9, n - 4), [0.0, 1.5, 4.5, 30.0]])
+    zeta = (
+        np.column_stack(
+            [
+                rng.uniform(-300, 300, n),
+                rng.uniform(-300, 300, n),
+                rng.uniform(-7, 14, n),
+                rng.uniform(-0.6, 0.6, n),
+                rng.uniform(-2, 20, n),
+                rng.uniform(-7, 14, n),
+            ]
+        )
+        .astype(np.float32)
+        .astype(np.float64)
+    )
+    wind = wind.astype(np.float32).astype(np.float64)
+    queries = ["v", "d"] + [
+        f"w 0 {f32(w)} " + " ".join(f32(x) for x in z) for w, z in zip(wind, zeta, strict=True)
+    ]
+    queries += ["w 0 -1 0 0 0 0 0 0", "w 1 1 0 0 0 0 0 0", "s 1 8 0 0", "s 2 7 0 5"]
+    lines = run(query, wind_library, queries)
+    assert lines[0] == "open 0 success"
+    assert lines[1] == "library 3 0 1 3 8 6 8"
+    assert lines[2] == "ok"
+    assert lines[3] == f"ok {b.digest}"
+    cmd, _ = b.lookup(wind, zeta)
+    member, direction = b.select(wind, zeta[:, 5])
+    got = [ln.split() for ln in lines[4 : 4 + n]]
+    assert all(g[0] == "ok" for g in got), got[:3]
+    assert np.array_equal(np.array([int(g[1]) for g in got]), cmd)
+    assert np.array_equal(np.array([int(g[2]) for g in got]), member)
+    assert np.array_equal(np.array([int(g[3]) for g in got]), direction)
+    assert set(member.tolist()) == {0, 1, 2}
+    want_slice, _ = b.slice(2, 7).lookup_flat(np.array([5], dtype=np.uint32))
+    assert lines[4 + n :] == [
+        "err 26 wind-speed estimate is negative or not finite",
+        "err 18 stage slot out of range",
+        "err 19 state index out of range",
+        f"ok {want_slice[0]}",
+    ]
+    # Damage: the library's CRC, its magic, a speed that breaks the order (CRC fixed).
+    data = wind_library.read_bytes()
+    speeds = bytearray(data)
+    speeds[32 + 40 : 32 + 40 + 4] = np.float32(7.0).tobytes()
+    for name, bad, want in [
+        ("crc", data[:-1] + bytes([data[-1] ^ 1]), "open 6 checksum mismatch"),
+        ("magic", b"Y" + data[1:], "open 2 not a uavtrack policy file (bad magic)"),
+        ("order", with_crc(bytes(speeds)), "open 24 bad wind-library member or slice table"),
+    ]:
+        p = tmp_path / f"{name}.bin"
+        p.write_bytes(bad)
+        assert run(query, p, [])[0] == want, name

@@ -255,8 +255,9 @@ def test_wind_policy_lookups_take_zeta6(windy_policy: uavtrack.Policy) -> None:
     uav, tgt, wind = [10.0, 20.0, 1.0, 0.0], [-30.0, 5.0, 2.0, 6.0], (0.0, 6.0)
     z = np.append(uavtrack.model.relative_state(uav, tgt)[0], (math.pi / 2 - 2.0) % (2 * math.pi))
     assert p.command(uav, tgt, wind=wind)[0] == p.query(z)[0]
-    with pytest.raises(ValueError, match="no compact binary yet"):
-        p.export("/tmp/never.bin")
+    # A policy binary holds five axes: the encoder of one refuses it, naming the library.
+    with pytest.raises(ValueError, match="encode it as a wind library"):
+        uavtrack.policy.encode(p)
 
 
 def test_wind_policy_saves_and_verifies(windy_policy: uavtrack.Policy, tmp_path) -> None:
