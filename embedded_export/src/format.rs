@@ -330,6 +330,7 @@ mod tests {
         assert_eq!(max_checkpoint_rows(MAX_ROW_LEN), 1);
         assert_eq!(checkpoints_per_block(127, 16), 8);
         assert_eq!(MIN_FILE_SIZE, 233);
+        assert_eq!(MIN_LIBRARY_SIZE, 352);
         let most = (1..=MAX_ROW_LEN)
             .map(|n1| max_checkpoint_rows(n1) * n1)
             .max();

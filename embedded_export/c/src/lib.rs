@@ -956,6 +956,23 @@ mod tests {
                 code::NULL_POINTER
             );
             assert_eq!(uavtrack_policy_format_version(), 2);
+            assert_eq!(uavtrack_library_format_version(), 3);
+            // FORMAT.md states the library struct's size on a 64-bit target.
+            if size_of::<usize>() == 8 {
+                assert_eq!(uavtrack_library_struct_size(), 88);
+            }
+            let mut lib = core::mem::zeroed::<uavtrack_library_t>();
+            assert_eq!(uavtrack_library_n_members(&lib), 0);
+            assert_eq!(uavtrack_library_validate(&lib), code::NOT_OPEN);
+            assert_eq!(
+                uavtrack_library_open(bytes.as_ptr(), bytes.len(), &mut lib),
+                2 // a policy file is not a library: bad magic
+            );
+            let z6 = [0f32; 6];
+            assert_eq!(
+                uavtrack_library_lookup(&lib, 0, 1.0, z6.as_ptr(), &mut cmd, core::ptr::null_mut()),
+                code::NOT_OPEN
+            );
             let v1 = include_bytes!("../../tests/fixtures/v1/tiny.bin");
             assert_eq!(uavtrack_policy_open(v1.as_ptr(), v1.len(), &mut p), 3);
         }
