@@ -148,11 +148,37 @@ def byte_size(text: str) -> int:
 def print_config(config: Config, out: TextIO) -> None:
     """Print the resolved config as TOML, the grid axes, the state count, the estimated peak
     memory of each way to solve it, and the digest."""
-    from uavtrack.solver import estimate_memory
+    from uavtrack.solver import estimate_memory, stored_stages
 
     out.write(f"# resolved config (source: {config.source})\n")
     out.write(config.to_toml())
     out.write("\n")
+    if config.wind.is_library:
+        # A wind library: one policy per speed; the largest member decides the peak memory
+        # (members are solved one after the other), the sum the library file.
+        members = [(w, config.with_wind_speed(w)) for w in config.wind.speeds]
+        largest = max(members, key=lambda m: m[1].n_states)[1]
+        out.write(axes_table(largest) + "\n")
+        for w, m in members:
+            out.write(f"member W = {w:g} m/s: {m.n_states:,} states\n")
+        total = sum(m.n_states for _, m in members)
+        out.write(f"states: {total:,} in {len(members)} members\n")
+        for label, keep in (
+            ("uavtrack solve", {}),
+            ("solve --stage0-only", {"keep_v1": False}),
+            ("solve --all-stages", {"all_stages": True}),
+        ):
+            est = estimate_memory(largest, **keep).summary()
+            out.write(f"memory ({label}, the largest member): {est}\n")
+        stages = stored_stages(config)
+        held = total * 5 * stages  # μ (u8) and V (f32) of every stored stage of every member
+        out.write(
+            f"memory (the library once solved): its members' tables, {total:,} states × 5 "
+            f"bytes × {stages} stored stage(s) = {held / 2**20:,.0f} MiB, held while the "
+            "last member solves\n"
+        )
+        out.write(f"digest: {config.digest()}\n")
+        return
     out.write(axes_table(config) + "\n")
     out.write(f"states: {config.n_states:,}\n")
     for label, keep in (
