@@ -233,3 +233,19 @@ def test_the_library_flies_from_its_binary_as_from_its_npz(library: PolicyLibrar
     other = cfg.with_overrides({"wind": {"speeds": [0.0, 3.0, 7.0]}})
     with pytest.raises(ValueError, match=r"members at \[0.0, 3.0, 6.0\] m/s"):
         BinaryLibraryController(path, other)
+
+
+def test_info_lists_a_librarys_members_and_their_memory() -> None:
+    r = subprocess.run(
+        [sys.executable, "-m", "uavtrack", "info", "--preset", "quick-wind"],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 0, r.stderr
+    out = r.stdout
+    assert "member W = 0 m/s: 104,040 states" in out
+    assert "member W = 9 m/s: 832,320 states" in out
+    assert "states: 2,601,000 in 4 members" in out
+    assert "ζ6" in out and "the largest member" in out
+    # The library's tables: 2,601,000 states × 5 bytes × 2 stages.
+    assert f"= {2_601_000 * 10 / 2**20:,.0f} MiB" in out

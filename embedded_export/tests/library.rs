@@ -392,3 +392,43 @@ fn the_encoder_refuses_inconsistent_members_naming_them() {
     let e = msg(encode_library(&[m(0.0, 1, leak(vec![game]))], [0; 32]));
     assert!(e.contains("slices disagree") || e.contains("game"), "{e}");
 }
+
+#[test]
+fn mutated_libraries_never_panic_and_lookups_stay_checked() {
+    // Byte surgery under a recomputed CRC reaches every structural check; whatever opens must
+    // answer lookups or return errors, never panic.
+    let (good, _) = library();
+    let mut rng = Mix(2027);
+    let mut opened = 0;
+    for _ in 0..3000 {
+        let mut b = good.clone();
+        for _ in 0..1 + rng.below(4) {
+            let i = rng.below(b.len() as u64) as usize;
+            b[i] = rng.below(256) as u8;
+        }
+        // The library's CRC is recomputed, so its structural checks and the slices' own checks
+        // (their CRCs first) are what refuse the damage.
+        fix_crc(&mut b);
+        if let Ok(lib) = PolicyLibrary::open(&b) {
+            opened += 1;
+            let _ = lib.validate();
+            for _ in 0..8 {
+                let w = (rng.unit() * 12.0 - 1.0) as f32;
+                let z = [
+                    (rng.unit() * 60.0 - 30.0) as f32,
+                    (rng.unit() * 60.0 - 30.0) as f32,
+                    (rng.unit() * 20.0 - 10.0) as f32,
+                    (rng.unit() - 0.5) as f32,
+                    (rng.unit() * 20.0 - 5.0) as f32,
+                    (rng.unit() * 20.0 - 10.0) as f32,
+                ];
+                let _ = lib.lookup(rng.below(3) as usize, w, z);
+                let _ = lib.select_slice(w, z[5]);
+                let _ = lib.member(rng.below(5) as usize);
+            }
+        }
+    }
+    // A damaged slice fails its own CRC; damage to the padding between slices or to the digest
+    // leaves the library openable, so some cases open and exercise the lookups.
+    assert!(opened > 0);
+}
