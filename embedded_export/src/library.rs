@@ -15,8 +15,7 @@
 //! eqs 28–29 for a windless member, which is what the member was planned on).
 
 use crate::bytes::{at, f32_at, u16_at, u32_at};
-use crate::crc::crc32;
-use crate::file::open::{read_axis, section};
+use crate::file::open::{preamble, read_axis, section, trailer_digest};
 use crate::format::{self, library as hdr, member, slice};
 use crate::types::{Action, Axis, Quantizer};
 use crate::{Error, PolicyFile};
@@ -61,34 +60,14 @@ impl<'a> PolicyLibrary<'a> {
 
     fn open_impl(bytes: &'a [u8], check_crc: bool) -> Result<Self, Error> {
         // 1. Magic, sizes, version, checksum.
-        let magic = bytes
-            .get(..format::LIBRARY_MAGIC.len())
-            .ok_or(Error::Truncated)?;
-        if magic != format::LIBRARY_MAGIC {
-            return Err(Error::BadMagic);
-        }
-        if bytes.len() < format::LIBRARY_HEADER_SIZE {
-            return Err(Error::Truncated);
-        }
-        if u16_at(bytes, hdr::VERSION)? != format::LIBRARY_VERSION {
-            return Err(Error::UnsupportedVersion);
-        }
-        if u16_at(bytes, hdr::HEADER_SIZE)? as usize != format::LIBRARY_HEADER_SIZE {
-            return Err(Error::BadHeader);
-        }
-        let file_size = u32_at(bytes, hdr::FILE_SIZE)? as usize;
-        if file_size < format::MIN_LIBRARY_SIZE {
-            return Err(Error::BadFileSize);
-        }
-        let data = bytes.get(..file_size).ok_or(Error::Truncated)?;
-        let crc_at = file_size - format::CHECKSUM_SIZE;
-        let data_end = file_size - format::TRAILER_SIZE;
-        if check_crc {
-            let covered = data.get(..crc_at).ok_or(Error::Truncated)?;
-            if crc32(covered) != u32_at(data, crc_at)? {
-                return Err(Error::Checksum);
-            }
-        }
+        let (data, data_end) = preamble(
+            bytes,
+            &format::LIBRARY_MAGIC,
+            format::LIBRARY_VERSION,
+            format::LIBRARY_HEADER_SIZE,
+            format::MIN_LIBRARY_SIZE,
+            check_crc,
+        )?;
         // 2. Flags (none defined) and reserved fields.
         if u32_at(data, hdr::FLAGS)? != 0 {
             return Err(Error::UnknownFlags);
@@ -242,12 +221,7 @@ impl<'a> PolicyLibrary<'a> {
     /// The library's digest (the trailer's 32 bytes; uavtrack writes the SHA-256 of the
     /// members' config digests in member order), all zeros when none was recorded.
     pub fn config_digest(&self) -> [u8; format::DIGEST_SIZE] {
-        let mut out = [0u8; format::DIGEST_SIZE];
-        let at = self.data_end;
-        if let Some(src) = self.data.get(at..at.saturating_add(format::DIGEST_SIZE)) {
-            out.copy_from_slice(src);
-        }
-        out
+        trailer_digest(self.data, self.data_end)
     }
 
     // -- choosing a slice -------------------------------------------------------------------

@@ -100,12 +100,7 @@ impl<'a> PolicyFile<'a> {
     /// the policy was solved from (`uavtrack.Config.digest()`, the npz's `config_digest`), or
     /// all zeros when the writer recorded none. Covered by the CRC-32 like every other byte.
     pub fn config_digest(&self) -> [u8; format::DIGEST_SIZE] {
-        let mut out = [0u8; format::DIGEST_SIZE];
-        let at = self.data_end;
-        if let Some(src) = self.data.get(at..at.saturating_add(format::DIGEST_SIZE)) {
-            out.copy_from_slice(src);
-        }
-        out
+        open::trailer_digest(self.data, self.data_end)
     }
 
     /// Whether the writer recorded a config digest (not all zeros).

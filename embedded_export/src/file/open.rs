@@ -24,6 +24,57 @@ pub(crate) fn section(
     Ok((off as usize, end as usize))
 }
 
+/// Step 1 of "What a reader validates", shared by policy files and wind libraries (their
+/// headers agree on the offsets of the magic, version, header size and file size): the magic
+/// [`Error::BadMagic`], the version [`Error::UnsupportedVersion`], the header size
+/// [`Error::BadHeader`], the file size [`Error::BadFileSize`] / [`Error::Truncated`] and the
+/// CRC-32 [`Error::Checksum`], in this order. Returns the file's bytes and T, the start of the
+/// trailer (digest, CRC-32): sections end at or before it.
+pub(crate) fn preamble<'a>(
+    bytes: &'a [u8],
+    magic: &[u8; 8],
+    version: u16,
+    header_size: usize,
+    min_size: usize,
+    check_crc: bool,
+) -> Result<(&'a [u8], usize), Error> {
+    let got = bytes.get(..magic.len()).ok_or(Error::Truncated)?;
+    if got != magic {
+        return Err(Error::BadMagic);
+    }
+    if bytes.len() < header_size {
+        return Err(Error::Truncated);
+    }
+    if u16_at(bytes, header::VERSION)? != version {
+        return Err(Error::UnsupportedVersion);
+    }
+    if u16_at(bytes, header::HEADER_SIZE)? as usize != header_size {
+        return Err(Error::BadHeader);
+    }
+    let file_size = u32_at(bytes, header::FILE_SIZE)? as usize;
+    if file_size < min_size {
+        return Err(Error::BadFileSize);
+    }
+    let data = bytes.get(..file_size).ok_or(Error::Truncated)?;
+    let crc_at = file_size - format::CHECKSUM_SIZE;
+    if check_crc {
+        let covered = data.get(..crc_at).ok_or(Error::Truncated)?;
+        if crc32(covered) != u32_at(data, crc_at)? {
+            return Err(Error::Checksum);
+        }
+    }
+    Ok((data, file_size - format::TRAILER_SIZE))
+}
+
+/// The 32-byte digest of the trailer at `at` (T), zeros if out of range (never, once opened).
+pub(crate) fn trailer_digest(data: &[u8], at: usize) -> [u8; format::DIGEST_SIZE] {
+    let mut out = [0u8; format::DIGEST_SIZE];
+    if let Some(src) = data.get(at..at.saturating_add(format::DIGEST_SIZE)) {
+        out.copy_from_slice(src);
+    }
+    out
+}
+
 /// One axis record at `base` (FORMAT.md, "Axis table"): count ≥ 1, no unknown flag, start and
 /// step finite in f32, step > 0 in f32 when count > 1 or periodic [`Error::BadAxis`]. The
 /// library's wind-direction axis uses the same record and rules.
@@ -73,33 +124,14 @@ impl<'a> PolicyFile<'a> {
     }
 
     fn open_impl(bytes: &'a [u8], check_crc: bool) -> Result<Self, Error> {
-        let magic = bytes.get(..format::MAGIC.len()).ok_or(Error::Truncated)?;
-        if magic != format::MAGIC {
-            return Err(Error::BadMagic);
-        }
-        if bytes.len() < format::HEADER_SIZE {
-            return Err(Error::Truncated);
-        }
-        if u16_at(bytes, header::VERSION)? != format::VERSION {
-            return Err(Error::UnsupportedVersion);
-        }
-        if u16_at(bytes, header::HEADER_SIZE)? as usize != format::HEADER_SIZE {
-            return Err(Error::BadHeader);
-        }
-        let file_size = u32_at(bytes, header::FILE_SIZE)? as usize;
-        if file_size < format::MIN_FILE_SIZE {
-            return Err(Error::BadFileSize);
-        }
-        let data = bytes.get(..file_size).ok_or(Error::Truncated)?;
-        let crc_at = file_size - format::CHECKSUM_SIZE;
-        // Sections end at or before the trailer (config digest, CRC-32).
-        let data_end = file_size - format::TRAILER_SIZE;
-        if check_crc {
-            let covered = data.get(..crc_at).ok_or(Error::Truncated)?;
-            if crc32(covered) != u32_at(data, crc_at)? {
-                return Err(Error::Checksum);
-            }
-        }
+        let (data, data_end) = preamble(
+            bytes,
+            &format::MAGIC,
+            format::VERSION,
+            format::HEADER_SIZE,
+            format::MIN_FILE_SIZE,
+            check_crc,
+        )?;
         let flags = u32_at(data, header::FLAGS)?;
         if flags & !format::KNOWN_FLAGS != 0 {
             return Err(Error::UnknownFlags);

@@ -33,6 +33,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -333,17 +334,7 @@ class BinaryPolicyController(_Planned):
                 f"config: {type(config).__name__}; expected a uavtrack Config (the "
                 "config the policy was solved with)"
             )
-        if isinstance(binary, _core.PolicyBinary):
-            self.binary, self.source = binary, "binary"
-        elif isinstance(binary, bytes | bytearray | memoryview):
-            self.binary, self.source = _core.PolicyBinary(bytes(binary)), "bytes"
-        elif isinstance(binary, str | os.PathLike):
-            self.binary, self.source = open_binary(binary), Path(binary).name
-        else:
-            raise ValueError(
-                f"binary: {type(binary).__name__}; expected a file path, bytes or a "
-                "uavtrack._core.PolicyBinary"
-            )
+        self.binary, self.source = _open_arg(binary, _core.PolicyBinary, open_binary)
         game = config.model == "game"
         _check_binary(self.binary, config, game, self.source)
         self.slot = self.binary.stages.index(0)
@@ -363,6 +354,21 @@ class BinaryPolicyController(_Planned):
             return np.asarray(probs, dtype=np.float64)
         assert self.config is not None
         return self.config.uav.roll_commands[np.asarray(actions, dtype=np.intp)]
+
+
+def _open_arg(binary: Any, kind: Any, opener: Any) -> tuple[Any, str]:
+    """A binary controller's ``binary`` argument opened as ``kind`` (``_core.PolicyBinary`` or
+    ``_core.LibraryBinary``), and how to name it: an open one, bytes, or a path (``opener``)."""
+    if isinstance(binary, kind):
+        return binary, "binary"
+    if isinstance(binary, bytes | bytearray | memoryview):
+        return kind(bytes(binary)), "bytes"
+    if isinstance(binary, str | os.PathLike):
+        return opener(binary), Path(binary).name
+    raise ValueError(
+        f"binary: {type(binary).__name__}; expected a file path, bytes or a "
+        f"uavtrack._core.{kind.__name__}"
+    )
 
 
 class BinaryLibraryController(_Planned):
@@ -395,17 +401,7 @@ class BinaryLibraryController(_Planned):
                 f"config: {type(config).__name__}; expected a uavtrack Config (the "
                 "library's config)"
             )
-        if isinstance(binary, _core.LibraryBinary):
-            self.binary, self.source = binary, "library"
-        elif isinstance(binary, bytes | bytearray | memoryview):
-            self.binary, self.source = _core.LibraryBinary(bytes(binary)), "bytes"
-        elif isinstance(binary, str | os.PathLike):
-            self.binary, self.source = open_library_binary(binary), Path(binary).name
-        else:
-            raise ValueError(
-                f"binary: {type(binary).__name__}; expected a file path, bytes or a "
-                "uavtrack._core.LibraryBinary"
-            )
+        self.binary, self.source = _open_arg(binary, _core.LibraryBinary, open_library_binary)
         speeds = config.wind.speeds if config.wind.is_library else (config.wind.speed,)
         what = f"wind library {self.source}"
         got = [float(w) for w in self.binary.speeds]

@@ -364,6 +364,11 @@ def _states_check(b: _core.PolicyBinary, policy: Policy, slots: list[int | None]
     )
 
 
+def _refused(e: PolicyFormatError, tolerance: str) -> Check:
+    """The ``binary`` check of a file the reader refuses at open."""
+    return Check("binary", False, f"the reader refuses it: {e}", tolerance, {"open_error": e.kind})
+
+
 def check_binary_file(
     policy: Policy, path: str | os.PathLike[str], npz_digest: str | None = None
 ) -> list[Check]:
@@ -372,15 +377,7 @@ def check_binary_file(
     try:
         b = open_binary(path)
     except PolicyFormatError as e:
-        return [
-            Check(
-                "binary",
-                False,
-                f"the reader refuses it: {e}",
-                "file opens (magic, version, sizes, offsets, CRC)",
-                {"open_error": e.kind},
-            )
-        ]
+        return [_refused(e, "file opens (magic, version, sizes, offsets, CRC)")]
     stages, slots = _stage_slots(b, policy)
     return [
         _header_check(b, policy, slots),
@@ -532,15 +529,7 @@ def check_library_binary_file(library: PolicyLibrary, path: str | os.PathLike[st
     try:
         b = open_library_binary(path)
     except PolicyFormatError as e:
-        return [
-            Check(
-                "binary",
-                False,
-                f"the reader refuses it: {e}",
-                "library opens (magic, version, sizes, tables, CRC, every slice)",
-                {"open_error": e.kind},
-            )
-        ]
+        return [_refused(e, "library opens (magic, version, sizes, tables, CRC, every slice)")]
     checks = [
         _members_check(b, library),
         _select_check(b, library),
