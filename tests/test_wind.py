@@ -26,12 +26,12 @@ WINDLESS_TABLES = {
     ("mc", "nearest"): "788852b758c37a35614e32203e6a3d77993bad2b699d2b47831b1940a3b646a0",
     ("lattice", "multilinear"): "124d2db11bcbe0403f1c18ce4f27ae423b1c62121556c1b11d8d0731a43af4b2",
 }
-# The windless presets' pinned digests (test_config_digest.py), less the wind preset and those
+# The windless presets' pinned digests (test_config_digest.py), less the wind presets and those
 # with a roll CSV.
 PRESET_DIGESTS = {
     name: digest
     for name, digest in PINNED_DIGESTS.items()
-    if name != "quick-wind" and load_preset(name).roll_response.source != "csv"
+    if not load_preset(name).wind.is_library and load_preset(name).roll_response.source != "csv"
 }
 
 BASE = uavtrack.load_preset("quick-stochastic").with_overrides(

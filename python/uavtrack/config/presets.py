@@ -26,6 +26,7 @@ PRESETS: tuple[str, ...] = (
     "wing-road",
     "paper-multilinear",
     "quick-wind",
+    "paper-wind",
 )
 """Names of the bundled presets (files ``presets/NAME.toml``)."""
 
