@@ -127,7 +127,7 @@ impl<'a> PolicyLibrary<'a> {
         // size is the slice's length, agreeing with slice 0.
         let mut first: Option<PolicyFile<'a>> = None;
         for s in 0..n_slices as usize {
-            let f = lib.slice_file(s, data_start, check_crc)?;
+            let f = lib.slice_file(s, data_start, check_crc, true)?;
             match &first {
                 None => {
                     if f.has_mixed() {
@@ -147,11 +147,14 @@ impl<'a> PolicyLibrary<'a> {
 
     /// Slice `s` (0 … n_slices − 1 over all members) as a policy file, placed within
     /// [data_start, T], 4-aligned, its own file size equal to its length.
+    /// With `full`, every check of `open` (the CRC-32 too with `check_crc`); without, the slice
+    /// was opened in full by the library's `open` and only its fixed tables are parsed again.
     fn slice_file(
         &self,
         s: usize,
         data_start: usize,
         check_crc: bool,
+        full: bool,
     ) -> Result<PolicyFile<'a>, Error> {
         let r = at(self.slices_at, s, format::SLICE_RECORD_SIZE)?;
         let off = u32_at(self.data, r + slice::OFFSET)? as u64;
@@ -159,10 +162,10 @@ impl<'a> PolicyLibrary<'a> {
         let align = format::SECTION_ALIGN as u64;
         let (lo, hi) = section(off, len, data_start, self.data_end, align)?;
         let bytes = self.data.get(lo..hi).ok_or(Error::OffsetOutOfRange)?;
-        let f = if check_crc {
-            PolicyFile::open(bytes)?
-        } else {
-            PolicyFile::open_without_checksum(bytes)?
+        let f = match (full, check_crc) {
+            (true, true) => PolicyFile::open(bytes)?,
+            (true, false) => PolicyFile::open_without_checksum(bytes)?,
+            (false, _) => PolicyFile::reopen(bytes)?,
         };
         if f.file_size() != bytes.len() {
             return Err(Error::BadLibrary);
@@ -269,10 +272,9 @@ impl<'a> PolicyLibrary<'a> {
         q.quantize(zeta6)
     }
 
-    /// Slice `j` of member `m` as a policy file. `open` checked every slice (its CRC-32
-    /// included), so this repeats only the structural checks of
-    /// [`PolicyFile::open_without_checksum`]: O(S + B·P) reads (stages, blocks, segments of the
-    /// slice). Keep the returned `PolicyFile` while (m, j) stays the same.
+    /// Slice `j` of member `m` as a policy file. `open` checked every slice in full (its CRC-32
+    /// and every stage, block and segment record) on these same bytes, so this parses only the
+    /// slice's fixed tables again: O(5 + |C|) reads, whatever the grid.
     pub fn slice(&self, m: usize, j: u32) -> Result<PolicyFile<'a>, Error> {
         let mem = self.member(m).ok_or(Error::IndexOutOfRange)?;
         if j >= mem.directions.count {
@@ -287,7 +289,7 @@ impl<'a> PolicyLibrary<'a> {
             .first_slice
             .checked_add(j)
             .ok_or(Error::IndexOutOfRange)?;
-        self.slice_file(s as usize, data_start, false)
+        self.slice_file(s as usize, data_start, false, false)
     }
 
     /// The member, ζ6 index and slice for a wind estimate: [`select`](Self::select) by speed,
@@ -304,8 +306,8 @@ impl<'a> PolicyLibrary<'a> {
 
     /// The action at stage slot `slot` for a wind estimate of speed `wind_speed` (m/s) and
     /// ζ = (ζ1 … ζ5, ζ6): the member nearest the speed, its slice at ζ6, and that slice's
-    /// lookup of ζ1 … ζ5 (FORMAT.md, "Looking up a state in wind": the slice's structural
-    /// checks, then at most R rows of one block).
+    /// lookup of ζ1 … ζ5 (FORMAT.md, "Choosing a slice": the slice's fixed tables parsed
+    /// again, then at most R rows of one block).
     pub fn lookup(&self, slot: usize, wind_speed: f32, zeta: [f32; 6]) -> Result<Action, Error> {
         let [z1, z2, z3, z4, z5, z6] = zeta;
         for z in zeta {

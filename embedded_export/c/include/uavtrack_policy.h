@@ -156,8 +156,8 @@ const char *uavtrack_policy_strerror(int code);
  * (uavtrack_library_select says which member an estimate picks).
  *
  * Use: open once (header, CRC-32, tables, and every slice opened with its own CRC-32), validate
- * once at boot, then either look up in one call (uavtrack_library_lookup: it re-opens the slice,
- * O(stages + blocks x segments) reads, then at most R rows of one block) or take the slice once
+ * once at boot, then either look up in one call (uavtrack_library_lookup: it parses the slice's
+ * fixed tables again, O(5 + |C|) reads, then at most R rows of one block) or take the slice once
  * per change of member or direction (uavtrack_library_slice) and use uavtrack_policy_lookup.
  */
 

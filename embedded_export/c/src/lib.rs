@@ -711,8 +711,8 @@ pub unsafe extern "C" fn uavtrack_library_select(
 }
 
 /// Fills `*out` with slice `direction` of member `member`, an opened policy for every
-/// `uavtrack_policy_*` function (its bytes are the library's). It repeats only the slice's
-/// structural checks (open checked its CRC-32): O(stages + blocks × segments) reads. Keep it
+/// `uavtrack_policy_*` function (its bytes are the library's). It parses only the slice's
+/// fixed tables again (open checked the rest, CRC-32 included): O(5 + |C|) reads. Keep it
 /// while the member and direction stay the same.
 ///
 /// # Safety

@@ -113,17 +113,26 @@ impl<'a> PolicyFile<'a> {
     /// Opens and validates a file (see the type's documentation). Bytes past the header's file
     /// size are ignored (a flash region may be larger than the file).
     pub fn open(bytes: &'a [u8]) -> Result<Self, Error> {
-        Self::open_impl(bytes, true)
+        Self::open_impl(bytes, true, true)
     }
 
     /// [`PolicyFile::open`] without the CRC-32 check, for a table whose integrity is ensured
     /// otherwise (the structural validation still runs, and lookups stay bounds-checked and
     /// panic-free whatever the bytes).
     pub fn open_without_checksum(bytes: &'a [u8]) -> Result<Self, Error> {
-        Self::open_impl(bytes, false)
+        Self::open_impl(bytes, false, true)
     }
 
-    fn open_impl(bytes: &'a [u8], check_crc: bool) -> Result<Self, Error> {
+    /// A file whose every check of `open` (its CRC-32 included) already passed on these very
+    /// bytes: a wind library's slice, which `PolicyLibrary::open` opened in full. Parses the
+    /// fixed tables again (O(1) in the grid) and skips the per-stage, per-block checks
+    /// (FORMAT.md, "What a reader validates", step 5); lookups stay bounds-checked whatever
+    /// the bytes, as for every file.
+    pub(crate) fn reopen(bytes: &'a [u8]) -> Result<Self, Error> {
+        Self::open_impl(bytes, false, false)
+    }
+
+    fn open_impl(bytes: &'a [u8], check_crc: bool, check_stages: bool) -> Result<Self, Error> {
         let (data, data_end) = preamble(
             bytes,
             &format::MAGIC,
@@ -225,6 +234,9 @@ impl<'a> PolicyFile<'a> {
         };
         // Per stage, in slot order: every check of one stage before the next (FORMAT.md, "What a
         // reader validates", step 5).
+        if !check_stages {
+            return Ok(f);
+        }
         let mut any_values = false;
         let mut last_number = None;
         for slot in 0..n_stages as usize {
