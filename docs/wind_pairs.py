@@ -23,8 +23,10 @@ def main(argv: list[str]) -> None:
     rec = d["records"]
 
     def runs(name: str, w: float, key: str) -> np.ndarray:
-        rows = sorted((r for r in rec if r["controller"] == name and r["wind_mps"] == w),
-                      key=lambda r: r["run"])
+        rows = sorted(
+            (r for r in rec if r["controller"] == name and r["wind_mps"] == w),
+            key=lambda r: r["run"],
+        )
         return np.array([r[key] for r in rows], dtype=float)
 
     print("| A − B | wind (m/s) | A | B | A − B [95 % interval] | relative | lost sight A / B |")
