@@ -14,7 +14,7 @@ import pytest
 from uavtrack._utils.angles import wrap_angle
 from uavtrack._utils.checks import SEED_BOUND, check_seed
 from uavtrack._utils.format import fmt_g, fmt_stat, text_table
-from uavtrack._utils.io import write_atomic
+from uavtrack._utils.io import write_atomic, write_atomic_with
 from uavtrack._utils.progress import Progress
 from uavtrack._utils.sampling import pick_from_cdf
 
@@ -81,6 +81,21 @@ def test_write_atomic_mode_and_no_leftovers(tmp_path: Path) -> None:
     assert [f.name for f in tmp_path.iterdir()] == ["a.txt"]
     with pytest.raises(OSError, match="does not exist"):
         write_atomic(tmp_path / "missing" / "b.bin", b"x")
+
+
+def test_write_atomic_with_streams_and_leaves_nothing_on_failure(tmp_path: Path) -> None:
+    p = write_atomic_with(tmp_path / "s.bin", lambda f: [f.write(b"ab"), f.write(b"cd")])
+    assert p.read_bytes() == b"abcd"
+
+    def fail(f) -> None:
+        f.write(b"half")
+        raise RuntimeError("interrupted")
+
+    with pytest.raises(RuntimeError, match="interrupted"):
+        write_atomic_with(tmp_path / "s.bin", fail)
+    # The old file is untouched and no temporary file is left.
+    assert p.read_bytes() == b"abcd"
+    assert [f.name for f in tmp_path.iterdir()] == ["s.bin"]
 
 
 def test_check_seed() -> None:

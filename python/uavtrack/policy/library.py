@@ -14,18 +14,18 @@ and a small index; the compact binary for the aircraft does not carry a library 
 
 from __future__ import annotations
 
-import io
 import json
 import os
 import tempfile
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
+from typing import BinaryIO
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from uavtrack._utils.io import write_atomic
+from uavtrack._utils.io import write_atomic_with
 from uavtrack.config import Config
 from uavtrack.exceptions import PolicyFileError
 from uavtrack.model import as_rows
@@ -110,23 +110,32 @@ class PolicyLibrary:
 
     def save(self, path: str | os.PathLike[str]) -> Path:
         """Writes the library to ``path`` (one .npz: the members' policy files and an index),
-        atomically."""
-        arrays: dict[str, np.ndarray] = {}
-        with tempfile.TemporaryDirectory() as tmp:
-            for k, p in enumerate(self.members):
-                f = p.save(Path(tmp) / f"member{k}.npz")
-                arrays[f"member{k}"] = np.frombuffer(f.read_bytes(), dtype=np.uint8)
+        atomically, one member at a time (the file is never held whole in memory)."""
         index = {
             "format": LIBRARY_FORMAT,
             "format_version": _LIBRARY_VERSION,
             "speeds": list(self.speeds),
         }
-        buf = io.BytesIO()
-        np.savez(buf, index=np.frombuffer(json.dumps(index).encode(), dtype=np.uint8), **arrays)
-        return write_atomic(Path(path), buf.getvalue())
+
+        def write(f: BinaryIO) -> None:
+            with zipfile.ZipFile(f, "w", zipfile.ZIP_STORED, allowZip64=True) as z:
+                _put(z, "index", np.frombuffer(json.dumps(index).encode(), dtype=np.uint8))
+                with tempfile.TemporaryDirectory() as tmp:
+                    for k, p in enumerate(self.members):
+                        member = p.save(Path(tmp) / f"member{k}.npz")
+                        _put(z, f"member{k}", np.fromfile(member, dtype=np.uint8))
+                        member.unlink()
+
+        return write_atomic_with(Path(path), write)
 
     def __repr__(self) -> str:
         return f"PolicyLibrary(speeds={list(self.speeds)}, config={self.members[0].config.name!r})"
+
+
+def _put(z: zipfile.ZipFile, name: str, a: np.ndarray) -> None:
+    """One array as ``name.npy`` in the archive, as ``np.savez`` stores it."""
+    with z.open(f"{name}.npy", "w", force_zip64=True) as out:
+        np.lib.format.write_array(out, a, allow_pickle=False)
 
 
 def is_library(path: str | os.PathLike[str]) -> bool:
@@ -144,28 +153,31 @@ def load_library(path: str | os.PathLike[str]) -> PolicyLibrary:
     p = Path(path)
     if not p.is_file():
         raise PolicyFileError(f"{p}: no such policy library")
+    members = []
     try:
         with np.load(p, allow_pickle=False) as z:
             index = json.loads(bytes(z["index"]).decode())
-            blobs = {k: bytes(z[k]) for k in z.files if k != "index"}
+            if not isinstance(index, dict) or index.get("format") != LIBRARY_FORMAT:
+                raise PolicyFileError(f"{p}: not a uavtrack policy library")
+            if index.get("format_version") != _LIBRARY_VERSION:
+                raise PolicyFileError(
+                    f"{p}: library format version {index.get('format_version')!r}; expected "
+                    f"{_LIBRARY_VERSION}"
+                )
+            speeds = tuple(float(s) for s in index["speeds"])
+            # One member at a time: its file is read, checked and dropped before the next.
+            with tempfile.TemporaryDirectory() as tmp:
+                for k in range(len(speeds)):
+                    if f"member{k}" not in z.files:
+                        raise PolicyFileError(f"{p}: member {k} ({speeds[k]:g} m/s) is missing")
+                    f = Path(tmp) / f"member{k}.npz"
+                    z[f"member{k}"].tofile(f)
+                    members.append(load_policy(f))
+                    f.unlink()
+    except PolicyFileError:
+        raise
     except (zipfile.BadZipFile, OSError, ValueError, EOFError, KeyError) as e:
         raise PolicyFileError(f"{p}: not a readable policy library ({e})") from None
-    if not isinstance(index, dict) or index.get("format") != LIBRARY_FORMAT:
-        raise PolicyFileError(f"{p}: not a uavtrack policy library")
-    if index.get("format_version") != _LIBRARY_VERSION:
-        raise PolicyFileError(
-            f"{p}: library format version {index.get('format_version')!r}; expected "
-            f"{_LIBRARY_VERSION}"
-        )
-    speeds = tuple(float(s) for s in index["speeds"])
-    members = []
-    with tempfile.TemporaryDirectory() as tmp:
-        for k in range(len(speeds)):
-            if f"member{k}" not in blobs:
-                raise PolicyFileError(f"{p}: member {k} ({speeds[k]:g} m/s) is missing")
-            f = Path(tmp) / f"member{k}.npz"
-            f.write_bytes(blobs[f"member{k}"])
-            members.append(load_policy(f))
     try:
         return PolicyLibrary(speeds, tuple(members))
     except ValueError as e:
