@@ -8,6 +8,7 @@ pub mod model;
 pub mod parallel;
 pub mod rng;
 pub mod solve;
+pub mod vision;
 
 #[cfg(feature = "python")]
 mod python;

@@ -16,6 +16,7 @@ _F64: TypeAlias = NDArray[np.float64]
 _F32: TypeAlias = NDArray[np.float32]
 _U8: TypeAlias = NDArray[np.uint8]
 _U32: TypeAlias = NDArray[np.uint32]
+_I64: TypeAlias = NDArray[np.int64]
 
 class _StageInfo(TypedDict):
     number: int
@@ -45,6 +46,7 @@ __all__ = [
     "StageResult",
     "StageTables",
     "StochasticSolver",
+    "VisionObserver",
     "__version__",
     "apparent_target",
     "azimuth_penalty",
@@ -407,3 +409,55 @@ class PolicyBinary:
     def lookup(self, zeta: _F64, slot: int = 0) -> tuple[_U8, _F32]: ...
     def values(self, flat: _U32, slot: int = 0) -> _F32: ...
     def flat_index(self, zeta: _F64) -> _U32: ...
+
+# -- the camera's compiled frame step (src/vision/) ------------------------------------------
+
+class _VisionRecord(TypedDict):
+    estimate: _F64
+    estimate_sd: _F64
+    nees: _F64
+    track_status: _I64
+    detections: _I64
+    false_detections: _I64
+    pan: _F64
+    tilt: _F64
+    in_fov: NDArray[np.bool_]
+
+@final
+class VisionObserver:
+    """The camera and the tracker of N runs, the whole state kept across frames: the
+    ``[sensor] engine = "rust"`` of ``uavtrack.sim.vision.CameraObserver``, which builds it
+    (``params``: the constants of its ``Camera`` and ``Tracker``, SI units; the errors of
+    ``sensor.draw_errors``)."""
+
+    def __new__(
+        cls,
+        params: dict[str, float],
+        n: int,
+        cue_xy: _F64,
+        cue_velocity: _F64,
+        heading: _F64,
+        *,
+        detect: _F64,
+        pixel: _F64,
+        turn: _F64,
+        gimbal: _F64,
+        position: _F64,
+        false_count: _I64,
+        false_pixel: _F64,
+    ) -> VisionObserver: ...
+    @property
+    def runs(self) -> int: ...
+    def frames(
+        self,
+        i0: int,
+        uav: _F64,
+        attitude: _F64 | None,
+        altitude: _F64 | None,
+        track: _F64,
+    ) -> None:
+        """Samples ``i0``.. of one recorded chunk: ``uav`` (N, m, 4), ``attitude`` (N, m, 3)
+        and ``altitude`` (N, m) (both or neither), the true targets ``track`` (N, n, 4)."""
+    def estimate(self, i: int) -> _F64:
+        """The target states (N, 4) the controller sees at sample ``i``."""
+    def record(self) -> _VisionRecord: ...

@@ -32,7 +32,7 @@ checks it):
   :class:`TargetConfig`, :class:`CostConfig`, :class:`CameraConfig`, :class:`GridConfig` and its
   :class:`Axis`, :class:`SolverConfig`, :class:`SensorConfig`) with their field specs, and the
   accepted values (:data:`MODELS`, :data:`SAMPLINGS`, :data:`SUCCESSORS`, :data:`ROLL_SOURCES`,
-  :data:`SENSOR_MODELS`, :data:`TRACKERS`);
+  :data:`SENSOR_MODELS`, :data:`TRACKERS`, :data:`ENGINES`);
 - :mod:`.presets`: the bundled presets (:data:`PRESETS`, :data:`DEFAULT_PRESET`,
   :data:`SENSOR_PRESETS`) and their files;
 - :mod:`.validate`: the parser of the field specs and the checks across fields;

@@ -152,6 +152,9 @@ class Config:
                 "sensor": {
                     k: list(v) if isinstance(v, tuple) else v
                     for k, v in dataclasses.asdict(self.sensor).items()
+                    # The default engine is left out: a camera config's digest and TOML stay
+                    # what they were before the engine key existed.
+                    if not (k == "engine" and v == "python")
                 }
             }
         wind = {}

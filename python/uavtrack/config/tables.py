@@ -16,6 +16,7 @@ from uavtrack import _core
 from uavtrack._utils.fields import choice, integer, interval, number, numbers, string
 
 __all__ = [
+    "ENGINES",
     "MODELS",
     "ROLL_SOURCES",
     "SAMPLINGS",
@@ -51,6 +52,10 @@ a tracker."""
 TRACKERS: tuple[str, ...] = ("vectorized", "stonesoup")
 """Accepted values of ``sensor.tracker``: the vectorized filter of :mod:`uavtrack.sim.tracker`,
 or the same rules built from Stone Soup's components (needs the ``vision`` extra)."""
+ENGINES: tuple[str, ...] = ("python", "rust")
+"""Accepted values of ``sensor.engine``: the frame step of the camera and the tracker in numpy
+(the default; every published number) or compiled (``uavtrack._core.VisionObserver``, the same
+arithmetic, the whole observer state in Rust; not with ``tracker = "stonesoup"``)."""
 
 _REL_TOL = 1e-9
 _MAX_DT = 0.02  # s, the finest-step bound of the Section 3.2 reconstruction
@@ -325,6 +330,7 @@ class SensorConfig:
     error_tau_s: float = field(default=0.0, metadata=number(ge=0, unit="s").meta)
     # The tracker.
     tracker: str = field(default="vectorized", metadata=choice(TRACKERS).meta)
+    engine: str = field(default="python", metadata=choice(ENGINES).meta)
     accel_psd: float = field(default=10.0, metadata=number(gt=0, unit="m²/s³").meta)
     gate_probability: float = field(default=0.999, metadata=number(gt=0, lt=1).meta)
     confirm_hits: int = field(default=3, metadata=integer(ge=1, unit="frames").meta)

@@ -440,6 +440,14 @@ def _sensor(t: _Table) -> SensorConfig:
             f"{fmt_g(1.0 / v['frame_rate_hz'])} s",
             f"latency_s·frame_rate_hz = {fmt_g(frames)} is not an integer",
         )
+    if v["engine"] == "rust" and v["tracker"] == "stonesoup":
+        raise t.fail(
+            "engine",
+            v["engine"],
+            "'python' with tracker = 'stonesoup' (Stone Soup's tracker runs in Python only; "
+            "the compiled frame step has the vectorized tracker's rules)",
+            "tracker = 'stonesoup' has no compiled engine",
+        )
     return SensorConfig(**v)
 
 

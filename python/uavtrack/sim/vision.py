@@ -37,6 +37,14 @@ What it recorded at every sample (:meth:`record`) goes into the run's
 :class:`~uavtrack.sim.trajectory.Trajectory`: the estimate, its position standard deviation and
 NEES, the track status, the detections and false detections of each image, the gimbal's pan and
 tilt and whether the target was in the image.
+
+**Engines** (``[sensor] engine``): ``"python"`` (the default) runs the steps above in numpy,
+vectorized across the runs; ``"rust"`` hands the same pre-drawn errors (:func:`draw_errors`),
+the cue and the constants of :class:`~uavtrack.sim.sensor.Camera` and
+:class:`~uavtrack.sim.tracker.Tracker` to the compiled frame step
+(``uavtrack._core.VisionObserver``, ``src/vision/``), which keeps the whole observer state across
+frames and runs each recorded chunk in one call: the same arithmetic, equal to roundoff
+(``tests/test_vision_rust.py``). Stone Soup's tracker has no compiled engine.
 """
 
 from __future__ import annotations
@@ -48,6 +56,7 @@ from collections.abc import Mapping, Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+from uavtrack import _core
 from uavtrack.config import Config, SensorConfig
 from uavtrack.sim._checks import whole_steps
 from uavtrack.sim._stonesoup import StoneSoupTracker
@@ -77,6 +86,11 @@ class CameraObserver:
     ) -> None:
         self.sensor, self.config, self.log_dt = sensor, config, log_dt
         self.every = whole_steps(sensor.frame_period, log_dt, "sensor frame period 1/frame_rate_hz")
+        if sensor.engine == "rust" and sensor.tracker == "stonesoup":
+            raise ValueError(
+                "sensor.engine = 'rust': tracker = 'stonesoup' has no compiled engine "
+                "(use engine = 'python' with Stone Soup's tracker)"
+            )
         runs = len(rngs)
         self.camera = Camera(sensor, config)
         self.servo = GimbalServo(self.camera, runs)
@@ -107,6 +121,69 @@ class CameraObserver:
         self.pan = np.zeros(shape)
         self.tilt = np.zeros(shape)
         self.in_image = np.zeros(shape, dtype=bool)
+        self._rust: _core.VisionObserver | None = None
+        if sensor.engine == "rust":
+            assert isinstance(self.tracker, Tracker)
+            self._rust = self._compiled(n, cue, vel, self.last_heading)
+
+    def _compiled(self, n: int, cue: Array, vel: Array, heading: Array) -> _core.VisionObserver:
+        """The compiled frame step (``engine = "rust"``) with this observer's constants, draws
+        and start state."""
+        cam, trk, s, e = self.camera, self.tracker, self.sensor, self.errors
+        assert isinstance(trk, Tracker)
+        params = {
+            "half_width": cam.half[0],
+            "half_height": cam.half[1],
+            "fx": cam.fx,
+            "fy": cam.fy,
+            "pan_lo": cam.pan_limits[0],
+            "pan_hi": cam.pan_limits[1],
+            "tilt_lo": cam.tilt_limits[0],
+            "tilt_hi": cam.tilt_limits[1],
+            "slew_pan": cam.slew[0],
+            "slew_tilt": cam.slew[1],
+            "area": cam.area,
+            "att_var": cam.att_var,
+            "gim_var": cam.gim_var,
+            "pix_var": cam.pix_var,
+            "xy_var": cam.xy_var,
+            "h_var": cam.h_var,
+            "min_down": cam.min_down,
+            "pd_max": s.pd_max,
+            "pd_half_px": s.pd_half_px,
+            "pd_width_px": s.pd_width_px,
+            "accel_psd": trk.predictor.q,
+            "gate_threshold": trk.gate.threshold,
+            "confirm_hits": trk.initiator.hits,
+            "confirm_window": trk.initiator.window,
+            "coast_s": trk.deleter.coast,
+            "max_trace": trk.deleter.max_trace,
+            "init_speed_var": trk.initiator.speed_var,
+            "cue_sd": s.cue_sd_m,
+            "cue_speed_sd": s.cue_speed_sd,
+            "search_speed": s.search_speed,
+            "search_radius": s.search_radius_m,
+            "omega": self.omega,
+            "frame_period": s.frame_period,
+            "log_dt": self.log_dt,
+            "every": self.every,
+            "latency_frames": s.latency_frames,
+            "altitude": self.config.uav.altitude,
+        }
+        return _core.VisionObserver(
+            {k: float(v) for k, v in params.items()},
+            n,
+            np.ascontiguousarray(cue, dtype=np.float64),
+            np.ascontiguousarray(vel, dtype=np.float64),
+            np.ascontiguousarray(heading, dtype=np.float64),
+            detect=e.detect,
+            pixel=e.pixel,
+            turn=e.turn,
+            gimbal=e.gimbal,
+            position=e.position,
+            false_count=e.false_count.astype(np.int64),
+            false_pixel=e.false_pixel,
+        )
 
     def _aim(self, t: float) -> Array:
         """Where the gimbal looks at time ``t``: the track predicted to ``t`` (from its state
@@ -126,6 +203,16 @@ class CameraObserver:
         """The samples ``i0``, ``i0`` + 1, … of the recorded ``fields`` (N, m, ...) of the
         aircraft (:mod:`uavtrack.sim.aircraft`), the true targets ``track`` (N, n, 4) filled
         at least that far: a frame at each frame time, the estimate at every sample."""
+        if self._rust is not None:
+            att = fields.get("attitude")
+            self._rust.frames(
+                i0,
+                fields["uav"],
+                att,
+                None if att is None else fields["altitude"],
+                track,
+            )
+            return
         m = fields["uav"].shape[1]
         dt = self.sensor.frame_period
         at = [j for j in range(m) if (i0 + j) % self.every == 0]
@@ -179,6 +266,8 @@ class CameraObserver:
     def observe(self, i: int, track: Array, uav: Array) -> Array:
         """The target states (N, 4) the controller sees at sample ``i`` (the module notes):
         the confirmed track, else the fallback."""
+        if self._rust is not None:
+            return self._rust.estimate(i)
         return self.estimate[:, i].copy()
 
     def record(self) -> dict[str, Array]:
@@ -187,6 +276,8 @@ class CameraObserver:
         (likewise), ``track_status`` (0 none, 1 tentative, 2 confirmed), ``detections`` and
         ``false_detections`` (per image, at the image's time), ``pan``, ``tilt`` (rad) and
         ``in_fov`` (the target in the image)."""
+        if self._rust is not None:
+            return self._rust.record()
         return {
             "estimate": self.estimate,
             "estimate_sd": self.sd,
