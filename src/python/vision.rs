@@ -7,6 +7,7 @@ use std::borrow::Cow;
 use numpy::ndarray::{Array2, Array3};
 use numpy::{
     Element, IntoPyArray, PyReadonlyArray, PyReadonlyArray2, PyReadonlyArray3, PyReadonlyArrayDyn,
+    PyUntypedArrayMethods,
 };
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
