@@ -23,8 +23,9 @@ RUST = dataclasses.replace(CAMERA, engine="rust")
 RTOL = 1e-9
 """Relative tolerance of the continuous outputs (estimate, sd, NEES, pan, tilt) of the two
 engines, frame by frame; both are float64 with the same formulas in the same order, so they
-differ only where numpy's reductions and its sin/cos/matmul round differently (about 1e-13
-here)."""
+differ only where numpy's reductions and its sin/cos/matmul round differently: at most
+1.2e-12 on the cases below (the estimate; 1e-13 on the NEES, 1e-14 on sd, pan and tilt), and no
+threshold decision (detection, gate, confirmation, deletion) flipped on them."""
 
 CONTINUOUS = ("estimate", "estimate_sd", "nees", "pan", "tilt")
 EXACT = ("track_status", "detections", "false_detections", "in_fov")
