@@ -220,7 +220,7 @@ impl CameraParams {
     /// P_D = pd_max / (1 + exp(−(n − n½)/w)), n = f̄·√(L·W·sin ε)/r, px).
     pub fn p_detect(&self, slant: f64, height: f64) -> f64 {
         let r = slant.max(1e-9);
-        let sin_dep = (height / r).max(0.0).min(1.0);
+        let sin_dep = (height / r).clamp(0.0, 1.0);
         let size = (self.focal[0] * self.focal[1]).sqrt() * (self.area * sin_dep).sqrt() / r;
         self.pd_max / (1.0 + (-(size - self.pd_half_px) / self.pd_width_px).exp())
     }
@@ -228,9 +228,9 @@ impl CameraParams {
     /// The first-order covariance (R_xx, R_xy, R_yy), m², of the ground point of the unit ray
     /// `d` (world frame) from `height` (m) above the ground, |n| = `norm` of its camera-frame
     /// ray (1, u/f_x, v/f_y), with the believed body-to-world rotation `b` and camera-to-world
-    /// rotation `c` (step 6, `Camera.covariance`): R = σ_att²·M Mᵀ + σ_g²·(m_p m_pᵀ + m_t m_tᵀ)
-    /// + σ_px²·(g_u g_uᵀ + g_v g_vᵀ) + σ_xy²·I + σ_h²·g gᵀ, M = −A[d]ₓ,
-    /// A = [h/(−d_z)·I₂, h·d_xy/d_z²], g = d_xy/(−d_z).
+    /// rotation `c` (step 6, `Camera.covariance`): R = σ_att²·M Mᵀ + σ_g²·(m_p m_pᵀ +
+    /// m_t m_tᵀ) + σ_px²·(g_u g_uᵀ + g_v g_vᵀ) + σ_xy²·I + σ_h²·g gᵀ, with M = −A[d]ₓ,
+    /// A = [h/(−d_z)·I₂, h·d_xy/d_z²] and g = d_xy/(−d_z).
     fn covariance(&self, height: f64, b: &Mat3, c: &Mat3, d: &Vec3, norm: f64) -> [f64; 3] {
         let [dx, dy, dz] = *d;
         let down = (-dz).max(self.min_down);
@@ -313,8 +313,7 @@ impl CameraParams {
             centre: [0.0; SLOTS],
             in_image: inside,
         };
-        for k in 0..count {
-            let [pu, pv] = pix[k];
+        for (k, &[pu, pv]) in pix.iter().enumerate().take(count) {
             // The ray (step 5): n = (1, u/f_x, v/f_y), d = c·n/|n|.
             let n = [1.0, pu / self.focal[0], pv / self.focal[1]];
             let norm = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();

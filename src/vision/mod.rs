@@ -543,7 +543,7 @@ impl Observer {
         if m == 0 {
             return Ok(());
         }
-        let end = i0.checked_add(m).unwrap_or(usize::MAX);
+        let end = i0.saturating_add(m);
         if end > self.rec.n {
             return Err(Error::Shape(format!(
                 "samples {i0}..{end} past the {} recorded",
@@ -593,7 +593,7 @@ impl Observer {
             let s = chunk.i0 + j;
             let t = s as f64 * p.log_dt;
             let at = r * n + s;
-            if s % self.every == 0 {
+            if s.is_multiple_of(self.every) {
                 let pose = pose(chunk, r, j, p.altitude);
                 let aim = aim(st, p, t);
                 let (pan, tilt) = st.servo.point(&self.camera, &pose, aim, dt);
