@@ -7,6 +7,7 @@ from __future__ import annotations
 import copy
 import dataclasses
 from collections.abc import Mapping
+from typing import ClassVar
 
 import numpy as np
 import pytest
@@ -35,7 +36,7 @@ class _Recording(vision.CameraObserver):
     """A numpy-engine observer that keeps its constructor's arguments (the generators copied
     before they draw) and every chunk it is handed."""
 
-    made: list[_Recording] = []
+    made: ClassVar[list[_Recording]] = []
 
     def __init__(self, sensor: SensorConfig, cfg: config.Config, rngs: list, *a: object) -> None:
         self.args = (sensor, cfg, [copy.deepcopy(r) for r in rngs], *a)
