@@ -677,3 +677,186 @@ fn aim(st: &RunState, p: &VisionParams, t: f64) -> [f64; 2] {
         [st.last_xy[0] + r * c, st.last_xy[1] + r * s]
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::camera::{body_to_world, matmul, CameraParams, Pose};
+    use super::tracker::{Track, CONFIRMED};
+    use super::*;
+
+    fn camera() -> CameraParams {
+        CameraParams {
+            half: [320.0, 240.0],
+            focal: [1046.7, 1039.6],
+            pan_limits: [-2.356, 0.262],
+            tilt_limits: [0.0, std::f64::consts::FRAC_PI_2],
+            slew: [1.57, 1.57],
+            area: 8.1,
+            att_var: 7.6e-5,
+            gim_var: 1.2e-5,
+            pix_var: 1.0,
+            xy_var: 2.25,
+            h_var: 9.0,
+            min_down: 0.0349,
+            pd_max: 0.95,
+            pd_half_px: 6.0,
+            pd_width_px: 1.5,
+        }
+    }
+
+    #[test]
+    fn body_to_world_is_a_rotation_with_the_heading_forward() {
+        let b = body_to_world(0.7, 0.1, -0.3);
+        let btb = matmul(
+            &std::array::from_fn(|i| std::array::from_fn(|j| b[j][i])),
+            &b,
+        );
+        for (i, row) in btb.iter().enumerate() {
+            for (j, v) in row.iter().enumerate() {
+                assert!((v - f64::from(u8::from(i == j))).abs() < 1e-12);
+            }
+        }
+        let level = body_to_world(0.7, 0.0, 0.0);
+        assert!((level[0][0] - 0.7f64.cos()).abs() < 1e-15);
+        assert!((level[1][0] - 0.7f64.sin()).abs() < 1e-15);
+        assert!((level[2][2] + 1.0).abs() < 1e-15); // body z is down
+    }
+
+    #[test]
+    fn the_aimed_point_is_at_the_image_centre() {
+        let cam = camera();
+        let pose = Pose::of([0.0, 0.0], 170.0, 0.3, 0.05, -0.4);
+        let aim = [60.0, 120.0]; // ahead and to the left, inside the pan and tilt limits
+        let (pan, tilt) = cam.aim(&pose, aim);
+        let (u, v, inside, slant) = cam.project(&pose, pan, tilt, aim);
+        assert!(inside && u.abs() < 1e-9 && v.abs() < 1e-9, "{u} {v}");
+        assert!(
+            (slant - (60.0f64.powi(2) + 120.0f64.powi(2) + 170.0f64.powi(2)).sqrt()).abs() < 1e-9
+        );
+    }
+
+    #[test]
+    fn a_cue_is_a_confirmed_track_that_predicts_on_its_velocity() {
+        let t = Track::cue(0.0, [1.0, 2.0], [3.0, -4.0], 10.0, 2.0);
+        assert_eq!(t.status, CONFIRMED);
+        let (x, p) = t.predicted(10.0, 2.0);
+        assert_eq!(x, [7.0, 3.0, -6.0, -4.0]);
+        assert!(p[0][0] > 100.0 && (p[0][2]).abs() < 1e-12);
+        assert_eq!(t.predicted(10.0, 0.0).0, t.x);
+    }
+
+    #[test]
+    fn bad_shapes_are_errors_not_panics() {
+        let (n, f) = (2, 3);
+        let sh = |shape: Vec<usize>| Shaped {
+            data: vec![0.0; shape.iter().product()],
+            shape,
+        };
+        let arrays = |false_count: i64| FrameErrorArrays {
+            detect: sh(vec![n, f]),
+            pixel: sh(vec![n, f, 2]),
+            turn: sh(vec![n, f, 3, 3]),
+            gimbal: sh(vec![n, f, 2]),
+            position: sh(vec![n, f, 3]),
+            false_count: Shaped {
+                shape: vec![n, f],
+                data: vec![false_count; n * f],
+            },
+            false_pixel: sh(vec![n, f, MAX_FALSE, 2]),
+        };
+        assert!(FrameErrors::new(arrays(9)).is_err());
+        assert!(FrameErrors::new(arrays(-1)).is_err());
+        let mut bad = arrays(0);
+        bad.pixel = sh(vec![n, f, 3]);
+        assert!(matches!(
+            FrameErrors::new(bad),
+            Err(Error::ArrayShape { .. })
+        ));
+        let errors = FrameErrors::new(arrays(0)).unwrap();
+        let c = camera();
+        let p = VisionParams {
+            half_width: c.half[0],
+            half_height: c.half[1],
+            fx: c.focal[0],
+            fy: c.focal[1],
+            pan_lo: c.pan_limits[0],
+            pan_hi: c.pan_limits[1],
+            tilt_lo: c.tilt_limits[0],
+            tilt_hi: c.tilt_limits[1],
+            slew_pan: c.slew[0],
+            slew_tilt: c.slew[1],
+            area: c.area,
+            att_var: c.att_var,
+            gim_var: c.gim_var,
+            pix_var: c.pix_var,
+            xy_var: c.xy_var,
+            h_var: c.h_var,
+            min_down: c.min_down,
+            pd_max: c.pd_max,
+            pd_half_px: c.pd_half_px,
+            pd_width_px: c.pd_width_px,
+            accel_psd: 10.0,
+            gate_threshold: 13.8,
+            confirm_hits: 3.0,
+            confirm_window: 5.0,
+            coast_s: 5.0,
+            max_trace: 1250.0,
+            init_speed_var: 64.0,
+            cue_sd: 10.0,
+            cue_speed_sd: 2.0,
+            search_speed: 5.0,
+            search_radius: 150.0,
+            omega: 1.0,
+            frame_period: 0.1,
+            log_dt: 0.1,
+            every: 1.0,
+            latency_frames: 2.0,
+            altitude: 170.0,
+        };
+        let xy = [[0.0, 0.0]; 2];
+        assert!(Observer::new(
+            VisionParams { every: 0.5, ..p },
+            errors.clone(),
+            3,
+            &xy,
+            &xy,
+            &[0.0; 2]
+        )
+        .is_err());
+        assert!(Observer::new(p, errors.clone(), 4, &xy, &xy, &[0.0; 2]).is_err()); // 3 frames, 4 samples
+        let mut obs = Observer::new(p, errors, 3, &xy, &xy, &[0.0; 2]).unwrap();
+        let uav = [60.0, 0.0, 0.0, 0.0, 60.0, 0.0, 0.0, 0.0];
+        let track = [0.0; 2 * 3 * 4];
+        let chunk = |i0, uav: &'static [f64]| Chunk {
+            i0,
+            m: 1,
+            uav,
+            attitude: None,
+            track: &[],
+            track_len: 0,
+        };
+        assert!(obs.frames(&chunk(0, &[0.0; 8])).is_err()); // the track is not filled
+        let ok = Chunk {
+            i0: 0,
+            m: 1,
+            uav: &uav,
+            attitude: None,
+            track: &track,
+            track_len: 3,
+        };
+        assert!(obs
+            .frames(&Chunk {
+                uav: &uav[..4],
+                ..ok
+            })
+            .is_err());
+        assert!(obs.frames(&Chunk { i0: 3, ..ok }).is_err());
+        obs.frames(&ok).unwrap();
+        assert!(obs
+            .estimate(0)
+            .unwrap()
+            .iter()
+            .all(|e| e.iter().all(|v| v.is_finite())));
+        assert!(obs.estimate(3).is_err());
+    }
+}
