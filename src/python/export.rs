@@ -11,6 +11,8 @@ use super::error::value_error;
 use crate::export::{self, Decoded, EncodeStage};
 
 type DecodedPy<'py> = (Bound<'py, PyArray1<u8>>, Bound<'py, PyArray2<f32>>);
+/// (member (N,) u32, direction (N,) u32) of a wind library's choice.
+type PicksPy<'py> = (Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>);
 
 /// Decoded actions as (command index (N,) u8, MIXED where mixed; distributions (N, |C|) f32).
 fn decoded_to_py(py: Python<'_>, d: Decoded) -> PyResult<DecodedPy<'_>> {
@@ -222,12 +224,7 @@ impl PyPolicyBinary {
     #[getter]
     fn config_digest(&self) -> Option<String> {
         let f = self.inner.file();
-        f.has_config_digest().then(|| {
-            f.config_digest()
-                .iter()
-                .map(|b| format!("{b:02x}"))
-                .collect()
-        })
+        f.has_config_digest().then(|| hex(&f.config_digest()))
     }
 
     /// The format version of the file (the reader opens only `uavtrack_policy::VERSION`).
@@ -401,7 +398,7 @@ impl PyLibraryBinary {
         py: Python<'py>,
         wind_speed: PyReadonlyArray1<f64>,
         zeta6: PyReadonlyArray1<f64>,
-    ) -> PyResult<(Bound<'py, PyArray1<u32>>, Bound<'py, PyArray1<u32>>)> {
+    ) -> PyResult<PicksPy<'py>> {
         let w: Vec<f64> = wind_speed.as_array().iter().copied().collect();
         let z: Vec<f64> = zeta6.as_array().iter().copied().collect();
         if w.len() != z.len() {

@@ -14,6 +14,7 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -135,7 +136,7 @@ def slice_axis(config: Config) -> tuple[float, float, int, bool]:
     return (0.0, 2.0 * math.pi, 1, True)
 
 
-def library_digest(members: list[Policy] | tuple[Policy, ...]) -> str:
+def library_digest(members: Sequence[Policy]) -> str:
     """The digest a wind library's trailer holds: the SHA-256 of its members' config digests
     (32 bytes each, in member order), as 64 hex digits."""
     h = hashlib.sha256()
@@ -149,9 +150,16 @@ def encode_library(
 ) -> tuple[bytes, dict[str, Any]]:
     """The wind-library binary of ``library`` (FORMAT.md, "Wind libraries") and its size
     report: per member its speed, its ζ6 axis and one policy file per ζ6 point."""
+    return _encode_members(library.speeds, library.members, all_stages=all_stages, values=values)
+
+
+def _encode_members(
+    speeds: Sequence[float], policies: Sequence[Policy], *, all_stages: bool, values: bool
+) -> tuple[bytes, dict[str, Any]]:
+    """:func:`encode_library` of the members ``policies`` planned at ``speeds``."""
     members = []
     n_states = n_stages = 0
-    for w, p in zip(library.speeds, library.members, strict=True):
+    for w, p in zip(speeds, policies, strict=True):
         axis = slice_axis(p.config)
         slices = [
             _encode_slice(p, j if p.config.has_wind else None, all_stages=all_stages, values=values)
@@ -160,7 +168,7 @@ def encode_library(
         members.append((float(w), axis, [data for data, _ in slices]))
         n_states += p.config.n_states
         n_stages = int(slices[0][1]["n_stages"])
-    data = bytes(_core.encode_library(members, digest=library_digest(library.members)))
+    data = bytes(_core.encode_library(members, digest=library_digest(policies)))
     total = n_states * n_stages
     report = {
         "bytes": len(data),
@@ -193,7 +201,18 @@ def export_library(
         n = sum(p.config.n_states for p in library.members)
         s = len(library.members[0].stages)
         return ExportReport(dest, "npz", size, n, s, 8 * size / (n * s), n * s / size)
-    data, r = encode_library(library, all_stages=all_stages, values=values)
+    return _write_library(library.speeds, library.members, dest, all_stages, values)
+
+
+def _write_library(
+    speeds: Sequence[float],
+    policies: Sequence[Policy],
+    dest: Path,
+    all_stages: bool,
+    values: bool,
+) -> ExportReport:
+    """The wind-library binary of ``policies`` written to ``dest`` atomically."""
+    data, r = _encode_members(speeds, policies, all_stages=all_stages, values=values)
     write_atomic(dest, data)
     return ExportReport(
         dest,
@@ -228,10 +247,8 @@ def export_policy(
         raise ValueError(f"format = {format!r}: expected one of {', '.join(FORMATS)}")
     dest = _output(path)
     if format == "bin" and policy.config.has_wind:
-        from uavtrack.policy.library import PolicyLibrary
-
-        lib = PolicyLibrary((policy.config.wind.speed,), (policy,))
-        return export_library(lib, dest, format="bin", all_stages=all_stages, values=values)
+        # A wind library of one member (FORMAT.md, "Wind libraries").
+        return _write_library((policy.config.wind.speed,), (policy,), dest, all_stages, values)
     n = policy.config.n_states
     if format == "npz":
         if not all_stages and len(policy.stages) > 1:
