@@ -27,6 +27,7 @@ PRESETS: tuple[str, ...] = (
     "paper-multilinear",
     "quick-wind",
     "paper-wind",
+    "sumo-road",
 )
 """Names of the bundled presets (files ``presets/NAME.toml``)."""
 
