@@ -216,9 +216,14 @@ impl<'a> PolicyLibrary<'a> {
         })
     }
 
-    /// The wind speed of member `m` (m/s), or `None` past the end.
+    /// The wind speed of member `m` (m/s), or `None` past the end. Reads the one field (the
+    /// speed search of [`select`](Self::select) calls it per comparison).
     pub fn speed(&self, m: usize) -> Option<f32> {
-        self.member(m).map(|x| x.speed)
+        if m >= self.n_members as usize {
+            return None;
+        }
+        let b = at(format::LIBRARY_HEADER_SIZE, m, format::MEMBER_RECORD_SIZE).ok()?;
+        f32_at(self.data, b + member::SPEED).ok()
     }
 
     /// The library's digest (the trailer's 32 bytes; uavtrack writes the SHA-256 of the

@@ -762,11 +762,16 @@ pub unsafe extern "C" fn uavtrack_library_lookup(
     let s = unsafe { core::slice::from_raw_parts(zeta, 6) };
     let mut z = [0f32; 6];
     z.copy_from_slice(s);
-    let m = match l.select(wind_speed) {
-        Ok(m) => m,
+    let [z1, z2, z3, z4, z5, z6] = z;
+    if z.iter().any(|x| !x.is_finite()) {
+        return err(Error::NonFiniteState);
+    }
+    // One choice of member and slice, reported and looked up in (`PolicyLibrary::lookup`).
+    let (m, _, f) = match l.select_slice(wind_speed, z6) {
+        Ok(s) => s,
         Err(e) => return err(e),
     };
-    match l.lookup(slot as usize, wind_speed, z) {
+    match f.lookup(slot as usize, [z1, z2, z3, z4, z5]) {
         Ok(a) => {
             if !member.is_null() {
                 // SAFETY: non-null and writable (the caller's contract).

@@ -203,6 +203,12 @@ pub enum EncodeError {
         /// The slices given.
         slices: usize,
     },
+    /// The library the encoder assembled does not open with the reader (an encoder bug: every
+    /// input rule was checked before).
+    LibraryInvalid {
+        /// What the reader says.
+        error: crate::Error,
+    },
     /// A slice that is not a policy file the reader opens, or that disagrees with the first
     /// slice (axes ζ1 … ζ5, commands, flags, stage numbers) or is a game policy.
     LibrarySlice {
@@ -379,6 +385,11 @@ impl fmt::Display for EncodeError {
                 "members[{member}].directions = {count} points of step {step} rad (periodic: \
                  {periodic}) with {slices} slices: a periodic axis of >= 1 points, step > 0, and \
                  one slice per point"
+            ),
+            E::LibraryInvalid { error } => write!(
+                f,
+                "the assembled library: {error}: a library the reader opens (an encoder bug; \
+                 please report it)"
             ),
             E::LibrarySlice {
                 member,

@@ -163,10 +163,6 @@ pub fn encode_library(
     let crc = out.get(..crc_at).map(crate::crc32).unwrap_or(0);
     put_u32(&mut out, crc_at, crc);
     // The reader's verdict on the result (every check above is one of its own).
-    PolicyLibrary::open(&out).map_err(|error| EncodeError::LibrarySlice {
-        member: 0,
-        direction: 0,
-        error,
-    })?;
+    PolicyLibrary::open(&out).map_err(|error| EncodeError::LibraryInvalid { error })?;
     Ok(out)
 }
