@@ -14,6 +14,7 @@ from __future__ import annotations
 import csv
 import json
 import textwrap
+import time
 from pathlib import Path
 
 import pytest
@@ -258,8 +259,8 @@ def test_design_on_ray_resumes_picks_the_known_best_and_matches_one_worker(
 def test_design_survives_a_killed_node(tmp_path: Path, reference: list[dict[str, str]]) -> None:
     """A multi-node Ray on this machine (``ray.cluster_utils.Cluster``): a head without CPUs
     and two 1-CPU worker nodes; the node that did not finish the first candidate (so is
-    running one) is killed. Ray reruns its unit elsewhere and the table is the one of a run
-    in this process."""
+    running one, or has just finished it) is killed. Ray reruns a unit it was running
+    elsewhere and the table is the one of a run in this process."""
     from ray.cluster_utils import Cluster
 
     if ray.is_initialized():
@@ -275,11 +276,11 @@ def test_design_survives_a_killed_node(tmp_path: Path, reference: list[dict[str,
         cluster.wait_for_nodes()
         out = tmp_path / "cluster"
         killed: list[str] = []
-
+        kill_unix: list[float] = []
         after: list[str] = []
 
-        def node_of(key: str) -> str:
-            return json.loads((out / "units" / key / "result.json").read_text())["node"]
+        def result_of(key: str) -> dict[str, object]:
+            return json.loads((out / "units" / key / "result.json").read_text())
 
         def kill(event: str, key: str) -> None:
             if event != "computed" or not key.startswith("c-"):
@@ -287,14 +288,19 @@ def test_design_survives_a_killed_node(tmp_path: Path, reference: list[dict[str,
             if killed:
                 after.append(key)
                 return
-            other = next(w for w in workers if w.node_id != node_of(key))
+            other = next(w for w in workers if w.node_id != result_of(key)["node"])
             killed.append(other.node_id)
+            kill_unix.append(time.time())
             cluster.remove_node(other, allow_graceful=False)
 
         r = design(base, sp, out, address=cluster.address, on_unit=kill)
         assert killed and r.solves == 6 and len(after) == 5
-        # Everything finished after the kill ran on the node that lived.
-        assert killed[0] not in {node_of(k) for k in after}
+        # Everything that finished after the kill ran on the node that lived. The killed node
+        # may have finished its unit in the moment before the kill (its result already with
+        # the driver, reported later): at most that one unit, finished before the kill.
+        on_killed = [result_of(k) for k in after if result_of(k)["node"] == killed[0]]
+        assert len(on_killed) <= 1
+        assert all(float(str(u["finished_unix"])) < kill_unix[0] for u in on_killed)
     finally:
         ray.shutdown()
         cluster.shutdown()

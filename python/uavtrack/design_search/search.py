@@ -208,18 +208,19 @@ def _feasibility(row: CandidateResult, space: Space, node: int | None, top: bool
 
 
 def _on_node(fn: Callable[..., dict[str, Any]]) -> Callable[..., dict[str, Any]]:
-    """``fn`` as a Ray task body that also returns the id of the node it ran on (kept in the
-    unit's result.json for people; no figure depends on it)."""
+    """``fn`` as a Ray task body that also returns the id of the node it ran on and the
+    wall-clock time (Unix seconds) it finished (kept in the unit's result.json for people; no
+    figure depends on them)."""
 
     def body(*args: Any, **kw: Any) -> dict[str, Any]:
+        import time
+
         import ray
 
         out = fn(*args, **kw)
-        node = ray.get_runtime_context().get_node_id()
-        if "result" in out:
-            out["result"]["node"] = node
-        else:
-            out["node"] = node
+        where = out["result"] if "result" in out else out
+        where["node"] = ray.get_runtime_context().get_node_id()
+        where["finished_unix"] = time.time()
         return out
 
     body.__name__ = fn.__name__
