@@ -1,8 +1,10 @@
 """``[solver] successor``: "nearest" (eq. 19, the default) is bit-identical to the solver before
-the option existed; "multilinear" solves, is the same on every SIMD path and thread count,
-passes ``verify`` (whose V_1 read is its own numpy interpolation), and bad values are refused
-with the accepted ones listed. (The kernel's exactness on affine V, the periodic and clamped
-edges and the per-path identity are tested in Rust: src/solve/kernel.rs.)"""
+the option existed; "multilinear" and "trilinear" solve, are the same on every SIMD path and
+thread count, pass ``verify`` (whose V_1 read is its own numpy interpolation), and bad values
+are refused with the accepted ones listed. A trilinear stage equals an independent numpy stage
+(the raw transitions, the successor of eqs 9–10 and an f64 interpolation). (The kernel's
+exactness on affine V, the periodic and clamped edges and the per-path identity are tested in
+Rust: src/solve/kernel.rs and src/solve/transition.rs.)"""
 
 from __future__ import annotations
 
@@ -14,7 +16,8 @@ import pytest
 import uavtrack
 from uavtrack import _core
 from uavtrack.exceptions import ConfigError
-from uavtrack.verify.grid import _read
+from uavtrack.solver import stochastic_solver
+from uavtrack.verify.grid import _actions, _flat, _point, _read, _successors
 
 # quick-stochastic solved (seed 1, stages 0 and 1) by the solver before `successor` existed.
 QUICK_STOCHASTIC_SHA256 = {
@@ -27,9 +30,9 @@ def _sha(a: np.ndarray) -> str:
     return hashlib.sha256(np.ascontiguousarray(a).tobytes()).hexdigest()
 
 
-def _multilinear(horizon: int = 4) -> uavtrack.Config:
+def _multilinear(horizon: int = 4, successor: str = "multilinear") -> uavtrack.Config:
     return uavtrack.load_preset("quick-stochastic").with_overrides(
-        {"solver": {"successor": "multilinear", "horizon": horizon}}
+        {"solver": {"successor": successor, "horizon": horizon}}
     )
 
 
@@ -41,8 +44,9 @@ def test_nearest_is_bit_identical_to_before() -> None:
     assert {"mu": _sha(p.mu), "values": _sha(p.values)} == QUICK_STOCHASTIC_SHA256
 
 
-def test_multilinear_is_the_same_on_every_path_and_thread_count() -> None:
-    cfg = _multilinear()
+@pytest.mark.parametrize("successor", ["multilinear", "trilinear"])
+def test_interpolated_reads_are_the_same_on_every_path_and_thread_count(successor: str) -> None:
+    cfg = _multilinear(successor=successor)
     ref = uavtrack.solve(cfg, simd="scalar", threads=1)
     for simd in _core.simd_paths():
         p = uavtrack.solve(cfg, simd=simd, threads=2)
@@ -50,18 +54,21 @@ def test_multilinear_is_the_same_on_every_path_and_thread_count() -> None:
         assert p.values.tobytes() == ref.values.tobytes(), simd
 
 
-def test_multilinear_changes_the_policy_and_verifies() -> None:
-    cfg = _multilinear(horizon=6)
+@pytest.mark.parametrize(
+    ("successor", "other"), [("multilinear", "nearest"), ("trilinear", "multilinear")]
+)
+def test_interpolated_reads_change_the_policy_and_verify(successor: str, other: str) -> None:
+    cfg = _multilinear(horizon=6, successor=successor)
     lin = uavtrack.solve(cfg)
-    near = uavtrack.solve(cfg.with_overrides({"solver": {"successor": "nearest"}}))
+    near = uavtrack.solve(cfg.with_overrides({"solver": {"successor": other}}))
     assert not np.array_equal(lin.values, near.values)
     assert abs(float(lin.values.mean()) / float(near.values.mean()) - 1) < 0.1
     report = uavtrack.verify.verify(lin, states=150)
     assert report.passed, report.table()
-    # Judged with the nearest read instead, the multilinear policy's values do not hold: the
-    # check reads V_1 the way the config says.
+    # Judged with the other read instead, the policy's values do not hold: the check reads
+    # V_1 the way the config says.
     wrong = uavtrack.Policy(
-        config=cfg.with_overrides({"solver": {"successor": "nearest"}}),
+        config=cfg.with_overrides({"solver": {"successor": other}}),
         seed=lin.seed,
         mu=lin.mu,
         values=lin.values,
@@ -69,6 +76,58 @@ def test_multilinear_changes_the_policy_and_verifies() -> None:
     )
     bad = uavtrack.verify.verify(wrong, states=150)
     assert "value" in bad.failed
+
+
+def test_a_trilinear_stage_is_the_independent_numpy_stage() -> None:
+    """One stage (K = 1: V_0 from V_1 = g) of a small trilinear problem, recomputed in numpy
+    from the solver's own raw transitions: each grid state's successor by eqs (9)–(10)
+    (verify.grid._successors) and V read there by the f64 trilinear interpolation (_read);
+    the solver's fixed-point warp and 14-bit heading weights agree to 1e-4 of V."""
+    cfg = uavtrack.load_preset("quick-stochastic").with_overrides(
+        {
+            "grid": {
+                "position": {"start": -120.0, "stop": 120.0, "step": 30.0},
+                "heading": {"start": 0.0, "stop": 300.0, "step": 60.0},
+                "speed": {"start": 0.0, "stop": 12.0, "step": 6.0},
+            },
+            "solver": {"samples": 16, "horizon": 1, "successor": "trilinear"},
+            "roll_response": {"library_size": 8},
+        }
+    )
+    policy = uavtrack.solve(cfg, progress=False)
+    solver = stochastic_solver(cfg)
+    g = np.asarray(solver.costs(None), dtype=np.float64)
+    n1, n2, n3, n4, n5 = (a.count for a in cfg.axes())
+    j2, j1 = np.meshgrid(np.arange(n2), np.arange(n1), indexing="ij")
+    worst, checked, wraps = 0.0, 0, 0
+    for i3, i4, i5 in [(0, 2, 1), (5, 0, 2), (2, 4, 0), (5, 3, 1)]:
+        idx = np.column_stack(
+            [j1.ravel(), j2.ravel(), *(np.full(n1 * n2, i) for i in (i3, i4, i5))]
+        )
+        flat = _flat(cfg, idx)
+        zeta = _point(cfg, idx)
+        best = np.full(flat.size, np.inf)
+        for cmd in _actions(cfg, i4):
+            item = solver.item_samples(0, i3, i4, i5, cmd)
+            lo, hi = item["next_slice"].astype(np.int64), item["next_hi"].astype(np.int64)
+            assert np.array_equal(hi % n3, (lo % n3 + 1) % n3)
+            assert np.array_equal(hi // n3, lo // n3)  # same roll and speed
+            wraps += int(np.sum(lo % n3 == n3 - 1))
+            u = {k: item[f"uav_{k}"] for k in ("dx", "dy", "dpsi", "roll_end")}
+            t = {k: item[f"target_{k}"] for k in ("dx", "dy", "dpsi", "v_next")}
+            q = np.array(
+                [
+                    g[f] + _read(cfg, g, _successors(cfg, z, u, t)).mean()
+                    for f, z in zip(flat, zeta, strict=True)
+                ]
+            )
+            best = np.minimum(best, q)
+        got = policy.values[0, flat].astype(np.float64)
+        worst = max(worst, float(np.max(np.abs(got - best) / best)))
+        checked += flat.size
+    assert checked == 4 * n1 * n2 and wraps > 0
+    assert worst < 1e-4, worst
+    assert n3 * n4 * n5 > 4
 
 
 def test_the_verify_read_is_bilinear_and_clamps() -> None:
@@ -91,11 +150,38 @@ def test_the_verify_read_is_bilinear_and_clamps() -> None:
     assert got == pytest.approx([3 + 4.5 - 37.5, 3 + 0 - 5, 3 + 2 * (n1 - 1) - 2.5])
 
 
+def test_the_verify_read_is_trilinear_and_wraps_the_heading() -> None:
+    cfg = _multilinear(successor="trilinear")
+    (start, step, _, _), _, (h0, dh, n3, periodic) = cfg.axes_si()[:3]
+    assert periodic and h0 == 0.0
+    counts = [a.count for a in cfg.axes()]
+    idx = np.stack(np.meshgrid(*[np.arange(n) for n in counts], indexing="ij"), -1).reshape(-1, 5)
+    flat = uavtrack.verify.grid._flat(cfg, idx)
+    v = np.empty(cfg.n_states)
+    v[flat] = 3.0 + 2.0 * idx[:, 0] - 5.0 * idx[:, 1] + 4.0 * idx[:, 2]
+    zeta = np.array(
+        [
+            # Between heading points 1 and 2 (a quarter of the way): linear in i3.
+            [start + 2.25 * step, start + 7.5 * step, 1.25 * dh, 0.0, 0.0],
+            # Past the last heading point: between n3 − 1 and 0 (the wrap), and the same
+            # from below the first point and one turn further.
+            [start + 2.0 * step, start, (n3 - 0.5) * dh, 0.0, 0.0],
+            [start + 2.0 * step, start, -0.5 * dh, 0.0, 0.0],
+            [start + 2.0 * step, start, (2 * n3 - 0.5) * dh, 0.0, 0.0],
+            # Position clamped at the edge, heading on a point.
+            [start - 10 * step, start + 1.0 * step, 3 * dh, 0.0, 0.0],
+        ]
+    )
+    got = _read(cfg, v, zeta)
+    wrap = 3 + 4 + 0.5 * 4 * (n3 - 1)
+    assert got == pytest.approx([3 + 4.5 - 37.5 + 5, wrap, wrap, wrap, 3 - 5 + 12])
+
+
 def test_bad_successors_are_refused_with_the_accepted_ones() -> None:
     with pytest.raises(
         ConfigError,
         match=r"solver\.successor = 'cubic': expected one of "
-        r"'nearest', 'multilinear'",
+        r"'nearest', 'multilinear', 'trilinear'",
     ):
         uavtrack.load_preset("quick-stochastic").with_overrides({"solver": {"successor": "cubic"}})
     with pytest.raises(ConfigError, match=r"solver\.successor = 'multilinear'.*model = 'game'"):

@@ -229,6 +229,11 @@ class _ItemSamples(TypedDict):
     """The ordered samples of one (slice, command) item of the stochastic stage."""
 
     next_slice: _U32
+    """The next slice (trilinear: of the heading point at or below ζ3')."""
+    next_hi: _U32
+    """Trilinear: the next heading point's slice (mod n3); else ``next_slice``."""
+    f3: NDArray[np.float32]
+    """Trilinear: ζ3''s fraction of a heading step past ``next_slice``'s; else 0."""
     warp: NDArray[np.int32]
     """(n, 6): a11, a12, b1, a21, a22, b2 in fixed point (WARP_FRAC_BITS)."""
     uav_dx: _F64

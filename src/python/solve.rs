@@ -203,7 +203,10 @@ impl PyStochasticSolver {
 
     /// The ordered samples of one item (slice (i3, i4, i5) at wind direction i6), exactly as the
     /// stage uses them. Returns a dict of
-    /// (n,) arrays: `next_slice` (u32), `warp` ((n, 6) i32: a11, a12, b1, a21, a22, b2 in
+    /// (n,) arrays: `next_slice` (u32; for a trilinear successor the slice of the heading point
+    /// at or below ζ3'), `next_hi` (u32: the next heading's slice, trilinear; else
+    /// `next_slice`), `f3` (f32: ζ3''s fraction of a heading step, trilinear; else 0),
+    /// `warp` ((n, 6) i32: a11, a12, b1, a21, a22, b2 in
     /// fixed point), and the raw transitions behind each warp: `uav_dx`, `uav_dy`, `uav_dpsi`,
     /// `uav_roll_end`, `target_dx`, `target_dy`, `target_dpsi`, `target_v_next`.
     #[pyo3(signature = (stage, i3, i4, i5, command, i6 = 0))]
@@ -223,6 +226,10 @@ impl PyStochasticSolver {
         let d = PyDict::new(py);
         let next: Vec<u32> = item.samples.iter().map(|s| s.next_slice).collect();
         d.set_item("next_slice", next.into_pyarray(py))?;
+        let hi: Vec<u32> = item.samples.iter().map(|s| s.next_hi).collect();
+        d.set_item("next_hi", hi.into_pyarray(py))?;
+        let f3: Vec<f32> = item.samples.iter().map(|s| s.f3).collect();
+        d.set_item("f3", f3.into_pyarray(py))?;
         let warps: Vec<i32> = item
             .samples
             .iter()

@@ -38,6 +38,17 @@
 //! The weights are exact f32 (14-bit fractions), every operation is one rounded f32 operation
 //! in this order in every path (no fused multiply-add), so the paths agree bit for bit. A warped
 //! point beyond an edge is clamped onto it, so it reads the edge's values, as q does.
+//!
+//! **Trilinear successors** (`successor = "trilinear"`, [`accumulate_trilinear`]): the relative
+//! heading ζ3' of a sample is common to the whole slice, so interpolating along the periodic ζ3
+//! axis too costs one weight per sample and a second source slice. With ζ3' between the heading
+//! points h and h + 1 (mod n3) at the 14-bit fraction f3 (`transition::heading_between`), and
+//! a, b the bilinear values above read from the slices of h and of h + 1 at the same warped
+//! point (the position warp does not depend on ζ3'):
+//!
+//! ```text
+//! acc[j2·stride + j1] += a + f3·(b − a)                                      (f32, no FMA)
+//! ```
 
 use crate::{Error, Result};
 
@@ -209,13 +220,25 @@ pub enum Successor {
     /// Bilinear interpolation of V_{k+1} in (ζ1, ζ2) at ζ' (heading, roll and speed stay
     /// nearest: roll lives on its command set C).
     Multilinear,
+    /// Trilinear interpolation of V_{k+1} in (ζ1, ζ2, ζ3) at ζ', the heading ζ3 periodic (roll
+    /// and speed stay nearest).
+    Trilinear,
 }
 
 impl Successor {
     /// Every successor, in the order of [`Successor::NAMES`].
-    pub const ALL: [Successor; 2] = [Successor::Nearest, Successor::Multilinear];
+    pub const ALL: [Successor; 3] = [
+        Successor::Nearest,
+        Successor::Multilinear,
+        Successor::Trilinear,
+    ];
     /// The accepted names of `[solver] successor`.
-    pub const NAMES: [&'static str; 2] = ["nearest", "multilinear"];
+    pub const NAMES: [&'static str; 3] = ["nearest", "multilinear", "trilinear"];
+
+    /// Whether V_{k+1} is interpolated along the heading ζ3 (each sample reads two slices).
+    pub fn interpolates_heading(self) -> bool {
+        self == Successor::Trilinear
+    }
 
     /// The successor's name.
     pub fn name(self) -> &'static str {
@@ -237,19 +260,35 @@ impl Successor {
     }
 }
 
-/// [`accumulate`] or [`accumulate_bilinear`], by `successor`.
+/// The slices one sample reads: `lo` (the nearest, or the lower heading's), and for a trilinear
+/// successor `hi` (the next heading's) with its weight `f3` (a 14-bit fraction; `hi` unread and
+/// `f3` zero otherwise).
+#[derive(Debug, Clone, Copy)]
+pub struct Sources<'a> {
+    /// The slice of q(ζ') (nearest, multilinear) or of the heading point below ζ3' (trilinear).
+    pub lo: &'a [f32],
+    /// The slice of the heading point above ζ3' (trilinear only).
+    pub hi: &'a [f32],
+    /// ζ3''s fraction of a heading step past `lo`'s point (trilinear only).
+    pub f3: f32,
+}
+
+/// [`accumulate`], [`accumulate_bilinear`] or [`accumulate_trilinear`], by `successor`.
 pub fn accumulate_with(
     successor: Successor,
     path: SimdPath,
     w: &Warp,
-    src: &[f32],
+    src: Sources<'_>,
     acc: &mut [f32],
     shape: SliceShape,
     rows: std::ops::Range<usize>,
 ) {
     match successor {
-        Successor::Nearest => accumulate(path, w, src, acc, shape, rows),
-        Successor::Multilinear => accumulate_bilinear(path, w, src, acc, shape, rows),
+        Successor::Nearest => accumulate(path, w, src.lo, acc, shape, rows),
+        Successor::Multilinear => accumulate_bilinear(path, w, src.lo, acc, shape, rows),
+        Successor::Trilinear => {
+            accumulate_trilinear(path, w, [src.lo, src.hi], src.f3, acc, shape, rows)
+        }
     }
 }
 
@@ -331,17 +370,56 @@ pub fn accumulate_bilinear(
     rows: std::ops::Range<usize>,
 ) {
     check_bounds(src, acc, shape, &rows);
+    interpolate::<false>(path, w, [src, src], 0.0, acc, shape, rows);
+}
+
+/// Accumulates one sample's trilinear interpolation at the warped points of rows `rows` into
+/// `acc`: the bilinear values of `src[0]` (the heading point below ζ3') and `src[1]` (the one
+/// above), mixed by the heading fraction `f3` (module documentation: "Trilinear successors").
+///
+/// Panics if a source or `acc` is too short for `shape` and `rows`, or `f3` is not in [0, 1)
+/// (a caller bug, never user input).
+pub fn accumulate_trilinear(
+    path: SimdPath,
+    w: &Warp,
+    src: [&[f32]; 2],
+    f3: f32,
+    acc: &mut [f32],
+    shape: SliceShape,
+    rows: std::ops::Range<usize>,
+) {
+    check_bounds(src[0], acc, shape, &rows);
+    check_bounds(src[1], acc, shape, &rows);
+    assert!(
+        (0.0..1.0).contains(&f3),
+        "heading weight {f3} outside [0, 1)"
+    );
+    interpolate::<true>(path, w, src, f3, acc, shape, rows);
+}
+
+/// The bilinear (`TRI` false: `src[0]` only) or trilinear interpolation, by path; the bounds are
+/// checked by the callers.
+fn interpolate<const TRI: bool>(
+    path: SimdPath,
+    w: &Warp,
+    src: [&[f32]; 2],
+    f3: f32,
+    acc: &mut [f32],
+    shape: SliceShape,
+    rows: std::ops::Range<usize>,
+) {
     match path {
-        // SAFETY: as in `accumulate`: the path is available and the asserts bound every access.
+        // SAFETY: as in `accumulate`: the path is available and the callers' asserts bound
+        // every access.
         #[cfg(target_arch = "x86_64")]
         SimdPath::Avx2 if path.is_available() => unsafe {
-            x86::bilinear_avx2(w, src, acc, shape, rows)
+            x86::bilinear_avx2::<TRI>(w, src, f3, acc, shape, rows)
         },
         #[cfg(target_arch = "x86_64")]
         SimdPath::Avx512 if path.is_available() => unsafe {
-            x86::bilinear_avx512(w, src, acc, shape, rows)
+            x86::bilinear_avx512::<TRI>(w, src, f3, acc, shape, rows)
         },
-        _ => bilinear_scalar(w, src, acc, shape, rows),
+        _ => bilinear_scalar::<TRI>(w, src, f3, acc, shape, rows),
     }
 }
 
@@ -353,9 +431,16 @@ fn bilinear(v00: f32, v01: f32, v10: f32, v11: f32, f1: f32, f2: f32) -> f32 {
     a + f2 * (b - a)
 }
 
-fn bilinear_scalar(
+/// The heading mix of two bilinear values: the one formula of every path.
+#[inline(always)]
+fn heading_mix(a: f32, b: f32, f3: f32) -> f32 {
+    a + f3 * (b - a)
+}
+
+fn bilinear_scalar<const TRI: bool>(
     w: &Warp,
-    src: &[f32],
+    [src, src2]: [&[f32]; 2],
+    f3: f32,
     acc: &mut [f32],
     shape: SliceShape,
     rows: std::ops::Range<usize>,
@@ -376,14 +461,14 @@ fn bilinear_scalar(
             let i00 = (t2 * n1 + t1) as usize;
             let d1 = usize::from(t1 < n1m);
             let d2 = if t2 < n2m { shape.n1 } else { 0 };
-            *slot += bilinear(
-                src[i00],
-                src[i00 + d1],
-                src[i00 + d2],
-                src[i00 + d2 + d1],
-                f1,
-                f2,
-            );
+            let corners =
+                |s: &[f32]| bilinear(s[i00], s[i00 + d1], s[i00 + d2], s[i00 + d2 + d1], f1, f2);
+            let a = corners(src);
+            *slot += if TRI {
+                heading_mix(a, corners(src2), f3)
+            } else {
+                a
+            };
         }
     }
 }
@@ -553,9 +638,10 @@ mod x86 {
     }
 
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn bilinear_avx2(
+    pub(super) unsafe fn bilinear_avx2<const TRI: bool>(
         w: &Warp,
-        src: &[f32],
+        src: [&[f32]; 2],
+        f3: f32,
         acc: &mut [f32],
         shape: SliceShape,
         rows: std::ops::Range<usize>,
@@ -576,7 +662,7 @@ mod x86 {
             f1: pf,
             f2: pf.add(N),
         };
-        let base = src.as_ptr();
+        let (base, base2) = (src[0].as_ptr(), src[1].as_ptr());
         for j2 in rows {
             row_corners_avx2(w, shape, j2, k);
             let out = acc.as_mut_ptr().add(j2 * shape.stride);
@@ -585,22 +671,32 @@ mod x86 {
                 let i = *k.idx.add(c) as usize;
                 let s1 = *k.step1.add(c) as usize;
                 let s2 = *k.step2.add(c) as usize;
-                *out.add(c) += super::bilinear(
-                    *base.add(i),
-                    *base.add(i + s1),
-                    *base.add(i + s2),
-                    *base.add(i + s2 + s1),
-                    *k.f1.add(c),
-                    *k.f2.add(c),
-                );
+                let (f1, f2) = (*k.f1.add(c), *k.f2.add(c));
+                let corners = |b: *const f32| {
+                    super::bilinear(
+                        *b.add(i),
+                        *b.add(i + s1),
+                        *b.add(i + s2),
+                        *b.add(i + s2 + s1),
+                        f1,
+                        f2,
+                    )
+                };
+                let a = corners(base);
+                *out.add(c) += if TRI {
+                    super::heading_mix(a, corners(base2), f3)
+                } else {
+                    a
+                };
             }
         }
     }
 
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn bilinear_avx512(
+    pub(super) unsafe fn bilinear_avx512<const TRI: bool>(
         w: &Warp,
-        src: &[f32],
+        src: [&[f32]; 2],
+        f3: f32,
         acc: &mut [f32],
         shape: SliceShape,
         rows: std::ops::Range<usize>,
@@ -616,7 +712,8 @@ mod x86 {
         let mask = _mm512_set1_epi32(super::FRAC_MASK);
         let unit = _mm512_set1_ps(super::WEIGHT_UNIT);
         let (d1, d2) = (_mm512_set1_epi32(16 * w.a11), _mm512_set1_epi32(16 * w.a21));
-        let base = src.as_ptr();
+        let (base, base2) = (src[0].as_ptr(), src[1].as_ptr());
+        let w3 = _mm512_set1_ps(f3);
         for j2 in rows {
             let j2i = j2 as i32;
             let mut u1 = _mm512_add_epi32(
@@ -640,16 +737,26 @@ mod x86 {
                 let i01 = _mm512_add_epi32(i00, s1);
                 let i10 = _mm512_add_epi32(i00, s2);
                 let i11 = _mm512_add_epi32(i10, s1);
-                let v00 = _mm512_i32gather_ps::<4>(i00, base);
-                let v01 = _mm512_i32gather_ps::<4>(i01, base);
-                let v10 = _mm512_i32gather_ps::<4>(i10, base);
-                let v11 = _mm512_i32gather_ps::<4>(i11, base);
                 let f1 = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_and_si512(c1, mask)), unit);
                 let f2 = _mm512_mul_ps(_mm512_cvtepi32_ps(_mm512_and_si512(c2, mask)), unit);
                 // The formula of `super::bilinear`, one rounded operation at a time.
-                let a = _mm512_add_ps(v00, _mm512_mul_ps(f1, _mm512_sub_ps(v01, v00)));
-                let b = _mm512_add_ps(v10, _mm512_mul_ps(f1, _mm512_sub_ps(v11, v10)));
-                let v = _mm512_add_ps(a, _mm512_mul_ps(f2, _mm512_sub_ps(b, a)));
+                let corners = |b: *const f32| {
+                    let v00 = _mm512_i32gather_ps::<4>(i00, b);
+                    let v01 = _mm512_i32gather_ps::<4>(i01, b);
+                    let v10 = _mm512_i32gather_ps::<4>(i10, b);
+                    let v11 = _mm512_i32gather_ps::<4>(i11, b);
+                    let a = _mm512_add_ps(v00, _mm512_mul_ps(f1, _mm512_sub_ps(v01, v00)));
+                    let b = _mm512_add_ps(v10, _mm512_mul_ps(f1, _mm512_sub_ps(v11, v10)));
+                    _mm512_add_ps(a, _mm512_mul_ps(f2, _mm512_sub_ps(b, a)))
+                };
+                let a = corners(base);
+                // And `super::heading_mix`.
+                let v = if TRI {
+                    let b = corners(base2);
+                    _mm512_add_ps(a, _mm512_mul_ps(w3, _mm512_sub_ps(b, a)))
+                } else {
+                    a
+                };
                 let p = out.add(c);
                 _mm512_storeu_ps(p, _mm512_add_ps(_mm512_loadu_ps(p), v));
                 u1 = _mm512_add_epi32(u1, d1);
@@ -842,6 +949,101 @@ mod tests {
         assert_eq!(lin[3], 0.5 * (src[3] + src[4]));
     }
 
+    /// Every available path mixes the two headings exactly as the scalar path does.
+    fn assert_trilinear_paths_match_scalar(w: &Warp, src: [&[f32]; 2], f3: f32, shape: SliceShape) {
+        let n2 = shape.n2;
+        let mut want = vec![0.0f32; shape.stride * n2];
+        accumulate_trilinear(SimdPath::Scalar, w, src, f3, &mut want, shape, 0..n2);
+        for path in [SimdPath::Avx2, SimdPath::Avx512] {
+            if path.is_available() {
+                let mut got = vec![0.0f32; shape.stride * n2];
+                accumulate_trilinear(path, w, src, f3, &mut got, shape, 0..n2);
+                let same = got
+                    .iter()
+                    .zip(&want)
+                    .all(|(a, b)| a.to_bits() == b.to_bits());
+                assert!(same, "{path:?} trilinear differs ({shape:?}, {w:?}, {f3})");
+            }
+        }
+    }
+
+    #[test]
+    fn trilinear_paths_match_scalar_exactly() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
+        for (n1, n2) in [(127, 127), (5, 3), (17, 17), (1, 4), (4, 1), (33, 2)] {
+            let shape = SliceShape::new(n1, n2);
+            let lo: Vec<f32> = (0..n1 * n2).map(|_| rng.random::<f32>() * 300.0).collect();
+            let hi: Vec<f32> = (0..n1 * n2).map(|_| rng.random::<f32>() * 300.0).collect();
+            for trial in 0..100 {
+                let th: f64 = rng.random_range(-3.2..3.2) * if trial % 2 == 0 { 1.0 } else { 0.03 };
+                let (s, c) = th.sin_cos();
+                let off = [n1 as f64, n2 as f64].map(|n| rng.random_range(-0.5 * n..1.5 * n));
+                let w = Warp::from_affine([[c, s], [-s, c]], off);
+                let f3 = rng.random_range(0..1u32 << FRAC_BITS) as f32 * WEIGHT_UNIT;
+                assert_trilinear_paths_match_scalar(&w, [&lo, &hi], f3, shape);
+            }
+        }
+    }
+
+    #[test]
+    fn trilinear_is_exact_on_trilinear_values_and_bilinear_at_a_heading_point() {
+        // V = 3 + 2·t1 − 5·t2 + 4·t3 (grid units, t3 = 0 on the lower heading's slice and 1 on
+        // the upper's): the trilinear read at any warped point inside the slice and any heading
+        // fraction is V there, exactly.
+        let (n1, n2) = (40, 30);
+        let shape = SliceShape::new(n1, n2);
+        let v = |x: f64, y: f64, h: f64| 3.0 + 2.0 * x - 5.0 * y + 4.0 * h;
+        let slice = |h: f64| -> Vec<f32> {
+            (0..n1 * n2)
+                .map(|i| v((i % n1) as f64, (i / n1) as f64, h) as f32)
+                .collect()
+        };
+        let (lo, hi) = (slice(0.0), slice(1.0));
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(4);
+        let mut inside = 0;
+        for trial in 0..60 {
+            let th: f64 = rng.random_range(-0.6..0.6);
+            let (s, c) = th.sin_cos();
+            let off = [rng.random_range(-8.0..8.0), rng.random_range(-8.0..8.0)];
+            let w = Warp::from_affine([[c, s], [-s, c]], off);
+            let k3 = if trial == 0 {
+                0
+            } else {
+                rng.random_range(0..1u32 << FRAC_BITS)
+            };
+            let f3 = k3 as f32 * WEIGHT_UNIT;
+            for path in [SimdPath::Scalar, SimdPath::Avx2, SimdPath::Avx512] {
+                if !path.is_available() {
+                    continue;
+                }
+                let mut acc = vec![0.0f32; shape.stride * n2];
+                accumulate_trilinear(path, &w, [&lo, &hi], f3, &mut acc, shape, 0..n2);
+                if k3 == 0 {
+                    // At a heading point the read is the bilinear read of its slice, bit for bit.
+                    let mut bi = vec![0.0f32; shape.stride * n2];
+                    accumulate_bilinear(path, &w, &lo, &mut bi, shape, 0..n2);
+                    assert!(acc.iter().zip(&bi).all(|(a, b)| a.to_bits() == b.to_bits()));
+                }
+                for j2 in 0..n2 {
+                    for j1 in 0..n1 {
+                        let u1 = w.a11 * j1 as i32 + w.a12 * j2 as i32 + w.b1 - HALF;
+                        let u2 = w.a21 * j1 as i32 + w.a22 * j2 as i32 + w.b2 - HALF;
+                        let max1 = ((n1 - 1) as i32) << FRAC_BITS;
+                        let max2 = ((n2 - 1) as i32) << FRAC_BITS;
+                        if !(0..=max1).contains(&u1) || !(0..=max2).contains(&u2) {
+                            continue;
+                        }
+                        let (x, y) = (u1 as f64 / ONE, u2 as f64 / ONE);
+                        let want = v(x, y, f3 as f64);
+                        assert_eq!(acc[j2 * shape.stride + j1] as f64, want, "{path:?}");
+                        inside += 1;
+                    }
+                }
+            }
+        }
+        assert!(inside > 30_000, "{inside}");
+    }
+
     #[test]
     fn successor_names_parse_and_bad_ones_are_refused() {
         assert_eq!(Successor::parse("nearest").unwrap(), Successor::Nearest);
@@ -849,9 +1051,10 @@ mod tests {
             Successor::parse("multilinear").unwrap(),
             Successor::Multilinear
         );
+        assert_eq!(Successor::parse("trilinear").unwrap(), Successor::Trilinear);
         let e = Successor::parse("cubic").unwrap_err().to_string();
         assert!(
-            e.contains("successor") && e.contains("nearest, multilinear"),
+            e.contains("successor") && e.contains("nearest, multilinear, trilinear"),
             "{e}"
         );
     }

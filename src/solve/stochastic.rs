@@ -29,15 +29,13 @@ use crate::model::wind::Wind;
 use crate::model::CostParams;
 use crate::parallel::map_indices;
 use crate::rng::{inverse_normal, rng_for};
-use crate::solve::kernel::{accumulate_with, SimdPath, SliceShape, Successor, Warp};
+use crate::solve::kernel::{accumulate_with, SimdPath, SliceShape, Sources, Successor, Warp};
 use crate::solve::output::{StageOutput, StageSolver};
 use crate::solve::sampling::{
     bits_to_unit, korobov_generator, lattice_point, open_unit, owen_scramble, permutation,
     sobol_bits, strata, stratified, Sampling, SOBOL_DIMS,
 };
-use crate::solve::transition::{
-    check_grid, grid_costs, rigid_successor, rigid_successor_in_wind, Motion, WindHold,
-};
+use crate::solve::transition::{check_grid, grid_costs, rigid_successors, Motion, WindHold};
 use crate::{Error, Result};
 use rand::Rng;
 use rayon::prelude::*;
@@ -83,8 +81,9 @@ pub struct StochasticProblem {
     pub samples: usize,
     /// How the pools' samples are drawn.
     pub sampling: Sampling,
-    /// How V_{k+1} is read at a sampled successor: the nearest grid point (eq. 19) or its
-    /// bilinear interpolation in (ζ1, ζ2) (`kernel`, "Multilinear successors").
+    /// How V_{k+1} is read at a sampled successor: the nearest grid point (eq. 19), its
+    /// bilinear interpolation in (ζ1, ζ2) or its trilinear one in (ζ1, ζ2, ζ3) (`kernel`,
+    /// "Multilinear successors", "Trilinear successors").
     pub successor: Successor,
     /// The seed of every random stream.
     pub seed: u64,
@@ -125,8 +124,14 @@ fn target_motion(g: &TargetSample) -> Motion {
 /// One sample of an item, ready for the kernel.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ItemSample {
-    /// Flat index of the next (ζ3', ζ4', ζ5') slice.
+    /// Flat index of the next (ζ3', ζ4', ζ5') slice (for a trilinear successor, the slice of the
+    /// heading point at or below ζ3').
     pub next_slice: u32,
+    /// For a trilinear successor, the slice of the next heading point (mod n3); else
+    /// `next_slice`.
+    pub next_hi: u32,
+    /// For a trilinear successor, ζ3''s fraction of a heading step past `next_slice`'s; else 0.
+    pub f3: f32,
     /// The rigid motion in grid units.
     pub warp: Warp,
     /// Index of the UAV sample in its pool.
@@ -426,12 +431,13 @@ impl StochasticProblem {
             .map(|(i, &it)| {
                 let (iu, u, g) = (i as u32, &uav[i], &tgt[it as usize]);
                 let (um, tm) = (uav_motion(u), target_motion(g));
-                let (next, warp) = match &hold {
-                    None => rigid_successor(&self.grid, i3, &um, &tm),
-                    Some(w) => rigid_successor_in_wind(&self.grid, i3, &um, &tm, w),
-                };
+                let heading = self.successor.interpolates_heading();
+                let (next, warp) =
+                    rigid_successors(&self.grid, i3, &um, &tm, hold.as_ref(), heading);
                 ItemSample {
-                    next_slice: next as u32,
+                    next_slice: next.slice as u32,
+                    next_hi: next.hi as u32,
+                    f3: next.f3,
                     warp,
                     uav: iu,
                     target: it,
@@ -558,8 +564,12 @@ impl StochasticProblem {
                             let rows = r0..(r0 + ROW_BLOCK).min(n2);
                             acc32[rows.start * shape.stride..rows.end * shape.stride].fill(0.0);
                             for smp in block {
-                                let ns = smp.next_slice as usize;
-                                let src = &v_next[ns * p..(ns + 1) * p];
+                                let (lo, hi) = (smp.next_slice as usize, smp.next_hi as usize);
+                                let src = Sources {
+                                    lo: &v_next[lo * p..(lo + 1) * p],
+                                    hi: &v_next[hi * p..(hi + 1) * p],
+                                    f3: smp.f3,
+                                };
                                 accumulate_with(
                                     self.successor,
                                     path,

@@ -7,7 +7,7 @@ use crate::grid::{Axis, Grid};
 use crate::model::wind::next_wind_direction;
 use crate::model::CostParams;
 use crate::parallel::map_indices;
-use crate::solve::kernel::{Warp, MAX_AXIS_POINTS, MAX_STEP_RATIO};
+use crate::solve::kernel::{Warp, FRAC_BITS, MAX_AXIS_POINTS, MAX_STEP_RATIO};
 use crate::{Error, Result};
 
 /// Checks that a grid suits the slice kernel: only ζ3 periodic, position axes within the
@@ -90,32 +90,51 @@ pub struct WindHold {
 /// `u` and the target motion `t`: ζ'₁₂ = R(−Δψ_g)(ζ₁₂ + R(ζ3)·d_a − d_g), ζ3' = ζ3 + Δψ_a − Δψ_g,
 /// ζ4' = φ', ζ5' = v', quantized by q.
 pub fn rigid_successor(grid: &Grid, i3: usize, u: &Motion, t: &Motion) -> (usize, Warp) {
-    successor_with_drift(grid, i3, u, t, None)
+    let (next, warp) = rigid_successors(grid, i3, u, t, None, false);
+    (next.slice, warp)
 }
 
-/// [`rigid_successor`] in a steady wind: the UAV's ground displacement is its air displacement
-/// plus the drift w·T (`model::wind`), so ζ'₁₂ = R(−Δψ_g)(ζ₁₂ + R(ζ3)·d_a + w·T − d_g), and the
-/// wind's direction turns with the target's frame, ζ6' = ζ6 − Δψ_g. The slice index counts
-/// (ζ3, ζ4, ζ5, ζ6) slices, ζ6 slowest: i6'·n_slices + the (ζ3', ζ4', ζ5') slice.
-pub fn rigid_successor_in_wind(
+/// The slices one sample's successor reads (flat (ζ3, ζ4, ζ5[, ζ6]) slice indices).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct NextSlices {
+    /// The slice of q(ζ'); with `heading`, the slice of the heading point at or below ζ3'.
+    pub slice: usize,
+    /// With `heading`, the slice of the next heading point above (mod n3); else `slice`.
+    pub hi: usize,
+    /// With `heading`, ζ3''s fraction of a step past `slice`'s heading (14 bits); else 0.
+    pub f3: f32,
+}
+
+/// ζ3' on the periodic heading axis as the point at or below it, the next point (mod n3) and
+/// the fraction of a step between them, rounded to 2⁻¹⁴ (the kernel's weight resolution), so
+/// that ζ3' = value(lo) + f3·step within 2⁻¹⁵ of a step (trilinear successors).
+pub fn heading_between(axis: &Axis, x: f64) -> (usize, usize, f32) {
+    const ONE: i64 = 1 << FRAC_BITS;
+    if axis.count == 1 {
+        return (0, 0, 0.0);
+    }
+    let u = (((x - axis.start) / axis.step) * ONE as f64 + 0.5).floor() as i64;
+    let n = axis.count as i64;
+    let lo = u.div_euclid(ONE).rem_euclid(n) as usize;
+    let frac = u.rem_euclid(ONE);
+    (lo, (lo + 1) % axis.count, frac as f32 / ONE as f32)
+}
+
+/// [`rigid_successor`], optionally in a steady wind and optionally with the two heading slices
+/// of a trilinear read (`heading`: [`heading_between`] instead of q on ζ3').
+///
+/// In wind the UAV's ground displacement is its air displacement plus the drift w·T
+/// (`model::wind`), so ζ'₁₂ = R(−Δψ_g)(ζ₁₂ + R(ζ3)·d_a + w·T − d_g), and the wind's direction
+/// turns with the target's frame, ζ6' = ζ6 − Δψ_g. The slice index then counts (ζ3, ζ4, ζ5, ζ6)
+/// slices, ζ6 slowest: i6'·n_slices + the (ζ3', ζ4', ζ5') slice.
+pub fn rigid_successors(
     grid: &Grid,
     i3: usize,
     u: &Motion,
     t: &Motion,
-    wind: &WindHold,
-) -> (usize, Warp) {
-    let (slice, warp) = successor_with_drift(grid, i3, u, t, Some(wind.drift));
-    let i6 = wind.axis.quantize(next_wind_direction(wind.zeta6, t.dpsi));
-    (i6 * grid.n_slices() + slice, warp)
-}
-
-fn successor_with_drift(
-    grid: &Grid,
-    i3: usize,
-    u: &Motion,
-    t: &Motion,
-    drift: Option<[f64; 2]>,
-) -> (usize, Warp) {
+    wind: Option<&WindHold>,
+    heading: bool,
+) -> (NextSlices, Warp) {
     let ax = &grid.axes;
     let zeta3 = ax[2].value(i3);
     let (s3, c3) = zeta3.sin_cos();
@@ -124,7 +143,10 @@ fn successor_with_drift(
     // the drift (added only then, so a windless problem computes what it always has).
     let mut c1 = c3 * u.dx - s3 * u.dy - t.dx;
     let mut c2 = s3 * u.dx + c3 * u.dy - t.dy;
-    if let Some([w1, w2]) = drift {
+    if let Some(WindHold {
+        drift: [w1, w2], ..
+    }) = wind
+    {
         c1 += w1;
         c2 += w2;
     }
@@ -136,17 +158,59 @@ fn successor_with_drift(
             (-st * (x01 + c1) + ct * (x02 + c2) - x02) / h2,
         ],
     );
-    let next = grid.slice_of(
-        ax[2].quantize(zeta3 + u.dpsi - t.dpsi),
-        ax[3].quantize(u.end),
-        ax[4].quantize(t.end),
-    );
+    let zeta3_next = zeta3 + u.dpsi - t.dpsi;
+    let (i4, i5) = (ax[3].quantize(u.end), ax[4].quantize(t.end));
+    let base = match wind {
+        None => 0,
+        Some(w) => w.axis.quantize(next_wind_direction(w.zeta6, t.dpsi)) * grid.n_slices(),
+    };
+    let next = if heading {
+        let (lo, hi, f3) = heading_between(&ax[2], zeta3_next);
+        NextSlices {
+            slice: base + grid.slice_of(lo, i4, i5),
+            hi: base + grid.slice_of(hi, i4, i5),
+            f3,
+        }
+    } else {
+        let slice = base + grid.slice_of(ax[2].quantize(zeta3_next), i4, i5);
+        NextSlices {
+            slice,
+            hi: slice,
+            f3: 0.0,
+        }
+    };
     (next, warp)
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn heading_between_wraps_and_weighs_on_the_periodic_axis() {
+        let h = Axis::new("psi", 0.0, 15f64.to_radians(), 24, true).unwrap();
+        let step = h.step;
+        assert_eq!(h.quantize(0.0), 0);
+        assert_eq!(heading_between(&h, 0.0), (0, 1, 0.0));
+        assert_eq!(heading_between(&h, 2.25 * step), (2, 3, 0.25));
+        // Above the last point: between point 23 and point 0 (the wrap).
+        assert_eq!(heading_between(&h, 23.5 * step), (23, 0, 0.5));
+        // Below the first: the same pair, from the other side.
+        assert_eq!(heading_between(&h, -0.25 * step), (23, 0, 0.75));
+        assert_eq!(heading_between(&h, -24.25 * step), (23, 0, 0.75));
+        // The weight is rounded to 2⁻¹⁴ of a step and stays below 1.
+        for k in 0..2000 {
+            let x = -7.0 + k as f64 * 0.007_3;
+            let (lo, hi, f3) = heading_between(&h, x);
+            assert!((0.0..1.0).contains(&f3) && hi == (lo + 1) % 24);
+            let back = (lo as f64 + f3 as f64) * step;
+            let d = (x - back).rem_euclid(2.0 * std::f64::consts::PI);
+            let d = d.min(2.0 * std::f64::consts::PI - d);
+            assert!(d <= step / (1 << 15) as f64 + 1e-12, "{x}: {lo} {f3}");
+        }
+        let one = Axis::new("psi", 0.0, 1.0, 1, true).unwrap();
+        assert_eq!(heading_between(&one, 3.0), (0, 0, 0.0));
+    }
 
     #[test]
     fn costs_repeated_over_speed_are_the_costs_at_every_point() {

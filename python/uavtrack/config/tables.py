@@ -251,7 +251,8 @@ class SolverConfig:
     Carlo ``"mc"``, Latin hypercube ``"lhs"``, scrambled Sobol' points ``"sobol"`` or a shifted
     rank-1 lattice ``"lattice"``), and how V_{k+1} is read at a sampled successor
     (``successor``, one of :data:`SUCCESSORS`; stochastic model only: the nearest grid point of
-    eq. 19, ``"nearest"``, or its bilinear interpolation in (ζ1, ζ2), ``"multilinear"``)."""
+    eq. 19, ``"nearest"``, its bilinear interpolation in (ζ1, ζ2), ``"multilinear"``, or its
+    trilinear interpolation in (ζ1, ζ2) and the periodic heading ζ3, ``"trilinear"``)."""
 
     horizon: int = field(metadata=integer(ge=1).meta)
     period: float = field(metadata=number(gt=0, unit="s").meta)

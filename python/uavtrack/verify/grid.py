@@ -1,11 +1,12 @@
 """Grid arithmetic in numpy, independent of the Rust core's src/grid.rs: flat indices, grid
-points, the quantization q of eq. (19), the multilinear read of V at a successor, U(φ)
-(eq. 3), stratified state draws and the successor ζ' of eqs (9)–(10), in wind with the drift
+points, the quantization q of eq. (19), the multilinear and trilinear reads of V at a
+successor, U(φ) (eq. 3), stratified state draws and the successor ζ' of eqs (9)–(10), in wind with the drift
 of the wind triangle and the wind-direction axis ζ6 (issue 27). Every function takes the
 config's five axes, or six in wind (ζ6 slowest in the flat order)."""
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -50,28 +51,39 @@ def _q(cfg: Config, zeta: np.ndarray) -> np.ndarray:
 
 def _read(cfg: Config, v: np.ndarray, zeta: np.ndarray) -> np.ndarray:
     """V (flat, the grid's) at the successors ζ' (M, 5) as the config's ``solver.successor``
-    reads it: at q(ζ') (eq. 19), or (``"multilinear"``) interpolated bilinearly in (ζ1, ζ2)
-    with ζ3, ζ4, ζ5 (and ζ6) at their nearest points, positions clamped to the grid's edges. In f64,
-    independent of the solver's fixed-point kernel (which places points within 2⁻¹⁴ of a step
-    of these)."""
+    reads it: at q(ζ') (eq. 19); (``"multilinear"``) interpolated bilinearly in (ζ1, ζ2) with
+    ζ3, ζ4, ζ5 (and ζ6) at their nearest points, positions clamped to the grid's edges; or
+    (``"trilinear"``) also linearly in the periodic heading ζ3, between the heading points
+    below and above ζ3' (wrapping past the last). In f64, independent of the solver's
+    fixed-point kernel (which places points and heading weights within 2⁻¹⁴ of a step of
+    these)."""
     idx = _q(cfg, zeta)
     if cfg.solver.successor == "nearest":
         return v[_flat(cfg, idx)].astype(np.float64)
+    axes = cfg.axes_si()
     corners = []
     weights = []
     for d in (0, 1):
-        start, step, count, _ = cfg.axes_si()[d]
+        start, step, count, _ = axes[d]
         u = np.clip((zeta[:, d] - start) / step, 0.0, count - 1)
         lo = np.floor(u).astype(np.int64)
         corners.append((lo, np.minimum(lo + 1, count - 1)))
         weights.append(u - lo)
+    if cfg.solver.successor == "trilinear":
+        start, step, count, _ = axes[2]
+        u = (zeta[:, 2] - start) / step
+        lo = np.floor(u)
+        weights.append(u - lo)
+        lo3 = np.mod(lo.astype(np.int64), count)
+        corners.append((lo3, np.mod(lo3 + 1, count)))
     out = np.zeros(zeta.shape[0])
-    for a in (0, 1):
-        for b in (0, 1):
-            k = idx.copy()
-            k[:, 0], k[:, 1] = corners[0][a], corners[1][b]
-            w = (weights[0] if a else 1.0 - weights[0]) * (weights[1] if b else 1.0 - weights[1])
-            out += w * v[_flat(cfg, k)].astype(np.float64)
+    for pick in itertools.product((0, 1), repeat=len(corners)):
+        k = idx.copy()
+        w = np.ones(zeta.shape[0])
+        for d, side in enumerate(pick):
+            k[:, d] = corners[d][side]
+            w = w * (weights[d] if side else 1.0 - weights[d])
+        out += w * v[_flat(cfg, k)].astype(np.float64)
     return out
 
 
