@@ -108,7 +108,9 @@ def _is_num(x: Any) -> bool:
 def _number(
     source: str, key: str, v: Any, *, gt: float | None = None, ge: float | None = None
 ) -> float:
-    what = _NUM + (f" > {fmt_g(gt)}" if gt is not None else f" >= {fmt_g(ge)}" if ge else "")
+    what = _NUM + (
+        f" > {fmt_g(gt)}" if gt is not None else f" >= {fmt_g(ge)}" if ge is not None else ""
+    )
     if not _is_num(v) or (gt is not None and v <= gt) or (ge is not None and v < ge):
         raise _fail(source, key, v, what)
     return float(v)
@@ -422,6 +424,35 @@ def _parse_targets(source: str, raw: Any, folder: Path) -> tuple[TargetSpec, ...
     return tuple(out)
 
 
+def _check_aircraft(source: str, written: Any, aircraft: str | None) -> None:
+    """With ``truth_model = "jsbsim"``: the jsbsim package is there and ``aircraft`` (None:
+    the default aircraft) is one it can load, checked now rather than when the first unit
+    flies (on a Ray worker, after the design started)."""
+    try:
+        import jsbsim  # noqa: F401
+
+        from uavtrack.sim.jsbsim import DEFAULT_AIRCRAFT, resolve_aircraft
+    except ImportError as e:  # the jsbsim package is missing or broken
+        raise _fail(
+            source,
+            "evaluate.truth_model",
+            "jsbsim",
+            "one of default, planning (jsbsim needs the jsbsim package: pip install jsbsim)",
+            str(e),
+        ) from None
+    try:
+        resolve_aircraft(DEFAULT_AIRCRAFT if aircraft is None else aircraft)
+    except ValueError as e:
+        # resolve_aircraft's message: "aircraft = 'X': why; expected ..."; keep what follows.
+        why = str(e).split(": ", 1)[-1]
+        raise ConfigError(
+            f"{source}: evaluate.aircraft = {written!r}: {why} (a folder or file relative to "
+            "the space file's folder)",
+            source=source,
+            key="evaluate.aircraft",
+        ) from None
+
+
 def _parse_evaluate(source: str, t: Mapping[str, Any], folder: Path) -> EvalSpec:
     d = EvalSpec()
     known = (
@@ -452,6 +483,8 @@ def _parse_evaluate(source: str, t: Mapping[str, Any], folder: Path) -> EvalSpec
         p = Path(aircraft).expanduser()
         if not p.is_absolute() and (folder / p).exists():
             aircraft = str((folder / p).resolve())
+    if truth == "jsbsim":
+        _check_aircraft(source, t.get("aircraft"), aircraft)
     turb = t.get("turbulence")
     if turb is not None:
         if truth != "jsbsim":
