@@ -135,6 +135,17 @@ def _scenario(plan: EvalSpec, world: Config) -> Scenario:
     return Scenario.flight(plan.minutes, warmup=plan.warmup, truth=truth, config=world)
 
 
+def _flown_in(sc: Scenario) -> dict[str, Any]:
+    """What a unit's runs were flown in, for its result.json: the truth model
+    (``[evaluate] truth_model``), the JSBSim aircraft (None for the kinematic models) and the
+    truth's one-line description."""
+    truth = sc.truth
+    if isinstance(truth, JSBSimTruth):
+        return {"truth_model": "jsbsim", "aircraft": truth.aircraft, "truth": truth.describe()}
+    model = "planning" if truth == TruthModel.planning() else "default"
+    return {"truth_model": model, "aircraft": None, "truth": truth.describe()}
+
+
 def _records(ev: Evaluation) -> list[dict[str, Any]]:
     return [
         {"wind": r.wind, "run": r.run, "metrics": dataclasses.asdict(r.metrics)} for r in ev.records
@@ -172,6 +183,7 @@ def baseline_unit(world: Config, target: TargetSpec, plan: EvalSpec) -> dict[str
         "target": target.label,
         "standoff_m": radius,
         "sweep": sweep,
+        **_flown_in(sc),
         "records": _records(ev),
         "wall_s": time.perf_counter() - t0,
     }
@@ -245,6 +257,7 @@ def candidate_unit(
     t1, c1 = time.perf_counter(), time.process_time()
     ctrl = BinaryPolicyController(data, config, replan=replan)
     targets = []
+    sc = _scenario(plan, world)
     with tempfile.TemporaryDirectory(prefix="uavtrack-design-") as tmp:
         for spec in plan.targets:
             tgt = _target(spec, world, Path(tmp))
@@ -256,7 +269,7 @@ def candidate_unit(
                 winds=plan.winds,
                 wind_direction_deg=plan.wind_direction,
                 seed=plan.seed,
-                scenario=_scenario(plan, world),
+                scenario=sc,
             )
             targets.append(
                 {
@@ -280,6 +293,7 @@ def candidate_unit(
             "est_arrays_bytes": est.arrays_bytes,
             "measured_peak_bytes": measured,
             "bin_bytes": int(report["bytes"]),
+            **_flown_in(sc),
             "targets": targets,
         },
         "bin": data,
