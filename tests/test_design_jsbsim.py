@@ -270,3 +270,19 @@ def test_jsbsim_without_the_jsbsim_package_is_refused(
     msg = str(err.value)
     assert str(sp) in msg and "evaluate.truth_model = 'jsbsim'" in msg, msg
     assert "pip install jsbsim" in msg, msg
+
+
+def test_an_unknown_aircraft_on_the_command_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``uavtrack design`` exits with status 2 naming the key and the value, before Ray
+    starts or anything is written."""
+    pytest.importorskip("ray", reason="the design extra (Ray) is not installed")
+    from uavtrack.cli import main
+
+    base, sp = _write(tmp_path, SPACE.replace('aircraft = "zagi"', 'aircraft = "Cessna"'))
+    out = tmp_path / "design"
+    assert main(["design", "--config", str(base), "--space", str(sp), "-o", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert f"{sp}: evaluate.aircraft = 'Cessna': unknown aircraft" in err, err
+    assert not out.exists()
