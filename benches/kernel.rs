@@ -4,11 +4,14 @@
 //! memory traffic with the per-lane index arithmetic taken out (each sample's source indices of
 //! one row, computed beforehand and shifted by whole rows), which bounds what any faster index
 //! computation could gain. The same for the bilinear (multilinear-successor) kernel of every
-//! path (`*-ml`), whose ceiling is a quarter of the gather ceiling: four gathers per lane.
+//! path (`*-ml`), whose ceiling is a quarter of the gather ceiling: four gathers per lane; and
+//! the trilinear (heading-interpolated) one (`*-tl`), two slices per sample: an eighth.
 
 use rand::{Rng, SeedableRng};
 use std::time::Instant;
-use uavtrack::solve::kernel::{accumulate, accumulate_bilinear, SimdPath, SliceShape, Warp};
+use uavtrack::solve::kernel::{
+    accumulate, accumulate_bilinear, accumulate_trilinear, SimdPath, SliceShape, Warp,
+};
 
 /// One contender: adds every sample's warped slice into the accumulators once.
 type Sweep<'a> = Box<dyn FnMut(&mut [f32]) + 'a>;
@@ -70,6 +73,26 @@ fn main() {
                         let rows = r0..(r0 + 8).min(shape.n2);
                         let src = &v[ns * p..(ns + 1) * p];
                         accumulate_bilinear(path, w, src, acc, shape, rows);
+                    }
+                }
+            }),
+        ));
+        let name: &str = match path {
+            SimdPath::Scalar => "scalar-tl",
+            SimdPath::Avx2 => "avx2-tl",
+            SimdPath::Avx512 => "avx512-tl",
+        };
+        contenders.push((
+            name,
+            Box::new(move |acc: &mut [f32]| {
+                for (k, (ns, w)) in samples.iter().enumerate() {
+                    // The next heading's slice: the neighbour in the flat order (wrapping).
+                    let hi = (ns + 1) % slices;
+                    let f3 = (k % 16_384) as f32 / 16_384.0;
+                    for r0 in (0..shape.n2).step_by(8) {
+                        let rows = r0..(r0 + 8).min(shape.n2);
+                        let src = [&v[ns * p..(ns + 1) * p], &v[hi * p..(hi + 1) * p]];
+                        accumulate_trilinear(path, w, src, f3, acc, shape, rows);
                     }
                 }
             }),
@@ -149,6 +172,16 @@ fn main() {
             " avx512-ml kernel at {:.0} % of its ceiling (a quarter of the gather ceiling: four \
              gathers per lane)",
             400.0 * best[k] / best[c]
+        );
+    }
+    if let (Some(k), Some(c)) = (
+        contenders.iter().position(|c| c.0 == "avx512-tl"),
+        contenders.iter().position(|c| c.0 == "ceiling"),
+    ) {
+        println!(
+            " avx512-tl kernel at {:.0} % of its ceiling (an eighth of the gather ceiling: eight \
+             gathers per lane)",
+            800.0 * best[k] / best[c]
         );
     }
     std::hint::black_box(&acc);

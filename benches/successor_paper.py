@@ -9,7 +9,8 @@ and the ratio of the paper preset's wall time to the setting's (the issue's targ
 
 The policies are left in ``--out`` (default ``bench-out/successor-paper``) for the closed-loop
 comparison that docs/solving.md runs on them (``uavtrack evaluate ... --policy``). Run:
-``.venv/bin/python benches/successor_paper.py`` (about 8 minutes on 2 cores).
+``.venv/bin/python benches/successor_paper.py`` (about 40 minutes on 2 cores; ``--only NAME …``
+runs some of the settings).
 """
 
 from __future__ import annotations
@@ -36,6 +37,61 @@ SETTINGS: dict[str, str] = {
         'preset = "paper-stochastic"\n'
         "[grid]\nposition = { start = -252.0, stop = 252.0, step = 6.0 }\n"
         '[solver]\nsuccessor = "multilinear"\nsampling = "lattice"\nsamples = 128\n'
+    ),
+    # Trilinear successors (V_{k+1} also interpolated along the heading ζ3): twice the reads
+    # per lookup of the multilinear one, so the heading axis is coarsened to pay for them.
+    "tl-7m-h30-lat128": (
+        'preset = "paper-stochastic"\n'
+        "[grid]\nposition = { start = -252.0, stop = 252.0, step = 7.0 }\n"
+        "heading = { start = 0.0, stop = 330.0, step = 30.0 }\n"
+        '[solver]\nsuccessor = "trilinear"\nsampling = "lattice"\nsamples = 128\n'
+    ),
+    "tl-7m-h30-lat64": (
+        'preset = "paper-stochastic"\n'
+        "[grid]\nposition = { start = -252.0, stop = 252.0, step = 7.0 }\n"
+        "heading = { start = 0.0, stop = 330.0, step = 30.0 }\n"
+        '[solver]\nsuccessor = "trilinear"\nsampling = "lattice"\nsamples = 64\n'
+    ),
+    "tl-9m-h30-lat128": (
+        'preset = "paper-stochastic"\n'
+        "[grid]\nposition = { start = -252.0, stop = 252.0, step = 9.0 }\n"
+        "heading = { start = 0.0, stop = 330.0, step = 30.0 }\n"
+        '[solver]\nsuccessor = "trilinear"\nsampling = "lattice"\nsamples = 128\n'
+    ),
+    "tl-7m-h45-lat128": (
+        'preset = "paper-stochastic"\n'
+        "[grid]\nposition = { start = -252.0, stop = 252.0, step = 7.0 }\n"
+        "heading = { start = 0.0, stop = 315.0, step = 45.0 }\n"
+        '[solver]\nsuccessor = "trilinear"\nsampling = "lattice"\nsamples = 128\n'
+    ),
+    # The multilinear 7-m setting on the same 30° heading axis: what the heading weight adds.
+    "ml-7m-h30-lat128": (
+        'preset = "paper-stochastic"\n'
+        "[grid]\nposition = { start = -252.0, stop = 252.0, step = 7.0 }\n"
+        "heading = { start = 0.0, stop = 330.0, step = 30.0 }\n"
+        '[solver]\nsuccessor = "multilinear"\nsampling = "lattice"\nsamples = 128\n'
+    ),
+    # On the paper's 15° headings (the query snaps the heading to its grid, so a coarser heading
+    # axis costs in closed loop whatever the successor): fewer samples and coarser positions.
+    "ml-7m-lat64": (
+        'preset = "paper-stochastic"\n'
+        "[grid]\nposition = { start = -252.0, stop = 252.0, step = 7.0 }\n"
+        '[solver]\nsuccessor = "multilinear"\nsampling = "lattice"\nsamples = 64\n'
+    ),
+    "ml-9m-lat64": (
+        'preset = "paper-stochastic"\n'
+        "[grid]\nposition = { start = -252.0, stop = 252.0, step = 9.0 }\n"
+        '[solver]\nsuccessor = "multilinear"\nsampling = "lattice"\nsamples = 64\n'
+    ),
+    "tl-9m-lat64": (
+        'preset = "paper-stochastic"\n'
+        "[grid]\nposition = { start = -252.0, stop = 252.0, step = 9.0 }\n"
+        '[solver]\nsuccessor = "trilinear"\nsampling = "lattice"\nsamples = 64\n'
+    ),
+    "tl-10.5m-lat64": (
+        'preset = "paper-stochastic"\n'
+        "[grid]\nposition = { start = -252.0, stop = 252.0, step = 10.5 }\n"
+        '[solver]\nsuccessor = "trilinear"\nsampling = "lattice"\nsamples = 64\n'
     ),
     # The nearest successor's best paper-grid setting so far (docs/solving.md: lattice at 200).
     "nearest-4m-lat200": (
