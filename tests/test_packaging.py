@@ -243,8 +243,8 @@ def _sumo_extra_workflow(venv: Path, work: Path, pip_env: dict[str, str]) -> Non
     # from pyproject.toml and installed directly: pip repackages and reinstalls the uavtrack
     # wheel from the path (about 15 s here), but the Rust extension is not compiled again:
     # pip builds in REPO, and cargo finds the build of the install above fresh in its
-    # target/ ("Finished `release` profile ... in 0.15s"). The requirements are read from
-    # pyproject.toml below, to check that they were installed.
+    # target/ ("Finished `release` profile ... in 0.15s"). What costs is SUMO's 150-MB
+    # wheel. The requirements are read from pyproject.toml below, to check them installed.
     subprocess.run(
         [str(py), "-m", "pip", "install", "-q", "--disable-pip-version-check", f"{REPO}[sumo]"],
         check=True,
