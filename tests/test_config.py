@@ -35,6 +35,7 @@ STATE_COUNTS = {
     "wing-stochastic": 34_838_640,
     "wing-road": 37_935_408,
     "paper-multilinear": 11_510_640,
+    "paper-fast": 11_510_640,
     "quick-wind": 104_040,  # a wind library (issue 27): its W = 0 member; 832,320 in wind
     "paper-wind": 2_211_840,  # its W = 0 member; 17,694,720 in wind
     "sumo-road": 14_324_352,

@@ -33,6 +33,7 @@ PRESET_DIGESTS = {
     "wing-road": "9eae48d1f5b1a2b217208fd04950bd4ca62b16bf0a6c26fd738d6413c64c3fc7",
     # Added with issue 26:
     "paper-multilinear": "4ef83803a37819ae505fa22a2bd061b24689ff901c45e7abcb3ee03dd2d1db98",
+    "paper-fast": "012db1de1d264fba2a7be1f5b68b2769cbce841aab6f627308c3607f3ac69768",
     # Added with issue 27 (computed when it was added):
     "quick-wind": "d890477c1e9e4cb2d1dae5ca5c6c099007682edadbda24529ce9aa9082e7b157",
     "paper-wind": "0c766659375c2717635f5a7c8b28a0c8c5eccdc457b1b19f782fe1c4111eccb1",

@@ -15,6 +15,7 @@ import pytest
 
 import uavtrack
 from uavtrack import _core
+from uavtrack.config.presets import PRESETS
 from uavtrack.exceptions import ConfigError
 from uavtrack.solver import stochastic_solver
 from uavtrack.verify.grid import _actions, _flat, _point, _read, _successors
@@ -175,6 +176,35 @@ def test_the_verify_read_is_trilinear_and_wraps_the_heading() -> None:
     got = _read(cfg, v, zeta)
     wrap = 3 + 4 + 0.5 * 4 * (n3 - 1)
     assert got == pytest.approx([3 + 4.5 - 37.5 + 5, wrap, wrap, wrap, 3 - 5 + 12])
+
+
+STOCHASTIC_PRESETS = [n for n in PRESETS if uavtrack.load_preset(n).model == "stochastic"]
+
+
+@pytest.mark.parametrize("name", STOCHASTIC_PRESETS)
+def test_every_stochastic_preset_solves_and_verifies_with_interpolated_successors(
+    name: str,
+) -> None:
+    """Each stochastic preset's model (its roll library, measured ones included, its target
+    model, road models and in wind its windiest library member) with each interpolated read,
+    on a coarse grid of the preset's own extent (9 × 9 positions) and two stages, so that the
+    test stays quick: it solves, and verify passes."""
+    cfg = uavtrack.load_preset(name)
+    if cfg.wind.is_library:
+        cfg = cfg.with_wind_speed(max(cfg.wind.speeds))
+    pos = cfg.to_dict()["grid"]["position"]
+    span = pos["stop"] - pos["start"]
+    for successor in ("multilinear", "trilinear"):
+        small = cfg.with_overrides(
+            {
+                "grid": {"position": {**pos, "step": span / 8}},
+                "solver": {"successor": successor, "horizon": 2, "samples": 16},
+            }
+        )
+        policy = uavtrack.solve(small, progress=False)
+        assert np.isfinite(policy.values).all(), (name, successor)
+        report = uavtrack.verify.verify(policy, states=60)
+        assert report.passed, (name, successor, report.table())
 
 
 def test_bad_successors_are_refused_with_the_accepted_ones() -> None:

@@ -25,6 +25,7 @@ PRESETS: tuple[str, ...] = (
     "wing-stochastic",
     "wing-road",
     "paper-multilinear",
+    "paper-fast",
     "quick-wind",
     "paper-wind",
     "sumo-road",
