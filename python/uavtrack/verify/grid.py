@@ -1,8 +1,8 @@
 """Grid arithmetic in numpy, independent of the Rust core's src/grid.rs: flat indices, grid
 points, the quantization q of eq. (19), the multilinear and trilinear reads of V at a
-successor, U(φ) (eq. 3), stratified state draws and the successor ζ' of eqs (9)–(10), in wind with the drift
-of the wind triangle and the wind-direction axis ζ6 (issue 27). Every function takes the
-config's five axes, or six in wind (ζ6 slowest in the flat order)."""
+successor, U(φ) (eq. 3), stratified state draws and the successor ζ' of eqs (9)–(10), in wind
+with the drift of the wind triangle and the wind-direction axis ζ6 (issue 27). Every function
+takes the config's five axes, or six in wind (ζ6 slowest in the flat order)."""
 
 from __future__ import annotations
 
