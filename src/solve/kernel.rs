@@ -772,21 +772,6 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
-    /// Every available SIMD path accumulates exactly what the scalar path does for `w` over the
-    /// whole slice.
-    fn assert_paths_match_scalar(w: &Warp, src: &[f32], shape: SliceShape) {
-        let (n1, n2) = (shape.n1, shape.n2);
-        let mut want = vec![0.0f32; shape.stride * n2];
-        accumulate(SimdPath::Scalar, w, src, &mut want, shape, 0..n2);
-        for path in [SimdPath::Avx2, SimdPath::Avx512] {
-            if path.is_available() {
-                let mut got = vec![0.0f32; shape.stride * n2];
-                accumulate(path, w, src, &mut got, shape, 0..n2);
-                assert_eq!(got, want, "{path:?} differs from scalar ({n1}×{n2}, {w:?})");
-            }
-        }
-    }
-
     #[test]
     fn every_available_path_matches_scalar_exactly() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
@@ -799,7 +784,9 @@ mod tests {
                 let (s, c) = th.sin_cos();
                 let off = [n1 as f64, n2 as f64].map(|n| rng.random_range(-0.5 * n..1.5 * n));
                 let w = Warp::from_affine([[c, s], [-s, c]], off);
-                assert_paths_match_scalar(&w, &src, shape);
+                assert_paths_agree("nearest", shape, |path, acc| {
+                    accumulate(path, &w, &src, acc, shape, 0..shape.n2)
+                });
             }
         }
     }
@@ -819,7 +806,9 @@ mod tests {
                 let k: f64 = [1.0, 0.5, 2.0, 1.25][trial % 4];
                 let off = [n1 as f64, n2 as f64].map(|n| rng.random_range(-0.3 * n..0.3 * n));
                 let w = Warp::from_affine([[c * k, s], [-s * k, c]], off);
-                assert_paths_match_scalar(&w, &src, shape);
+                assert_paths_agree("nearest", shape, |path, acc| {
+                    accumulate(path, &w, &src, acc, shape, 0..shape.n2)
+                });
             }
         }
     }
@@ -838,25 +827,33 @@ mod tests {
         }
     }
 
-    /// Every available path interpolates exactly what the scalar path does.
-    fn assert_bilinear_paths_match_scalar(w: &Warp, src: &[f32], shape: SliceShape) {
-        let n2 = shape.n2;
-        let mut want = vec![0.0f32; shape.stride * n2];
-        accumulate_bilinear(SimdPath::Scalar, w, src, &mut want, shape, 0..n2);
+    /// Every available path accumulates, bit for bit, what the scalar path does with `run`
+    /// (one kernel call over the whole slice); `what` names it in the message.
+    fn assert_paths_agree(what: &str, shape: SliceShape, run: impl Fn(SimdPath, &mut [f32])) {
+        let mut want = vec![0.0f32; shape.stride * shape.n2];
+        run(SimdPath::Scalar, &mut want);
         for path in [SimdPath::Avx2, SimdPath::Avx512] {
             if path.is_available() {
-                let mut got = vec![0.0f32; shape.stride * n2];
-                accumulate_bilinear(path, w, src, &mut got, shape, 0..n2);
+                let mut got = vec![0.0f32; shape.stride * shape.n2];
+                run(path, &mut got);
                 let same = got
                     .iter()
                     .zip(&want)
                     .all(|(a, b)| a.to_bits() == b.to_bits());
-                assert!(
-                    same,
-                    "{path:?} bilinear differs from scalar ({shape:?}, {w:?})"
-                );
+                assert!(same, "{path:?} {what} differs from scalar ({shape:?})");
             }
         }
+    }
+
+    /// The warped point of lane (j1, j2) in grid units, as the interpolating kernels' fixed
+    /// point has it, or None where it lies beyond the slice (where they clamp).
+    fn warped_inside(w: &Warp, shape: SliceShape, j1: usize, j2: usize) -> Option<(f64, f64)> {
+        let u1 = w.a11 * j1 as i32 + w.a12 * j2 as i32 + w.b1 - HALF;
+        let u2 = w.a21 * j1 as i32 + w.a22 * j2 as i32 + w.b2 - HALF;
+        let max1 = ((shape.n1 - 1) as i32) << FRAC_BITS;
+        let max2 = ((shape.n2 - 1) as i32) << FRAC_BITS;
+        ((0..=max1).contains(&u1) && (0..=max2).contains(&u2))
+            .then(|| (u1 as f64 / ONE, u2 as f64 / ONE))
     }
 
     #[test]
@@ -871,7 +868,9 @@ mod tests {
                 let k: f64 = [1.0, 0.5, 2.0, 1.25][trial % 4];
                 let off = [n1 as f64, n2 as f64].map(|n| rng.random_range(-0.5 * n..1.5 * n));
                 let w = Warp::from_affine([[c * k, s], [-s * k, c]], off);
-                assert_bilinear_paths_match_scalar(&w, &src, shape);
+                assert_paths_agree("bilinear", shape, |path, acc| {
+                    accumulate_bilinear(path, &w, &src, acc, shape, 0..n2)
+                });
             }
         }
     }
@@ -901,17 +900,10 @@ mod tests {
                 accumulate_bilinear(path, &w, &src, &mut acc, shape, 0..n2);
                 for j2 in 0..n2 {
                     for j1 in 0..n1 {
-                        // The warped point in grid units, as the kernel's fixed point has it.
-                        let u1 = w.a11 * j1 as i32 + w.a12 * j2 as i32 + w.b1 - HALF;
-                        let u2 = w.a21 * j1 as i32 + w.a22 * j2 as i32 + w.b2 - HALF;
-                        let max1 = ((n1 - 1) as i32) << FRAC_BITS;
-                        let max2 = ((n2 - 1) as i32) << FRAC_BITS;
-                        if !(0..=max1).contains(&u1) || !(0..=max2).contains(&u2) {
-                            continue;
+                        if let Some((x, y)) = warped_inside(&w, shape, j1, j2) {
+                            assert_eq!(acc[j2 * shape.stride + j1] as f64, v(x, y), "{path:?}");
+                            inside += 1;
                         }
-                        let (x, y) = (u1 as f64 / ONE, u2 as f64 / ONE);
-                        assert_eq!(acc[j2 * shape.stride + j1] as f64, v(x, y), "{path:?}");
-                        inside += 1;
                     }
                 }
             }
@@ -949,24 +941,6 @@ mod tests {
         assert_eq!(lin[3], 0.5 * (src[3] + src[4]));
     }
 
-    /// Every available path mixes the two headings exactly as the scalar path does.
-    fn assert_trilinear_paths_match_scalar(w: &Warp, src: [&[f32]; 2], f3: f32, shape: SliceShape) {
-        let n2 = shape.n2;
-        let mut want = vec![0.0f32; shape.stride * n2];
-        accumulate_trilinear(SimdPath::Scalar, w, src, f3, &mut want, shape, 0..n2);
-        for path in [SimdPath::Avx2, SimdPath::Avx512] {
-            if path.is_available() {
-                let mut got = vec![0.0f32; shape.stride * n2];
-                accumulate_trilinear(path, w, src, f3, &mut got, shape, 0..n2);
-                let same = got
-                    .iter()
-                    .zip(&want)
-                    .all(|(a, b)| a.to_bits() == b.to_bits());
-                assert!(same, "{path:?} trilinear differs ({shape:?}, {w:?}, {f3})");
-            }
-        }
-    }
-
     #[test]
     fn trilinear_paths_match_scalar_exactly() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(12);
@@ -980,7 +954,9 @@ mod tests {
                 let off = [n1 as f64, n2 as f64].map(|n| rng.random_range(-0.5 * n..1.5 * n));
                 let w = Warp::from_affine([[c, s], [-s, c]], off);
                 let f3 = rng.random_range(0..1u32 << FRAC_BITS) as f32 * WEIGHT_UNIT;
-                assert_trilinear_paths_match_scalar(&w, [&lo, &hi], f3, shape);
+                assert_paths_agree("trilinear", shape, |path, acc| {
+                    accumulate_trilinear(path, &w, [&lo, &hi], f3, acc, shape, 0..n2)
+                });
             }
         }
     }
@@ -1026,17 +1002,11 @@ mod tests {
                 }
                 for j2 in 0..n2 {
                     for j1 in 0..n1 {
-                        let u1 = w.a11 * j1 as i32 + w.a12 * j2 as i32 + w.b1 - HALF;
-                        let u2 = w.a21 * j1 as i32 + w.a22 * j2 as i32 + w.b2 - HALF;
-                        let max1 = ((n1 - 1) as i32) << FRAC_BITS;
-                        let max2 = ((n2 - 1) as i32) << FRAC_BITS;
-                        if !(0..=max1).contains(&u1) || !(0..=max2).contains(&u2) {
-                            continue;
+                        if let Some((x, y)) = warped_inside(&w, shape, j1, j2) {
+                            let want = v(x, y, f3 as f64);
+                            assert_eq!(acc[j2 * shape.stride + j1] as f64, want, "{path:?}");
+                            inside += 1;
                         }
-                        let (x, y) = (u1 as f64 / ONE, u2 as f64 / ONE);
-                        let want = v(x, y, f3 as f64);
-                        assert_eq!(acc[j2 * shape.stride + j1] as f64, want, "{path:?}");
-                        inside += 1;
                     }
                 }
             }
