@@ -9,7 +9,8 @@ and the ratio of the paper preset's wall time to the setting's (the issue's targ
 
 The policies are left in ``--out`` (default ``bench-out/successor-paper``) for the closed-loop
 comparison that docs/solving.md runs on them (``uavtrack evaluate ... --policy``). Run:
-``.venv/bin/python benches/successor_paper.py`` (about 40 minutes on 2 cores; ``--only NAME …``
+``.venv/bin/python benches/successor_paper.py`` (about 50 minutes on 2 cores, the paper preset
+alone 20, from the timings each setting printed here; ``--only NAME …``
 runs some of the settings).
 """
 

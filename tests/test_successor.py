@@ -98,9 +98,9 @@ def test_a_trilinear_stage_is_the_independent_numpy_stage() -> None:
     policy = uavtrack.solve(cfg, progress=False)
     solver = stochastic_solver(cfg)
     g = np.asarray(solver.costs(None), dtype=np.float64)
-    n1, n2, n3, n4, n5 = (a.count for a in cfg.axes())
+    n1, n2, n3 = (a.count for a in cfg.axes()[:3])
     j2, j1 = np.meshgrid(np.arange(n2), np.arange(n1), indexing="ij")
-    worst, checked, wraps = 0.0, 0, 0
+    worst, wraps = 0.0, 0
     for i3, i4, i5 in [(0, 2, 1), (5, 0, 2), (2, 4, 0), (5, 3, 1)]:
         idx = np.column_stack(
             [j1.ravel(), j2.ravel(), *(np.full(n1 * n2, i) for i in (i3, i4, i5))]
@@ -125,10 +125,8 @@ def test_a_trilinear_stage_is_the_independent_numpy_stage() -> None:
             best = np.minimum(best, q)
         got = policy.values[0, flat].astype(np.float64)
         worst = max(worst, float(np.max(np.abs(got - best) / best)))
-        checked += flat.size
-    assert checked == 4 * n1 * n2 and wraps > 0
+    assert wraps > 0  # some successors lie between the last heading point and the first
     assert worst < 1e-4, worst
-    assert n3 * n4 * n5 > 4
 
 
 def test_the_verify_read_is_bilinear_and_clamps() -> None:
