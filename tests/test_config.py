@@ -28,12 +28,15 @@ STATE_COUNTS = {
     "paper-game": 9_032_640,
     "quick-game": 138_720,
     "quick-stochastic": 225_000,
-    "road-stochastic": 37_935_408,
-    "quick-road": 262_500,
+    "road-stochastic": 43_354_752,
+    "quick-road": 315_000,
+    "road-generator": 37_935_408,
+    "quick-road-generator": 262_500,
+    "wing-road-generator": 37_935_408,
     "j3cub-stochastic": 225_000,
     "j3cub-paper": 34_838_640,
     "wing-stochastic": 34_838_640,
-    "wing-road": 37_935_408,
+    "wing-road": 43_354_752,
     "paper-multilinear": 11_510_640,
     "paper-fast": 11_510_640,
     "quick-wind": 104_040,  # a wind library (issue 27): its W = 0 member; 832,320 in wind
@@ -103,15 +106,19 @@ def test_preset_files_are_complete_and_commented(
     assert text.startswith("#")
     if "road" in name:
         # The road presets say where their target came from: the drives' seeds and commands.
-        src = (
-            text
-            if name == "road-stochastic"
-            else (path.parent / "road-stochastic.toml").read_text(encoding="utf-8")
-        )
-        assert "road-stochastic" in text.splitlines()[0] + text.splitlines()[1]
-        assert "uavtrack target-track --target road --seed $s" in src
+        # The reference road traffic is SUMO's (issue 24); the *-generator presets are fitted to
+        # the home-made generator's drives.
+        generator = name.endswith("generator")
+        ref = "road-generator" if generator else "road-stochastic"
+        src = text if name == ref else (path.parent / f"{ref}.toml").read_text(encoding="utf-8")
+        assert ref in text.splitlines()[0] + text.splitlines()[1]
         assert "for s in 101 102 103 104 105 106" in src
-        assert "uavtrack fit-target drive10?.csv --period 1 --parts speed" in src
+        if generator:
+            assert "uavtrack target-track --target road --seed $s" in src
+            assert "uavtrack fit-target drive10?.csv --period 1 --parts speed" in src
+        else:
+            assert "uavtrack target-track --target sumo --seed $s" in src
+            assert "uavtrack fit-target sumo10?.csv --period 1 --parts speed" in src
     else:
         assert "Table" in text.splitlines()[0]
     if name == "j3cub-stochastic":
@@ -125,14 +132,17 @@ def test_preset_files_are_complete_and_commented(
             .startswith("# roll responses of JSBSim J3Cub (uavtrack identify-roll)")
         )
     if name.startswith("wing-"):
-        # The wing's identified roll libraries say how they were made (issue 23).
+        # The wing's identified roll libraries say how they were made (issue 23); the roll
+        # library does not depend on the target, and wing-road-generator shares wing-road's.
+        made_for = name.removesuffix("-generator")
         assert (
-            f"uavtrack identify-roll --preset {name} --aircraft zagi --trials 20 --seed 1" in text
+            f"uavtrack identify-roll --preset {made_for} --aircraft zagi --trials 20 --seed 1"
+            in text
         )
         csv = tomllib.loads(text)["uav"]["roll_response"]["csv_path"]
         head = (path.parent / csv).read_text().splitlines()[:2]
         assert head[0] == "# roll responses of JSBSim zagi (uavtrack identify-roll)"
-        assert head[1].startswith(f"# config {name}: airspeed 18 m/s, altitude 170 m")
+        assert head[1].startswith(f"# config {made_for}: airspeed 18 m/s, altitude 170 m")
     data = tomllib.loads(text)
     assert "preset" not in data
     assert Config.from_dict(data) == load_preset(name)

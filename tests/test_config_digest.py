@@ -24,13 +24,18 @@ PRESET_DIGESTS = {
     "paper-stochastic": "51b04c8e25bcea35222d24cdab77731f4a59b0f9a0dcaa8ced11b5c916a6fb8c",
     "quick-game": "d7b2d92437a40419201261b94fa7cd84f52a6ff1b8acd38c1893d9d71a402e3e",
     "quick-stochastic": "e034d9050ba82be8ebf3b25eb3a5128c04c8003c057f2a4af4fe81fd0960300b",
-    "road-stochastic": "56ef7707618f705f61e1f0be25341b4d37862ab4347af13c441b5ebee7d42710",
-    "quick-road": "151f8a24c8499dac004784159f2a0b9b02df23c1ea0ccc03a8e0376c90bcd916",
+    # The road presets' targets were refitted on SUMO drives with issue 24 (computed then); the
+    # presets before that are the *-generator ones, equal to them but for name and description.
+    "road-stochastic": "b19ea41478bf50c83459ab9296878ba78142fe30af2a3d6f6a5ade4a07d72cb1",
+    "quick-road": "0ba788111e0aff3ec2d32b90bcad8c5ac0eabc5cd5140825e098f34929e736d6",
+    "road-generator": "bc57eedc1d61837cf5db717896028b4bf165083d98d6726ca580e2dfabfea1b1",
+    "quick-road-generator": "767ffecb176b062a4a70688037071af44050b5b66dea9f9a2170659722cc4d81",
     "j3cub-stochastic": "24410213f058a733c59d9f9fa355fc8f94a7bdeaeed07c03545c5b339f2f58b3",
     "j3cub-paper": "317157aa3bc6476d10850f4a930c59e75bd45d2a4ffa51de7ed2bfec4c2a8c09",
     # Added with issue 23 (computed when they were added):
     "wing-stochastic": "d61dbc2a7a5c5f5ab59c4dd353ee2a382cbe39950f9859334b9fd03d9839c9fd",
-    "wing-road": "9eae48d1f5b1a2b217208fd04950bd4ca62b16bf0a6c26fd738d6413c64c3fc7",
+    "wing-road": "3edbb9f3eae0c450ceb5fb4424594b1d4a59da6c33f9a46877e9eac16f08092b",  # issue 24
+    "wing-road-generator": "9c4e4b1af5a16d8f9685a692613bdbf921c4cfa99a7fb3e7f0a0dcaa9cc79f5e",
     # Added with issue 26:
     "paper-multilinear": "4ef83803a37819ae505fa22a2bd061b24689ff901c45e7abcb3ee03dd2d1db98",
     "paper-fast": "012db1de1d264fba2a7be1f5b68b2769cbce841aab6f627308c3607f3ac69768",

@@ -121,8 +121,8 @@ def _check_known_best(out: Path) -> None:
         ('[serach]\n"solver.period" = [1.0]\n', ["serach", "[search]"]),
         ('[search]\n"solver.period" = [1.0]\n[evaluate]\nruns = 1\n', ["evaluate.runs", ">= 2"]),
         (
-            '[search]\n"solver.period" = [1.0]\n[evaluate]\ntargets = ["sumo"]\n',
-            ["evaluate.targets", "'sumo'", "replay:FILE"],
+            '[search]\n"solver.period" = [1.0]\n[evaluate]\ntargets = ["evasive"]\n',
+            ["evaluate.targets", "'evasive'", "'sumo'", "replay:FILE"],
         ),
         (
             '[search]\n"solver.period" = [1.0]\n[evaluate]\ntargets = ["replay:none.csv"]\n',

@@ -97,7 +97,7 @@ def test_tracks_to_a_flown_binary(tmp_path: Path, capsys: pytest.CaptureFixture[
 
 def test_road_presets_load_and_quick_road_solves() -> None:
     road, quick = uavtrack.load_preset("road-stochastic"), uavtrack.load_preset("quick-road")
-    assert road.n_states == 37_935_408 and quick.n_states == 262_500
+    assert road.n_states == 43_354_752 and quick.n_states == 315_000
     for cfg in (road, quick):
         assert cfg.solver.period == 1.0 and cfg.solver.horizon == 30
         assert cfg.uav.roll_commands_deg == (-30.0, -20.0, -10.0, 0.0, 10.0, 20.0, 30.0)

@@ -1,17 +1,22 @@
 """Targets driven by Eclipse SUMO (issue 24, ``--target sumo``; the ``sumo`` extra): a drive is
 deterministic per seed, the car stops at red lights, bad networks are refused naming the file
 and the reason, and the road workflow runs on SUMO traffic end to end (target-track → fit-target
-→ solve → evaluate)."""
+→ solve → evaluate), and a design flies its candidates on SUMO traffic."""
 
 from __future__ import annotations
 
+import csv
+import json
+import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from uavtrack import sim
+from uavtrack import load_config, sim
 from uavtrack.cli import main
+from uavtrack.design_search import design, load_space
+from uavtrack.exceptions import ConfigError
 from uavtrack.sim import targets
 
 pytest.importorskip("sumo", reason="the sumo extra (pip install 'uavtrack[sumo]')")
@@ -169,3 +174,71 @@ def test_sumo_traffic_workflow(tmp_path: Path, capsys: pytest.CaptureFixture[str
         "--no-progress",
     )
     assert "SUMO traffic" in out and (tmp_path / "ev-paired.csv").is_file()
+
+
+DESIGN_BASE = """\
+preset = "quick-road"
+[grid]
+position = { start = -240.0, stop = 240.0, step = 40.0 }
+heading = { start = 0.0, stop = 300.0, step = 60.0 }
+[solver]
+horizon = 6
+samples = 20
+"""
+
+DESIGN_SPACE = """\
+[search]
+"solver.samples" = [10, 20]
+[evaluate]
+targets = ["sumo"]
+runs = 2
+minutes = 1
+warmup = 10
+standoff = 80
+[constraints]
+lost_sight = "any"
+[screen]
+rungs = 1
+"""
+
+
+def _design_on(folder: Path, target: str) -> list[dict[str, str]]:
+    folder.mkdir()
+    (folder / "base.toml").write_text(DESIGN_BASE)
+    (folder / "space.toml").write_text(DESIGN_SPACE.replace('"sumo"', f'"{target}"'))
+    base = load_config(folder / "base.toml")
+    space = load_space(folder / "space.toml", base)
+    assert [t.label for t in space.evaluate.targets] == [target]
+    r = design(base, space, folder / "design", use_ray=False)
+    assert r.solves == 2 and r.best is not None
+    for u in (folder / "design" / "units").glob("*/result.json"):
+        res = json.loads(u.read_text())
+        got = [res["target"]] if res["kind"] == "baseline" else [x["target"] for x in res["targets"]]
+        assert got == [target], (u, got)
+    with (folder / "design" / "design.csv").open() as f:
+        return list(csv.DictReader(f))
+
+
+def test_a_design_flies_its_candidates_on_sumo_traffic(tmp_path: Path) -> None:
+    """`[evaluate] targets = ["sumo"]` (issue 25 on issue 24's traffic): every unit, LGVF's
+    included, is flown on SUMO drives; the same design on the home-made road driver scores
+    the same binaries differently."""
+    on_sumo = _design_on(tmp_path / "sumo", "sumo")
+    on_road = _design_on(tmp_path / "road", "road")
+    assert len(on_sumo) == 2 and any(k.startswith("sumo@0") for k in on_sumo[0])
+    assert [r["bin_bytes"] for r in on_sumo] == [r["bin_bytes"] for r in on_road]
+    g_sumo = [float(r["mean_g"]) for r in on_sumo]
+    g_road = [float(r["mean_g"]) for r in on_road]
+    assert all(np.isfinite(g_sumo)) and all(a != b for a, b in zip(g_sumo, g_road, strict=True))
+
+
+def test_a_design_on_sumo_without_the_extra_is_refused(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    (tmp_path / "base.toml").write_text(DESIGN_BASE)
+    (tmp_path / "space.toml").write_text(DESIGN_SPACE)
+    monkeypatch.setitem(sys.modules, "sumo", None)  # import sumo fails, as without the extra
+    with pytest.raises(ConfigError) as err:
+        load_space(tmp_path / "space.toml", load_config(tmp_path / "base.toml"))
+    msg = str(err.value)
+    assert "space.toml: evaluate.targets = 'sumo'" in msg and "uavtrack[sumo]" in msg, msg

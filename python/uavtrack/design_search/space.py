@@ -81,9 +81,11 @@ SEARCH_KEYS: dict[str, str] = {
 the candidates are scored in (airspeed, altitude, cost, camera) is searchable: every candidate
 meets the same world and the same runs."""
 
-TARGET_KINDS = ("stochastic", "road", "replay")
-"""The ``[evaluate] targets``: the stochastic target of the base config's ``[target]``, the
-road driver, and ``replay:FILE`` (a held-out recorded track, relative to space.toml)."""
+TARGET_KINDS = ("stochastic", "sumo", "road", "replay")
+"""The ``[evaluate] targets``: the stochastic target of the base config's ``[target]``, a car
+in SUMO traffic (the reference road traffic, SUMO's defaults of ``uavtrack evaluate --target
+sumo``; the ``sumo`` extra), the home-made road driver, and ``replay:FILE`` (a held-out
+recorded track, relative to space.toml)."""
 TRUTH_MODELS = ("default", "planning", "jsbsim")
 """The ``[evaluate] truth_model`` choices (as ``uavtrack evaluate --truth-model``)."""
 
@@ -143,7 +145,7 @@ class TargetSpec:
 
     @property
     def label(self) -> str:
-        """``stochastic``, ``road`` or ``replay:NAME``."""
+        """``stochastic``, ``sumo``, ``road`` or ``replay:NAME``."""
         return self.kind if self.kind != "replay" else f"replay:{Path(self.path).name}"
 
 
@@ -392,7 +394,7 @@ def _parse_search(source: str, table: Any) -> tuple[tuple[str, tuple[Any, ...]],
 
 def _parse_targets(source: str, raw: Any, folder: Path) -> tuple[TargetSpec, ...]:
     key = "evaluate.targets"
-    expected = "a non-empty list of 'stochastic', 'road' or 'replay:FILE' (a t,x,y CSV)"
+    expected = "a non-empty list of 'stochastic', 'sumo', 'road' or 'replay:FILE' (a t,x,y CSV)"
     if not isinstance(raw, list) or not raw:
         raise _fail(source, key, raw, expected)
     out = []
@@ -402,6 +404,13 @@ def _parse_targets(source: str, raw: Any, folder: Path) -> tuple[TargetSpec, ...
         kind, _, rest = t.partition(":")
         if kind not in TARGET_KINDS or (kind == "replay") != bool(rest):
             raise _fail(source, key, t, expected)
+        if kind == "sumo":
+            from uavtrack.sim.targets import require_sumo
+
+            try:
+                require_sumo(f"{source}: {key} = 'sumo'")
+            except ImportError as e:  # the extra is missing: refused before anything is solved
+                raise ConfigError(str(e), source=source, key=key) from None
         if kind != "replay":
             out.append(TargetSpec(kind))
             continue

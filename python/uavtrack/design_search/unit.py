@@ -39,7 +39,7 @@ from uavtrack.sim import (
     TruthModel,
     standoff_sweep,
 )
-from uavtrack.sim.targets import ReplayTarget, RoadTarget, StochasticTarget
+from uavtrack.sim.targets import ReplayTarget, RoadTarget, StochasticTarget, SumoTarget
 from uavtrack.solver import estimate_memory, solve
 
 __all__ = ["baseline_key", "baseline_unit", "candidate_key", "candidate_unit", "coarsened"]
@@ -55,9 +55,21 @@ def _plan_dict(plan: EvalSpec) -> dict[str, Any]:
 
 
 def _target_id(t: TargetSpec) -> str:
+    if t.kind == "sumo":  # the drives are SUMO's: a unit is kept per SUMO version and options
+        return f"sumo:{_sumo_version()}:{SumoTarget().describe()}"
     if t.kind != "replay":
         return t.kind
     return f"replay:{hashlib.sha256(t.text.encode()).hexdigest()[:16]}"
+
+
+def _sumo_version() -> str:
+    """The installed eclipse-sumo's version (its drives are deterministic per version)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("eclipse-sumo")
+    except PackageNotFoundError:
+        return "unknown"
 
 
 def _digest(obj: Any) -> str:
@@ -114,6 +126,8 @@ def _target(spec: TargetSpec, world: Config, folder: Path) -> TargetModel:
         return StochasticTarget(world)
     if spec.kind == "road":
         return RoadTarget()
+    if spec.kind == "sumo":
+        return SumoTarget()
     path = folder / Path(spec.path).name
     path.write_text(spec.text, encoding="utf-8")
     return ReplayTarget(path)
