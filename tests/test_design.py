@@ -186,6 +186,32 @@ def test_a_replay_too_short_for_the_runs_is_refused(tmp_path: Path) -> None:
     assert [t.label for t in space.evaluate.targets] == ["replay:held-out.csv"]
 
 
+def test_a_command_set_brings_its_roll_step(tmp_path: Path) -> None:
+    """Searching C sets the roll step Δ to the set's spacing (the config requires it)."""
+    body = '[search]\n"uav.roll_commands_deg" = [[-30.0, -15.0, 0.0, 15.0, 30.0], ' + (
+        "[-30.0, -20.0, -10.0, 0.0, 10.0, 20.0, 30.0]]\n"
+    )
+    base, sp = _write(tmp_path, body)
+    cands = load_space(sp, load_config(base)).candidates()
+    assert [c.config.uav.roll_step_deg for c in cands] == [15.0, 10.0]
+
+
+def test_a_command_set_the_measured_roll_library_lacks_is_refused(tmp_path: Path) -> None:
+    """With a measured (csv) roll library, a candidate whose commands it does not hold is
+    refused when the space is read, naming the candidate and identify-roll."""
+    body = '[search]\n"uav.roll_commands_deg" = [[-30.0, -20.0, -10.0, 0.0, 10.0, 20.0, 30.0]]\n'
+    base, sp = _write(tmp_path, body)
+    base.write_text('preset = "j3cub-stochastic"\n')
+    with pytest.raises(ConfigError) as err:
+        load_space(sp, load_config(base))
+    msg = str(err.value)
+    assert str(sp) in msg and "search.uav.roll_commands_deg = [-30,-20,-10,0,10,20,30]" in msg
+    assert "j3cub-roll.csv" in msg and "identify-roll" in msg, msg
+    # The library's own commands at a shorter hold are fine.
+    sp.write_text('[search]\n"solver.period" = [1.0, 2.0]\n')
+    assert len(load_space(sp, load_config(base)).candidates()) == 2
+
+
 # -- designs -------------------------------------------------------------------------------
 
 

@@ -213,7 +213,9 @@ def _design_on(folder: Path, target: str) -> list[dict[str, str]]:
     assert r.solves == 2 and r.best is not None
     for u in (folder / "design" / "units").glob("*/result.json"):
         res = json.loads(u.read_text())
-        got = [res["target"]] if res["kind"] == "baseline" else [x["target"] for x in res["targets"]]
+        got = (
+            [res["target"]] if res["kind"] == "baseline" else [x["target"] for x in res["targets"]]
+        )
         assert got == [target], (u, got)
     with (folder / "design" / "design.csv").open() as f:
         return list(csv.DictReader(f))

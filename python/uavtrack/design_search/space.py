@@ -275,6 +275,10 @@ def _candidate(source: str, base: Config, settings: list[tuple[str, Any]]) -> Ca
         for p in parts[:-1]:
             node = node.setdefault(p, {})
         node[parts[-1]] = value
+        if key == "uav.roll_commands_deg":
+            # The roll step Δ is the command set's spacing: it goes with the set (the config
+            # checks that the set is evenly spaced at Δ).
+            over["uav"]["roll_step_deg"] = abs(value[1] - value[0])
     # An axis is replaced whole by an override: complete it from the base.
     for name in ("position", "heading", "speed"):
         ax = over.get("grid", {}).get(name)
@@ -624,6 +628,33 @@ def _check_replays(space: Space) -> None:
                 )
 
 
+def _check_roll_libraries(source: str, cands: Sequence[Candidate]) -> None:
+    """A measured roll library (``source = "csv"``) holds responses for one command set: a
+    candidate whose command set or hold it does not cover is refused now, not when its unit
+    is solved on a worker."""
+    from uavtrack import model
+
+    checked: set[tuple[Any, ...]] = set()
+    for c in cands:
+        cfg = c.config
+        rr = cfg.roll_response
+        key = (rr, cfg.uav.roll_commands_deg, cfg.solver.period)
+        if rr.source != "csv" or key in checked:
+            continue
+        checked.add(key)
+        try:
+            model.roll_library(cfg)
+        except ValueError as e:
+            shown = ", ".join(f"search.{k} = {_show(v)}" for k, v in c.settings)
+            raise ConfigError(
+                f"{source}: {shown}: the measured roll library does not fit this candidate: "
+                f"{e}; search only the command sets and holds the library was identified for, "
+                "or identify one for them (uavtrack identify-roll)",
+                source=source,
+                key="search",
+            ) from None
+
+
 def load_space(path: str | Path, base: Config) -> Space:
     """Reads and validates ``path`` (a space.toml) against the ``base`` config: every key,
     every value and every candidate's config, before anything is solved."""
@@ -679,6 +710,7 @@ def space_from_dict(
     )
     _check_replays(space)
     cands = space.candidates()  # validates every candidate's config now
+    _check_roll_libraries(source, cands)
     if len({c.key for c in cands}) != len(cands):
         raise ConfigError(f"{source}: two candidates are the same config", source=source)
     return space
