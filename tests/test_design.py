@@ -19,6 +19,7 @@ from pathlib import Path
 
 import pytest
 
+from design_bases import tiny_base
 from uavtrack import load_config
 from uavtrack.cli import main
 from uavtrack.design_search import design, load_space
@@ -26,15 +27,7 @@ from uavtrack.exceptions import ConfigError
 
 ray = pytest.importorskip("ray", reason="the design extra (Ray) is not installed")
 
-BASE = """\
-preset = "quick-stochastic"
-[grid]
-position = { start = -240.0, stop = 240.0, step = 40.0 }
-heading = { start = 0.0, stop = 300.0, step = 60.0 }
-[solver]
-horizon = 6
-samples = 20
-"""
+BASE = tiny_base("quick-stochastic")
 
 GOOD_C = [-30.0, -15.0, 0.0, 15.0, 30.0]
 BAD_C = [0.0, 15.0, 30.0]

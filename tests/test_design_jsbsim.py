@@ -23,24 +23,18 @@ from pathlib import Path
 
 import pytest
 
+from design_bases import tiny_base
 from uavtrack import load_config
 from uavtrack.design_search import design, load_space
 from uavtrack.exceptions import ConfigError
 
 pytest.importorskip("jsbsim", reason="the jsbsim package (JSBSim's truth model) is not installed")
 
-BASE = """\
-preset = "wing-stochastic"
-[grid]
-position = { start = -240.0, stop = 240.0, step = 40.0 }
-heading = { start = 0.0, stop = 300.0, step = 60.0 }
-speed = { start = 0.0, stop = 15.0, step = 3.0 }
-[solver]
-horizon = 6
-samples = 20
-[uav.roll_response]
-library_size = 2
-"""
+BASE = tiny_base(
+    "wing-stochastic",
+    grid="speed = { start = 0.0, stop = 15.0, step = 3.0 }\n",
+    extra="[uav.roll_response]\nlibrary_size = 2\n",
+)
 
 JSBSIM = 'truth_model = "jsbsim"\naircraft = "zagi"\n'
 

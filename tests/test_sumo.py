@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from design_bases import tiny_base
 from uavtrack import load_config, sim
 from uavtrack.cli import main
 from uavtrack.design_search import design, load_space
@@ -176,15 +177,7 @@ def test_sumo_traffic_workflow(tmp_path: Path, capsys: pytest.CaptureFixture[str
     assert "SUMO traffic" in out and (tmp_path / "ev-paired.csv").is_file()
 
 
-DESIGN_BASE = """\
-preset = "quick-road"
-[grid]
-position = { start = -240.0, stop = 240.0, step = 40.0 }
-heading = { start = 0.0, stop = 300.0, step = 60.0 }
-[solver]
-horizon = 6
-samples = 20
-"""
+DESIGN_BASE = tiny_base("quick-road")
 
 DESIGN_SPACE = """\
 [search]
