@@ -325,3 +325,30 @@ def test_design_survives_a_killed_node(tmp_path: Path, reference: list[dict[str,
         cluster.shutdown()
     assert _table(out) == reference
     _check_known_best(out)
+
+
+def test_replan_variants_share_one_solve_and_fly_as_alone(tmp_path: Path) -> None:
+    """A candidate unit solves its config once and flies it at each re-planning period: a
+    period flown beside another gives the runs it gives flown alone (so resuming a job with
+    some of its periods on disk changes no figure), and every period carries the one
+    binary's figures. The driver pairs the runs with LGVF's: a policy paired with LGVF's
+    own records gives exactly 0."""
+    from uavtrack.design_search.space import EvalSpec
+    from uavtrack.design_search.unit import baseline_unit, candidate_unit, paired
+
+    base, _ = _write(tmp_path)
+    cfg = load_config(base)
+    plan = EvalSpec(runs=2, minutes=0.5, warmup=10.0, standoff=100.0)
+    both = candidate_unit(cfg, [None, 1.0], cfg, plan)
+    alone = candidate_unit(cfg, [1.0], cfg, plan)
+    assert [r["replan"] for r in both["results"]] == [None, 1.0]
+    assert both["bin"] == alone["bin"]  # (the npz is a zip: its bytes carry a time)
+    assert both["results"][1]["targets"] == alone["results"][0]["targets"]
+    assert both["results"][0]["targets"] != both["results"][1]["targets"]
+    assert {r["shared_solve"] for r in both["results"]} == {2}
+    assert len({r["solve_s"] for r in both["results"]}) == 1
+    lgvf = baseline_unit(cfg, plan.targets[0], plan)
+    same = paired({"target": "stochastic", "records": lgvf["records"]}, lgvf, plan)
+    assert [(p["diff"], p["diff_lo"], p["diff_hi"]) for p in same] == [(0.0, 0.0, 0.0)]
+    with pytest.raises(ValueError, match="no re-planning period"):
+        candidate_unit(cfg, [], cfg, plan)

@@ -114,8 +114,12 @@ def flown(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     assert finished == set(seen)
     r = design(base, sp, out, use_ray=False)
     # 4 candidates at level 0 and 2 at level 1, 2 of them finished before the interrupt; the
-    # baseline of level 0 was on disk too.
-    assert set(r.reused) >= finished and r.solves == 6 - len(finished) == 4
+    # baseline of level 0 was on disk too. The candidates that differ in their re-planning
+    # period alone share a solve: 2 distinct configs at level 0, the first solved before the
+    # interrupt (the interrupt came as its second unit was saved).
+    top_configs = {row.config.digest() for row in r.rows if row.level == 1}
+    assert set(r.reused) >= finished and len(finished) == 2
+    assert r.solves == 1 + len(top_configs)
     assert r.best is not None
     table = _table(out)
     again = design(base, sp, out, use_ray=False)
@@ -123,7 +127,8 @@ def flown(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
 
     base2, sp2 = _write(root / "b")
     fresh = design(base2, sp2, root / "b" / "design", use_ray=False)
-    assert fresh.solves == 6 and fresh.reused == []
+    assert fresh.solves == 2 + len(top_configs) and fresh.reused == []
+    assert len(fresh.computed) == 8  # 2 baselines and 6 candidate units
 
     base3, sp3 = _write(root / "c", KINEMATIC)
     design(base3, sp3, root / "c" / "design", use_ray=False)
@@ -280,3 +285,19 @@ def test_an_unknown_aircraft_on_the_command_line(
     err = capsys.readouterr().err
     assert f"{sp}: evaluate.aircraft = 'Cessna': unknown aircraft" in err, err
     assert not out.exists()
+
+
+def test_replan_variants_shared_one_solve(flown: dict[str, Path]) -> None:
+    """The candidates that differ in their re-planning period alone (N_p 10 every T and every
+    1 s, and N_p 20 likewise) flew one binary each, solved once: the same bytes and the same
+    solve time, and design.csv says two candidates shared it."""
+    rows = [r for r in _rows(flown["again"]) if r["level"] == "0"]
+    by_samples: dict[str, list[dict[str, str]]] = {}
+    for r in rows:
+        by_samples.setdefault(r["solver.samples"], []).append(r)
+    assert sorted(by_samples) == ["10", "20"]
+    for group in by_samples.values():
+        assert len(group) == 2 and {r["solve_shared_by"] for r in group} == {"2"}
+        assert len({r["solve_s"] for r in group}) == 1
+        bins = {(flown["again"] / "units" / r["key"] / "policy.bin").read_bytes() for r in group}
+        assert len(bins) == 1

@@ -63,6 +63,7 @@ def csv_rows(result: DesignResult) -> tuple[list[str], list[list[str]]]:
         "eval_s",
         "solve_cpu_s",
         "eval_cpu_s",
+        "solve_shared_by",
         "est_peak_MiB",
         "measured_peak_MiB",
         "est_full_peak_MiB",
@@ -98,6 +99,7 @@ def csv_rows(result: DesignResult) -> tuple[list[str], list[list[str]]]:
             _num(res.get("eval_s")),
             _num(res.get("solve_cpu_s")),
             _num(res.get("eval_cpu_s")),
+            _num(res.get("shared_solve")),
             _num(res["est_peak_bytes"] / _MIB if res else None),
             _num(res["measured_peak_bytes"] / _MIB if res else None),
             _num(r.est_full_peak / _MIB),
@@ -237,18 +239,24 @@ def _savings(result: DesignResult) -> str:
     if result.levels == 1:
         return "<p>No screen (<code>[screen] rungs = 1</code>): every candidate at full scale.</p>"
     level0 = [r for r in result.rows if r.level == 0]
-    full = sum(_work(r.candidate.config) for r in level0)
-    spent = sum(_work(r.config) for r in result.rows if r.result)
-    secs = sum(r.result["solve_s"] + r.result["eval_s"] for r in result.rows if r.result)
+    # A config solved once per level, whatever the re-planning periods it was flown at.
+    distinct = {r.config.digest(): r for r in level0}
+    full = sum(_work(r.candidate.config) for r in distinct.values())
+    solved = {(r.level, r.config.digest()): r for r in result.rows if r.result}
+    spent = sum(_work(r.config) for r in solved.values())
+    secs = sum(r.result["solve_s"] for r in solved.values() if r.result) + sum(
+        r.result["eval_s"] for r in result.rows if r.result
+    )
     finals = sum(1 for r in result.rows if r.level == result.levels - 1)
     if not full:
         return ""
     return (
-        f"<p>{len(level0)} candidates screened on {result.levels - 1} cheap level(s) "
-        f"(position step × {fmt_g(result.space.screen.coarsen)} per level), {finals} at full "
-        f"scale. Solver work (states × N_p × K): {spent:,} against {full:,} for every "
-        f"candidate at full scale ({100 * spent / full:.0f} %); the units' solve + "
-        f"evaluation time {secs:.1f} s.</p>"
+        f"<p>{len(level0)} candidates ({len(distinct)} distinct configs: those that differ in "
+        f"their re-planning period alone share a solve) screened on {result.levels - 1} cheap "
+        f"level(s) (position step × {fmt_g(result.space.screen.coarsen)} per level), "
+        f"{finals} at full scale; {len(solved)} policies solved. Solver work (states × N_p × "
+        f"K): {spent:,} against {full:,} for every config at full scale "
+        f"({100 * spent / full:.0f} %); the units' solve + evaluation time {secs:.1f} s.</p>"
     )
 
 

@@ -17,6 +17,11 @@ experiment folders.
 step × ``coarsen``^(L−1) and flies it on the screen's runs; the best ⌈n/eta⌉ by the winner's
 rule go up a level, and so on; the top level is each finalist's own grid and ``[evaluate]``.
 Candidates whose estimated peak memory at full scale exceeds a node are never solved.
+
+**One solve per config.** Candidates that differ in their re-planning period alone solve the
+same policy, so a level runs one Ray task per distinct config, which solves it once and flies
+it at each period (one unit on disk per candidate). LGVF's units run beside them: a
+candidate's unit keeps its runs, and the driver pairs them with LGVF's once the level is done.
 """
 
 from __future__ import annotations
@@ -40,6 +45,7 @@ from uavtrack.design_search.unit import (
     candidate_key,
     candidate_unit,
     coarsened,
+    with_pairs,
 )
 from uavtrack.solver import estimate_memory
 
@@ -166,11 +172,9 @@ class DesignResult:
     computed: list[str] = field(default_factory=list)
     reused: list[str] = field(default_factory=list)
     node_memory: int | None = None
-
-    @property
-    def solves(self) -> int:
-        """Candidate units solved by this call (the rest were on disk)."""
-        return sum(1 for k in self.computed if k.startswith("c-"))
+    solves: int = 0
+    """Policies solved by this call (candidates that differ in their re-planning period alone
+    share one solve; the units found on disk are not solved again)."""
 
 
 def _plans(space: Space) -> list[EvalSpec]:
@@ -218,9 +222,10 @@ def _on_node(fn: Callable[..., dict[str, Any]]) -> Callable[..., dict[str, Any]]
         import ray
 
         out = fn(*args, **kw)
-        where = out["result"] if "result" in out else out
-        where["node"] = ray.get_runtime_context().get_node_id()
-        where["finished_unix"] = time.time()
+        node, now = ray.get_runtime_context().get_node_id(), time.time()
+        for where in out.get("results", [out]):
+            where["node"] = node
+            where["finished_unix"] = now
         return out
 
     body.__name__ = fn.__name__
@@ -244,9 +249,10 @@ class _Runner:
         self.on_unit = on_unit
         self.computed: list[str] = []
         self.reused: list[str] = []
+        self.solves = 0
         if ray is not None:
             opts = {"max_retries": space.ray.max_retries, "retry_exceptions": False}
-            # A fresh worker per unit (max_calls=1): the measured peak is the unit's own.
+            # A fresh worker per job (max_calls=1): the measured peak is the job's own.
             self.remote_baseline = ray.remote(max_calls=1, num_cpus=1, **opts)(
                 _on_node(baseline_unit)
             )
@@ -255,51 +261,65 @@ class _Runner:
             )(_on_node(candidate_unit))
 
     def run(
-        self, jobs: Sequence[tuple[str, str, tuple[Any, ...], dict[str, Any]]], label: str
+        self, jobs: Sequence[tuple[list[str], str, tuple[Any, ...], dict[str, Any]]], label: str
     ) -> None:
-        """Runs every job (key, kind, args, kwargs) not yet on disk; each is saved as it
-        finishes."""
-        self.bar = Progress(label, self.progress, total=max(len(jobs), 1))
+        """Runs every job (keys, kind, args, kwargs) whose units are not yet all on disk; a
+        baseline job is one unit, a candidate job one solve flown at several re-planning
+        periods, one unit per period (``args[1]``, in the order of ``keys``): only the periods
+        not on disk are flown. Each unit is saved as its job finishes."""
+        self.bar = Progress(label, self.progress, total=max(sum(len(k) for k, *_ in jobs), 1))
         self.done = 0
         todo = []
-        for key, kind, args, kw in jobs:
-            if self.store.load(key) is not None:
-                self.reused.append(key)
-                self._event("reused", key)
-            else:
-                todo.append((key, kind, args, kw))
+        for keys, kind, args, kw in jobs:
+            missing = []
+            for i, key in enumerate(keys):
+                if self.store.load(key) is not None:
+                    self.reused.append(key)
+                    self._event("reused", key)
+                else:
+                    missing.append(i)
+            if not missing:
+                continue
+            if kind == "candidate":
+                replans = [args[1][i] for i in missing]
+                args = (args[0], replans, *args[2:])
+            todo.append(([keys[i] for i in missing], kind, args, kw))
         if not todo:
             return
         if self.ray is None:
-            for key, kind, args, kw in todo:
+            for keys, kind, args, kw in todo:
                 fn = baseline_unit if kind == "baseline" else candidate_unit
-                self._save(key, kind, fn(*args, **kw))
+                self._save(keys, kind, fn(*args, **kw))
             self.bar.finish()
             return
         pending = {}
-        for key, kind, args, kw in todo:
+        for keys, kind, args, kw in todo:
             fn = self.remote_baseline if kind == "baseline" else self.remote_candidate
-            pending[fn.remote(*args, **kw)] = (key, kind)
+            pending[fn.remote(*args, **kw)] = (keys, kind)
         try:
             while pending:
                 done, _ = self.ray.wait(list(pending), num_returns=1)
                 for ref in done:
-                    key, kind = pending.pop(ref)
-                    self._save(key, kind, self.ray.get(ref))
+                    keys, kind = pending.pop(ref)
+                    self._save(keys, kind, self.ray.get(ref))
         finally:
             for ref in pending:  # interrupted: the units still running are not wanted now
                 self.ray.cancel(ref, force=True)
         self.bar.finish()
 
-    def _save(self, key: str, kind: str, out: dict[str, Any]) -> None:
+    def _save(self, keys: list[str], kind: str, out: dict[str, Any]) -> None:
         if kind == "baseline":
+            (key,) = keys
             self.store.save(key, out)
-        else:
-            self.store.save(
-                key, out["result"], {"policy.bin": out["bin"], "policy.npz": out["npz"]}
-            )
-        self.computed.append(key)
-        self._event("computed", key)
+            self.computed.append(key)
+            self._event("computed", key)
+            return
+        self.solves += 1
+        files = {"policy.bin": out["bin"], "policy.npz": out["npz"]}
+        for key, result in zip(keys, out["results"], strict=True):
+            self.store.save(key, result, files)
+            self.computed.append(key)
+            self._event("computed", key)
 
     def _event(self, what: str, key: str) -> None:
         self.done += 1
@@ -339,33 +359,42 @@ def run_search(
         top = level == levels - 1
         factor = space.screen.coarsen ** (levels - 1 - level)
         bkeys = {t.label: baseline_key(world, t, plan) for t in plan.targets}
-        runner.run(
-            [(bkeys[t.label], "baseline", (world, t, plan), {}) for t in plan.targets],
-            f"level {level}: LGVF",
-        )
-        base = {label: store.load(k) for label, k in bkeys.items()}
-        assert all(v is not None for v in base.values())
-        for t in plan.targets:
-            baselines[f"{level}:{t.label}"] = base[t.label] | {"key": bkeys[t.label]}
+        jobs: list[tuple[list[str], str, tuple[Any, ...], dict[str, Any]]] = [
+            ([bkeys[t.label]], "baseline", (world, t, plan), {}) for t in plan.targets
+        ]
         level_rows = []
         for prev in alive:
             cfg = coarsened(prev.candidate.config, factor)
             key = candidate_key(cfg, prev.candidate.replan, world, plan)
             row = CandidateResult(prev.candidate, level, cfg, key, est_full_peak=prev.est_full_peak)
             level_rows.append(row)
-        jobs = [
-            (
-                r.key,
-                "candidate",
-                (r.config, r.candidate.replan, world, plan, base),
-                {"threads": space.ray.cpus_per_candidate},
-            )
-            for r in level_rows
-            if not (r.est_full_peak > (node or math.inf))
-        ]
-        runner.run(jobs, f"level {level}: candidates")
+        # One job per distinct config: the candidates that differ in their re-planning period
+        # alone share its solve. LGVF's units run beside them (a candidate is paired with LGVF
+        # here, once both are on disk).
+        groups: dict[str, list[CandidateResult]] = {}
         for r in level_rows:
-            r.result = store.load(r.key)
+            if not r.est_full_peak > (node or math.inf):
+                groups.setdefault(r.config.digest(), []).append(r)
+        for group in groups.values():
+            jobs.append(
+                (
+                    [r.key for r in group],
+                    "candidate",
+                    (group[0].config, [r.candidate.replan for r in group], world, plan),
+                    {"threads": space.ray.cpus_per_candidate},
+                )
+            )
+        runner.run(jobs, f"level {level}")
+        base: dict[str, dict[str, Any]] = {}
+        for label, k in bkeys.items():
+            loaded = store.load(k)
+            assert loaded is not None, k
+            base[label] = loaded
+        for t in plan.targets:
+            baselines[f"{level}:{t.label}"] = base[t.label] | {"key": bkeys[t.label]}
+        for r in level_rows:
+            stored = store.load(r.key)
+            r.result = None if stored is None else with_pairs(stored, base, plan)
             r.infeasible = _feasibility(r, space, node, top)
         rows.extend(level_rows)
         if not top:
@@ -388,4 +417,5 @@ def run_search(
         computed=runner.computed,
         reused=runner.reused,
         node_memory=node,
+        solves=runner.solves,
     )

@@ -42,7 +42,15 @@ from uavtrack.sim import (
 from uavtrack.sim.targets import ReplayTarget, RoadTarget, StochasticTarget, SumoTarget
 from uavtrack.solver import estimate_memory, solve
 
-__all__ = ["baseline_key", "baseline_unit", "candidate_key", "candidate_unit", "coarsened"]
+__all__ = [
+    "baseline_key",
+    "baseline_unit",
+    "candidate_key",
+    "candidate_unit",
+    "coarsened",
+    "paired",
+    "with_pairs",
+]
 
 BASELINE = "LGVF"
 """The baseline's label in a candidate's paired evaluation."""
@@ -101,6 +109,8 @@ def candidate_key(config: Config, replan: float | None, world: Config, plan: Eva
             "replan": replan,
             "plan": _plan_dict(plan),
             "version": _core.__version__,
+            # 2: the runs are kept and paired with LGVF by the driver (1: paired in the unit)
+            "unit": 2,
         }
     )
 
@@ -203,25 +213,38 @@ def baseline_unit(world: Config, target: TargetSpec, plan: EvalSpec) -> dict[str
     }
 
 
-def _paired(
-    ev: Evaluation, baseline: Mapping[str, Any], winds: Sequence[float]
+def paired(
+    flown: Mapping[str, Any], baseline: Mapping[str, Any], plan: EvalSpec
 ) -> list[dict[str, Any]]:
-    """The candidate's runs of ``ev`` paired with the baseline's stored runs, per wind."""
+    """The candidate's runs on one target (``flown``: an entry of a candidate result's
+    ``targets``, its ``records``) paired with the baseline's stored runs on the same target,
+    per wind of ``plan``: the means, the difference with its 95 % interval (absolute and
+    relative to LGVF's mean) and both controllers' losses of sight."""
     label = f"{BASELINE} {baseline['standoff_m']:g} m"
-    base_records = [
-        RunRecord(label, float(r["wind"]), int(r["run"]), Metrics(**r["metrics"]))
-        for r in baseline["records"]
-    ]
-    both = dataclasses.replace(
-        ev,
-        controllers=[ev.controllers[0], label],
-        descriptions=[ev.descriptions[0], f"LGVF standoff {baseline['standoff_m']:g} m"],
-        records=[*ev.records, *base_records],
+    policy = "policy"
+
+    def runs(name: str, records: Sequence[Mapping[str, Any]]) -> list[RunRecord]:
+        return [
+            RunRecord(name, float(r["wind"]), int(r["run"]), Metrics(**r["metrics"]))
+            for r in records
+        ]
+
+    both = Evaluation(
+        controllers=[policy, label],
+        descriptions=[policy, f"LGVF standoff {baseline['standoff_m']:g} m"],
+        winds=list(plan.winds),
+        runs=plan.runs,
+        minutes=plan.minutes,
+        seed=plan.seed,
+        target=str(flown["target"]),
+        settings={},
+        commands_deg=(),
+        records=[*runs(policy, flown["records"]), *runs(label, baseline["records"])],
         roles=["policy", "baseline"],
     )
     out = []
-    for w in winds:
-        pd = both.paired(ev.controllers[0], label, wind=w)
+    for w in plan.winds:
+        pd = both.paired(policy, label, wind=w)
         lo, hi = pd.ci
         scale = 100.0 / pd.mean_b if pd.mean_b else float("nan")
         out.append(
@@ -243,73 +266,85 @@ def _paired(
     return out
 
 
+def with_pairs(
+    result: Mapping[str, Any], baselines: Mapping[str, Mapping[str, Any]], plan: EvalSpec
+) -> dict[str, Any]:
+    """A stored candidate result with, on each target, LGVF's radius and the paired figures
+    against ``baselines`` (target label → :func:`baseline_unit`'s result) added."""
+    targets = []
+    for t in result["targets"]:
+        base = baselines[t["target"]]
+        targets.append(t | {"standoff_m": base["standoff_m"], "paired": paired(t, base, plan)})
+    return dict(result) | {"targets": targets}
+
+
 def _peak_rss_bytes() -> int:
     return peak_rss()
 
 
 def candidate_unit(
     config: Config,
-    replan: float | None,
+    replans: Sequence[float | None],
     world: Config,
     plan: EvalSpec,
-    baselines: Mapping[str, Mapping[str, Any]],
     *,
     threads: int = 1,
 ) -> dict[str, Any]:
-    """Solves ``config``, exports its binary, flies the binary (re-planning every ``replan``
-    s, None: every T) on every target and wind of ``plan`` in ``world`` and pairs each with
-    the baseline's runs (``baselines``: target label → :func:`baseline_unit`'s result).
-    Returns the figures, and the binary's and the stage-0 policy file's bytes (``bin``,
-    ``npz``). The measured peak is this process's peak resident memory (a fresh worker per
-    unit on Ray, so it is the unit's)."""
+    """Solves ``config`` once, exports its binary, and flies the binary, re-planning every
+    ``replan`` s (None: every T) for each of ``replans``, on every target and wind of
+    ``plan`` in ``world`` (the candidates that differ in their re-planning period alone share
+    one solve). Returns ``results`` (one per re-planning period, in order: the solve's figures
+    and that flight's runs on each target, paired with LGVF later by :func:`with_pairs`, so
+    that a candidate does not wait for the baseline) and the binary's and the stage-0 policy
+    file's bytes (``bin``, ``npz``). The measured peak is this process's peak resident memory
+    (a fresh worker per unit on Ray, so it is the unit's)."""
+    if not replans:
+        raise ValueError("candidate_unit: no re-planning period to fly")
     est = estimate_memory(config)
     t0, c0 = time.perf_counter(), time.process_time()
     policy = solve(config, threads=threads)
     solve_s, solve_cpu = time.perf_counter() - t0, time.process_time() - c0
     measured = _peak_rss_bytes()
     data, report = encode(policy)
-    t1, c1 = time.perf_counter(), time.process_time()
-    ctrl = BinaryPolicyController(data, config, replan=replan)
-    targets = []
     sc = _scenario(plan, world)
+    results = []
     with tempfile.TemporaryDirectory(prefix="uavtrack-design-") as tmp:
-        for spec in plan.targets:
-            tgt = _target(spec, world, Path(tmp))
-            ev = evaluate(
-                [ctrl],
-                tgt,
-                minutes=plan.minutes,
-                runs=plan.runs,
-                winds=plan.winds,
-                wind_direction_deg=plan.wind_direction,
-                seed=plan.seed,
-                scenario=sc,
-            )
-            targets.append(
+        tgts = [(spec, _target(spec, world, Path(tmp))) for spec in plan.targets]
+        for replan in replans:
+            t1, c1 = time.perf_counter(), time.process_time()
+            ctrl = BinaryPolicyController(data, config, replan=replan)
+            targets = []
+            for spec, tgt in tgts:
+                ev = evaluate(
+                    [ctrl],
+                    tgt,
+                    minutes=plan.minutes,
+                    runs=plan.runs,
+                    winds=plan.winds,
+                    wind_direction_deg=plan.wind_direction,
+                    seed=plan.seed,
+                    scenario=sc,
+                )
+                targets.append({"target": spec.label, "records": _records(ev)})
+            results.append(
                 {
-                    "target": spec.label,
-                    "standoff_m": baselines[spec.label]["standoff_m"],
-                    "paired": _paired(ev, baselines[spec.label], plan.winds),
+                    "kind": "candidate",
+                    "replan": replan,
+                    "n_states": config.n_states,
+                    "solve_s": solve_s,
+                    "eval_s": time.perf_counter() - t1,
+                    "solve_cpu_s": solve_cpu,
+                    "eval_cpu_s": time.process_time() - c1,
+                    "shared_solve": len(replans),
+                    "est_peak_bytes": est.peak_bytes,
+                    "est_arrays_bytes": est.arrays_bytes,
+                    "measured_peak_bytes": measured,
+                    "bin_bytes": int(report["bytes"]),
+                    **_flown_in(sc),
+                    "targets": targets,
                 }
             )
         npz_path = Path(tmp) / "policy.npz"
         export_policy(policy, npz_path, format="npz")
         npz = npz_path.read_bytes()
-    return {
-        "result": {
-            "kind": "candidate",
-            "n_states": config.n_states,
-            "solve_s": solve_s,
-            "eval_s": time.perf_counter() - t1,
-            "solve_cpu_s": solve_cpu,
-            "eval_cpu_s": time.process_time() - c1,
-            "est_peak_bytes": est.peak_bytes,
-            "est_arrays_bytes": est.arrays_bytes,
-            "measured_peak_bytes": measured,
-            "bin_bytes": int(report["bytes"]),
-            **_flown_in(sc),
-            "targets": targets,
-        },
-        "bin": data,
-        "npz": npz,
-    }
+    return {"results": results, "bin": data, "npz": npz}
