@@ -48,6 +48,53 @@ def test_a_drive_is_deterministic_per_seed() -> None:
     assert np.allclose(track[:, 0], d.x) and np.allclose(track[:, 3], d.v)
 
 
+def test_the_drive_cache_gives_the_drive_bit_for_bit(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A drive kept in the cache is read back identical, without SUMO; a changed option is
+    another key; an unreadable cache file is made again; the CLI's --sumo-cache keeps the
+    drives; a design's units use the drive cache of this machine."""
+    cache = tmp_path / "cache"
+    first = targets.sumo_drive(5, 60.0, SMALL, cache=cache)
+    files = sorted(cache.glob("*.npz"))
+    assert [f.name for f in files] == [f"{targets.sumo.drive_key(5, 60.0, SMALL)}.npz"]
+    fresh = targets.sumo_drive(5, 60.0, SMALL)
+    ran: list[object] = []
+    real = targets.sumo._drive
+    monkeypatch.setattr(targets.sumo, "_drive", lambda *a: ran.append(a) or real(*a))
+    again = targets.sumo_drive(5, 60.0, SMALL, cache=cache)
+    assert ran == []  # read back, not run
+    for name in ("t", "x", "y", "psi", "v", "lights"):
+        assert np.array_equal(getattr(again, name), getattr(fresh, name)), name
+        assert np.array_equal(getattr(first, name), getattr(fresh, name)), name
+    assert again.vehicles == fresh.vehicles
+    busier = targets.SumoOptions(size=4, spacing=150.0, traffic=301.0, warmup=30.0)
+    assert targets.sumo.drive_key(5, 60.0, busier) != targets.sumo.drive_key(5, 60.0, SMALL)
+    assert targets.sumo.drive_key(5, 61.0, SMALL) != targets.sumo.drive_key(5, 60.0, SMALL)
+    files[0].write_bytes(b"not a drive")
+    mended = targets.sumo_drive(5, 60.0, SMALL, cache=cache)
+    assert len(ran) == 1 and np.array_equal(mended.x, fresh.x)
+    assert targets.sumo_drive(5, 60.0, SMALL, cache=cache).t.size == fresh.t.size
+    assert len(ran) == 1
+    # The target model reads through the cache too.
+    rng = sim.run_streams(1, 0)["target"]
+    track = targets.SumoTarget(SMALL, cache=cache).prepare([rng], 301, 0.1).track[0]
+    assert len(ran) == 2 and len(list(cache.glob("*.npz"))) == 2
+    rng = sim.run_streams(1, 0)["target"]
+    assert np.array_equal(
+        targets.SumoTarget(SMALL, cache=cache).prepare([rng], 301, 0.1).track[0], track
+    )
+    assert len(ran) == 2
+    # The units' cache folder.
+    from uavtrack.design_search.unit import drive_cache
+
+    monkeypatch.setenv("UAVTRACK_CACHE", str(tmp_path / "u"))
+    assert drive_cache() == tmp_path / "u" / "sumo-drives"
+    monkeypatch.delenv("UAVTRACK_CACHE")
+    monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "x"))
+    assert drive_cache() == tmp_path / "x" / "uavtrack" / "sumo-drives"
+
+
 def test_it_stops_at_red_lights() -> None:
     # No other traffic: every standstill is at a traffic light (the generated junctions all
     # have one), just before the junction.
@@ -114,6 +161,8 @@ def test_cli_options(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None
     err = capsys.readouterr().err
     assert "--sumo-network: network = 'a.txt': expected one of grid, spider, random" in err
     assert not Path(out).exists()
+    assert main(["target-track", "--target", "road", "--sumo-cache", "c", "-o", out]) == 2
+    assert "--sumo-cache c: only used with --target sumo" in capsys.readouterr().err
 
 
 def test_sumo_traffic_workflow(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -139,12 +139,20 @@ def add_sumo_arguments(parser: argparse.ArgumentParser) -> None:
         help="--target sumo: background vehicles inserted per hour between random edges "
         "(default: 600)",
     )
+    parser.add_argument(
+        "--sumo-cache",
+        metavar="DIR",
+        default=None,
+        help="--target sumo: keep each drive in DIR (made if missing) and read it back next "
+        "time instead of running SUMO again; a drive is keyed by its seed, duration, options "
+        "and the SUMO version (default: no cache)",
+    )
 
 
 def sumo_options(args: argparse.Namespace) -> dict[str, object]:
     """The :class:`~uavtrack.sim.targets.SumoOptions` keywords of the ``--sumo-*`` options
     (ValueError naming an option given without ``--target sumo``)."""
-    given = {"network": args.sumo_network, "traffic": args.sumo_traffic}
+    given = {"network": args.sumo_network, "traffic": args.sumo_traffic, "cache": args.sumo_cache}
     if args.target != "sumo":
         for key, value in given.items():
             if value is not None:
@@ -162,8 +170,9 @@ def sumo_target(args: argparse.Namespace) -> TargetModel:
     except ImportError as e:
         raise ValueError(str(e)) from None
     opts = sumo_options(args)
+    cache = opts.pop("cache", None)
     try:
-        return targets.SumoTarget(**opts)  # type: ignore[arg-type]
+        return targets.SumoTarget(cache=cache, **opts)  # type: ignore[arg-type]
     except ValueError as e:
         key = next((k for k in opts if str(e).startswith(k)), "network")
         raise ValueError(f"--sumo-{key}: {e}") from None

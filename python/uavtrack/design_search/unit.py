@@ -16,6 +16,7 @@ import dataclasses
 import hashlib
 import json
 import math
+import os
 import tempfile
 import time
 from collections.abc import Mapping, Sequence
@@ -40,6 +41,7 @@ from uavtrack.sim import (
     standoff_sweep,
 )
 from uavtrack.sim.targets import ReplayTarget, RoadTarget, StochasticTarget, SumoTarget
+from uavtrack.sim.targets.sumo import sumo_version
 from uavtrack.solver import estimate_memory, solve
 
 __all__ = [
@@ -48,6 +50,7 @@ __all__ = [
     "candidate_key",
     "candidate_unit",
     "coarsened",
+    "drive_cache",
     "paired",
     "with_pairs",
 ]
@@ -64,20 +67,22 @@ def _plan_dict(plan: EvalSpec) -> dict[str, Any]:
 
 def _target_id(t: TargetSpec) -> str:
     if t.kind == "sumo":  # the drives are SUMO's: a unit is kept per SUMO version and options
-        return f"sumo:{_sumo_version()}:{SumoTarget().describe()}"
+        return f"sumo:{sumo_version()}:{SumoTarget().describe()}"
     if t.kind != "replay":
         return t.kind
     return f"replay:{hashlib.sha256(t.text.encode()).hexdigest()[:16]}"
 
 
-def _sumo_version() -> str:
-    """The installed eclipse-sumo's version (its drives are deterministic per version)."""
-    from importlib.metadata import PackageNotFoundError, version
-
-    try:
-        return version("eclipse-sumo")
-    except PackageNotFoundError:
-        return "unknown"
+def drive_cache() -> Path:
+    """The SUMO drive cache of the units on this machine (every candidate and LGVF fly the
+    same drives): ``$UAVTRACK_CACHE/sumo-drives``, else ``$XDG_CACHE_HOME/uavtrack/sumo-drives``,
+    else ``~/.cache/uavtrack/sumo-drives``. A cached drive is keyed by everything it depends
+    on (:func:`uavtrack.sim.targets.sumo.drive_key`), so it never changes a figure."""
+    root = os.environ.get("UAVTRACK_CACHE")
+    if root:
+        return Path(root) / "sumo-drives"
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    return (Path(xdg) if xdg else Path.home() / ".cache") / "uavtrack" / "sumo-drives"
 
 
 def _digest(obj: Any) -> str:
@@ -137,7 +142,7 @@ def _target(spec: TargetSpec, world: Config, folder: Path) -> TargetModel:
     if spec.kind == "road":
         return RoadTarget()
     if spec.kind == "sumo":
-        return SumoTarget()
+        return SumoTarget(cache=drive_cache())
     path = folder / Path(spec.path).name
     path.write_text(spec.text, encoding="utf-8")
     return ReplayTarget(path)

@@ -22,19 +22,29 @@ Every step is seeded from the drive's seed (netgenerate, duarouter and sumo take
 so a seed gives the same drive on every machine with the same SUMO version. All files live
 in a temporary folder, removed afterwards.
 
+**The drive cache** (``cache``: a folder, optional): a drive costs seconds of SUMO, and a
+design flies every candidate on the same drives. With a cache, a drive is kept as
+``DRIVE-KEY.npz`` (its arrays, bit for bit) and read back instead of run again. The key is a
+digest of everything the drive depends on: the seed, the duration, every option (a network
+file by its contents), the installed SUMO version and the cache's format, so a changed option
+or a new SUMO never reads an old drive. A file that cannot be read is made again.
+
 SUMO is the ``sumo`` extra (``pip install 'uavtrack[sumo]'``, the ``eclipse-sumo`` wheel with
 the binaries); without it, :func:`require_sumo` refuses with that command.
 """
 
 from __future__ import annotations
 
+import hashlib
+import io
+import json
 import math
 import os
 import subprocess
 import tempfile
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -42,10 +52,20 @@ import numpy as np
 from numpy.typing import NDArray
 
 from uavtrack._utils.fields import check_fields, integer, number
+from uavtrack._utils.io import write_atomic
 from uavtrack.sim._checks import check_grid, rng_list
 from uavtrack.sim.targets.base import TargetBatch, TargetModel
 
-__all__ = ["NETWORKS", "SumoDrive", "SumoOptions", "SumoTarget", "require_sumo", "sumo_drive"]
+__all__ = [
+    "NETWORKS",
+    "SumoDrive",
+    "SumoOptions",
+    "SumoTarget",
+    "drive_key",
+    "require_sumo",
+    "sumo_drive",
+    "sumo_version",
+]
 
 Array = NDArray[np.float64]
 
@@ -55,6 +75,19 @@ file."""
 
 _STEP = 0.1  # s: SUMO's step and the floating-car data's interval
 _TIMEOUT = 600  # s: the longest one SUMO program may run
+_CACHE_FORMAT = 1  # of a cached drive (part of its key)
+_ARRAYS = ("t", "x", "y", "psi", "v", "lights")
+
+
+def sumo_version() -> str:
+    """The installed eclipse-sumo's version (a drive is deterministic per seed and version);
+    ``"unknown"`` without the package's metadata."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("eclipse-sumo")
+    except PackageNotFoundError:
+        return "unknown"
 
 
 def require_sumo(what: str = "--target sumo") -> Path:
@@ -334,16 +367,73 @@ def _count_vehicles(stdout: str) -> int:
     return -1
 
 
-def sumo_drive(seed: int, duration: float, options: SumoOptions | None = None) -> SumoDrive:
+def drive_key(seed: int, duration: float, options: SumoOptions | None = None) -> str:
+    """The cache key of a drive: a digest of the seed, the duration, every option (a network
+    file by its contents), the SUMO version and the cache's format."""
+    o = asdict(SumoOptions() if options is None else options)
+    if o["network"] not in NETWORKS:
+        path = Path(o["network"])
+        o["network"] = {"name": path.name, "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
+    text = json.dumps(
+        {
+            "format": _CACHE_FORMAT,
+            "seed": int(seed),
+            "duration": float(duration).hex(),
+            "options": o,
+            "sumo": sumo_version(),
+        },
+        sort_keys=True,
+    )
+    return hashlib.sha256(text.encode()).hexdigest()[:24]
+
+
+def _cached(path: Path) -> SumoDrive | None:
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            arrays = {k: np.array(z[k], dtype=np.float64) for k in _ARRAYS}
+            vehicles = int(z["vehicles"])
+    except (OSError, ValueError, KeyError, EOFError):
+        return None
+    return SumoDrive(vehicles=vehicles, **arrays)
+
+
+def _store(path: Path, drive: SumoDrive) -> None:
+    buf = io.BytesIO()
+    arrays = {k: getattr(drive, k) for k in _ARRAYS}
+    np.savez(buf, vehicles=np.int64(drive.vehicles), **arrays)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    write_atomic(path, buf.getvalue())
+
+
+def sumo_drive(
+    seed: int,
+    duration: float,
+    options: SumoOptions | None = None,
+    *,
+    cache: str | os.PathLike[str] | None = None,
+) -> SumoDrive:
     """One drive of ``duration`` seconds (the module's notes) from ``seed`` (an integer in
-    [0, 2**31)). Raises ValueError naming the network file and SUMO's reason when a network
-    cannot be read, and ImportError naming the extra without SUMO."""
+    [0, 2**31)), read from the drive cache ``cache`` (a folder, made if missing) when it holds
+    it, and kept there when it does not. Raises ValueError naming the network file and SUMO's
+    reason when a network cannot be read, and ImportError naming the extra without SUMO."""
     o = SumoOptions() if options is None else options
     if not 0 <= int(seed) < 2**31:
         raise ValueError(f"seed = {seed}: expected an integer in [0, 2**31) (SUMO's seeds)")
     if not (duration > 0 and math.isfinite(duration)):
         raise ValueError(f"duration = {duration!r}: expected a finite number > 0 (s)")
     binaries = require_sumo()
+    if cache is None:
+        return _drive(int(seed), float(duration), o, binaries)
+    path = Path(cache) / f"{drive_key(seed, duration, o)}.npz"
+    drive = _cached(path)
+    if drive is None:
+        drive = _drive(int(seed), float(duration), o, binaries)
+        _store(path, drive)
+    return drive
+
+
+def _drive(seed: int, duration: float, o: SumoOptions, binaries: Path) -> SumoDrive:
+    """:func:`sumo_drive` run by SUMO."""
     rng = np.random.default_rng(np.random.SeedSequence([int(seed), 0x5E30]))
     with tempfile.TemporaryDirectory(prefix="uavtrack-sumo-") as tmp:
         work = Path(tmp)
@@ -428,14 +518,23 @@ def sumo_drive(seed: int, duration: float, options: SumoOptions | None = None) -
 
 class SumoTarget(TargetModel):
     """Road traffic from SUMO (:func:`sumo_drive` with ``options``, :class:`SumoOptions`):
-    a drive per run, its seed drawn from the run's target stream."""
+    a drive per run, its seed drawn from the run's target stream; ``cache``: a drive cache
+    folder (the module's notes), or None."""
 
     name = "sumo"
 
-    def __init__(self, options: SumoOptions | None = None, **kwargs: Any) -> None:
+    def __init__(
+        self,
+        options: SumoOptions | None = None,
+        *,
+        cache: str | os.PathLike[str] | None = None,
+        **kwargs: Any,
+    ) -> None:
         self.options = SumoOptions(**kwargs) if options is None else options
         if options is not None and kwargs:
             raise ValueError("SumoTarget: give options or keyword options, not both")
+        self.cache = None if cache is None else Path(cache)
+        """The drive cache (:func:`sumo_drive`), or None: every drive run by SUMO."""
 
     def describe(self) -> str:
         return self.options.describe()
@@ -447,6 +546,6 @@ class SumoTarget(TargetModel):
         times = np.arange(n, dtype=np.float64) * log_dt
         track = np.empty((len(rngs), n, 4))
         for r, rng in enumerate(rngs):
-            d = sumo_drive(int(rng.integers(0, 2**31)), duration, self.options)
+            d = sumo_drive(int(rng.integers(0, 2**31)), duration, self.options, cache=self.cache)
             track[r] = np.column_stack([np.interp(times, d.t, c) for c in (d.x, d.y, d.psi, d.v)])
         return TargetBatch(track)
