@@ -6,7 +6,6 @@ trim (a light propeller, as an autopilot's SITL models have), with its refusals.
 from __future__ import annotations
 
 import math
-import time
 from pathlib import Path
 
 import numpy as np
@@ -214,22 +213,21 @@ def test_an_airspeed_beyond_the_thrust_is_refused_saying_so(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     """At 30 m/s the wing's thrust runs out (it tops out near 24 m/s): identify-roll with a
-    config file refuses within 5 s of the search, naming the config file, the aircraft's file
-    and what fails, after printing its progress."""
+    config file refuses within seconds, naming the config file, the aircraft's file, what
+    fails and which of the seven other airspeeds it holds, after printing its progress."""
     cfg = tmp_path / "fast.toml"
     cfg.write_text('preset = "wing-stochastic"\n[uav]\nairspeed = 30.0\n')
-    t0 = time.monotonic()
     rc = main(
         ["identify-roll", "--config", str(cfg), "--trials", "1", "-o", str(tmp_path / "r.csv")]
     )
-    took = time.monotonic() - t0
     err = capsys.readouterr().err
     assert rc == 2
     assert f"uav.airspeed = 30 m/s ({cfg})" in err
     assert "aircraft 'zagi' (" in err and "zagi.xml) cannot hold it" in err
     assert ": thrust: at full throttle the airspeed settles at 24" in err
     assert "uavtrack jsbsim: " in err and "trying other airspeeds" in err
-    assert took < 8.0  # the search's 5-s budget, plus loading and the CLI
+    # Every one of the seven is tried (the search's bounds are simulated time, not wall time).
+    assert "of 19.5, 24, 37.5, 45, 60, 75, 90 m/s it holds 19.5, 24 m/s" in err, err
     assert not (tmp_path / "r.csv").exists()
 
 

@@ -32,7 +32,6 @@ from __future__ import annotations
 import math
 import os
 import sys
-import time
 from collections.abc import Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
@@ -709,21 +708,23 @@ _TRIM_MAX_S = 240.0
 """Longest flight a flown trim may take (simulated s)."""
 _TRIM_WINDOW_S = 5.0
 """The flight is trimmed when the last this many seconds are steady (_settled)."""
-_TRIM_WALL_S = 5.0
-"""Wall-clock budget of a trim search, refusal included (s)."""
 _TRIM_SATURATED_S = 20.0
 """From this flight time on, a limit held through the window ends the search (_check_saturated)."""
 _ALPHA_STALL = math.radians(15.0)
 
 
 def _fly_trim(
-    aircraft: str, ap: Autopilot, airspeed: float, altitude: float, gravity: float, deadline: float
+    aircraft: str, ap: Autopilot, airspeed: float, altitude: float, gravity: float
 ) -> FlownTrim:
     """Flies ``aircraft`` level at ``airspeed`` (m/s) and ``altitude`` (m), in calm air,
     heading north, with our autopilot (roll 0, its altitude and airspeed holds, and an
     elevator baseline that integrates the pitch loop's error), from an initial 3° angle of
-    attack, until the last :data:`_TRIM_WINDOW_S` seconds are steady (:func:`_settled`). Raises
-    :class:`_NoTrim` with what failed."""
+    attack, until the last :data:`_TRIM_WINDOW_S` seconds are steady (:func:`_settled`), for at
+    most :data:`_TRIM_MAX_S` simulated seconds. Raises :class:`_NoTrim` with what failed.
+
+    Every bound is in simulated time, none in wall-clock time, so whether an aircraft trims
+    never depends on how loaded the machine is (a try takes well under a second of CPU: a
+    settled trim 28–39 simulated seconds)."""
     fdm = _load(aircraft)
     a0 = math.radians(3.0)
     _set_ic(fdm, altitude=altitude, airspeed=airspeed, psi=0.0, wind=(0.0, 0.0), alpha=a0, theta=a0)
@@ -779,12 +780,6 @@ def _fly_trim(
                     rudder_base=float(m[8] + ap.k_beta * m[5] - ap.k_r * (m[10] - rc)),
                     seconds=t,
                 )
-        if time.monotonic() > deadline:
-            raise _NoTrim(
-                "did not settle",
-                f"still unsteady after {t:.0f} s of flight when the search's "
-                f"{_TRIM_WALL_S:g}-s budget ran out ({_unsteady(np.array(rows[-win:]))})",
-            )
     raise _diagnose(np.array(rows[-win:]), airspeed)
 
 
@@ -871,9 +866,7 @@ def flown_trim(
     :class:`_NoTrim` (a ValueError's cause in :func:`_trimmed_flight`) saying what fails."""
     key = (aircraft, autopilot, float(airspeed), float(altitude), float(gravity))
     if key not in _FLOWN:
-        _FLOWN[key] = _fly_trim(
-            aircraft, autopilot, airspeed, altitude, gravity, time.monotonic() + _TRIM_WALL_S
-        )
+        _FLOWN[key] = _fly_trim(aircraft, autopilot, airspeed, altitude, gravity)
     return _FLOWN[key]
 
 
@@ -887,12 +880,11 @@ def _say(msg: str) -> None:
 
 def _trim_or_refuse(truth: JSBSimTruth, config: Config, *, jsbsim_tried: bool) -> FlownTrim:
     """The flown trim at the config's airspeed and altitude, or a ValueError that says what
-    fails there, where (the aircraft file, the config's source) and at which other airspeeds,
-    tried within the search's budget (:data:`_TRIM_WALL_S`), the aircraft holds level flight.
+    fails there, where (the aircraft file, the config's source) and at which of seven other
+    airspeeds (0.65–3 times the config's) the aircraft holds level flight.
     Prints its progress on stderr: when it starts to fly a trim after JSBSim's failed
     (``jsbsim_tried``), and airspeed by airspeed once the config's has failed."""
     u = config.uav
-    t0 = time.monotonic()
     key = (truth.aircraft, truth.autopilot, float(u.airspeed), float(u.altitude), float(u.gravity))
     if jsbsim_tried and key not in _FLOWN:
         _say(
@@ -908,15 +900,12 @@ def _trim_or_refuse(truth: JSBSimTruth, config: Config, *, jsbsim_tried: bool) -
         f"aircraft {label} cannot hold {u.airspeed:g} m/s level at {u.altitude:g} m "
         f"({why}); trying other airspeeds"
     )
-    deadline = t0 + _TRIM_WALL_S
     tried, flies = [], []
     for f in (1.25, 0.8, 1.5, 0.65, 2.0, 2.5, 3.0):
         v = round(u.airspeed * f, 1)
-        if time.monotonic() > deadline - 0.2:
-            break
         tried.append(v)
         try:
-            tr = _fly_trim(truth.aircraft, truth.autopilot, v, u.altitude, u.gravity, deadline)
+            tr = _fly_trim(truth.aircraft, truth.autopilot, v, u.altitude, u.gravity)
         except _NoTrim as e:
             _say(f"  {v:g} m/s: no ({e.kind})")
             continue
@@ -925,15 +914,11 @@ def _trim_or_refuse(truth: JSBSimTruth, config: Config, *, jsbsim_tried: bool) -
     how = ", after JSBSim's own trim failed" if jsbsim_tried else ""
     if flies:
         accepted = (
-            f"of {', '.join(f'{v:g}' for v in sorted(tried))} m/s (tried in "
-            f"{_TRIM_WALL_S:g} s) it holds {', '.join(f'{v:g}' for v in sorted(flies))} m/s"
+            f"of {', '.join(f'{v:g}' for v in sorted(tried))} m/s it holds "
+            f"{', '.join(f'{v:g}' for v in sorted(flies))} m/s"
         )
     else:
-        accepted = (
-            f"it holds none of {', '.join(f'{v:g}' for v in sorted(tried))} m/s either"
-            if tried
-            else "no other airspeed was tried in time"
-        )
+        accepted = f"it holds none of {', '.join(f'{v:g}' for v in sorted(tried))} m/s either"
     raise ValueError(
         f"uav.airspeed = {u.airspeed:g} m/s ({_where(config)}): aircraft {label} cannot hold "
         f"it in level flight at uav.altitude = {u.altitude:g} m: {why.kind}: {why.detail} "
