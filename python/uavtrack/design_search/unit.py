@@ -175,6 +175,21 @@ def _flown_in(sc: Scenario) -> dict[str, Any]:
     return {"truth_model": model, "aircraft": None, "truth": truth.describe()}
 
 
+def _fly(ctrl: Any, tgt: TargetModel, plan: EvalSpec, sc: Scenario) -> Evaluation:
+    """``ctrl`` flown on ``plan``'s runs at every wind (seed ``plan.seed``: the same runs for
+    every candidate and LGVF)."""
+    return evaluate(
+        [ctrl],
+        tgt,
+        minutes=plan.minutes,
+        runs=plan.runs,
+        winds=plan.winds,
+        wind_direction_deg=plan.wind_direction,
+        seed=plan.seed,
+        scenario=sc,
+    )
+
+
 def _records(ev: Evaluation) -> list[dict[str, Any]]:
     return [
         {"wind": r.wind, "run": r.run, "metrics": dataclasses.asdict(r.metrics)} for r in ev.records
@@ -197,16 +212,7 @@ def baseline_unit(world: Config, target: TargetSpec, plan: EvalSpec) -> dict[str
             )
             radius = sw.best
             sweep = {"radii": list(sw.radii), "g_mean": list(sw.g_mean), "g_sd": list(sw.g_sd)}
-        ev = evaluate(
-            [LGVF(radius)],
-            tgt,
-            minutes=plan.minutes,
-            runs=plan.runs,
-            winds=plan.winds,
-            wind_direction_deg=plan.wind_direction,
-            seed=plan.seed,
-            scenario=sc,
-        )
+        ev = _fly(LGVF(radius), tgt, plan, sc)
     return {
         "kind": "baseline",
         "target": target.label,
@@ -320,16 +326,7 @@ def candidate_unit(
             ctrl = BinaryPolicyController(data, config, replan=replan)
             targets = []
             for spec, tgt in tgts:
-                ev = evaluate(
-                    [ctrl],
-                    tgt,
-                    minutes=plan.minutes,
-                    runs=plan.runs,
-                    winds=plan.winds,
-                    wind_direction_deg=plan.wind_direction,
-                    seed=plan.seed,
-                    scenario=sc,
-                )
+                ev = _fly(ctrl, tgt, plan, sc)
                 targets.append({"target": spec.label, "records": _records(ev)})
             results.append(
                 {
