@@ -74,17 +74,20 @@ def test_the_drive_cache_gives_the_drive_bit_for_bit(
     files[0].write_bytes(b"not a drive")
     mended = targets.sumo_drive(5, 60.0, SMALL, cache=cache)
     assert len(ran) == 1 and np.array_equal(mended.x, fresh.x)
+    files[0].write_bytes(files[0].read_bytes()[:200])  # a truncated zip
+    assert np.array_equal(targets.sumo_drive(5, 60.0, SMALL, cache=cache).x, fresh.x)
+    assert len(ran) == 2
     assert targets.sumo_drive(5, 60.0, SMALL, cache=cache).t.size == fresh.t.size
-    assert len(ran) == 1
+    assert len(ran) == 2
     # The target model reads through the cache too.
     rng = sim.run_streams(1, 0)["target"]
     track = targets.SumoTarget(SMALL, cache=cache).prepare([rng], 301, 0.1).track[0]
-    assert len(ran) == 2 and len(list(cache.glob("*.npz"))) == 2
+    assert len(ran) == 3 and len(list(cache.glob("*.npz"))) == 2
     rng = sim.run_streams(1, 0)["target"]
     assert np.array_equal(
         targets.SumoTarget(SMALL, cache=cache).prepare([rng], 301, 0.1).track[0], track
     )
-    assert len(ran) == 2
+    assert len(ran) == 3
     # The units' cache folder.
     from uavtrack.design_search.unit import drive_cache
 

@@ -150,8 +150,9 @@ def add_sumo_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def sumo_options(args: argparse.Namespace) -> dict[str, object]:
-    """The :class:`~uavtrack.sim.targets.SumoOptions` keywords of the ``--sumo-*`` options
-    (ValueError naming an option given without ``--target sumo``)."""
+    """The keywords of the ``--sumo-*`` options: those of
+    :class:`~uavtrack.sim.targets.SumoOptions`, and ``cache`` (the drive cache folder) when
+    given (ValueError naming an option given without ``--target sumo``)."""
     given = {"network": args.sumo_network, "traffic": args.sumo_traffic, "cache": args.sumo_cache}
     if args.target != "sumo":
         for key, value in given.items():

@@ -35,6 +35,7 @@ the binaries); without it, :func:`require_sumo` refuses with that command.
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import io
 import json
@@ -43,6 +44,7 @@ import os
 import subprocess
 import tempfile
 import xml.etree.ElementTree as ET
+import zipfile
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
@@ -79,6 +81,7 @@ _CACHE_FORMAT = 1  # of a cached drive (part of its key)
 _ARRAYS = ("t", "x", "y", "psi", "v", "lights")
 
 
+@functools.cache
 def sumo_version() -> str:
     """The installed eclipse-sumo's version (a drive is deterministic per seed and version);
     ``"unknown"`` without the package's metadata."""
@@ -373,7 +376,8 @@ def drive_key(seed: int, duration: float, options: SumoOptions | None = None) ->
     o = asdict(SumoOptions() if options is None else options)
     if o["network"] not in NETWORKS:
         path = Path(o["network"])
-        o["network"] = {"name": path.name, "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
+        st = path.stat()
+        o["network"] = {"name": path.name, "sha256": _file_digest(path, st.st_mtime_ns, st.st_size)}
     text = json.dumps(
         {
             "format": _CACHE_FORMAT,
@@ -387,12 +391,19 @@ def drive_key(seed: int, duration: float, options: SumoOptions | None = None) ->
     return hashlib.sha256(text.encode()).hexdigest()[:24]
 
 
+@functools.lru_cache(maxsize=16)
+def _file_digest(path: Path, mtime_ns: int, size: int) -> str:
+    """SHA-256 of a network file, computed once per file version (``mtime_ns`` and ``size``
+    are the memo's key: a drive per run would otherwise read a large OSM file every time)."""
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
 def _cached(path: Path) -> SumoDrive | None:
     try:
         with np.load(path, allow_pickle=False) as z:
             arrays = {k: np.array(z[k], dtype=np.float64) for k in _ARRAYS}
             vehicles = int(z["vehicles"])
-    except (OSError, ValueError, KeyError, EOFError):
+    except (OSError, ValueError, KeyError, EOFError, zipfile.BadZipFile):
         return None
     return SumoDrive(vehicles=vehicles, **arrays)
 
