@@ -41,6 +41,7 @@ STATE_COUNTS = {
     "paper-fast": 11_510_640,
     "quick-wind": 104_040,  # a wind library (issue 27): its W = 0 member; 832,320 in wind
     "paper-wind": 2_211_840,  # its W = 0 member; 17,694,720 in wind
+    "wing-wind": 2_211_840,
     "sumo-road": 14_324_352,
 }
 
@@ -133,8 +134,9 @@ def test_preset_files_are_complete_and_commented(
         )
     if name.startswith("wing-"):
         # The wing's identified roll libraries say how they were made (issue 23); the roll
-        # library does not depend on the target, and wing-road-generator shares wing-road's.
-        made_for = name.removesuffix("-generator")
+        # library does not depend on the target, and wing-road-generator shares wing-road's;
+        # wing-wind flies wing-stochastic's (nor does it depend on the wind).
+        made_for = {"wing-wind": "wing-stochastic"}.get(name, name.removesuffix("-generator"))
         assert (
             f"uavtrack identify-roll --preset {made_for} --aircraft zagi --trials 20 --seed 1"
             in text

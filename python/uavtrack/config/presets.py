@@ -31,6 +31,7 @@ PRESETS: tuple[str, ...] = (
     "paper-fast",
     "quick-wind",
     "paper-wind",
+    "wing-wind",
     "sumo-road",
 )
 """Names of the bundled presets (files ``presets/NAME.toml``)."""
