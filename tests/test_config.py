@@ -42,6 +42,7 @@ STATE_COUNTS = {
     "quick-wind": 104_040,  # a wind library (issue 27): its W = 0 member; 832,320 in wind
     "paper-wind": 2_211_840,  # its W = 0 member; 17,694,720 in wind
     "wing-wind": 2_211_840,
+    "road-wind": 2_752_512,  # 22,020,096 in wind
     "sumo-road": 14_324_352,
 }
 

@@ -42,8 +42,9 @@ PRESET_DIGESTS = {
     # Added with issue 27 (computed when it was added):
     "quick-wind": "d890477c1e9e4cb2d1dae5ca5c6c099007682edadbda24529ce9aa9082e7b157",
     "paper-wind": "0c766659375c2717635f5a7c8b28a0c8c5eccdc457b1b19f782fe1c4111eccb1",
-    # Added with issue 27's JSBSim row (the digest of the library flown there):
+    # Added with issue 27's JSBSim and road rows (the digests of the libraries flown there):
     "wing-wind": "26d2cf681a7ff854a3d727b3ee4f432ee01ffc20ca2c724e0ec97474271da777",
+    "road-wind": "2a1c1c0844d9cea42360baf4f34836290073f684e10e472006f77a62ccd06a4a",
     # Added with issue 24 (the digest of the policy the SUMO study solved and flew):
     "sumo-road": "52a9de40f379359f55c655fbefb883198dad6feff44dd7f085208887310b38c4",
 }

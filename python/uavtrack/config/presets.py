@@ -32,6 +32,7 @@ PRESETS: tuple[str, ...] = (
     "quick-wind",
     "paper-wind",
     "wing-wind",
+    "road-wind",
     "sumo-road",
 )
 """Names of the bundled presets (files ``presets/NAME.toml``)."""
