@@ -43,6 +43,7 @@ STATE_COUNTS = {
     "paper-wind": 2_211_840,  # its W = 0 member; 17,694,720 in wind
     "wing-wind": 2_211_840,
     "road-wind": 2_752_512,  # 22,020,096 in wind
+    "j3cub-wind": 2_211_840,
     "sumo-road": 14_324_352,
 }
 

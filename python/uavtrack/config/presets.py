@@ -33,6 +33,7 @@ PRESETS: tuple[str, ...] = (
     "paper-wind",
     "wing-wind",
     "road-wind",
+    "j3cub-wind",
     "sumo-road",
 )
 """Names of the bundled presets (files ``presets/NAME.toml``)."""
