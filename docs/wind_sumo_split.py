@@ -1,7 +1,8 @@
 """Where the road wind library loses to eqs 28-29 on SUMO traffic (docs/solving.md, "Wind on
 SUMO traffic"; issue 27): avg g split by the car's state, stopped (v < 0.5 m/s) or moving, over
 the 15-min window of the 20 runs of ``uavtrack evaluate --target sumo --seed 1`` in a steady
-wind, for the library's member nearest the wind, its windless W = 0 member and LGVF at 80 m.
+wind, for the library's member that flies that wind (the nearest speed, the lower on a tie),
+its windless W = 0 member and LGVF at 80 m.
 
 Run in the folder of the study: ``python docs/wind_sumo_split.py road-wind.npz 6 --cache drives``
 (the library from ``uavtrack solve --preset road-wind``; ``--cache`` the drive cache the
@@ -43,7 +44,7 @@ def main() -> None:
     ap.add_argument("--cache", default=None, help="SUMO drive cache folder")
     args = ap.parse_args()
     lib = load_library(args.library)
-    k = int(np.argmin([abs(s - args.wind) for s in lib.speeds]))
+    k = int(lib.select(args.wind)[0])  # the member the closed loop flies
     target = SumoTarget(cache=args.cache)
     sc = sim.Scenario(duration=960.0, warmup=60.0, wind=(args.wind, 0.0))
     ctrls = {
