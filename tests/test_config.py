@@ -44,6 +44,7 @@ STATE_COUNTS = {
     "wing-wind": 2_211_840,
     "road-wind": 2_752_512,  # 22,020,096 in wind
     "j3cub-wind": 2_211_840,
+    "wing-road-wind": 2_752_512,  # 22,020,096 in wind
     "sumo-road": 14_324_352,
 }
 
@@ -137,8 +138,11 @@ def test_preset_files_are_complete_and_commented(
     if name.startswith("wing-"):
         # The wing's identified roll libraries say how they were made (issue 23); the roll
         # library does not depend on the target, and wing-road-generator shares wing-road's;
-        # wing-wind flies wing-stochastic's (nor does it depend on the wind).
-        made_for = {"wing-wind": "wing-stochastic"}.get(name, name.removesuffix("-generator"))
+        # wing-wind flies wing-stochastic's and wing-road-wind wing-road's (nor does it depend on
+        # the wind).
+        made_for = {"wing-wind": "wing-stochastic", "wing-road-wind": "wing-road"}.get(
+            name, name.removesuffix("-generator")
+        )
         assert (
             f"uavtrack identify-roll --preset {made_for} --aircraft zagi --trials 20 --seed 1"
             in text

@@ -46,6 +46,7 @@ PRESET_DIGESTS = {
     "wing-wind": "26d2cf681a7ff854a3d727b3ee4f432ee01ffc20ca2c724e0ec97474271da777",
     "road-wind": "2a1c1c0844d9cea42360baf4f34836290073f684e10e472006f77a62ccd06a4a",
     "j3cub-wind": "d07bd45bd80bb26ea8f0880b5f49cc48ff2e0d4de576cb69f9a6198a34eb924a",
+    "wing-road-wind": "b214c79f39f984dd1cd077ff16094c684b34903ecb49b5ef197e8e5676f72d47",
     # Added with issue 24 (the digest of the policy the SUMO study solved and flew):
     "sumo-road": "52a9de40f379359f55c655fbefb883198dad6feff44dd7f085208887310b38c4",
 }

@@ -34,6 +34,7 @@ PRESETS: tuple[str, ...] = (
     "wing-wind",
     "road-wind",
     "j3cub-wind",
+    "wing-road-wind",
     "sumo-road",
 )
 """Names of the bundled presets (files ``presets/NAME.toml``)."""
