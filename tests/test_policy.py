@@ -253,3 +253,30 @@ def test_short_repr_and_game_meta_survive_a_file(gamma: uavtrack.Policy, tmp_pat
     back = uavtrack.load_policy(gamma.save(tmp_path / "g.npz"))
     assert back.meta["max_value_gap"] == gap
     assert (tmp_path / "g.npz").stat().st_mode & 0o777 == FILE_MODE & ~_umask()
+
+
+def test_policy_outlives_its_roll_csv(tmp_path: Path) -> None:
+    # A policy solved from a measured roll library (an aircraft's identify-roll CSV) is copied to
+    # another machine without that CSV: it loads, answers queries and exports; what needs the
+    # CSV (solving, verify's recomputation) refuses by key and path, and a config read from a
+    # file still refuses the missing CSV.
+    csv = tmp_path / "roll.csv"
+    presets = Path(uavtrack.__file__).parent / "presets"
+    csv.write_bytes((presets / "j3cub-roll.csv").read_bytes())
+    cfg = uavtrack.load_preset("j3cub-stochastic").with_overrides(
+        {"uav": {"roll_response": {"csv_path": str(csv)}}, "solver": {"horizon": 1, "samples": 8}}
+    )
+    pol = uavtrack.solve(cfg, progress=False)
+    path = pol.save(tmp_path / "cub.npz")
+    csv.unlink()
+    back = uavtrack.load_policy(path)
+    assert back.config.digest() == pol.config.digest()
+    assert back.config.roll_response.csv_path == str(csv)
+    assert np.array_equal(back.mu, pol.mu)
+    zeta, _ = grid_states(cfg, 50)
+    assert np.array_equal(back.query(zeta), pol.query(zeta))
+    assert back.export(tmp_path / "cub.bin").path.stat().st_size > 0
+    with pytest.raises(uavtrack.ConfigError, match=r"csv_path = '.*roll\.csv': no such file"):
+        model.roll_library(back.config)
+    with pytest.raises(uavtrack.ConfigError, match=r"csv_path.*no such file"):
+        uavtrack.Config.from_dict(back.config.to_dict())

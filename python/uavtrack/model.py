@@ -15,6 +15,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from uavtrack import _core
 from uavtrack._utils.checks import check_seed
+from uavtrack.exceptions import ConfigError
 
 if TYPE_CHECKING:
     from uavtrack.config import Config
@@ -221,6 +222,16 @@ def roll_library(config: Config, *, seed: int | None = None) -> _core.RollLibrar
     r = config.roll_response
     commands = list(config.uav.roll_commands)
     if r.source == "csv":
+        if r.csv_file is None or not r.csv_file.is_file():
+            # A policy file's stored config keeps a CSV that is gone (Config.from_dict(stored=True)).
+            raise ConfigError(
+                f"{config.source}: uav.roll_response.csv_path = {r.csv_path!r}: no such file; "
+                "expected the roll-response CSV this config was solved with (solving and "
+                "`uavtrack verify` read it; flying, querying and exporting a solved policy "
+                "do not): copy it there, or give a config whose csv_path names it",
+                source=config.source,
+                key="uav.roll_response.csv_path",
+            )
         return _core.RollLibrary.from_csv(
             r.csv_file, commands, delta=config.uav.roll_step, period=config.solver.period, dt=r.dt
         )

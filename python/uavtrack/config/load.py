@@ -54,15 +54,21 @@ def _load_config(cls: type[Config], path: str | Path) -> Config:
 
 
 def _from_mapping(
-    cls: type[Config], data: Mapping[str, Any], source: str, base_dir: Path
+    cls: type[Config],
+    data: Mapping[str, Any],
+    source: str,
+    base_dir: Path,
+    *,
+    stored: bool = False,
 ) -> Config:
-    """Apply ``preset = NAME`` (if present) and validate into a ``cls``."""
+    """Apply ``preset = NAME`` (if present) and validate into a ``cls`` (``stored``: see
+    :func:`uavtrack.config.validate._build`)."""
     if not isinstance(data, Mapping):
         raise ConfigError(f"{source}: expected a table at top level", source=source)
     data, include = _include_target(data, source, base_dir)
     if "preset" not in data:
         with include:
-            return _build(cls, data, source, base_dir)
+            return _build(cls, data, source, base_dir, stored=stored)
     name = data["preset"]
     if not isinstance(name, str) or name not in PRESETS:
         raise ConfigError(
@@ -73,7 +79,7 @@ def _from_mapping(
     rest = {k: v for k, v in data.items() if k != "preset"}
     with include:
         base = _load_preset_cached(cls, name).to_dict()
-        return _build(cls, _deep_merge(base, rest), source, base_dir)
+        return _build(cls, _deep_merge(base, rest), source, base_dir, stored=stored)
 
 
 class _Included:

@@ -217,10 +217,19 @@ def _axis(
     return Axis(k, start, step, count, periodic, unit), raw
 
 
-def _build(cls: type[Config], data: Mapping[str, Any], source: str, base_dir: Path) -> Config:
+def _build(
+    cls: type[Config],
+    data: Mapping[str, Any],
+    source: str,
+    base_dir: Path,
+    *,
+    stored: bool = False,
+) -> Config:
     """Validate a complete TOML-shaped mapping into a Config (``cls``; first error raised): the
     field specs table by table, in file order, and the checks across fields where they
-    belong."""
+    belong. ``stored``: the config a policy file stores, whose roll-response CSV (an absolute
+    path) may be gone: it is kept by its path (:func:`uavtrack.model.roll_library` refuses it
+    when a solve or a check needs it)."""
     top = _Table(data, source, "", specs(cls), _TABLES)
     head = top.parse()
 
@@ -256,7 +265,7 @@ def _build(cls: type[Config], data: Mapping[str, Any], source: str, base_dir: Pa
         if not file.is_absolute():
             file = base_dir / file
         file = file.resolve()
-        if not file.is_file():
+        if not file.is_file() and not (stored and Path(csv_path).is_absolute()):
             raise r.fail("csv_path", csv_path, _CSV_EXPECTED, f"no such file {str(file)!r}")
         rr["csv_path"] = str(file)
     roll_response = RollResponseConfig(**r.parse())

@@ -60,7 +60,7 @@ def read_policy(
             f"({_core.__version__}) reads version {FORMAT_VERSION}"
         )
     try:
-        config = Config.from_dict(meta["config"], source=f"{p} (stored config)")
+        config = Config.from_dict(meta["config"], source=f"{p} (stored config)", stored=True)
     except (ConfigError, KeyError) as e:
         raise PolicyFileError(f"{p}: the stored config is invalid: {e}") from None
     if check_digest and config.digest() != meta.get("config_digest"):

@@ -17,7 +17,7 @@ from uavtrack.verify.report import Check
 def _check_config(policy: Policy, meta: dict[str, Any]) -> Check:
     problems = []
     try:
-        again = Config.from_dict(policy.config.to_dict(), source="stored config")
+        again = Config.from_dict(policy.config.to_dict(), source="stored config", stored=True)
         if again.digest() != meta.get("config_digest"):
             problems.append("the stored config does not match its digest (edited after solving)")
     except ConfigError as e:
