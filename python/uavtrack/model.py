@@ -223,7 +223,7 @@ def roll_library(config: Config, *, seed: int | None = None) -> _core.RollLibrar
     commands = list(config.uav.roll_commands)
     if r.source == "csv":
         if r.csv_file is None or not r.csv_file.is_file():
-            # A policy file's stored config keeps a CSV that is gone (from_dict(stored=True)).
+            # A policy file's stored config keeps a CSV that is gone (config._stored_config).
             raise ConfigError(
                 f"{config.source}: uav.roll_response.csv_path = {r.csv_path!r}: no such file; "
                 "expected the roll-response CSV this config was solved with (solving and "

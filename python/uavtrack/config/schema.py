@@ -224,17 +224,18 @@ class Config:
             return _build(Config, merged, f"<{self.name} + overrides>", Path.cwd())
 
     @classmethod
-    def from_dict(
-        cls, data: Mapping[str, Any], source: str = "<dict>", *, stored: bool = False
-    ) -> Config:
-        """Validate a complete TOML-shaped dict (or one with ``preset = NAME``) into a Config.
+    def from_dict(cls, data: Mapping[str, Any], source: str = "<dict>") -> Config:
+        """Validate a complete TOML-shaped dict (or one with ``preset = NAME``) into a Config."""
+        return _from_mapping(Config, data, source, Path.cwd())
 
-        ``stored=True`` reads the config a policy file stores: a roll-response CSV it names
-        by an absolute path that no longer exists (the policy was copied to another machine)
-        is kept by its path, since flying, querying and exporting the policy do not read it;
-        solving again and ``uavtrack verify`` do, and :func:`uavtrack.model.roll_library`
-        then refuses it by name."""
-        return _from_mapping(Config, data, source, Path.cwd(), stored=stored)
+
+def _stored_config(data: Mapping[str, Any], source: str) -> Config:
+    """:meth:`Config.from_dict` for the config a policy file stores: a roll-response CSV it
+    names by an absolute path that no longer exists (the policy was copied to another machine)
+    is kept by its path, since flying, querying and exporting the policy do not read it;
+    solving again and ``uavtrack verify`` do, and :func:`uavtrack.model.roll_library` then
+    refuses it by name."""
+    return _from_mapping(Config, data, source, Path.cwd(), stored=True)
 
 
 def load_preset(name: str) -> Config:

@@ -229,7 +229,7 @@ def _build(
     field specs table by table, in file order, and the checks across fields where they
     belong. ``stored``: the config a policy file stores, whose roll-response CSV (an absolute
     path) may be gone: it is kept by its path (:func:`uavtrack.model.roll_library` refuses it
-    when a solve or a check needs it)."""
+    when a solve or a check needs it; ``uavtrack.config.schema._stored_config``)."""
     top = _Table(data, source, "", specs(cls), _TABLES)
     head = top.parse()
 

@@ -14,6 +14,7 @@ import numpy as np
 
 from uavtrack import _core
 from uavtrack.config import Config
+from uavtrack.config.schema import _stored_config
 from uavtrack.exceptions import ConfigError, PolicyFileError
 from uavtrack.policy._npz import FORMAT_NAME, FORMAT_VERSION, write_policy
 from uavtrack.policy.tables import MAX_TARGET_ACTIONS, MIXED, GameTables, Policy
@@ -60,7 +61,7 @@ def read_policy(
             f"({_core.__version__}) reads version {FORMAT_VERSION}"
         )
     try:
-        config = Config.from_dict(meta["config"], source=f"{p} (stored config)", stored=True)
+        config = _stored_config(meta["config"], source=f"{p} (stored config)")
     except (ConfigError, KeyError) as e:
         raise PolicyFileError(f"{p}: the stored config is invalid: {e}") from None
     if check_digest and config.digest() != meta.get("config_digest"):

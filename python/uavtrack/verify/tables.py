@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from uavtrack import _core
-from uavtrack.config import Config
+from uavtrack.config.schema import _stored_config
 from uavtrack.exceptions import ConfigError
 from uavtrack.policy import FORMAT_VERSION, MIXED, Policy
 from uavtrack.verify.report import Check
@@ -17,7 +17,7 @@ from uavtrack.verify.report import Check
 def _check_config(policy: Policy, meta: dict[str, Any]) -> Check:
     problems = []
     try:
-        again = Config.from_dict(policy.config.to_dict(), source="stored config", stored=True)
+        again = _stored_config(policy.config.to_dict(), source="stored config")
         if again.digest() != meta.get("config_digest"):
             problems.append("the stored config does not match its digest (edited after solving)")
     except ConfigError as e:
