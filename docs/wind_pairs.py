@@ -7,6 +7,8 @@ controller names (as the JSON's ``controllers`` list them) prints one row per wi
 ``ev-a.json,ev-b.json`` pairs across evaluations flown on the same runs (the same seed, runs,
 minutes, target and settings but the policies and their decision periods: checked), at the
 winds both flew; for instance a policy flown with ``--replan 1`` against one flown every hold.
+Across files a default name (``μ*``) can mean a different policy in each: name them with
+``uavtrack evaluate --label NAME`` (one per ``--policy``).
 """
 
 from __future__ import annotations

@@ -332,3 +332,34 @@ def test_evaluate_records_replan_periods_and_checks_them_first(mu: uavtrack.Poli
             scenario=sc,
         )
     assert calls == []  # refused before the first controller flew
+
+
+def test_cli_evaluate_labels(
+    tmp_path: Path, mu: uavtrack.Policy, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """``--label`` names each ``--policy`` as given, in order (a binary without "(bin)", a
+    re-planned policy without "(replan S s)"), in the tables, the paired rows and the JSON, so
+    evaluations can be paired by name; a wrong count, a repeat or an empty name is refused."""
+    npz = mu.save(tmp_path / "mu.npz")
+    mu.export(tmp_path / "mu.bin", format="bin")
+    toml = tmp_path / "quick.toml"
+    toml.write_text(QUICK.to_toml())
+    prefix = tmp_path / "lab"
+    common = ["--minutes", "0.5", "--warmup", "10", "--runs", "2", "--wind", "0,3"]
+    common += ["--baseline", "lgvf", "--no-progress", "--config", str(toml), "-o", str(prefix)]
+    pols = ["--policy", str(npz), "--policy", str(tmp_path / "mu.bin")]
+    labels = ["--label", "npz every 1 s", "--label", "onboard"]
+    assert cli.main(["evaluate", *pols, *labels, "--replan", "1", *common]) == 0
+    out = capsys.readouterr().out
+    assert "onboard − LGVF 100 m" in out and "npz every 1 s − LGVF 100 m" in out
+    data = json.loads((tmp_path / "lab.json").read_text())
+    assert [c["name"] for c in data["controllers"]] == ["npz every 1 s", "onboard", "LGVF 100 m"]
+    g = {(r["controller"], r["wind_mps"], r["run"]): r["g_mean"] for r in data["records"]}
+    assert g["npz every 1 s", 3, 1] == g["onboard", 3, 1]  # the binary flies the npz's decisions
+    for bad, why in [
+        (["--label", "A"], "1 given for 2 --policy"),
+        (["--label", "A", "--label", "A"], "'A': given twice"),
+        (["--label", "A", "--label", " "], "' ': expected a non-empty name"),
+    ]:
+        assert cli.main(["evaluate", *pols, *bad, *common]) == 2
+        assert why in capsys.readouterr().err

@@ -665,10 +665,15 @@ class Evaluation:
 
 def _labels(ctrls: list[Controller]) -> list[str]:
     """Column labels: each controller's name, "(bin)" added for a policy flown from its compact
-    binary; where names still collide (two μ* policies, say) and the colliding controllers'
-    configs have more than one name, the name with the config's name; then a running number
-    (#2, #3, …) for what still collides."""
-    names = [f"{c.name} (bin)" if isinstance(c, BinaryPolicyController) else c.name for c in ctrls]
+    binary unless it was given a name; where names still collide (two μ* policies, say) and the
+    colliding controllers' configs have more than one name, the name with the config's name;
+    then a running number (#2, #3, …) for what still collides."""
+    names = [
+        f"{c.name} (bin)"
+        if isinstance(c, BinaryPolicyController) and not getattr(c, "labelled", False)
+        else c.name
+        for c in ctrls
+    ]
     configs = [None if c.config is None else c.config.name for c in ctrls]
 
     def by_config(name: str) -> bool:

@@ -76,7 +76,7 @@ def is_binary(path: str) -> bool:
 
 
 def load_controllers(
-    args: argparse.Namespace, files: list[str]
+    args: argparse.Namespace, files: list[str], labels: list[str] | None = None
 ) -> tuple[list[Policy], list[Controller]]:
     """The policies of ``files`` (``--policy``): the solved ``.npz`` policies (for the evasive
     target's κ* and the report's surfaces) and a controller per file, in order: a
@@ -84,7 +84,8 @@ def load_controllers(
     :class:`~uavtrack.sim.LibraryController` for a wind library's ``.npz``), a
     :class:`~uavtrack.sim.BinaryPolicyController` with the ``--preset``/``--config`` config
     for a ``.bin`` (a :class:`~uavtrack.sim.BinaryLibraryController` for a wind library's);
-    each decides every ``--replan`` seconds (default: its hold T)."""
+    each decides every ``--replan`` seconds (default: its hold T), named by ``labels`` (one per
+    file, ``--label``) when given."""
     from uavtrack import sim
     from uavtrack.policy import is_library, is_library_binary, load_library, load_policy
 
@@ -102,22 +103,41 @@ def load_controllers(
             "name the config it was solved with (--preset NAME or --config FILE)"
         )
     config = load_from_args(args) if binaries else None
+    names = check_labels(labels or [], files)
     policies: list[Policy] = []
     ctrls: list[Controller] = []
-    for f in files:
+    for f, name in zip(files, names, strict=True):
         if f in binaries:
             assert config is not None
             if is_library_binary(f):
-                ctrls.append(sim.BinaryLibraryController(f, config, replan=args.replan))
+                ctrls.append(sim.BinaryLibraryController(f, config, replan=args.replan, name=name))
             else:
-                ctrls.append(sim.BinaryPolicyController(f, config, replan=args.replan))
+                ctrls.append(sim.BinaryPolicyController(f, config, replan=args.replan, name=name))
         elif is_library(f):
-            ctrls.append(sim.LibraryController(load_library(f), replan=args.replan))
+            ctrls.append(sim.LibraryController(load_library(f), replan=args.replan, name=name))
         else:
             pol = load_policy(f)
             policies.append(pol)
-            ctrls.append(sim.PolicyController(pol, replan=args.replan))
+            ctrls.append(sim.PolicyController(pol, replan=args.replan, name=name))
     return policies, ctrls
+
+
+def check_labels(labels: list[str], files: list[str]) -> list[str | None]:
+    """``--label``: none (every policy keeps its default name), or one non-empty, distinct
+    name per ``--policy`` file, in order."""
+    if not labels:
+        return [None] * len(files)
+    if len(labels) != len(files):
+        raise ValueError(
+            f"--label: {len(labels)} given for {len(files)} --policy; expected one --label per "
+            "--policy, in the same order"
+        )
+    for label in labels:
+        if not label.strip():
+            raise ValueError(f"--label {label!r}: expected a non-empty name")
+        if labels.count(label) > 1:
+            raise ValueError(f"--label {label!r}: given twice; expected a distinct name per policy")
+    return list(labels)
 
 
 def add_sumo_arguments(parser: argparse.ArgumentParser) -> None:

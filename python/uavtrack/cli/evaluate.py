@@ -28,6 +28,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help=_sim.POLICY_HELP + "; repeat for several",
     )
     parser.add_argument(
+        "--label",
+        metavar="NAME",
+        action="append",
+        default=[],
+        help="the name of a --policy in the tables, the CSV and the JSON, one per --policy in "
+        "its order (default: μ*, μ* (wind library), with the config's name where two collide)",
+    )
+    parser.add_argument(
         "--baseline",
         choices=_sim.BASELINE_CHOICES,
         action="append",
@@ -76,7 +84,7 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(
             f"--replan {args.replan:g}: only for a --policy (a baseline keeps its own period)"
         )
-    policies, pol_ctrls = _sim.load_controllers(args, args.policy)
+    policies, pol_ctrls = _sim.load_controllers(args, args.policy, args.label)
     target = _sim.load_target(args, policies)
     # The sweep and the evaluation fly in the policies' world (the baselines have no config).
     scenario = _sim.scenario(args, (0.0, 0.0)).in_world_of(pol_ctrls)
