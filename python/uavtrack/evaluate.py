@@ -669,9 +669,7 @@ def _labels(ctrls: list[Controller]) -> list[str]:
     colliding controllers' configs have more than one name, the name with the config's name;
     then a running number (#2, #3, …) for what still collides."""
     names = [
-        f"{c.name} (bin)"
-        if isinstance(c, BinaryPolicyController) and not getattr(c, "labelled", False)
-        else c.name
+        f"{c.name} (bin)" if isinstance(c, BinaryPolicyController) and not c.labelled else c.name
         for c in ctrls
     ]
     configs = [None if c.config is None else c.config.name for c in ctrls]

@@ -149,6 +149,7 @@ class _Planned(Controller):
     game: bool = False
     hold: float = 2.0
     replan: float | None = None
+    labelled: bool = False  # named by the caller (``name=``): the name is shown as given
 
     def _setup(
         self,
@@ -166,7 +167,7 @@ class _Planned(Controller):
         self.period = self.hold if self.replan is None else self.replan
         if self.replan is not None:
             self.period_name = f"replan period of {default_name}"
-        self.labelled = name is not None  # a name given is shown as given
+        self.labelled = name is not None
         if name is None and self.period != self.hold:
             name = f"{default_name} (replan {self.period:g} s)"
         self.name = name or default_name
